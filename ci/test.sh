@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs what is missing, configures, builds with 2 jobs and runs every test. Fails on any failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+BUILD=${OMNILIVO_BUILD_DIR:-$ROOT/build}
+JOBS=${OMNILIVO_JOBS:-2}
+
+start=$(date +%s)
+bash ci/install-deps.sh
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$BUILD" -j"$JOBS"
+echo "test.sh: build finished in $(( $(date +%s) - start )) s"
+
+# RapidCheck: 100 cases per property by default; fixed seed so CI is reproducible (override with
+# RC_PARAMS="seed=..." to explore).
+export RC_PARAMS=${RC_PARAMS:-"max_success=100 seed=20261213"}
+(cd "$BUILD" && ctest --output-on-failure -j"$JOBS" --timeout 600)
+echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"
