@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(omnilivo VERSION 0.1.0 LANGUAGES CXX)
+project(omnilivo VERSION 0.1.0 LANGUAGES C CXX)
 
 # Release by default: the estimator's timing figures only mean something optimised.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -18,9 +18,29 @@ foreach(_dir ${_test_dirs})
   file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR}/tests ${_dir})
   string(REPLACE "/" "_" _name "test_${_rel}")
   file(GLOB _srcs CONFIGURE_DEPENDS ${_dir}/*.cpp)
+  # Link only the layer under test (and what it depends on), so building one test does not
+  # build every library: tests/<layer>/... -> that layer's library.
+  set(_libs ${_all_libs})
+  if(_rel MATCHES "^core")
+    set(_libs omnilivo_core)
+  elseif(_rel MATCHES "^lidar")
+    set(_libs omnilivo_lidar)
+  elseif(_rel MATCHES "^vision")
+    set(_libs omnilivo_vision)
+  elseif(_rel MATCHES "^estimator")
+    set(_libs omnilivo_estimator)
+  elseif(_rel MATCHES "^io/rosbag")
+    set(_libs omnilivo_rosbag)
+  elseif(_rel MATCHES "^io")
+    set(_libs omnilivo_io)
+  elseif(_rel MATCHES "^sim" AND TARGET omnilivo_sim)
+    set(_libs omnilivo_sim)
+  elseif(_rel MATCHES "^validation")
+    set(_libs omnilivo_validation)
+  endif()
   add_executable(${_name} ${_srcs})
-  target_link_libraries(${_name} PRIVATE ${_all_libs} GTest::gtest GTest::gtest_main rapidcheck
-                        rapidcheck_gtest)
+  target_link_libraries(${_name} PRIVATE ${_libs} GTest::gtest GTest::gtest_main rapidcheck
+                        rapidcheck_gtest Threads::Threads)
   target_compile_definitions(${_name} PRIVATE
     OMNILIVO_SHARED_DIR="${OMNILIVO_SHARED_DIR}"
     OMNILIVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -28,3 +48,8 @@ foreach(_dir ${_test_dirs})
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${_rel}")
 endforeach()
+
+# test_validation runs the `omnilivo` binary end to end: build it first.
+if(TARGET test_validation AND TARGET omnilivo)
+  add_dependencies(test_validation omnilivo)
+endif()

@@ -1,0 +1,25 @@
+#pragma once
+// How `omnilivo` subcommands plug into main.cpp: each lives in its own <name>_command.cpp and
+// provides an Add<Name>Command(CLI::App& parent) that declares its options and returns the
+// subcommand with the function that runs it (returning the process exit code). main.cpp parses,
+// then runs the one subcommand that was given. To add one: write the file, declare its Add
+// function below, and add one line to main.cpp.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace omnilivo::cli {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+/// Exit codes shared by the subcommands.
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;  // bad input file, evaluation not possible, output not writable
+
+Command AddEvaluateCommand(CLI::App& parent);
+
+}  // namespace omnilivo::cli
