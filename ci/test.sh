@@ -16,4 +16,12 @@ echo "test.sh: build finished in $(( $(date +%s) - start )) s"
 # RC_PARAMS="seed=..." to explore).
 export RC_PARAMS=${RC_PARAMS:-"max_success=100 seed=20261213"}
 (cd "$BUILD" && ctest --output-on-failure -j"$JOBS" --timeout 600)
+
+# Property counts: RapidCheck prints "OK, passed N tests" per property; ctest keeps the output.
+log="$BUILD/Testing/Temporary/LastTest.log"
+if [ -f "$log" ]; then
+  props=$(grep -c "OK, passed [0-9]* tests" "$log" || true)
+  cases=$(grep -o "OK, passed [0-9]* tests" "$log" | awk '{s+=$3} END {print s+0}')
+  echo "test.sh: ${props} RapidCheck properties passed, ${cases} generated cases in all"
+fi
 echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"
