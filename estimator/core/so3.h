@@ -6,6 +6,7 @@
 // R + R^T there). Jr^-1 / Jl^-1 need |w| < 2 pi (they are singular at 2 pi).
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
 
