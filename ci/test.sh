@@ -20,8 +20,10 @@ export RC_PARAMS=${RC_PARAMS:-"max_success=100 seed=20261213"}
 # Property counts: RapidCheck prints "OK, passed N tests" per property; ctest keeps the output.
 log="$BUILD/Testing/Temporary/LastTest.log"
 if [ -f "$log" ]; then
+  # (rapidcheck_gtest prints the count only for properties that label their cases.)
+  declared=$(grep -rho "RC_GTEST_PROP" tests | wc -l)
   props=$(grep -c "OK, passed [0-9]* tests" "$log" || true)
   cases=$(grep -o "OK, passed [0-9]* tests" "$log" | awk '{s+=$3} END {print s+0}')
-  echo "test.sh: ${props} RapidCheck properties passed, ${cases} generated cases in all"
+  echo "test.sh: ${declared} RapidCheck properties ran (${RC_PARAMS}); ${props} of them labelled, printing ${cases} passed cases"
 fi
 echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"
