@@ -1,0 +1,57 @@
+#include "estimator/lidar/point_covariance.h"
+
+#include <cmath>
+
+#include "estimator/core/so3.h"
+
+namespace omnilivo {
+
+std::optional<std::string> validate(const PointNoiseConfig& config) {
+  if (!(config.sigma_range_m > 0.0) || !std::isfinite(config.sigma_range_m)) {
+    return "sigma_range_m must be finite and > 0, got " + std::to_string(config.sigma_range_m);
+  }
+  if (!(config.sigma_bearing_rad >= 0.0) || !std::isfinite(config.sigma_bearing_rad)) {
+    return "sigma_bearing_rad must be finite and >= 0, got " +
+           std::to_string(config.sigma_bearing_rad);
+  }
+  return std::nullopt;
+}
+
+Eigen::Matrix3d lidarPointCovariance(const Eigen::Vector3d& p_l, const PointNoiseConfig& noise) {
+  const double var_range = noise.sigma_range_m * noise.sigma_range_m;
+  const double range = p_l.norm();
+  if (!(range > 1e-9)) return var_range * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d d = p_l / range;
+  const Eigen::Matrix3d along = d * d.transpose();
+  // A small bearing error b moves the point by r sin(b) across the beam (Yuan et al., Eq. 2).
+  const double s = std::sin(noise.sigma_bearing_rad);
+  const double var_across = range * range * s * s;
+  return var_range * along + var_across * (Eigen::Matrix3d::Identity() - along);
+}
+
+Eigen::Matrix<double, 6, 6> poseCovariance(const Eigen::MatrixXd& P, const StateLayout& layout) {
+  const StateBlock& r = layout.rot();
+  const StateBlock& p = layout.pos();
+  Eigen::Matrix<double, 6, 6> C;
+  C.topLeftCorner<3, 3>() = P.block<3, 3>(r.offset, r.offset);
+  C.topRightCorner<3, 3>() = P.block<3, 3>(r.offset, p.offset);
+  C.bottomLeftCorner<3, 3>() = P.block<3, 3>(p.offset, r.offset);
+  C.bottomRightCorner<3, 3>() = P.block<3, 3>(p.offset, p.offset);
+  return C;
+}
+
+Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::Matrix3d& R_b_l,
+                                     const Eigen::Vector3d& p_b, const Eigen::Matrix3d& R_w_b,
+                                     const Eigen::Matrix<double, 6, 6>* cov_pose) {
+  const Eigen::Matrix3d R_w_l = R_w_b * R_b_l;
+  Eigen::Matrix3d cov_w = R_w_l * cov_l * R_w_l.transpose();
+  if (cov_pose != nullptr) {
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>() = -R_w_b * so3::hat(p_b);  // d p_w / d dθ for R_w_b Exp(dθ)
+    J.rightCols<3>().setIdentity();            // d p_w / d dp
+    cov_w += J * (*cov_pose) * J.transpose();
+  }
+  return 0.5 * (cov_w + cov_w.transpose());
+}
+
+}  // namespace omnilivo

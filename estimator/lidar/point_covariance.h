@@ -1,0 +1,44 @@
+#pragma once
+// Uncertainty of one LiDAR return (Yuan et al. 2022, Sec. III-A): range noise along the beam and
+// bearing noise across it, in the LiDAR frame; and its transport to the world frame through the
+// extrinsic T_b_l and the body pose (R_w_b, p_w_b), optionally adding the pose's own covariance.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "estimator/core/state.h"
+
+namespace omnilivo {
+
+/// Sensor noise of one return (1-sigma): 2 cm range, 0.1 deg bearing by default.
+struct PointNoiseConfig {
+  double sigma_range_m = 0.02;                                // along the beam
+  double sigma_bearing_rad = 0.1 * 3.14159265358979 / 180.0;  // across the beam (0.1 deg)
+};
+
+/// An error naming the offending field, or nothing when every field is in range.
+std::optional<std::string> validate(const PointNoiseConfig& config);
+
+/// A world point with its 3x3 covariance: what the voxel map stores and fits planes to.
+struct PointWithCov {
+  Eigen::Vector3d p_w = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov_w = Eigen::Matrix3d::Zero();
+};
+
+/// Covariance of p_l in L: sigma_r^2 d d^T + (r sin sigma_b)^2 (I - d d^T), d = p_l / r, r = |p_l|
+/// (FAST-LIVO2's calcBodyCov written in closed form). At r ~ 0 (no bearing) sigma_r^2 I.
+Eigen::Matrix3d lidarPointCovariance(const Eigen::Vector3d& p_l, const PointNoiseConfig& noise);
+
+/// The [dθ, dp] block of a full error-state covariance (6x6, rotation first), read through the
+/// layout's rot()/pos() blocks.
+Eigen::Matrix<double, 6, 6> poseCovariance(const Eigen::MatrixXd& P, const StateLayout& layout);
+
+/// Covariance of p_w = R_w_b (R_b_l p_l + t_b_l) + p_w_b:
+///   R_w_l cov_l R_w_l^T  [+ J cov_pose J^T with J = [-R_w_b hat(p_b), I] (right perturbation)]
+/// p_b = R_b_l p_l + t_b_l is the point in the body frame; cov_pose is the [dθ, dp] covariance.
+Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::Matrix3d& R_b_l,
+                                     const Eigen::Vector3d& p_b, const Eigen::Matrix3d& R_w_b,
+                                     const Eigen::Matrix<double, 6, 6>* cov_pose = nullptr);
+
+}  // namespace omnilivo

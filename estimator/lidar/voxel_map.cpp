@@ -1,0 +1,179 @@
+#include "estimator/lidar/voxel_map.h"
+
+#include <cmath>
+
+namespace omnilivo {
+namespace {
+
+/// Keys stay exact in int64 (and far from overflow when a neighbour adds 1) below this.
+constexpr double kMaxKeyMagnitude = 1e15;
+
+}  // namespace
+
+double planeDistanceVariance(const Plane& plane, const Eigen::Vector3d& p_w) {
+  Eigen::Matrix<double, 6, 1> J_nq;
+  J_nq << p_w - plane.q_w, -plane.n_w;
+  return J_nq.dot(plane.cov_nq * J_nq);
+}
+
+/// The best plane so far; densities are compared only when a second plane passes the gates.
+struct VoxelMap::Candidate {
+  PlaneMatch match;
+  bool found = false;
+  bool better(double r, double sigma2) const {
+    if (!found) return true;
+    // N(r; 0, s2) > N(r0; 0, s20)  <=>  r^2 / s2 + log s2 < r0^2 / s20 + log s20.
+    return r * r / sigma2 + std::log(sigma2) <
+           match.distance * match.distance / match.sigma2 + std::log(match.sigma2);
+  }
+};
+
+VoxelMap::VoxelMap(const VoxelMapConfig& config) : config_(config) {
+  config_error_ = validate(config);
+  if (config_error_) config_ = VoxelMapConfig{};
+}
+
+bool VoxelMap::validPoint(const Eigen::Vector3d& p_w) const {
+  return p_w.allFinite() && (p_w.cwiseAbs().maxCoeff() / config_.voxel_size_m) < kMaxKeyMagnitude;
+}
+
+VoxelKey VoxelMap::keyOf(const Eigen::Vector3d& p_w) const {
+  const Eigen::Vector3d s = p_w / config_.voxel_size_m;
+  return {static_cast<int64_t>(std::floor(s.x())), static_cast<int64_t>(std::floor(s.y())),
+          static_cast<int64_t>(std::floor(s.z()))};
+}
+
+Eigen::Vector3d VoxelMap::centerOf(const VoxelKey& key) const {
+  return config_.voxel_size_m * Eigen::Vector3d(key.x + 0.5, key.y + 0.5, key.z + 0.5);
+}
+
+const RootVoxel* VoxelMap::find(const Eigen::Vector3d& p_w) const {
+  if (!validPoint(p_w)) return nullptr;
+  const auto it = voxels_.find(keyOf(p_w));
+  return it == voxels_.end() ? nullptr : it->second.get();
+}
+
+RootVoxel* VoxelMap::find(const Eigen::Vector3d& p_w) {
+  return const_cast<RootVoxel*>(static_cast<const VoxelMap*>(this)->find(p_w));
+}
+
+RootVoxel* VoxelMap::findOrCreate(const Eigen::Vector3d& p_w) {
+  if (!validPoint(p_w)) return nullptr;
+  const VoxelKey key = keyOf(p_w);
+  auto it = voxels_.find(key);
+  if (it == voxels_.end()) {
+    it = voxels_.emplace(key, std::make_unique<RootVoxel>(centerOf(key), config_.voxel_size_m))
+             .first;
+  }
+  return it->second.get();
+}
+
+int VoxelMap::insertScan(const std::vector<PointWithCov>& points) {
+  int skipped = 0;
+  std::vector<OctreeNode*> touched;  // nodes are heap- or map-owned: stable during the scan
+  for (const PointWithCov& p : points) {
+    if (!p.cov_w.allFinite()) {
+      ++skipped;
+      continue;
+    }
+    RootVoxel* voxel = findOrCreate(p.p_w);
+    if (voxel == nullptr) {
+      ++skipped;
+      continue;
+    }
+    OctreeNode* node = voxel->octree.add(p, config_);
+    if (node != nullptr) touched.push_back(node);
+  }
+  for (OctreeNode* node : touched) node->update(config_);
+  return skipped;
+}
+
+void VoxelMap::matchInTree(const OctreeNode& root, const Eigen::Vector3d& p_w,
+                           const Eigen::Matrix3d& cov_p_w, Candidate* best) const {
+  const double gate2 = config_.sigma_gate * config_.sigma_gate;
+  root.forEachPlane([&](const OctreeNode& node) {
+    const Plane& plane = node.plane();
+    const Eigen::Vector3d d = p_w - plane.q_w;
+    const double r = plane.n_w.dot(d);  // Eq. (16)
+    // Projection check: the foot of p on the plane lies within factor * radius of q.
+    const double reach = config_.plane_radius_factor * plane.radius;
+    if (d.squaredNorm() - r * r > reach * reach) return;
+    const double sigma2 = pointToPlaneVariance(plane, p_w, cov_p_w);
+    if (!(sigma2 > 0.0)) return;
+    if (r * r >= gate2 * sigma2) return;  // k-sigma gate
+    // Most likely plane: the highest density N(r; 0, sigma2).
+    if (best->better(r, sigma2)) {
+      best->match = PlaneMatch{&plane, r, sigma2, node.level()};
+      best->found = true;
+    }
+  });
+}
+
+std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
+                                              const Eigen::Matrix3d& cov_p_w) const {
+  if (!validPoint(p_w) || !cov_p_w.allFinite()) return std::nullopt;
+  const VoxelKey key = keyOf(p_w);
+  Candidate best;
+  const auto it = voxels_.find(key);
+  if (it != voxels_.end()) matchInTree(it->second->octree, p_w, cov_p_w, &best);
+  if (!best.found || config_.always_search_neighbours) {
+    const Eigen::Vector3d offset = p_w - centerOf(key);
+    const double quarter = 0.25 * config_.voxel_size_m;
+    for (int axis = 0; axis < 3; ++axis) {
+      int step = 0;
+      if (offset(axis) > quarter) step = 1;
+      if (offset(axis) < -quarter) step = -1;
+      if (step == 0) continue;
+      VoxelKey near = key;
+      (axis == 0 ? near.x : axis == 1 ? near.y : near.z) += step;
+      const auto jt = voxels_.find(near);
+      if (jt != voxels_.end()) matchInTree(jt->second->octree, p_w, cov_p_w, &best);
+    }
+  }
+  if (!best.found) return std::nullopt;
+  return best.match;
+}
+
+PruneResult VoxelMap::prune(const Eigen::Vector3d& p_w) {
+  PruneResult result;
+  if (!p_w.allFinite()) return result;
+  const double radius2 = config_.prune_radius_m * config_.prune_radius_m;
+  for (auto it = voxels_.begin(); it != voxels_.end();) {
+    if ((centerOf(it->first) - p_w).squaredNorm() > radius2) {
+      const std::vector<int>& ids = it->second->visual_point_ids;
+      result.dropped_visual_point_ids.insert(result.dropped_visual_point_ids.end(), ids.begin(),
+                                             ids.end());
+      ++result.dropped_voxels;
+      it = voxels_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return result;
+}
+
+int VoxelMap::numPlanes() const {
+  int count = 0;
+  for (const auto& [key, voxel] : voxels_) {
+    voxel->octree.forEachPlane([&count](const OctreeNode&) { ++count; });
+  }
+  return count;
+}
+
+size_t VoxelMap::approxMemoryBytes() const {
+  int nodes = 0;
+  int points = 0;
+  for (const auto& [key, voxel] : voxels_) {
+    voxel->octree.countSubtree(&nodes, &points);
+    nodes -= 1;  // the root node is inside RootVoxel
+  }
+  return voxels_.size() * (sizeof(RootVoxel) + sizeof(VoxelKey) + 3 * sizeof(void*)) +
+         voxels_.bucket_count() * sizeof(void*) + static_cast<size_t>(nodes) * sizeof(OctreeNode) +
+         static_cast<size_t>(points) * sizeof(PointWithCov);
+}
+
+void VoxelMap::forEachVoxel(const std::function<void(const VoxelKey&, const RootVoxel&)>& f) const {
+  for (const auto& [key, voxel] : voxels_) f(key, *voxel);
+}
+
+}  // namespace omnilivo

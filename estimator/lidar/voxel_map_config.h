@@ -1,0 +1,26 @@
+#pragma once
+// Settings of the adaptive voxel map (paper Sec. "Unified Voxel Mapping"; Yuan et al. 2022) and of
+// point-to-plane association (Eq. 16). One plain struct with defaults, passed to VoxelMap.
+
+#include <optional>
+#include <string>
+
+namespace omnilivo {
+
+struct VoxelMapConfig {
+  double voxel_size_m = 0.5;            // edge of a root (hashed) voxel
+  int max_levels = 3;                   // octree levels including the root: 0.5, 0.25, 0.125 m
+  int min_points_to_fit = 5;            // a node tries a plane (Eq. 14-15) from this many points
+  double planarity_threshold = 0.0025;  // ε_plane of Eq. (15): bound on λ_min of C [m^2]
+  int max_points_per_node = 50;         // at this many a node is frozen: final fit, points freed
+  int refit_every = 5;                  // a growing node is refit once it has this many new points
+  double prune_radius_m = 100.0;        // prune(): root voxels farther than this are dropped
+  double sigma_gate = 3.0;              // association accepts |r| < sigma_gate * sigma_r
+  double plane_radius_factor = 3.0;     // ... and an in-plane offset < factor * plane radius
+  bool always_search_neighbours = false;  // also try neighbour voxels when the own one matches
+};
+
+/// An error naming the offending field and its value, or nothing when the config is usable.
+std::optional<std::string> validate(const VoxelMapConfig& config);
+
+}  // namespace omnilivo

@@ -1,0 +1,58 @@
+#pragma once
+// Shared helpers of the LiDAR map tests: planes and noisy samples on them, deterministic.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "estimator/lidar/point_covariance.h"
+
+namespace omnilivo::test {
+
+/// Two unit vectors spanning the plane orthogonal to unit n (columns).
+inline Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& n) {
+  const Eigen::Vector3d a =
+      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = n.cross(a).normalized();
+  B.col(1) = n.cross(B.col(0));
+  return B;
+}
+
+inline Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::Vector3d v(g(rng), g(rng), g(rng));
+  while (v.norm() < 1e-6) v = Eigen::Vector3d(g(rng), g(rng), g(rng));
+  return v.normalized();
+}
+
+/// A draw from N(0, cov) (cov symmetric positive definite).
+inline Eigen::Vector3d sampleGaussian(const Eigen::Matrix3d& cov, std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Matrix3d L = cov.llt().matrixL();
+  return L * Eigen::Vector3d(g(rng), g(rng), g(rng));
+}
+
+/// Points on a square patch (half-size `half`) of the plane through `center` with normal n, on a
+/// regular `side` x `side` grid, each with covariance sigma^2 I and no noise added.
+inline std::vector<PointWithCov> gridOnPlane(const Eigen::Vector3d& center,
+                                             const Eigen::Vector3d& n, double half, int side,
+                                             double sigma) {
+  const Eigen::Matrix<double, 3, 2> B = tangentBasis(n.normalized());
+  std::vector<PointWithCov> out;
+  for (int i = 0; i < side; ++i) {
+    for (int j = 0; j < side; ++j) {
+      const double u = side == 1 ? 0.0 : -half + 2.0 * half * i / (side - 1);
+      const double v = side == 1 ? 0.0 : -half + 2.0 * half * j / (side - 1);
+      PointWithCov p;
+      p.p_w = center + B * Eigen::Vector2d(u, v);
+      p.cov_w = sigma * sigma * Eigen::Matrix3d::Identity();
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+}  // namespace omnilivo::test
