@@ -7,6 +7,12 @@ omnilivo_glob_library(omnilivo_estimator estimator omnilivo_core omnilivo_lidar 
 # estimator/io: the only place that knows file formats.
 omnilivo_glob_library(omnilivo_io estimator/io omnilivo_estimator yaml-cpp opencv_imgcodecs)
 if(TARGET omnilivo_pcl_deps)
-  target_link_libraries(omnilivo_io INTERFACE omnilivo_pcl_deps)
+  # PUBLIC: estimator/io/map_io.cpp itself needs PCL's headers and OMNILIVO_HAVE_PCL.
+  get_target_property(_io_type omnilivo_io TYPE)
+  if(_io_type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(omnilivo_io INTERFACE omnilivo_pcl_deps)
+  else()
+    target_link_libraries(omnilivo_io PUBLIC omnilivo_pcl_deps)
+  endif()
 endif()
 omnilivo_glob_library(omnilivo_rosbag estimator/io/rosbag omnilivo_io omnilivo_rosbag_deps)

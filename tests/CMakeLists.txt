@@ -27,6 +27,8 @@ foreach(_dir ${_test_dirs})
     set(_libs omnilivo_lidar)
   elseif(_rel MATCHES "^vision")
     set(_libs omnilivo_vision)
+  elseif(_rel MATCHES "^estimator/pipeline")
+    set(_libs omnilivo_validation)  # pipeline tests also use io (map, config) and validation/ate
   elseif(_rel MATCHES "^estimator")
     set(_libs omnilivo_estimator)
   elseif(_rel MATCHES "^io/rosbag")
@@ -52,4 +54,8 @@ endforeach()
 # test_validation runs the `omnilivo` binary end to end: build it first.
 if(TARGET test_validation AND TARGET omnilivo)
   add_dependencies(test_validation omnilivo)
+endif()
+# test_estimator_pipeline runs `omnilivo run` end to end as well.
+if(TARGET test_estimator_pipeline AND TARGET omnilivo)
+  add_dependencies(test_estimator_pipeline omnilivo)
 endif()

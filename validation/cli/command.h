@@ -21,5 +21,6 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;  // bad input file, evaluation not possible, output not writable
 
 Command AddEvaluateCommand(CLI::App& parent);
+Command AddRunCommand(CLI::App& parent);
 
 }  // namespace omnilivo::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
 
     std::vector<omnilivo::cli::Command> commands;
     commands.push_back(omnilivo::cli::AddEvaluateCommand(app));
+    commands.push_back(omnilivo::cli::AddRunCommand(app));
     // simulate, run, suite: add their Add*Command here.
 
     try {

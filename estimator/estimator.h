@@ -1,0 +1,95 @@
+#pragma once
+// The Omni-LIVO estimator, LiDAR-inertial part (paper Alg. 1 lines 1-2 and the map update). It
+// only wires the modules, one packet (Eq. 1) at a time:
+//   IMU init (first static window) -> propagate to t_sync (x̂^-, P^-) -> undistort every point by
+//   its own time into B at t_sync (T_b_l applied) -> range gate + voxel downsampling -> iterated
+//   LiDAR update, point-to-plane Eq. (16) over the voxel map (ESIKF on rot + pos) -> insert the
+//   scan into the map (Eq. 14-15) -> prune the map -> NavState + covariance.
+// The first frame after initialisation builds the map (no update). Bad input never throws: a
+// packet that cannot be used is skipped with a counted outcome and a warning text (FrameResult);
+// the vision update (vision.enabled) is not part of this estimator yet and is ignored.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "estimator/core/imu_init.h"
+#include "estimator/core/imu_trajectory.h"
+#include "estimator/core/state.h"
+#include "estimator/estimator_config.h"
+#include "estimator/estimator_stats.h"
+#include "estimator/lidar/point_to_plane.h"
+#include "estimator/lidar/voxel_map.h"
+#include "estimator/measurement.h"
+#include "estimator/rig.h"
+
+namespace omnilivo {
+
+/// The estimator's answer for one packet.
+struct FrameResult {
+  FrameStats stats;
+  std::string warning;  // why the packet was skipped (empty for kUpdated / kMapInitialized)
+  /// Valid when hasPose(stats.outcome): the posterior state at t_sync and its covariance.
+  NavState state;
+  Eigen::MatrixXd covariance;
+  /// The downsampled scan as registered into the world (for the exported map), with intensity.
+  std::vector<Eigen::Vector3f> scan_w;
+  std::vector<float> scan_intensity;
+
+  bool hasPose() const { return omnilivo::hasPose(stats.outcome); }
+};
+
+class Estimator {
+ public:
+  /// `rig` gives T_b_l, the LiDAR range and the IMU noise densities (Kalibr names); the number
+  /// of cameras sizes the exposure blocks of the state.
+  Estimator(const EstimatorConfig& config, const RigCalib& rig);
+
+  /// One step of the pipeline; never throws.
+  FrameResult processPacket(const MeasurementPacket& packet);
+
+  bool initialized() const { return initialized_; }
+  const NavState& state() const { return x_; }
+  const Eigen::MatrixXd& covariance() const { return P_; }
+  const StateLayout& layout() const { return layout_; }
+  const VoxelMap& map() const { return map_; }
+  const EstimatorReport& report() const { return report_; }
+  const EstimatorConfig& config() const { return config_; }
+  /// Problems with the configuration found at construction (e.g. an invalid map config that
+  /// was replaced by the defaults); empty when none.
+  const std::string& configWarning() const { return config_warning_; }
+
+ private:
+  void runPipeline(const MeasurementPacket& packet, const std::vector<ImuSample>& imu,
+                   FrameResult& frame);
+  // Each returns false (and sets the frame's outcome and warning) when the packet is skipped.
+  bool initializeImu(const std::vector<ImuSample>& imu, FrameResult& frame);
+  bool propagate(const std::vector<ImuSample>& imu, int64_t t_sync_ns, FrameResult& frame,
+                 ImuTrajectory* trajectory);
+  bool prepareScan(const MeasurementPacket& packet, const ImuTrajectory& trajectory,
+                   FrameResult& frame, std::vector<ScanPoint>* scan, std::vector<float>* intensity);
+  bool updateWithScan(const std::vector<ScanPoint>& scan, FrameResult& frame);
+  void insertScan(const std::vector<ScanPoint>& scan, const std::vector<float>& intensity,
+                  FrameResult& frame);
+  void skip(FrameResult& frame, FrameOutcome outcome, std::string warning);
+
+  EstimatorConfig config_;
+  RigCalib rig_;
+  StateLayout layout_;
+  Eigen::Isometry3d T_b_l_;
+  double min_range_m_ = 0.0, max_range_m_ = 0.0;
+  std::string config_warning_;
+
+  ImuInitializer imu_init_;
+  bool initialized_ = false;  // the state exists (IMU initialised)
+  bool map_started_ = false;  // the first frame has built the map
+  NavState x_;
+  Eigen::MatrixXd P_;
+  VoxelMap map_;
+  EstimatorReport report_;
+  int64_t next_frame_ = 0;
+};
+
+}  // namespace omnilivo

@@ -1,0 +1,82 @@
+#pragma once
+// The estimator's configuration: one plain struct with defaults, composed of the module configs
+// (ARCHITECTURE.md, "Conventions"), handed to Estimator's constructor. estimator/io/
+// estimator_config_yaml.h fills it from a preset (estimator/config/*.yaml) and checks ranges.
+// The IMU noise densities and the extrinsics come from the rig calibration, not from here.
+
+#include <cstdint>
+
+#include "estimator/core/esikf.h"
+#include "estimator/core/imu_init.h"
+#include "estimator/core/imu_propagation.h"
+#include "estimator/core/imu_undistort.h"
+#include "estimator/lidar/point_covariance.h"
+#include "estimator/lidar/voxel_map_config.h"
+#include "estimator/packet_builder.h"
+
+namespace omnilivo {
+
+/// Scan preparation before the update: range gate, voxel downsampling (one point per voxel,
+/// the earliest in time), then a cap on the number of points (uniform stride).
+struct ScanPreprocessConfig {
+  double downsample_voxel_m = 0.3;  // edge of the downsampling grid; 0 keeps every point
+  int max_points = 4000;            // points used by the update after downsampling; 0 = no cap
+  int point_stride = 1;             // keep every n-th raw point before anything else (>= 1)
+  // Range gate in the LiDAR frame; the tighter of these and the rig's lidar range is used.
+  double min_range_m = 0.5;
+  double max_range_m = 200.0;
+};
+
+/// The LiDAR update (paper Alg. 1 line 2): point-to-plane residuals (Eq. 16) over the voxel map
+/// in an iterated ESIKF over the rot and pos blocks.
+struct LidarUpdateConfig {
+  PointNoiseConfig noise;  // range / bearing noise of one return (Yuan et al. 2022)
+  EsikfConfig esikf = DefaultLidarEsikf();
+  bool gate_with_pose_covariance = true;  // association uses point + pose covariance
+  int min_residuals = 20;                 // fewer matched points: the update is skipped (counted)
+
+  static EsikfConfig DefaultLidarEsikf() {
+    EsikfConfig c;
+    c.max_iterations = 5;  // FAST-LIO uses 4 for LiDAR; paper Alg. 1 allows 10
+    return c;
+  }
+};
+
+/// The map of scans as it is exported (PCD/PLY): the registered, downsampled scans, one point per
+/// cell of `voxel_m`, at most `max_points` (later points are counted, not stored).
+struct MapCloudConfig {
+  bool enabled = true;
+  double voxel_m = 0.2;
+  int max_points = 2'000'000;
+};
+
+/// Bad-input handling of the pipeline (ARCHITECTURE.md, "Errors").
+struct RobustnessConfig {
+  // A packet whose IMU leaves a hole longer than this (between samples, or between the state
+  // and the first sample / the last sample and the packet time) is skipped: the state is carried
+  // across it by holding the IMU reading and the velocity covariance is inflated.
+  int64_t max_imu_gap_ns = 50'000'000;
+  double gap_velocity_std_m_s = 1.0;  // added (in quadrature) to the velocity std after a gap
+};
+
+/// The vision update arrives with a later issue (paper Alg. 1 lines 3-16); LIO only for now.
+struct VisionConfig {
+  bool enabled = false;
+};
+
+struct EstimatorConfig {
+  // Packet building (Eq. 1-3) in front of the estimator (estimator_runner.h); num_cameras and
+  // the trigger source are set from the rig and vision.enabled (LIO only: LiDAR scan ends).
+  PacketBuilderConfig packets;
+  ImuInitConfig imu_init;
+  PropagationConfig propagation;  // noise densities are overwritten from the rig's ImuCalib
+  UndistortConfig undistort;
+  ScanPreprocessConfig preprocess;
+  LidarUpdateConfig lidar;
+  VoxelMapConfig map;
+  MapCloudConfig map_cloud;
+  RobustnessConfig robustness;
+  VisionConfig vision;
+};
+
+}  // namespace omnilivo

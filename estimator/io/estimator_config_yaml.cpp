@@ -1,0 +1,300 @@
+#include "estimator/io/estimator_config_yaml.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include "estimator/io/yaml_helpers.h"
+
+namespace omnilivo {
+namespace {
+
+using yaml_io::YamlErrors;
+using yaml_io::YamlMap;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+/// Allowed values of a number: [lo, hi] with either end open.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string text() const {
+    auto num = [](double v) {
+      return std::isinf(v) ? (v > 0 ? "inf" : "-inf") : yaml_io::FormatDouble(v);
+    };
+    return std::string(lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");
+  }
+};
+const Range kPositive{0.0, kInf, true, false};
+const Range kNonNegative{0.0, kInf, false, false};
+const Range kAny{};
+
+/// One optional mapping of the preset; every read keeps the default when the key is absent.
+class Section {
+ public:
+  Section(YamlMap* parent, const std::string& key, YamlErrors* errors)
+      : map_(NodeOrEmpty(parent, key), parent->Path(key), errors, parent->Mark(key)),
+        errors_(errors) {}
+  /// A nested section.
+  Section(Section* parent, const std::string& key, YamlErrors* errors)
+      : Section(&parent->map_, key, errors) {}
+
+  /// A section left out, or given with no value ("lidar:"), is an empty mapping.
+  static YAML::Node NodeOrEmpty(YamlMap* parent, const std::string& key) {
+    const YAML::Node n = parent->Child(key);
+    if (!n.IsDefined() || n.IsNull()) return YAML::Node(YAML::NodeType::Map);
+    return n;
+  }
+
+  // Every key of the section has been read once the reader goes out of scope.
+  ~Section() { map_.RejectUnknownKeys(); }
+
+  void Double(const std::string& key, double* v, const Range& range) {
+    if (!map_.Has(key)) {
+      map_.Child(key);
+      return;
+    }
+    const double d = map_.Double(key);
+    if (errors_->failed()) return;
+    if (!range.contains(d)) return map_.Fail(key, "must be in " + range.text());
+    *v = d;
+  }
+  void Int(const std::string& key, int* v, const Range& range) {
+    if (!map_.Has(key)) {
+      map_.Child(key);
+      return;
+    }
+    const int i = map_.Int(key);
+    if (errors_->failed()) return;
+    if (!range.contains(i)) return map_.Fail(key, "must be an integer in " + range.text());
+    *v = i;
+  }
+  /// A duration given in milliseconds (or seconds with scale 1e9), stored in nanoseconds.
+  void DurationNs(const std::string& key, int64_t* v, const Range& range, double ns_per_unit) {
+    double d = static_cast<double>(*v) / ns_per_unit;
+    const bool has = map_.Has(key);
+    Double(key, &d, range);
+    if (!has || errors_->failed()) return;
+    if (std::abs(d * ns_per_unit) > 9e18) return map_.Fail(key, "is too large");
+    *v = static_cast<int64_t>(std::llround(d * ns_per_unit));
+  }
+  void Bool(const std::string& key, bool* v) {
+    if (!map_.Has(key)) {
+      map_.Child(key);
+      return;
+    }
+    const YAML::Node n = map_.Child(key);
+    const std::string text = n.IsScalar() ? n.Scalar() : "";
+    if (text == "true" || text == "True" || text == "TRUE") {
+      *v = true;
+    } else if (text == "false" || text == "False" || text == "FALSE") {
+      *v = false;
+    } else {
+      map_.Fail(key, "expected true or false");
+    }
+  }
+  /// One of `names` (matched to `values` by position).
+  template <typename E>
+  void Enum(const std::string& key, E* v, const std::vector<std::pair<const char*, E>>& names) {
+    if (!map_.Has(key)) {
+      map_.Child(key);
+      return;
+    }
+    const std::string s = map_.String(key);
+    if (errors_->failed()) return;
+    std::string allowed;
+    for (const auto& [name, value] : names) {
+      if (s == name) {
+        *v = value;
+        return;
+      }
+      allowed += (allowed.empty() ? "" : " | ") + std::string(name);
+    }
+    map_.Fail(key, "expected one of " + allowed);
+  }
+  /// Reports a cross-field problem at `key`.
+  void Fail(const std::string& key, const std::string& problem) { map_.Fail(key, problem); }
+  bool has(const std::string& key) const { return map_.Has(key); }
+
+ private:
+  YamlMap map_;
+  YamlErrors* errors_;
+};
+
+constexpr double kMs = 1e6;  // ns per millisecond
+constexpr double kS = 1e9;   // ns per second
+
+void ReadPackets(YamlMap* top, YamlErrors* errors, PacketBuilderConfig* c) {
+  Section s(top, "packets", errors);
+  s.Enum<TriggerSource>("trigger_source", &c->trigger_source,
+                        {{"auto", TriggerSource::kAuto},
+                         {"cameras", TriggerSource::kCameras},
+                         {"lidar_scan_end", TriggerSource::kLidarScanEnd}});
+  s.DurationNs("sync_tolerance_ms", &c->sync_tolerance_ns, kNonNegative, kMs);
+  s.Int("min_images_per_trigger", &c->min_images_per_trigger, kNonNegative);
+  s.DurationNs("max_point_to_trigger_ms", &c->max_point_to_trigger_ns, kPositive, kMs);
+  s.DurationNs("imu_boundary_reach_ms", &c->imu_boundary_reach_ns, kNonNegative, kMs);
+  s.DurationNs("imu_gap_threshold_ms", &c->imu_gap_threshold_ns, kPositive, kMs);
+  s.DurationNs("max_stream_lag_ms", &c->max_stream_lag_ns, kAny, kMs);
+}
+
+void ReadImuInit(YamlMap* top, YamlErrors* errors, ImuInitConfig* c) {
+  Section s(top, "imu_init", errors);
+  s.Double("window_s", &c->window_s, kPositive);
+  s.Int("min_samples", &c->min_samples, Range{2, kInf});
+  s.Double("max_accel_norm_std", &c->max_accel_norm_std, kPositive);
+  s.Double("max_gyro_norm_std", &c->max_gyro_norm_std, kPositive);
+  s.Double("max_gyro_mean", &c->max_gyro_mean, kPositive);
+  s.Double("nominal_gravity", &c->nominal_gravity, Range{1.0, 20.0});
+  s.Double("max_gravity_deviation", &c->max_gravity_deviation, kPositive);
+  s.Enum<ImuInitFallback>("fallback", &c->fallback,
+                          {{"fail", ImuInitFallback::kFail},
+                           {"assume_level", ImuInitFallback::kAssumeLevel},
+                           {"wait_for_static", ImuInitFallback::kWaitForStatic}});
+  s.Double("wait_timeout_s", &c->wait_timeout_s, kPositive);
+  s.Bool("assume_level_after_timeout", &c->assume_level_after_timeout);
+  Section p(&s, "prior", errors);
+  ImuInitPrior& q = c->prior;
+  p.Double("roll_pitch_std_rad", &q.roll_pitch_std_rad, kPositive);
+  p.Double("yaw_std_rad", &q.yaw_std_rad, kPositive);
+  p.Double("pos_std_m", &q.pos_std_m, kPositive);
+  p.Double("vel_std_m_s", &q.vel_std_m_s, kPositive);
+  p.Double("gyro_bias_std", &q.gyro_bias_std, kPositive);
+  p.Double("accel_bias_std", &q.accel_bias_std, kPositive);
+  p.Double("gravity_std", &q.gravity_std, kPositive);
+  p.Double("tau_std", &q.tau_std, kPositive);
+  p.Double("fallback_roll_pitch_std_rad", &q.fallback_roll_pitch_std_rad, kPositive);
+}
+
+void ReadPropagation(YamlMap* top, YamlErrors* errors, PropagationConfig* c) {
+  Section s(top, "propagation", errors);
+  s.DurationNs("max_step_ms", &c->max_step_ns, kPositive, kMs);
+  s.DurationNs("gap_threshold_ms", &c->gap_threshold_ns, kPositive, kMs);
+  s.Double("tau_random_walk", &c->noise.tau_random_walk, kNonNegative);
+}
+
+void ReadUndistort(YamlMap* top, YamlErrors* errors, UndistortConfig* c) {
+  Section s(top, "undistort", errors);
+  s.DurationNs("max_extrapolation_ms", &c->max_extrapolation_ns, kNonNegative, kMs);
+}
+
+void ReadPreprocess(YamlMap* top, YamlErrors* errors, ScanPreprocessConfig* c) {
+  Section s(top, "preprocess", errors);
+  s.Double("downsample_voxel_m", &c->downsample_voxel_m, Range{0.0, 100.0});
+  s.Int("max_points", &c->max_points, kNonNegative);
+  s.Int("point_stride", &c->point_stride, Range{1, 1000});
+  s.Double("min_range_m", &c->min_range_m, kNonNegative);
+  s.Double("max_range_m", &c->max_range_m, kPositive);
+  if (!errors->failed() && !(c->min_range_m < c->max_range_m)) {
+    s.Fail(s.has("max_range_m") ? "max_range_m" : "min_range_m",
+           "min_range_m must be below max_range_m");
+  }
+}
+
+void ReadLidar(YamlMap* top, YamlErrors* errors, LidarUpdateConfig* c) {
+  Section s(top, "lidar", errors);
+  s.Double("sigma_range_m", &c->noise.sigma_range_m, kPositive);
+  double bearing_deg = c->noise.sigma_bearing_rad / kDegToRad;
+  const bool has_bearing = s.has("sigma_bearing_deg");
+  s.Double("sigma_bearing_deg", &bearing_deg, Range{0.0, 90.0, true, false});
+  if (has_bearing) c->noise.sigma_bearing_rad = bearing_deg * kDegToRad;
+  s.Int("max_iterations", &c->esikf.max_iterations, Range{1, 100});
+  s.Double("rot_threshold_deg", &c->esikf.rot_threshold_deg, kPositive);
+  s.Double("pos_threshold_mm", &c->esikf.pos_threshold_mm, kPositive);
+  s.Bool("gate_with_pose_covariance", &c->gate_with_pose_covariance);
+  s.Int("min_residuals", &c->min_residuals, Range{1, kInf});
+}
+
+void ReadMap(YamlMap* top, YamlErrors* errors, VoxelMapConfig* c) {
+  Section s(top, "map", errors);
+  s.Double("voxel_size_m", &c->voxel_size_m, kPositive);
+  s.Int("max_levels", &c->max_levels, Range{1, 8});
+  s.Int("min_points_to_fit", &c->min_points_to_fit, Range{3, kInf});
+  s.Double("planarity_threshold", &c->planarity_threshold, kPositive);
+  s.Int("max_points_per_node", &c->max_points_per_node, Range{3, kInf});
+  s.Int("refit_every", &c->refit_every, Range{1, kInf});
+  s.Double("prune_radius_m", &c->prune_radius_m, kPositive);
+  s.Double("sigma_gate", &c->sigma_gate, kPositive);
+  s.Double("plane_radius_factor", &c->plane_radius_factor, kPositive);
+  if (!errors->failed() && c->max_points_per_node < c->min_points_to_fit) {
+    s.Fail(s.has("max_points_per_node") ? "max_points_per_node" : "min_points_to_fit",
+           "max_points_per_node must be >= min_points_to_fit (" +
+               std::to_string(c->min_points_to_fit) + ")");
+  }
+}
+
+void ReadMapCloud(YamlMap* top, YamlErrors* errors, MapCloudConfig* c) {
+  Section s(top, "map_cloud", errors);
+  s.Bool("enabled", &c->enabled);
+  s.Double("voxel_m", &c->voxel_m, kNonNegative);
+  s.Int("max_points", &c->max_points, kNonNegative);
+}
+
+void ReadRobustness(YamlMap* top, YamlErrors* errors, RobustnessConfig* c) {
+  Section s(top, "robustness", errors);
+  s.DurationNs("max_imu_gap_ms", &c->max_imu_gap_ns, kPositive, kMs);
+  s.Double("gap_velocity_std_m_s", &c->gap_velocity_std_m_s, kNonNegative);
+}
+
+void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
+  Section s(top, "vision", errors);
+  s.Bool("enabled", &c->enabled);
+}
+
+}  // namespace
+
+Result<EstimatorConfig> ParseEstimatorConfig(const std::string& yaml_text,
+                                             const std::string& source_name,
+                                             const EstimatorConfig& base) {
+  try {
+    YAML::Node root;
+    try {
+      root = YAML::Load(yaml_text);
+    } catch (const YAML::ParserException& e) {
+      std::string where = source_name;
+      if (!e.mark.is_null()) {
+        where += ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1);
+      }
+      return Error{where + ": YAML syntax error: " + e.msg};
+    }
+    if (root.IsNull()) return base;  // empty file (or only comments): the defaults
+    YamlErrors errors(source_name);
+    EstimatorConfig c = base;
+    {
+      YamlMap top(root, "", &errors);
+      ReadPackets(&top, &errors, &c.packets);
+      ReadImuInit(&top, &errors, &c.imu_init);
+      ReadPropagation(&top, &errors, &c.propagation);
+      ReadUndistort(&top, &errors, &c.undistort);
+      ReadPreprocess(&top, &errors, &c.preprocess);
+      ReadLidar(&top, &errors, &c.lidar);
+      ReadMap(&top, &errors, &c.map);
+      ReadMapCloud(&top, &errors, &c.map_cloud);
+      ReadRobustness(&top, &errors, &c.robustness);
+      ReadVision(&top, &errors, &c.vision);
+      top.RejectUnknownKeys();
+    }
+    if (errors.failed()) return Error{errors.message()};
+    return c;
+  } catch (const std::exception& e) {  // yaml-cpp misuse or allocation failure: still no throw
+    return Error{source_name + ": cannot read the estimator config: " + e.what()};
+  }
+}
+
+Result<EstimatorConfig> LoadEstimatorConfig(const std::string& path, const EstimatorConfig& base) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path + ": cannot open the estimator config file"};
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return Error{path + ": read error"};
+  return ParseEstimatorConfig(text.str(), path, base);
+}
+
+}  // namespace omnilivo

@@ -1,0 +1,46 @@
+#pragma once
+// Estimator preset YAML -> omnilivo::EstimatorConfig (estimator/estimator_config.h). Every key is
+// optional (a missing key keeps the default, an empty file gives the defaults); unknown keys,
+// wrong types, NaN/inf and out-of-range values are errors naming the file, the line, the key
+// path and the value. Nothing throws. Presets: estimator/config/default.yaml, lio_*.yaml.
+//
+// Schema (durations in milliseconds or seconds as the key says; defaults in the struct):
+//   packets:    trigger_source (auto | cameras | lidar_scan_end), sync_tolerance_ms,
+//               min_images_per_trigger, max_point_to_trigger_ms, imu_boundary_reach_ms,
+//               imu_gap_threshold_ms, max_stream_lag_ms (<= 0 disables)
+//   imu_init:   window_s, min_samples, max_accel_norm_std, max_gyro_norm_std, max_gyro_mean,
+//               nominal_gravity, max_gravity_deviation,
+//               fallback (fail | assume_level | wait_for_static), wait_timeout_s,
+//               assume_level_after_timeout,
+//               prior: {roll_pitch_std_rad, yaw_std_rad, pos_std_m, vel_std_m_s, gyro_bias_std,
+//                       accel_bias_std, gravity_std, tau_std, fallback_roll_pitch_std_rad}
+//   propagation: max_step_ms, gap_threshold_ms, tau_random_walk
+//   undistort:  max_extrapolation_ms
+//   preprocess: downsample_voxel_m, max_points, point_stride, min_range_m, max_range_m
+//   lidar:      sigma_range_m, sigma_bearing_deg, max_iterations, rot_threshold_deg,
+//               pos_threshold_mm, gate_with_pose_covariance, min_residuals
+//   map:        voxel_size_m, max_levels, min_points_to_fit, planarity_threshold,
+//               max_points_per_node, refit_every, prune_radius_m, sigma_gate,
+//               plane_radius_factor
+//   map_cloud:  enabled, voxel_m, max_points
+//   robustness: max_imu_gap_ms, gap_velocity_std_m_s
+//   vision:     enabled
+// Booleans are true / false.
+
+#include <string>
+
+#include "estimator/core/status.h"
+#include "estimator/estimator_config.h"
+
+namespace omnilivo {
+
+/// Reads a preset file on top of `base` (the built-in defaults unless given).
+Result<EstimatorConfig> LoadEstimatorConfig(const std::string& path,
+                                            const EstimatorConfig& base = {});
+
+/// Same, from YAML text; `source_name` stands for the file name in error messages.
+Result<EstimatorConfig> ParseEstimatorConfig(const std::string& yaml_text,
+                                             const std::string& source_name,
+                                             const EstimatorConfig& base = {});
+
+}  // namespace omnilivo

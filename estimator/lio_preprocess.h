@@ -1,0 +1,27 @@
+#pragma once
+// Scan preparation for the LiDAR update (pure functions): the range gate on raw points, and the
+// voxel-grid downsampling of the undistorted scan in the body frame (one point per voxel, the
+// first one in scan order, so the result is deterministic and keeps the input order), followed
+// by a cap on the number of points (uniform stride).
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "estimator/measurement.h"
+
+namespace omnilivo {
+
+/// Indices of the points with finite coordinates and min_range <= |p_l| <= max_range, taking
+/// every `stride`-th point of the input (stride >= 1).
+std::vector<int> selectValidPoints(const std::vector<TimedPoint>& points, double min_range_m,
+                                   double max_range_m, int stride);
+
+/// Indices into p (kept in input order) of the first point of every occupied voxel of edge
+/// voxel_m (voxel_m <= 0: every index); then, if more than max_points (> 0) remain, every k-th
+/// of them so that at most max_points are left.
+std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double voxel_m,
+                                 int max_points);
+
+}  // namespace omnilivo

@@ -1,0 +1,34 @@
+#pragma once
+// The LiDAR update of one frame (paper Alg. 1 line 2): every scan point is associated with the
+// most likely plane of the voxel map at the current linearisation point and contributes the
+// point-to-plane residual of Eq. (16) with its variance (Yuan et al. 2022, Eq. 12) to an iterated
+// ESIKF over the rot and pos blocks of the state (esikf.h). Association is redone at every
+// iteration, and gated with the prior's pose covariance when the config asks for it.
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "estimator/core/esikf.h"
+#include "estimator/core/state.h"
+#include "estimator/estimator_config.h"
+#include "estimator/lidar/point_to_plane.h"
+#include "estimator/lidar/voxel_map.h"
+
+namespace omnilivo {
+
+struct LidarUpdateResult {
+  EsikfReport esikf;
+  int residuals = 0;                 // matched points at the last linearisation
+  double residual_mean_m = 0.0;      // mean |r| there
+  double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
+  bool too_few_residuals = false;    // the first association found < min_residuals planes
+};
+
+/// Updates (x, P) in place with the scan (points in L, undistorted to the state's time).
+LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
+                              const VoxelMap& map, const std::vector<ScanPoint>& scan,
+                              const Eigen::Isometry3d& T_b_l, const LidarUpdateConfig& config);
+
+}  // namespace omnilivo

@@ -1,0 +1,105 @@
+// estimator/io/estimator_config_yaml: presets load, every key is optional, errors name file,
+// line, key and value.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "estimator/io/estimator_config_yaml.h"
+
+namespace omnilivo {
+namespace {
+
+const std::string kConfigDir = std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/";
+
+TEST(EstimatorConfigYaml, PresetsLoad) {
+  for (const char* name : {"default.yaml", "lio_mid360.yaml"}) {
+    const auto c = LoadEstimatorConfig(kConfigDir + name);
+    ASSERT_TRUE(c.ok()) << c.error();
+    EXPECT_FALSE(c->vision.enabled) << name;
+  }
+  const auto mid360 = LoadEstimatorConfig(kConfigDir + "lio_mid360.yaml");
+  ASSERT_TRUE(mid360.ok());
+  EXPECT_EQ(mid360->packets.trigger_source, TriggerSource::kLidarScanEnd);
+  EXPECT_DOUBLE_EQ(mid360->preprocess.downsample_voxel_m, 0.5);
+  EXPECT_DOUBLE_EQ(mid360->map.planarity_threshold, 0.01);
+  EXPECT_TRUE(mid360->imu_init.assume_level_after_timeout);
+}
+
+TEST(EstimatorConfigYaml, EmptyTextGivesTheDefaults) {
+  const EstimatorConfig defaults;
+  for (const char* text : {"", "# only a comment\n", "{}"}) {
+    const auto c = ParseEstimatorConfig(text, "empty.yaml");
+    ASSERT_TRUE(c.ok()) << c.error();
+    EXPECT_EQ(c->preprocess.max_points, defaults.preprocess.max_points);
+    EXPECT_EQ(c->robustness.max_imu_gap_ns, defaults.robustness.max_imu_gap_ns);
+    EXPECT_EQ(c->lidar.esikf.max_iterations, defaults.lidar.esikf.max_iterations);
+  }
+}
+
+TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
+  const auto c = ParseEstimatorConfig(
+      "packets: {trigger_source: cameras, max_point_to_trigger_ms: 50.5}\n"
+      "imu_init:\n  fallback: assume_level\n  prior: {vel_std_m_s: 0.2}\n"
+      "lidar:\n  sigma_bearing_deg: 0.2\n  max_iterations: 7\n  gate_with_pose_covariance: false\n"
+      "robustness: {max_imu_gap_ms: 30}\n"
+      "map: {voxel_size_m: 1.0, max_levels: 2}\n"
+      "map_cloud: {enabled: false}\n"
+      "vision: {enabled: true}\n"
+      "undistort:\n",
+      "x.yaml");
+  ASSERT_TRUE(c.ok()) << c.error();
+  EXPECT_EQ(c->packets.trigger_source, TriggerSource::kCameras);
+  EXPECT_EQ(c->packets.max_point_to_trigger_ns, 50'500'000);
+  EXPECT_EQ(c->imu_init.fallback, ImuInitFallback::kAssumeLevel);
+  EXPECT_DOUBLE_EQ(c->imu_init.prior.vel_std_m_s, 0.2);
+  EXPECT_NEAR(c->lidar.noise.sigma_bearing_rad, 0.2 * 3.14159265358979 / 180.0, 1e-12);
+  EXPECT_EQ(c->lidar.esikf.max_iterations, 7);
+  EXPECT_FALSE(c->lidar.gate_with_pose_covariance);
+  EXPECT_EQ(c->robustness.max_imu_gap_ns, 30'000'000);
+  EXPECT_DOUBLE_EQ(c->map.voxel_size_m, 1.0);
+  EXPECT_EQ(c->map.max_levels, 2);
+  EXPECT_FALSE(c->map_cloud.enabled);
+  EXPECT_TRUE(c->vision.enabled);
+}
+
+struct BadCase {
+  const char* text;
+  const char* expect[3];  // substrings of the error
+};
+
+TEST(EstimatorConfigYaml, ErrorsNameFileLineKeyAndValue) {
+  const BadCase cases[] = {
+      {"lidar:\n  sigma_range_m: -1\n", {"bad.yaml:2", "lidar.sigma_range_m", "-1"}},
+      {"lidar:\n  sigma_rnage_m: 0.1\n", {"bad.yaml:2", "lidar.sigma_rnage_m", "unknown key"}},
+      {"lidarr: {}\n", {"bad.yaml:1", "lidarr", "unknown key"}},
+      {"map:\n  max_levels: 2.5\n", {"bad.yaml:2", "map.max_levels", "2.5"}},
+      {"map: {min_points_to_fit: 10, max_points_per_node: 5}\n",
+       {"bad.yaml:1", "map.max_points_per_node", "min_points_to_fit"}},
+      {"preprocess: {min_range_m: 5, max_range_m: 2}\n", {"bad.yaml", "max_range_m", "2"}},
+      {"imu_init:\n  fallback: maybe\n", {"bad.yaml:2", "imu_init.fallback", "maybe"}},
+      {"imu_init:\n  prior:\n    pos_std_m: .nan\n",
+       {"bad.yaml:3", "imu_init.prior.pos_std_m", "finite"}},
+      {"vision: {enabled: yes please}\n", {"bad.yaml:1", "vision.enabled", "yes please"}},
+      {"lidar: 5\n", {"bad.yaml:1", "lidar", "mapping"}},
+      {"robustness: {max_imu_gap_ms: 0}\n", {"bad.yaml", "robustness.max_imu_gap_ms", "0"}},
+      {"lidar: [1, 2\n", {"bad.yaml:", "syntax", ""}},
+      {"map: {voxel_size_m: 1}\nmap: {voxel_size_m: 2}\n", {"bad.yaml", "map", "twice"}},
+  };
+  for (const BadCase& c : cases) {
+    const auto r = ParseEstimatorConfig(c.text, "bad.yaml");
+    ASSERT_FALSE(r.ok()) << c.text;
+    for (const char* e : c.expect) {
+      EXPECT_NE(r.error().find(e), std::string::npos) << "'" << e << "' not in: " << r.error();
+    }
+  }
+}
+
+TEST(EstimatorConfigYaml, MissingFileIsAnError) {
+  const auto r = LoadEstimatorConfig("/nonexistent/preset.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("/nonexistent/preset.yaml"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace omnilivo

@@ -1,0 +1,285 @@
+// `omnilivo run BAG --calib CALIB.yaml [--config PRESET.yaml] [--vision on|off] -o DIR`: the
+// estimator on a ROS1 bag. Streams the bag's IMU and LiDAR messages (topics from the
+// calibration) through the packet builder into the Estimator (estimator/estimator_runner.h) and
+// writes DIR/trajectory.tum (flushed per pose), DIR/frames.csv (flushed per row), DIR/map.pcd and
+// DIR/map.ply at the end; a progress line on the terminal, then a summary with the skip counts
+// and the per-frame times.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "estimator/estimator_runner.h"
+#include "estimator/frame_log.h"
+#include "estimator/io/calibration_yaml.h"
+#include "estimator/io/csv.h"
+#include "estimator/io/estimator_config_yaml.h"
+#include "estimator/io/map_io.h"
+#include "estimator/io/rosbag/bag_reader.h"
+#include "estimator/io/tum.h"
+#include "validation/cli/command.h"
+
+namespace omnilivo::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct RunArgs {
+  std::string bag_path;
+  std::string calib_path;
+  std::string config_path;
+  std::string vision;  // "", "on", "off"
+  std::string out_dir;
+  int max_warnings = 5;  // per kind of skip
+  bool quiet = false;
+};
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "omnilivo run: error: %s\n", message.c_str());
+  return kExitFailure;
+}
+
+CsvCell ToCell(const FrameLogValue& v) {
+  if (const auto* i = std::get_if<int64_t>(&v)) return CsvCell(static_cast<long long>(*i));
+  if (const auto* d = std::get_if<double>(&v)) return CsvCell(*d);
+  return CsvCell(std::get<std::string>(v));
+}
+
+/// "\r frames 120  t 12.0/60.0 s  20.1 fps  ETA 48 s" on stderr, at most a few times a second.
+class Progress {
+ public:
+  Progress(int64_t begin_ns, int64_t end_ns, bool enabled)
+      : begin_ns_(begin_ns), end_ns_(end_ns), enabled_(enabled), start_(Clock::now()) {}
+
+  void update(int64_t frames, int64_t t_ns, bool force = false) {
+    if (!enabled_) return;
+    const Clock::time_point now = Clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    const double done_s = std::max(0.0, static_cast<double>(t_ns - begin_ns_) * 1e-9);
+    const double total_s = std::max(0.0, static_cast<double>(end_ns_ - begin_ns_) * 1e-9);
+    const double rate = wall > 0.0 ? static_cast<double>(frames) / wall : 0.0;
+    char eta[32] = "?";
+    if (done_s > 0.0 && wall > 0.0) {
+      std::snprintf(eta, sizeof(eta), "%.0f s", (total_s - done_s) / done_s * wall);
+    }
+    std::fprintf(stderr, "\r  frames %lld  t %.1f/%.1f s  %.1f fps  ETA %s   ",
+                 static_cast<long long>(frames), done_s, total_s, rate, eta);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void finish() {
+    if (enabled_ && shown_) std::fprintf(stderr, "\n");
+    shown_ = false;
+  }
+  /// Ends the progress line before other output.
+  void interrupt() { finish(); }
+
+ private:
+  int64_t begin_ns_, end_ns_;
+  bool enabled_;
+  Clock::time_point start_, last_;
+  bool shown_ = false;
+};
+
+void PrintPacketReport(const PacketReport& r) {
+  auto line = [](const char* label, int64_t v) {
+    if (v != 0) std::printf("  %-28s %lld\n", label, static_cast<long long>(v));
+  };
+  std::printf("packets (Eq. 1-3)\n");
+  line("packets", r.packets);
+  line("points in", r.points_in);
+  line("points assigned", r.points_assigned);
+  for (int i = 0; i < kNumPointDropReasons; ++i) {
+    const std::string label =
+        std::string("points dropped: ") + toString(static_cast<PointDropReason>(i));
+    line(label.c_str(), r.points_dropped[static_cast<size_t>(i)]);
+  }
+  line("scans backwards (skipped)", r.scans_backwards);
+  line("scans late (skipped)", r.scans_late_arrival);
+  line("imu backwards (skipped)", r.imu_backwards);
+  line("imu non-finite (skipped)", r.imu_non_finite);
+  line("imu late (skipped)", r.imu_late_arrival);
+  line("imu gaps", static_cast<int64_t>(r.imu_gaps.size()));
+  line("packets with imu incomplete", r.packets_imu_incomplete);
+  line("images ignored", r.images_ignored);
+  line("triggers non-monotonic", r.triggers_non_monotonic);
+}
+
+int RunRun(const RunArgs& args) {
+  const auto rig = LoadRigCalib(args.calib_path);
+  if (!rig) return Fail(rig.error());
+  EstimatorConfig config;
+  if (!args.config_path.empty()) {
+    auto loaded = LoadEstimatorConfig(args.config_path);
+    if (!loaded) return Fail(loaded.error());
+    config = *loaded;
+  }
+  if (!args.vision.empty()) config.vision.enabled = args.vision == "on";
+  if (config.vision.enabled) {
+    return Fail(
+        "the vision update is not available yet (LiDAR-inertial only): use --vision off or set "
+        "vision.enabled: false in the preset");
+  }
+
+  std::error_code ec;
+  std::filesystem::create_directories(args.out_dir, ec);
+  if (ec || !std::filesystem::is_directory(args.out_dir)) {
+    return Fail(args.out_dir + ": cannot create the output directory" +
+                (ec ? " (" + ec.message() + ")" : ""));
+  }
+  const std::string dir = args.out_dir + "/";
+
+  auto reader = BagReader::Open(args.bag_path);
+  if (!reader) return Fail(reader.error());
+  BagReadOptions read_options;  // vision off: IMU and LiDAR only, no image decoding
+  read_options.topics = {rig->imu.topic, rig->lidar.topic};
+  if (rig->imu.topic == rig->lidar.topic) read_options.topics.pop_back();
+  auto stream = reader->Read(read_options);
+  if (!stream) return Fail(reader->path() + ": " + stream.error());
+
+  auto tum = TumWriter::Open(dir + "trajectory.tum");
+  if (!tum) return Fail(tum.error());
+  auto csv = CsvWriter::Open(dir + "frames.csv", frameLogHeader());
+  if (!csv) return Fail(csv.error());
+
+  std::printf(
+      "omnilivo run\n  bag          %s  (%.1f s)\n  calibration  %s\n  preset       %s\n"
+      "  output       %s\n  mode         LiDAR-inertial (vision off)\n",
+      args.bag_path.c_str(), (reader->end_ns() - reader->begin_ns()) * 1e-9,
+      args.calib_path.c_str(),
+      args.config_path.empty() ? "(built-in defaults)" : args.config_path.c_str(),
+      args.out_dir.c_str());
+  std::fflush(stdout);
+
+  Progress progress(reader->begin_ns(), reader->end_ns(), !args.quiet);
+  const StateLayout layout(static_cast<int>(rig->cameras.size()));
+  std::map<FrameOutcome, int64_t> warned;
+  std::string write_error;
+  int64_t frames = 0;
+
+  const MeasurementSource source = [&](SensorMeasurement& m) {
+    std::optional<BagMessage> msg = stream->Next();
+    if (!msg) return false;
+    m = std::move(msg->measurement);
+    return true;
+  };
+  const FrameCallback on_frame = [&](const FrameResult& frame) {
+    ++frames;
+    if (!frame.warning.empty() && warned[frame.stats.outcome]++ < args.max_warnings) {
+      progress.interrupt();
+      std::fprintf(stderr, "  warning: frame %lld skipped (%s): %s\n",
+                   static_cast<long long>(frame.stats.frame), toString(frame.stats.outcome),
+                   frame.warning.c_str());
+    }
+    std::vector<CsvCell> row;
+    for (const FrameLogValue& v : frameLogRow(frame, layout)) row.push_back(ToCell(v));
+    Status s = csv->WriteRow(row);
+    if (s.ok() && frame.hasPose()) {
+      StampedPose pose;
+      pose.t_ns = frame.state.t_ns;
+      pose.T_w_b.linear() = frame.state.R_w_b;
+      pose.T_w_b.translation() = frame.state.p_w;
+      s = tum->Append(pose);
+    }
+    if (!s.ok()) {
+      write_error = s.error();
+      return false;
+    }
+    progress.update(frames, frame.stats.t_ns);
+    return true;
+  };
+
+  RunOptions run_options;
+  run_options.keep_trajectory = false;  // written as it goes
+  const Clock::time_point t_start = Clock::now();
+  const RunSummary summary = runEstimator(source, *rig, config, on_frame, run_options);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  progress.update(frames, reader->end_ns(), /*force=*/true);
+  progress.finish();
+  if (!summary.config_warning.empty()) {
+    std::fprintf(stderr, "  warning: %s\n", summary.config_warning.c_str());
+  }
+
+  // The map at the end (also after a read error: what was estimated so far stays usable).
+  MapCloud map;
+  map.p_w = summary.map_cloud.points();
+  map.intensity = summary.map_cloud.intensities();
+  const Status pcd = WriteMapPcd(dir + "map.pcd", map);
+  const Status ply = WriteMapPly(dir + "map.ply", map);
+  const Status tum_closed = tum->Close();
+  const Status csv_closed = csv->Close();
+
+  std::printf("\nsummary (%.1f s wall, %lld measurements)\n", wall_s,
+              static_cast<long long>(summary.measurements));
+  std::printf("frames\n%s", formatReport(summary.estimator).c_str());
+  for (const auto& [outcome, n] : warned) {
+    if (n > args.max_warnings) {
+      std::printf("  (%lld more '%s' warnings not shown)\n",
+                  static_cast<long long>(n - args.max_warnings), toString(outcome));
+    }
+  }
+  PrintPacketReport(summary.packets);
+  const BagReadStats& bag_stats = stream->stats();
+  std::printf("bag\n  %-28s %llu\n", "messages decoded",
+              static_cast<unsigned long long>(bag_stats.decoded()));
+  if (bag_stats.skipped_malformed()) {
+    std::printf("  %-28s %llu\n", "messages malformed (skipped)",
+                static_cast<unsigned long long>(bag_stats.skipped_malformed()));
+  }
+  std::printf("time per frame (frames with a pose)\n");
+  std::printf("  %-28s mean %.2f ms  p95 %.2f ms  (n=%zu)\n", "whole frame",
+              RunSummary::mean(summary.frame_ms), RunSummary::percentile(summary.frame_ms, 0.95),
+              summary.frame_ms.size());
+  std::printf("  %-28s mean %.2f ms  p95 %.2f ms\n", "LiDAR update",
+              RunSummary::mean(summary.update_ms), RunSummary::percentile(summary.update_ms, 0.95));
+  std::printf("outputs\n  %strajectory.tum (%zu poses)\n  %sframes.csv\n", dir.c_str(),
+              tum->lines_written(), dir.c_str());
+  if (pcd.ok()) std::printf("  %smap.pcd (%zu points)\n", dir.c_str(), map.size());
+  if (ply.ok()) std::printf("  %smap.ply\n", dir.c_str());
+
+  int code = kExitOk;
+  for (const Status* s : {&pcd, &ply, &tum_closed, &csv_closed}) {
+    if (!s->ok()) code = Fail(s->error());
+  }
+  if (!write_error.empty()) code = Fail(write_error + " (run stopped)");
+  if (stream->failed()) code = Fail(args.bag_path + ": " + stream->error() + " (run stopped)");
+  if (summary.estimator.poses() == 0) {
+    code = Fail("no pose was estimated" + (summary.estimator.imu_init_message.empty()
+                                               ? std::string()
+                                               : ": " + summary.estimator.imu_init_message));
+  }
+  return code;
+}
+
+}  // namespace
+
+Command AddRunCommand(CLI::App& parent) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* app = parent.add_subcommand(
+      "run", "run the estimator on a ROS1 bag: trajectory.tum, frames.csv, map.pcd/.ply");
+  app->add_option("bag", args->bag_path, "ROS1 bag with IMU and LiDAR topics")->required();
+  app->add_option("--calib", args->calib_path, "rig calibration YAML (topics, extrinsics, IMU)")
+      ->required();
+  app->add_option("--config", args->config_path,
+                  "estimator preset YAML (estimator/config/*.yaml); default: built-in defaults");
+  app->add_option("--vision", args->vision, "vision update on|off (default: the preset's)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app->add_option("-o,--output", args->out_dir, "output directory (created if missing)")
+      ->required();
+  app->add_option("--max-warnings", args->max_warnings, "warnings shown per kind of skip")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_flag("-q,--quiet", args->quiet, "no progress line");
+  return Command{app, [args] { return RunRun(*args); }};
+}
+
+}  // namespace omnilivo::cli
