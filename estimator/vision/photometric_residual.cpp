@@ -1,0 +1,216 @@
+#include "estimator/vision/photometric_residual.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "estimator/vision/interpolation.h"
+#include "estimator/vision/photometric_residual_warp.h"
+
+namespace omnilivo {
+
+const char* toString(ResidualStatus status) {
+  switch (status) {
+    case ResidualStatus::kOk:
+      return "ok";
+    case ResidualStatus::kInvalidInput:
+      return "invalid input";
+    case ResidualStatus::kBehindCurrent:
+      return "behind the current camera";
+    case ResidualStatus::kOutsideCurrent:
+      return "outside the current image";
+    case ResidualStatus::kReferenceInvalid:
+      return "not visible in the reference camera";
+    case ResidualStatus::kDegenerateWarp:
+      return "degenerate warp";
+    case ResidualStatus::kReferenceOutside:
+      return "warped patch outside the reference image";
+  }
+  return "?";
+}
+
+ReferenceView makeReferenceView(const VisualObservation& obs, const CameraModel& camera) {
+  ReferenceView ref;
+  ref.cam_id = obs.cam_id;
+  ref.camera = &camera;
+  ref.image = obs.image.get();
+  ref.T_c_w = obs.T_c_w;
+  ref.tau = obs.tau;
+  return ref;
+}
+
+namespace {
+
+bool validInputs(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w, const ReferenceView& ref,
+                 const CurrentView& cur, const NavState& x, const ResidualOptions& o) {
+  const int L = o.level;
+  return ref.camera != nullptr && cur.camera != nullptr && ref.image != nullptr &&
+         cur.image != nullptr && L >= 0 && L < ref.image->numLevels() &&
+         L < cur.image->numLevels() && o.patch_size >= 1 && p_w.allFinite() && n_w.allFinite() &&
+         n_w.norm() > 1e-9 && ref.T_c_w.matrix().allFinite() && cur.T_b_c.matrix().allFinite() &&
+         x.R_w_b.allFinite() && x.p_w.allFinite() && std::isfinite(ref.tau) && cur.cam_id >= 0 &&
+         cur.cam_id < static_cast<int>(x.tau.size()) && std::isfinite(x.tau[cur.cam_id]) &&
+         std::isfinite(o.border);
+}
+
+bool referenceTauFromState(ResidualKind kind, ResidualOptions::ReferenceTau rule) {
+  switch (rule) {
+    case ResidualOptions::ReferenceTau::kStored:
+      return false;
+    case ResidualOptions::ReferenceTau::kState:
+      return true;
+    case ResidualOptions::ReferenceTau::kByKind:
+      break;
+  }
+  return kind == ResidualKind::kCrossView;
+}
+
+void resizeRows(int n, int tau_cols, PhotometricRows* rows) {
+  rows->r.resize(n);
+  rows->J_rot.resize(n, 3);
+  rows->J_pos.resize(n, 3);
+  rows->J_tau.setZero(n, tau_cols);
+  rows->current.resize(n);
+  rows->reference.resize(n);
+  rows->current_uv.resize(n);
+  rows->reference_uv.resize(n);
+}
+
+void clearRows(PhotometricRows* rows) {
+  resizeRows(0, 0, rows);
+  rows->tau_cams.clear();
+}
+
+}  // namespace
+
+ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w,
+                                   const Eigen::Vector3d& n_w, const ReferenceView& ref,
+                                   const CurrentView& cur, const NavState& x,
+                                   const ResidualOptions& options, PhotometricRows* rows) {
+  clearRows(rows);
+  rows->kind = kind;
+  rows->cam_cur = cur.cam_id;
+  rows->cam_ref = ref.cam_id;
+  rows->level = options.level;
+  if (!validInputs(p_w, n_w, ref, cur, x, options)) return ResidualStatus::kInvalidInput;
+  if ((kind == ResidualKind::kIntraCamera) != (ref.cam_id == cur.cam_id)) {
+    return ResidualStatus::kInvalidInput;
+  }
+  const bool ref_tau_in_state = referenceTauFromState(kind, options.reference_tau);
+  if (ref_tau_in_state && (ref.cam_id < 0 || ref.cam_id >= static_cast<int>(x.tau.size()) ||
+                           !std::isfinite(x.tau[ref.cam_id]))) {
+    return ResidualStatus::kInvalidInput;
+  }
+  const int L = options.level;
+  const double scale = std::ldexp(1.0, -L);  // level-0 -> level-L pixels
+
+  // Current side: c_k = pi_j(T_cj_w p) / 2^L + o_k.
+  const CurrentCameraPose pose = currentCameraPose(x, cur.T_b_c, p_w);
+  Eigen::Vector2d uv_j;
+  Eigen::Matrix<double, 2, 3> J_uv_pc;
+  const ProjectionStatus status_j = cur.camera->project(pose.p_c, &uv_j, &J_uv_pc);
+  if (status_j == ProjectionStatus::kBehind) return ResidualStatus::kBehindCurrent;
+  if (status_j != ProjectionStatus::kOk) return ResidualStatus::kOutsideCurrent;
+  const cv::Mat& img_j = cur.image->levels[L];
+  const int n_side = options.patch_size, half = n_side / 2;
+  {
+    const Eigen::Vector2d c = uv_j * scale;
+    const double lo = -half, hi = n_side - 1 - half;
+    if (!(c.x() + lo >= options.border && c.y() + lo >= options.border &&
+          c.x() + hi <= img_j.cols - 1 - options.border &&
+          c.y() + hi <= img_j.rows - 1 - options.border)) {
+      return ResidualStatus::kOutsideCurrent;
+    }
+  }
+
+  // Reference side: W_k = I'_i(q_k), q_k = uv_i / 2^L + B o_k.
+  ReferenceWarp warp;
+  const ResidualStatus warp_status = computeReferenceWarp(
+      p_w, n_w.normalized(), ref, *cur.camera, pose, L, options.reference_jacobian, &warp);
+  if (warp_status != ResidualStatus::kOk) return warp_status;
+  const cv::Mat& img_i = ref.image->levels[L];
+
+  const double tau_cur = x.tau[cur.cam_id];
+  const double tau_ref = ref_tau_in_state ? x.tau[ref.cam_id] : ref.tau;
+  rows->tau_cur = tau_cur;
+  rows->tau_ref = tau_ref;
+  rows->tau_cams.push_back(cur.cam_id);
+  const bool separate_ref_column = ref_tau_in_state && ref.cam_id != cur.cam_id;
+  if (separate_ref_column) rows->tau_cams.push_back(ref.cam_id);
+  const int ref_col = ref_tau_in_state ? (separate_ref_column ? 1 : 0) : -1;
+  const int n = n_side * n_side;
+  resizeRows(n, static_cast<int>(rows->tau_cams.size()), rows);
+
+  // Signs: Eq. (9) r = tau_c I_c - tau_ref W; Eq. (10) r = tau_i W - tau_j I_j.
+  const double s_cur = kind == ResidualKind::kIntraCamera ? 1.0 : -1.0;
+  const double s_ref = -s_cur;
+  const Eigen::Matrix<double, 2, 6> J_uv_x = scale * J_uv_pc * pose.J_pc_x;  // level-L pixels
+  const Eigen::Vector2d c0 = uv_j * scale, q0 = warp.uv_i * scale;
+  for (int y = 0; y < n_side; ++y) {
+    for (int xk = 0; xk < n_side; ++xk) {
+      const int k = y * n_side + xk;
+      const Eigen::Vector2d o(xk - half, y - half);
+      const Eigen::Vector2d c_k = c0 + o;
+      const Eigen::Vector2d q_k = q0 + warp.B * o;
+      double I_cur, I_ref;
+      Eigen::RowVector2d g_cur, g_ref;
+      if (!interpolateBilinear(img_j, c_k, &I_cur, &g_cur)) {
+        clearRows(rows);
+        return ResidualStatus::kOutsideCurrent;
+      }
+      if (!interpolateBilinear(img_i, q_k, &I_ref, &g_ref)) {
+        clearRows(rows);
+        return ResidualStatus::kReferenceOutside;
+      }
+      rows->current(k) = I_cur;
+      rows->reference(k) = I_ref;
+      rows->current_uv[k] = c_k;
+      rows->reference_uv[k] = q_k;
+      rows->r(k) = s_cur * tau_cur * I_cur + s_ref * tau_ref * I_ref;
+      Eigen::Matrix<double, 1, 6> J = (s_cur * tau_cur) * g_cur * J_uv_x;
+      if (options.reference_jacobian) {
+        Eigen::Matrix<double, 2, 6> dq_dx;
+        for (int m = 0; m < 6; ++m) dq_dx.col(m) = warp.dB_dx[m] * o;
+        J += (s_ref * tau_ref) * g_ref * dq_dx;
+      }
+      rows->J_rot.row(k) = J.leftCols<3>();
+      rows->J_pos.row(k) = J.rightCols<3>();
+      rows->J_tau(k, 0) = s_cur * I_cur;
+      if (ref_col >= 0) rows->J_tau(k, ref_col) += s_ref * I_ref;
+    }
+  }
+  return ResidualStatus::kOk;
+}
+
+ResidualStatus intraCameraResidual(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w,
+                                   const ReferenceView& ref, const CurrentView& cur,
+                                   const NavState& x, const ResidualOptions& options,
+                                   PhotometricRows* rows) {
+  return photometricResidual(ResidualKind::kIntraCamera, p_w, n_w, ref, cur, x, options, rows);
+}
+
+ResidualStatus crossViewResidual(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w,
+                                 const ReferenceView& ref, const CurrentView& cur,
+                                 const NavState& x, const ResidualOptions& options,
+                                 PhotometricRows* rows) {
+  return photometricResidual(ResidualKind::kCrossView, p_w, n_w, ref, cur, x, options, rows);
+}
+
+std::vector<StateBlock> photometricBlocks(const StateLayout& layout) {
+  std::vector<StateBlock> blocks{layout.rot(), layout.pos()};
+  for (int c = 0; c < layout.numCameras(); ++c) blocks.push_back(layout.tau(c));
+  return blocks;
+}
+
+Eigen::RowVectorXd photometricRow(const PhotometricRows& rows, int k, int num_cameras) {
+  Eigen::RowVectorXd h = Eigen::RowVectorXd::Zero(6 + std::max(0, num_cameras));
+  if (k < 0 || k >= rows.rows()) return h;
+  h.segment<3>(0) = rows.J_rot.row(k);
+  h.segment<3>(3) = rows.J_pos.row(k);
+  for (size_t col = 0; col < rows.tau_cams.size(); ++col) {
+    const int cam = rows.tau_cams[col];
+    if (cam >= 0 && cam < num_cameras) h(6 + cam) += rows.J_tau(k, static_cast<int>(col));
+  }
+  return h;
+}
+
+}  // namespace omnilivo

@@ -1,0 +1,144 @@
+#pragma once
+// Photometric residual rows of one visual point in one current camera, with Jacobians over the
+// error-state blocks rot (right perturbation of R_w_b), pos and one tau column per involved
+// camera, so that the VIO update stacks them into H of width 6 + N_c (paper Sec. ESIKF).
+//
+//   Eq. (9)  intra-camera (reference camera == current camera c):
+//            r_k = tau_c I'_c(c_k) - tau_ref W_k
+//   Eq. (10) Cross-View migration (reference camera i != current camera j):
+//            r_k = tau_i W_k - tau_j I'_j(c_k)
+// for every patch sample k (patch_warp.h layout) at pyramid level L:
+//   c_k = pi_j(T_cj_w p) / 2^L + o_k        the current sample (level-L pixels),
+//   W_k = I'_i(q_k), q_k = pi_i(T_ci_w p) / 2^L + A^-1 o_k 2^L   the reference patch warped by
+//         W_H (Eq. 7-8): A = affineWarp(cam_i, cam_j, H_j_i, uv_i, L) from the reference pose
+//         T_ci_w (its time, fixed in the map) to the current camera pose T_cj_w (the state, now),
+//         plane = (n_w, n_w^T p_w), sampled on level L of the reference pyramid.
+// I' are the vignetting-normalised pyramids (Eq. 5); samples and gradients are bilinear
+// (interpolation.h), so the Jacobians are exact derivatives of the residual as computed.
+//
+// What is differentiated: the current body pose x = (R_w_b, p_w) through T_cj_w = (T_w_b T_b_cj)^-1
+// moves both c_k (the current projection) and A (the warp depends on T_cj_w through Eq. 7), so
+//   d r / d x = tau_cur dI'_cur/dx  and  tau_ref dW/dx,  W's derivative through A only: the
+// reference pose, image and p are past, fixed in the map. With J^k = tau_k d I_k / d x (Eq. 10b):
+//   Eq. (10): d r/dx = J^i - J^j (J_coupled exactly as Eq. 10b, signs from r = tau_i W - tau_j
+//   I_j); Eq. (9):  d r/dx = J^c - J^ref.
+// ResidualOptions::reference_jacobian = false drops J^i / J^ref (the reference patch treated as
+// a constant, as FAST-LIVO2 does; then the Jacobian is not the exact derivative any more).
+// Exposure: d r/d tau_j = -I'_j, d r/d tau_i = W (Eq. 10b); d r/d tau_c = I'_c (Eq. 9). The
+// reference tau is the state's tau_i for Eq. (10) (Eq. 10b differentiates it) and the stored
+// observation tau for Eq. (9) (tau_ref of the reference frame, a constant); ReferenceTau
+// overrides either. The sign convention is the filter's: r(x [+] dx) ~= r(x) + J dx.
+//
+// All or nothing per point: a point behind or outside the current camera, whose reference
+// sample leaves the reference image, or whose warp is degenerate gives no rows and a status.
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "estimator/core/state.h"
+#include "estimator/vision/camera_model.h"
+#include "estimator/vision/patch_warp.h"
+#include "estimator/vision/reference_patch.h"
+#include "estimator/vision/visual_point.h"
+
+namespace omnilivo {
+
+enum class ResidualKind {
+  kIntraCamera,  // Eq. (9)
+  kCrossView,    // Eq. (10)
+};
+
+enum class ResidualStatus {
+  kOk,
+  kInvalidInput,      // null camera/image, level beyond a pyramid, tau index outside the state,
+                      // non-finite input, or the kind does not match the camera ids
+  kBehindCurrent,     // p is behind the current camera
+  kOutsideCurrent,    // p (or its patch at this level, with the border) is outside the image
+  kReferenceInvalid,  // p does not project into the reference camera
+  kDegenerateWarp,    // no plane homography (plane through a camera centre, grazing view)
+  kReferenceOutside,  // a warped reference sample falls outside the reference image
+};
+const char* toString(ResidualStatus status);
+
+/// The reference observation's side: camera i at its time t_i (fixed, not in the state).
+struct ReferenceView {
+  int cam_id = 0;
+  const CameraModel* camera = nullptr;
+  const ImagePyramid* image = nullptr;                      // normalised pyramid at t_i
+  Eigen::Isometry3d T_c_w = Eigen::Isometry3d::Identity();  // world -> camera i at t_i
+  double tau = 1.0;                                         // stored tau at t_i
+};
+
+/// ReferenceView of a visual-point observation (its image may be null: then kInvalidInput).
+ReferenceView makeReferenceView(const VisualObservation& obs, const CameraModel& camera);
+
+/// The current camera j: its model, this frame's normalised pyramid and its extrinsic.
+struct CurrentView {
+  int cam_id = 0;
+  const CameraModel* camera = nullptr;
+  const ImagePyramid* image = nullptr;
+  Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();  // camera -> body
+};
+
+struct ResidualOptions {
+  int level = 0;  // pyramid level L (coarse-to-fine: pixel coordinates scaled by 2^-L)
+  int patch_size = kDefaultPatchSize;
+  bool reference_jacobian = true;  // include J^i / J^ref (see the header comment)
+  enum class ReferenceTau {
+    kByKind,  // Eq. (9): stored; Eq. (10): state
+    kStored,  // ReferenceView::tau, no column
+    kState,   // x.tau[ref cam], with a column (merged with the current one when equal)
+  };
+  ReferenceTau reference_tau = ReferenceTau::kByKind;
+  double border = 0.0;  // level-L pixels the current patch keeps from the image edge
+};
+
+/// The rows of one point: n = patch_size^2 rows, Jacobian columns rot (3), pos (3) and one per
+/// entry of tau_cams.
+struct PhotometricRows {
+  ResidualKind kind = ResidualKind::kIntraCamera;
+  int cam_cur = -1, cam_ref = -1;
+  int level = 0;
+  Eigen::VectorXd r;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> J_rot;  // d r / d dθ
+  Eigen::Matrix<double, Eigen::Dynamic, 3> J_pos;  // d r / d dp_w
+  std::vector<int> tau_cams;                       // camera of each J_tau column
+  Eigen::MatrixXd J_tau;                           // n x tau_cams.size()
+  // Diagnostics: the samples (without tau) and where they were taken (level-L pixels).
+  Eigen::VectorXd current, reference;  // I'_cur(c_k) and W_k
+  std::vector<Eigen::Vector2d> current_uv, reference_uv;
+  double tau_cur = 0.0, tau_ref = 0.0;  // the exposures used
+
+  int rows() const { return static_cast<int>(r.size()); }
+};
+
+/// Eq. (9): requires ref.cam_id == cur.cam_id. p_w is the map point, n_w its plane normal (any
+/// non-zero length). Fills rows (cleared on failure).
+ResidualStatus intraCameraResidual(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w,
+                                   const ReferenceView& ref, const CurrentView& cur,
+                                   const NavState& x, const ResidualOptions& options,
+                                   PhotometricRows* rows);
+
+/// Eq. (10): requires ref.cam_id != cur.cam_id. Fills rows (cleared on failure).
+ResidualStatus crossViewResidual(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w,
+                                 const ReferenceView& ref, const CurrentView& cur,
+                                 const NavState& x, const ResidualOptions& options,
+                                 PhotometricRows* rows);
+
+/// Either of the above by kind.
+ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w,
+                                   const Eigen::Vector3d& n_w, const ReferenceView& ref,
+                                   const CurrentView& cur, const NavState& x,
+                                   const ResidualOptions& options, PhotometricRows* rows);
+
+/// The blocks of the photometric H in column order: rot, pos, tau(0) .. tau(N_c - 1)
+/// (for LinearizedMeasurement, esikf_measurement.h).
+std::vector<StateBlock> photometricBlocks(const StateLayout& layout);
+
+/// Row k of rows as a dense row over photometricBlocks' columns (width 6 + num_cameras);
+/// tau columns of cameras >= num_cameras are dropped.
+Eigen::RowVectorXd photometricRow(const PhotometricRows& rows, int k, int num_cameras);
+
+}  // namespace omnilivo
