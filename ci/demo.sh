@@ -1,18 +1,39 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build, run the chain, print the result and the outputs.
-# Today the chain is `omnilivo evaluate` on the bundled TUM fr1/xyz pair; it grows into
-# simulate -> run -> evaluate -> report as the estimator and the simulator land.
+# The main job: install what is missing, build, then the whole chain on the default scenario
+# (turning, three cameras, CI size): simulate -> run (full estimator) -> evaluate -> report,
+# through `omnilivo suite validation/suites/demo.yaml`. Prints the ATE, the time per frame and
+# where the trajectory, the colored map and the HTML report are.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 BUILD=${OMNILIVO_BUILD_DIR:-$ROOT/build}
 OUT=${OMNILIVO_DEMO_OUT:-$ROOT/out/demo}
-SHARED=$(cd "$ROOT/.." && pwd)/shared
 
+start=$(date +%s)
 bash ci/install-deps.sh
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DOMNILIVO_BUILD_SIM=ON >/dev/null
 cmake --build "$BUILD" -j2 --target omnilivo
-mkdir -p "$OUT"
-"$BUILD/bin/omnilivo" evaluate "$SHARED/testdata/freiburg1_xyz-groundtruth.txt" \
-  "$SHARED/testdata/freiburg1_xyz-rgbdslam.txt" --json "$OUT/ate.json"
-echo "demo: metrics written to $OUT/ate.json"
+built=$(date +%s)
+
+status=0
+"$BUILD/bin/omnilivo" suite validation/suites/demo.yaml -o "$OUT" || status=$?
+
+/usr/bin/python3 - "$OUT/results.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+for run in r["runs"]:
+    d = run["run_dir"]
+    ate = run["ate_rmse_m"]
+    print("demo: %s  %s" % (run["label"], run["verdict"]))
+    print("  ATE RMSE (SE3-aligned)  %s" % ("%.4f m" % ate if ate is not None else "n/a"))
+    if run["frame_ms_mean"] is not None:
+        print("  time per frame          mean %.1f ms, p95 %.1f ms (%d frames)" % (
+            run["frame_ms_mean"], run["frame_ms_p95"], run["frames"]))
+    print("  colored map points      %d" % run["colored_points"])
+    print("  sequence                %s" % run["sequence_dir"])
+    print("  trajectory              %s/trajectory.tum" % d)
+    print("  colored map             %s/colored_map.ply (and .pcd)" % d)
+print("  report                  %s/report.html" % sys.argv[1].rsplit("/", 1)[0])
+PY
+echo "demo: chain took $(( $(date +%s) - built )) s after the build (exit status $status)"
+exit $status

@@ -8,7 +8,7 @@ JOBS=${OMNILIVO_JOBS:-2}
 
 start=$(date +%s)
 bash ci/install-deps.sh
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DOMNILIVO_BUILD_SIM=ON
 cmake --build "$BUILD" -j"$JOBS"
 echo "test.sh: build finished in $(( $(date +%s) - start )) s"
 
@@ -25,5 +25,15 @@ if [ -f "$log" ]; then
   props=$(grep -c "OK, passed [0-9]* tests" "$log" || true)
   cases=$(grep -o "OK, passed [0-9]* tests" "$log" | awk '{s+=$3} END {print s+0}')
   echo "test.sh: ${declared} RapidCheck properties ran (${RC_PARAMS}); ${props} of them labelled, printing ${cases} passed cases"
+fi
+# The smoke suite: every scenario simulated at CI size, full estimator and LIO-only, each run
+# judged against the bounds in the suite file (exit 2 names the runs that missed them).
+smoke_start=$(date +%s)
+"$BUILD/bin/omnilivo" suite validation/suites/smoke.yaml -o "$BUILD/smoke" --jobs "$JOBS"
+echo "test.sh: smoke suite passed in $(( $(date +%s) - smoke_start )) s ($BUILD/smoke/report.html)"
+# Sanitized unit and property tests (ASan + UBSan), a second build in build-asan; set
+# OMNILIVO_CI_SANITIZE=0 to leave it out locally.
+if [ "${OMNILIVO_CI_SANITIZE:-1}" != "0" ]; then
+  OMNILIVO_ASAN_BUILD_DIR=${OMNILIVO_ASAN_BUILD_DIR:-$ROOT/build-asan} bash ci/sanitize.sh --quick
 fi
 echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"

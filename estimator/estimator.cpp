@@ -53,9 +53,14 @@ Estimator::Estimator(const EstimatorConfig& config, const RigCalib& rig)
   if (const auto e = validate(config.lidar.noise)) {
     config_warning_ += (config_warning_.empty() ? "" : "; ") + ("lidar.noise: " + *e);
   }
-  if (config.vision.enabled) {
+  if (config.vision.enabled && rig.cameras.empty()) {
     config_warning_ += std::string(config_warning_.empty() ? "" : "; ") +
-                       "vision.enabled: the vision update is not available yet, running LIO only";
+                       "vision.enabled: the rig has no cameras, running LIO only";
+  } else if (config.vision.enabled) {
+    vio_ = std::make_unique<VioModule>(config.vision, rig);
+    if (!vio_->configWarning().empty()) {
+      config_warning_ += (config_warning_.empty() ? "" : "; ") + vio_->configWarning();
+    }
   }
   x_.tau.assign(static_cast<size_t>(layout_.numCameras()), 1.0);
   P_ = Eigen::MatrixXd::Identity(layout_.dim(), layout_.dim());
@@ -86,6 +91,7 @@ FrameResult Estimator::processPacket(const MeasurementPacket& packet) {
     frame.state = x_;
     frame.covariance = P_;
   }
+  if (vio_) frame.colored_map = vio_->coloredMap();
   stats.map_voxels = static_cast<int64_t>(map_.numVoxels());
   ++report_.outcomes[static_cast<int>(stats.outcome)];
   stats.timings.total_ms = msSince(t_start);
@@ -124,11 +130,20 @@ void Estimator::runPipeline(const MeasurementPacket& packet, const std::vector<I
     // The first frame initialises the map: no update against an empty map.
     insertScan(scan, intensity, frame);
     map_started_ = true;
+    if (vio_) runVision(packet, scan, /*update=*/false, frame);  // first visual points
     stats.outcome = FrameOutcome::kMapInitialized;
     return;
   }
   // Alg. 1 line 2: iterated LiDAR update with the point-to-plane residuals of Eq. (16).
-  if (!updateWithScan(scan, frame)) return;
+  if (!updateWithScan(scan, frame)) {
+    // Map lock-out (issue 4): too few points found a plane, e.g. after entering unmapped space.
+    // The update is skipped (counted), but the scan is inserted at the propagated pose so that
+    // the map grows into the new area and later scans match again instead of freezing the map.
+    if (stats.outcome == FrameOutcome::kTooFewResiduals) insertScan(scan, intensity, frame);
+    return;
+  }
+  // Alg. 1 lines 3-16: the multi-camera VIO update on top of the LiDAR posterior.
+  if (vio_) runVision(packet, scan, /*update=*/true, frame);
   // Map update (Eq. 14-15) with the registered scan, then the bounded-map pruning.
   insertScan(scan, intensity, frame);
   stats.outcome = FrameOutcome::kUpdated;
@@ -273,7 +288,8 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
   frame.stats.timings.map_insert_ms = msSince(t0);
 
   t0 = Clock::now();
-  map_.prune(x_.p_w);
+  const PruneResult pruned = map_.prune(x_.p_w);
+  if (vio_) vio_->dropPoints(pruned.dropped_visual_point_ids);  // Eq. (17): W_k goes with V_k
   frame.stats.timings.prune_ms = msSince(t0);
 
   if (config_.map_cloud.enabled) {
@@ -283,6 +299,12 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
     frame.scan_intensity = intensity;
     frame.scan_intensity.resize(frame.scan_w.size(), 0.f);
   }
+}
+
+void Estimator::runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
+                          bool update, FrameResult& frame) {
+  vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
+                     frame.stats);
 }
 
 void Estimator::skip(FrameResult& frame, FrameOutcome outcome, std::string warning) {

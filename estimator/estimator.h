@@ -6,9 +6,12 @@
 //   LiDAR update, point-to-plane Eq. (16) over the voxel map (ESIKF on rot + pos) -> insert the
 //   scan into the map (Eq. 14-15) -> prune the map -> NavState + covariance.
 // The first frame after initialisation builds the map (no update). Bad input never throws: a
-// packet that cannot be used is skipped with a counted outcome and a warning text (FrameResult);
-// the vision update (vision.enabled) is not part of this estimator yet and is ignored.
+// packet that cannot be used is skipped with a counted outcome and a warning text (FrameResult).
+// With vision.enabled (and cameras in the rig) the vision step of vio_module.h runs after the
+// LiDAR update and before the map update (paper Alg. 1 lines 3-16); on the map-building frame it
+// only creates visual points and colors.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +27,8 @@
 #include "estimator/lidar/voxel_map.h"
 #include "estimator/measurement.h"
 #include "estimator/rig.h"
+#include "estimator/vio_module.h"
+#include "estimator/vision/colored_map.h"
 
 namespace omnilivo {
 
@@ -37,6 +42,8 @@ struct FrameResult {
   /// The downsampled scan as registered into the world (for the exported map), with intensity.
   std::vector<Eigen::Vector3f> scan_w;
   std::vector<float> scan_intensity;
+  /// The estimator's colored map (vision on; null otherwise), updated in place by later frames.
+  std::shared_ptr<const ColoredMap> colored_map;
 
   bool hasPose() const { return omnilivo::hasPose(stats.outcome); }
 };
@@ -60,6 +67,8 @@ class Estimator {
   /// Problems with the configuration found at construction (e.g. an invalid map config that
   /// was replaced by the defaults); empty when none.
   const std::string& configWarning() const { return config_warning_; }
+  /// The vision step (null with vision off or a rig without cameras).
+  const VioModule* vision() const { return vio_.get(); }
 
  private:
   void runPipeline(const MeasurementPacket& packet, const std::vector<ImuSample>& imu,
@@ -73,6 +82,8 @@ class Estimator {
   bool updateWithScan(const std::vector<ScanPoint>& scan, FrameResult& frame);
   void insertScan(const std::vector<ScanPoint>& scan, const std::vector<float>& intensity,
                   FrameResult& frame);
+  void runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan, bool update,
+                 FrameResult& frame);
   void skip(FrameResult& frame, FrameOutcome outcome, std::string warning);
 
   EstimatorConfig config_;
@@ -90,6 +101,7 @@ class Estimator {
   VoxelMap map_;
   EstimatorReport report_;
   int64_t next_frame_ = 0;
+  std::unique_ptr<VioModule> vio_;
 };
 
 }  // namespace omnilivo

@@ -5,6 +5,8 @@
 // The IMU noise densities and the extrinsics come from the rig calibration, not from here.
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "estimator/core/esikf.h"
 #include "estimator/core/imu_init.h"
@@ -13,6 +15,11 @@
 #include "estimator/lidar/point_covariance.h"
 #include "estimator/lidar/voxel_map_config.h"
 #include "estimator/packet_builder.h"
+#include "estimator/vision/adaptive_covariance.h"
+#include "estimator/vision/colored_map.h"
+#include "estimator/vision/migration.h"
+#include "estimator/vision/vio_update.h"
+#include "estimator/vision/visual_point.h"
 
 namespace omnilivo {
 
@@ -59,9 +66,28 @@ struct RobustnessConfig {
   double gap_velocity_std_m_s = 1.0;  // added (in quadrature) to the velocity std after a gap
 };
 
-/// The vision update arrives with a later issue (paper Alg. 1 lines 3-16); LIO only for now.
+/// The multi-camera vision update (paper Alg. 1 lines 3-16, vio_module.h). Every switch the paper
+/// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
+/// (migration.enabled: off = only intra-camera references), the cameras used.
 struct VisionConfig {
   bool enabled = false;
+  std::vector<int> cameras;               // rig camera indices used; empty = all
+  std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
+  VisualPointConfig point;                // patch_size, pyramid_levels, observation rules
+  VioUpdateConfig update;                 // levels, ESIKF (l_max, thresholds), outlier gate
+  AdaptiveCovarianceConfig covariance;    // Eq. (19-20); enabled = false: fixed_sigma
+  MigrationConfig migration;              // Eq. (4); enabled = false: no Cross-View rows
+  ReferenceSelectionConfig reference;     // Eq. (4b)
+  int grid_cell_px = 40;                  // new-point grid and one tracked point per cell
+  double min_shi_tomasi = 5.0;            // (intensity / px)^2: weaker corners never become points
+  int new_point_tries_per_cell = 3;       // best-scored scan points tried for a plane per cell
+  int max_visual_points = 50000;          // visual map bound (besides voxel pruning)
+  // Occlusion / depth discontinuity: a point is skipped when the scan has a return nearer than
+  // z - (abs + rel z) within one depth cell around its pixel.
+  int depth_cell_px = 8;
+  double occlusion_tol_abs_m = 0.3;
+  double occlusion_tol_rel = 0.05;
+  ColoredMapConfig colored_map;
 };
 
 struct EstimatorConfig {

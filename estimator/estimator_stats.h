@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "estimator/core/esikf.h"
 
@@ -21,7 +22,8 @@ enum class FrameOutcome : int {
   kNoValidPoints,      // skipped: no finite point inside the range gate (all NaN...)
   kImuGap,             // skipped: IMU hole > max_imu_gap_ns (state carried across it)
   kPropagationFailed,  // skipped: no usable IMU sample at all (state untouched)
-  kTooFewResiduals,    // skipped: too few points found a plane (state propagated only)
+  kTooFewResiduals,    // update skipped: too few points found a plane (state propagated only;
+                       // the scan is still inserted so the map grows into the new area)
   kUpdateFailed,       // skipped: the ESIKF rejected the measurement (state propagated only)
 };
 inline constexpr int kNumFrameOutcomes = 11;
@@ -39,7 +41,34 @@ struct StageTimings {
   double update_ms = 0.0;      // association + iterated ESIKF (Alg. 1 line 2; Eq. 16)
   double map_insert_ms = 0.0;  // plane map update (Eq. 14-15)
   double prune_ms = 0.0;       // bounded map
+  double vision_ms = 0.0;      // the whole vision step (Alg. 1 lines 3-16, vio_module.h)
+  double vio_update_ms = 0.0;  // ... of which the iterated VIO update
   double total_ms = 0.0;       // the whole processPacket call
+};
+
+/// What the vision step did in one frame (all zero / empty with vision off).
+struct VisionFrameStats {
+  bool ran = false;         // vision on and the frame had usable images
+  int images = 0;           // usable images of the cameras in use
+  int images_rejected = 0;  // wrong type / size, or black / saturated
+  int candidates = 0;       // visual points found through the voxels of the scan
+  int occluded = 0;         // skipped: a scan return in front of them (depth check)
+  int tracked = 0;          // given to the update (one per grid cell and camera)
+  int points = 0;           // inliers at the posterior
+  int cross_view = 0;       // ... with Eq. (10) rows
+  int migrations = 0;       // Eq. (4) M = 1 this frame
+  int outliers = 0;         // patches above the outlier gate (finest level)
+  int new_points = 0;       // visual points created this frame
+  int observations_added = 0;
+  int visual_map_points = 0;     // after this frame
+  int colored_points_frame = 0;  // colored or re-colored this frame
+  int64_t colored_points = 0;    // points of the colored map
+  int iterations = 0;            // ESIKF iterations of the finest level
+  EsikfOutcome outcome = EsikfOutcome::kSkippedNoRows;
+  double mean_sq_before = 0.0, mean_sq_after = 0.0;  // level 0 photometric error (intensity^2)
+  std::vector<int> points_per_cam;                   // by cam_id
+  std::vector<double> sigma_per_cam;                 // Eq. (20)'s sigma~ used
+  std::vector<double> tau_per_cam;                   // posterior tau_c
 };
 
 struct FrameStats {
@@ -59,6 +88,7 @@ struct FrameStats {
   EsikfOutcome esikf_outcome = EsikfOutcome::kSkippedNoRows;
   int undistort_clamped = 0;  // points beyond the trajectory's extrapolation limit
   int64_t map_voxels = 0;     // root voxels after pruning
+  VisionFrameStats vision;
 };
 
 /// Cumulative counts over all packets of a run.

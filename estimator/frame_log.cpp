@@ -1,7 +1,10 @@
 #include "estimator/frame_log.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <type_traits>
 
 namespace omnilivo {
 namespace {
@@ -12,6 +15,22 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 double worstStd(const Eigen::MatrixXd& P, const StateBlock& block) {
   if (P.rows() < block.offset + block.size) return std::numeric_limits<double>::quiet_NaN();
   return std::sqrt(P.diagonal().segment(block.offset, block.size).maxCoeff());
+}
+
+/// Per-camera values as one cell, "a;b;c" (camera order), "" when there are none.
+template <typename T>
+std::string joined(const std::vector<T>& values) {
+  std::string out;
+  char buf[32];
+  for (size_t i = 0; i < values.size(); ++i) {
+    if constexpr (std::is_integral_v<T>) {
+      std::snprintf(buf, sizeof(buf), "%lld", static_cast<long long>(values[i]));
+    } else {
+      std::snprintf(buf, sizeof(buf), "%.6g", static_cast<double>(values[i]));
+    }
+    out += (i ? ";" : "") + std::string(buf);
+  }
+  return out;
 }
 
 }  // namespace
@@ -39,6 +58,24 @@ const std::vector<std::string>& frameLogHeader() {
                                                    "esikf_outcome",
                                                    "undistort_clamped",
                                                    "map_voxels",
+                                                   "vision_ms",
+                                                   "vio_update_ms",
+                                                   "vis_candidates",
+                                                   "vis_tracked",
+                                                   "vis_points",
+                                                   "vis_points_per_cam",
+                                                   "vis_cross_view",
+                                                   "vis_migrations",
+                                                   "vis_outliers",
+                                                   "vis_occluded",
+                                                   "vis_new_points",
+                                                   "visual_map_points",
+                                                   "vis_iterations",
+                                                   "vis_mse_before",
+                                                   "vis_mse_after",
+                                                   "sigma_per_cam",
+                                                   "tau_per_cam",
+                                                   "colored_points",
                                                    "pos_std_m",
                                                    "rot_std_deg"};
   return kHeader;
@@ -47,6 +84,7 @@ const std::vector<std::string>& frameLogHeader() {
 std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayout& layout) {
   const FrameStats& s = frame.stats;
   const StageTimings& t = s.timings;
+  const VisionFrameStats& v = s.vision;
   const bool pose = frame.hasPose();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   return {s.frame,
@@ -71,6 +109,24 @@ std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayo
           std::string(toString(s.esikf_outcome)),
           static_cast<int64_t>(s.undistort_clamped),
           s.map_voxels,
+          t.vision_ms,
+          t.vio_update_ms,
+          static_cast<int64_t>(v.candidates),
+          static_cast<int64_t>(v.tracked),
+          static_cast<int64_t>(v.points),
+          joined(v.points_per_cam),
+          static_cast<int64_t>(v.cross_view),
+          static_cast<int64_t>(v.migrations),
+          static_cast<int64_t>(v.outliers),
+          static_cast<int64_t>(v.occluded),
+          static_cast<int64_t>(v.new_points),
+          static_cast<int64_t>(v.visual_map_points),
+          static_cast<int64_t>(v.iterations),
+          v.mean_sq_before,
+          v.mean_sq_after,
+          joined(v.sigma_per_cam),
+          joined(v.tau_per_cam),
+          v.colored_points,
           pose ? worstStd(frame.covariance, layout.pos()) : nan,
           pose ? worstStd(frame.covariance, layout.rot()) * kRadToDeg : nan};
 }

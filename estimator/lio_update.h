@@ -4,6 +4,12 @@
 // point-to-plane residual of Eq. (16) with its variance (Yuan et al. 2022, Eq. 12) to an iterated
 // ESIKF over the rot and pos blocks of the state (esikf.h). Association is redone at every
 // iteration, and gated with the prior's pose covariance when the config asks for it.
+// Correlated plane error: the plane's share of sigma_r^2 (J_nq Σ_nq J_nq^T) is the same error
+// for every point matched to that plane, so each of a plane's k points is weighted with
+// sigma_sensor^2 + k * sigma_plane^2 (the plane's information is counted once, not k times).
+// Map lock-out: when the first association finds fewer than min_residuals planes, nothing is
+// updated and too_few_residuals is set; the caller should still insert the scan at the prior
+// (estimator.cpp), so that the map keeps growing into new surroundings.
 
 #include <vector>
 
@@ -20,10 +26,10 @@ namespace omnilivo {
 
 struct LidarUpdateResult {
   EsikfReport esikf;
-  int residuals = 0;                 // matched points at the last linearisation
+  int residuals = 0;  // matched points at the last linearisation (the first, when too few)
   double residual_mean_m = 0.0;      // mean |r| there
   double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
-  bool too_few_residuals = false;    // the first association found < min_residuals planes
+  bool too_few_residuals = false;    // map lock-out: < min_residuals matched, x and P untouched
 };
 
 /// Updates (x, P) in place with the scan (points in L, undistorted to the state's time).

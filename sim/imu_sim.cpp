@@ -22,8 +22,8 @@ ImuSample TrueImuSignal(const PoseDerivatives& state, const Eigen::Vector3d& gra
   return s;
 }
 
-ImuSimulator::ImuSimulator(const Trajectory& trajectory, const ImuSimConfig& config, uint64_t seed,
-                           int64_t time_offset_ns)
+ImuSimulator::ImuSimulator(const SplineTrajectory& trajectory, const ImuSimConfig& config,
+                           uint64_t seed, int64_t time_offset_ns)
     : trajectory_(trajectory),
       config_(config),
       time_offset_ns_(time_offset_ns),

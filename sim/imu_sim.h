@@ -1,5 +1,5 @@
 #pragma once
-// Synthetic IMU on a Trajectory. True signals (body = IMU frame B):
+// Synthetic IMU on a SplineTrajectory. True signals (body = IMU frame B):
 //   gyro_b  = omega_b
 //   accel_b = R_w_b^T (a_w - g_w),  g_w = (0, 0, -9.81)
 // Kalibr's discrete noise model at sample period dt = 1 / rate_hz:
@@ -48,7 +48,7 @@ struct ImuSimSample {
 /// which must outlive it. A non-positive rate gives no samples.
 class ImuSimulator {
  public:
-  ImuSimulator(const Trajectory& trajectory, const ImuSimConfig& config, uint64_t seed,
+  ImuSimulator(const SplineTrajectory& trajectory, const ImuSimConfig& config, uint64_t seed,
                int64_t time_offset_ns = 0);
 
   /// The next sample, or nullopt past the trajectory's end.
@@ -57,7 +57,7 @@ class ImuSimulator {
   std::vector<ImuSimSample> GenerateUntil(double t_end_s);
 
  private:
-  const Trajectory& trajectory_;
+  const SplineTrajectory& trajectory_;
   ImuSimConfig config_;
   int64_t time_offset_ns_;
   std::mt19937_64 rng_;

@@ -82,7 +82,7 @@ Result<std::vector<ScenarioCamera>> MakeCameraLayout(const std::string& layout, 
   return cams;
 }
 
-Result<Trajectory> BuildTrajectory(const Scenario& s) {
+Result<SplineTrajectory> BuildTrajectory(const Scenario& s) {
   const ScenarioTrajectory& tr = s.trajectory;
   std::vector<Waypoint> waypoints;
   if (tr.kind == ScenarioTrajectory::Kind::kWalk) {
@@ -95,7 +95,7 @@ Result<Trajectory> BuildTrajectory(const Scenario& s) {
   } else {
     waypoints = tr.waypoints;
   }
-  Result<Trajectory> traj = Trajectory::FromWaypoints(waypoints, tr.knot_dt_s);
+  Result<SplineTrajectory> traj = SplineTrajectory::FromWaypoints(waypoints, tr.knot_dt_s);
   if (!traj.ok()) return Error{"scenario '" + s.name + "': " + traj.error()};
   if (traj->t_begin() > 1e-9 || traj->t_end() < s.duration_s() - 1e-9) {
     return Error{"scenario '" + s.name + "': trajectory covers [" +

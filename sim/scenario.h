@@ -2,7 +2,7 @@
 // A simulation scenario as plain data: scene, duration (CI and full size), trajectory (waypoints
 // or walk-generator parameters), camera rig, LiDAR, IMU noise, lighting and exposure schedules,
 // seed. YAML fills it (sim/scenario_yaml.h), but code and RapidCheck generators can build it too;
-// the helpers at the bottom turn it into a Trajectory, camera layouts, and a RigCalib.
+// the helpers at the bottom turn it into a SplineTrajectory, camera layouts, and a RigCalib.
 //
 // Frames: body B = IMU, x forward, y left, z up. Cameras follow OpenCV (x right, y down,
 // z forward along the optical axis); T_b_c maps camera points into the body frame.
@@ -121,7 +121,7 @@ Result<std::vector<ScenarioCamera>> MakeCameraLayout(const std::string& layout, 
 
 /// The body trajectory over [0, duration_s()]: the walk generator (seeded by
 /// SensorSeed(seed, "trajectory")) or the waypoints, fitted with knot spacing knot_dt_s.
-Result<Trajectory> BuildTrajectory(const Scenario& scenario);
+Result<SplineTrajectory> BuildTrajectory(const Scenario& scenario);
 
 /// The rig calibration the estimator should be given for this scenario (exact, noise-free).
 RigCalib MakeRigCalib(const Scenario& scenario);

@@ -68,7 +68,7 @@ double Unwrap(double angle, double reference) {
 
 std::string WaypointError(size_t i, const std::string& what) {
   std::ostringstream os;
-  os << "Trajectory: waypoint " << i << ": " << what;
+  os << "SplineTrajectory: waypoint " << i << ": " << what;
   return os.str();
 }
 
@@ -95,13 +95,14 @@ Waypoint WaypointFromYpr(double t_s, const Eigen::Vector3d& p_w, double yaw, dou
   return Waypoint{t_s, p_w, RotationFromYpr(yaw, pitch, roll)};
 }
 
-Result<Trajectory> Trajectory::FromWaypoints(const std::vector<Waypoint>& waypoints,
-                                             double knot_dt_s) {
+Result<SplineTrajectory> SplineTrajectory::FromWaypoints(const std::vector<Waypoint>& waypoints,
+                                                         double knot_dt_s) {
   if (!(knot_dt_s > 0.0) || !std::isfinite(knot_dt_s)) {
-    return Error{"Trajectory: knot_dt_s must be positive, got " + std::to_string(knot_dt_s)};
+    return Error{"SplineTrajectory: knot_dt_s must be positive, got " + std::to_string(knot_dt_s)};
   }
   if (waypoints.size() < 2) {
-    return Error{"Trajectory: need at least 2 waypoints, got " + std::to_string(waypoints.size())};
+    return Error{"SplineTrajectory: need at least 2 waypoints, got " +
+                 std::to_string(waypoints.size())};
   }
   const size_t n = waypoints.size();
   std::vector<double> t(n);
@@ -148,8 +149,8 @@ Result<Trajectory> Trajectory::FromWaypoints(const std::vector<Waypoint>& waypoi
     R_knot[k] = RotationFromYpr(v[3], v[4], v[5]);
   }
   Result<BSplineSE3> spline = BSplineSE3::InterpolateKnots(t[0], knot_dt_s, R_knot, p_knot);
-  if (!spline.ok()) return Error{"Trajectory: " + spline.error()};
-  return Trajectory(std::move(spline).value());
+  if (!spline.ok()) return Error{"SplineTrajectory: " + spline.error()};
+  return SplineTrajectory(std::move(spline).value());
 }
 
 }  // namespace omnilivo

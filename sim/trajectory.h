@@ -40,11 +40,12 @@ Eigen::Vector3d YprFromRotation(const Eigen::Matrix3d& R);
 Waypoint WaypointFromYpr(double t_s, const Eigen::Vector3d& p_w, double yaw, double pitch,
                          double roll);
 
-class Trajectory {
+class SplineTrajectory {
  public:
   /// Needs >= 2 waypoints, strictly increasing finite times, rotations orthonormal with
   /// |pitch| < 85 deg, and knot_dt_s > 0. Errors name the offending waypoint index and value.
-  static Result<Trajectory> FromWaypoints(const std::vector<Waypoint>& waypoints, double knot_dt_s);
+  static Result<SplineTrajectory> FromWaypoints(const std::vector<Waypoint>& waypoints,
+                                                double knot_dt_s);
 
   /// Pose and derivatives at t (seconds), clamped into [t_begin, t_end].
   PoseDerivatives State(double t_s) const { return spline_.Evaluate(t_s); }
@@ -55,7 +56,7 @@ class Trajectory {
   const BSplineSE3& spline() const { return spline_; }
 
  private:
-  explicit Trajectory(BSplineSE3 spline) : spline_(std::move(spline)) {}
+  explicit SplineTrajectory(BSplineSE3 spline) : spline_(std::move(spline)) {}
   BSplineSE3 spline_;
 };
 

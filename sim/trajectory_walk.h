@@ -2,8 +2,8 @@
 // A walking-person trajectory generator: the rig is carried along a polyline (corners rounded by
 // circular fillets) at a walking speed with smooth (cosine) speed ramps, facing the walking
 // direction, optionally with repeated fast look-around yaw turns and hand-held shake.
-// Output: waypoints every sample_dt_s for Trajectory::FromWaypoints (use sample_dt_s equal to the
-// knot spacing so the spline passes through every generated sample).
+// Output: waypoints every sample_dt_s for SplineTrajectory::FromWaypoints (use sample_dt_s equal to
+// the knot spacing so the spline passes through every generated sample).
 //
 // Timeline: standing still for static_start_s (no shake, no turns: lets estimators initialise),
 // then walking. Closed paths are walked round and round; open paths to their end, where the

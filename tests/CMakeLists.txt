@@ -17,6 +17,10 @@ endif()
 foreach(_dir ${_test_dirs})
   file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR}/tests ${_dir})
   string(REPLACE "/" "_" _name "test_${_rel}")
+  # Tests that drive the simulator exist only when it is built (OMNILIVO_BUILD_SIM).
+  if(_rel MATCHES "^(sim|integration|bench)(/|$)|/sim$" AND NOT TARGET omnilivo_sim)
+    continue()
+  endif()
   file(GLOB _srcs CONFIGURE_DEPENDS ${_dir}/*.cpp)
   # Link only the layer under test (and what it depends on), so building one test does not
   # build every library: tests/<layer>/... -> that layer's library.
@@ -58,4 +62,8 @@ endif()
 # test_estimator_pipeline runs `omnilivo run` end to end as well.
 if(TARGET test_estimator_pipeline AND TARGET omnilivo)
   add_dependencies(test_estimator_pipeline omnilivo)
+endif()
+# test_sim_sequence runs `omnilivo simulate` end to end as well.
+if(TARGET test_sim_sequence AND TARGET omnilivo)
+  add_dependencies(test_sim_sequence omnilivo)
 endif()

@@ -12,5 +12,7 @@ if(_cli_srcs)
   if(TARGET omnilivo_sim)
     target_compile_definitions(omnilivo PRIVATE OMNILIVO_HAVE_SIM=1)
   endif()
+  # The suite command finds validation/report/make_report.py in the source tree.
+  target_compile_definitions(omnilivo PRIVATE OMNILIVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   set_target_properties(omnilivo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endif()

@@ -51,5 +51,22 @@ map_cloud:                      # map.pcd / map.ply
 robustness:
   max_imu_gap_ms: 50            # longer IMU holes skip the frame (counted)
 
-vision:
-  enabled: false                # LIO only (the vision update comes with a later issue)
+vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h); livo_sim.yaml turns it on
+  enabled: false                # LIO only here; `omnilivo run --vision on` overrides
+  # cameras: [0, 1, 2]          # rig indices and/or names; default: every camera of the rig
+  patch_size: 8                 # pixels per side, every pyramid level
+  pyramid_levels: 3             # stored per observation; the update runs coarse-to-fine over them
+  grid_cell_px: 40              # new-point grid; one tracked point per cell and camera
+  min_shi_tomasi: 5.0
+  max_iterations: 10            # Alg. 1: l_max
+  rot_threshold_deg: 0.001      # Alg. 1 stop: |d theta| < 0.001 deg ...
+  pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
+  outlier_mean_sq: 1000         # gain-compensated patch mean squared error above: dropped
+  estimate_exposure: true       # tau_c in the state (the first camera in use fixes the gauge)
+  adaptive_covariance: true     # Eq. (19-20); false: fixed_sigma
+  sigma_min: 100
+  sigma_max: 1000
+  e_max: 100
+  lambda: 0.3
+  cross_view: true              # Eq. (4, 10); false: intra-camera references only
+  colored_map: {enabled: true, voxel_m: 0.1, max_points: 2000000}

@@ -216,12 +216,16 @@ PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector
       report.max_interval_ns = std::max(report.max_interval_ns, interval);
       if (interval > config.gap_threshold_ns && samples[k].t_ns >= x.t_ns) ++report.gaps;
     }
-    // Equal sub-steps of at most max_step.
+    // Equal sub-steps of at most max_step. A span of more than kMaxSubsteps steps is a hole the
+    // caller treats as a gap (the state is only carried across it): it gets kMaxSubsteps equal
+    // steps, so a time jump in the data (seconds to years) costs bounded time.
+    constexpr int64_t kMaxSubsteps = 1000;
     const int64_t span = t_next - x.t_ns;
-    const int64_t pieces = (span + max_step - 1) / max_step;
+    const int64_t pieces = std::min(span / max_step + (span % max_step != 0), kMaxSubsteps);
     const int64_t t_begin = x.t_ns;
     for (int64_t i = 1; i <= pieces; ++i) {
-      const int64_t t_end = t_begin + span * i / pieces;
+      // span * i / pieces without overflowing int64.
+      const int64_t t_end = t_begin + span / pieces * i + span % pieces * i / pieces;
       const int64_t dt_ns = t_end - x.t_ns;
       recordPose(x, gyro, accel, trajectory);
       propagateStep(x, P, gyro, accel, dt_ns, layout, config.noise);

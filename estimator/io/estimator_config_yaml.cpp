@@ -1,6 +1,7 @@
 #include "estimator/io/estimator_config_yaml.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -118,6 +119,34 @@ class Section {
       allowed += (allowed.empty() ? "" : " | ") + std::string(name);
     }
     map_.Fail(key, "expected one of " + allowed);
+  }
+  /// A list of camera indices (integers) and/or names (strings), e.g. [0, 2] or [cam_front].
+  void CameraList(const std::string& key, std::vector<int>* ids, std::vector<std::string>* names) {
+    if (!map_.Has(key)) {
+      map_.Child(key);
+      return;
+    }
+    const YAML::Node n = map_.Child(key);
+    if (!n.IsSequence()) return map_.Fail(key, "expected a list of camera indices or names");
+    std::vector<int> out_ids;
+    std::vector<std::string> out_names;
+    for (const YAML::Node& item : n) {
+      const std::string text = item.IsScalar() ? item.Scalar() : "";
+      if (text.empty()) return map_.Fail(key, "expected camera indices or names");
+      char* end = nullptr;
+      const long v = std::strtol(text.c_str(), &end, 10);
+      if (end != nullptr && *end == '\0') {
+        if (v < 0 || v > 64) return map_.Fail(key, "camera index out of range", text);
+        out_ids.push_back(static_cast<int>(v));
+      } else {
+        out_names.push_back(text);
+      }
+    }
+    if (out_ids.empty() && out_names.empty()) {
+      return map_.Fail(key, "must name at least one camera");
+    }
+    *ids = out_ids;
+    *names = out_names;
   }
   /// Reports a cross-field problem at `key`.
   void Fail(const std::string& key, const std::string& problem) { map_.Fail(key, problem); }
@@ -246,6 +275,45 @@ void ReadRobustness(YamlMap* top, YamlErrors* errors, RobustnessConfig* c) {
 void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   Section s(top, "vision", errors);
   s.Bool("enabled", &c->enabled);
+  s.CameraList("cameras", &c->cameras, &c->camera_names);
+  s.Int("patch_size", &c->point.patch_size, Range{2, 32});
+  s.Int("pyramid_levels", &c->point.pyramid_levels, Range{1, 6});
+  c->update.patch_size = c->point.patch_size;
+  c->update.levels = c->point.pyramid_levels;
+  s.Int("max_observations", &c->point.max_observations, Range{2, 1000});
+  s.Double("min_observation_translation_m", &c->point.min_translation_m, kNonNegative);
+  s.Double("min_observation_rotation_deg", &c->point.min_rotation_deg, kNonNegative);
+  s.Double("min_observation_view_angle_deg", &c->point.min_view_angle_deg, kNonNegative);
+  s.Int("grid_cell_px", &c->grid_cell_px, Range{4, 1000});
+  s.Double("min_shi_tomasi", &c->min_shi_tomasi, kNonNegative);
+  s.Int("max_visual_points", &c->max_visual_points, Range{1, kInf});
+  s.Int("max_iterations", &c->update.esikf.max_iterations, Range{1, 100});
+  s.Double("rot_threshold_deg", &c->update.esikf.rot_threshold_deg, kPositive);
+  s.Double("pos_threshold_mm", &c->update.esikf.pos_threshold_mm, kPositive);
+  s.Double("outlier_mean_sq", &c->update.outlier_mean_sq, kPositive);
+  s.Bool("estimate_exposure", &c->update.estimate_tau);
+  s.Enum<VioUpdateConfig::IntraReferenceTau>(
+      "intra_reference_tau", &c->update.intra_reference_tau,
+      {{"stored", VioUpdateConfig::IntraReferenceTau::kStored},
+       {"state", VioUpdateConfig::IntraReferenceTau::kState}});
+  s.Bool("adaptive_covariance", &c->covariance.enabled);
+  s.Double("fixed_sigma", &c->covariance.fixed_sigma, kPositive);
+  s.Double("sigma_min", &c->covariance.sigma_min, kPositive);
+  s.Double("sigma_max", &c->covariance.sigma_max, kPositive);
+  s.Double("e_max", &c->covariance.e_max, Range{1.0, kInf, true, false});
+  s.Double("lambda", &c->covariance.lambda, Range{0.0, 1.0, true, false});
+  s.Bool("cross_view", &c->migration.enabled);
+  s.Int("migration_max_frame_gap", &c->migration.max_frame_gap, Range{1, 1000});
+  s.Int("depth_cell_px", &c->depth_cell_px, Range{1, 1000});
+  s.Double("occlusion_tol_abs_m", &c->occlusion_tol_abs_m, kNonNegative);
+  s.Double("occlusion_tol_rel", &c->occlusion_tol_rel, kNonNegative);
+  if (!errors->failed() && c->covariance.sigma_max < c->covariance.sigma_min) {
+    s.Fail(s.has("sigma_max") ? "sigma_max" : "sigma_min", "sigma_max must be >= sigma_min");
+  }
+  Section m(&s, "colored_map", errors);
+  m.Bool("enabled", &c->colored_map.enabled);
+  m.Double("voxel_m", &c->colored_map.voxel_m, kPositive);
+  m.Int("max_points", &c->colored_map.max_points, kNonNegative);
 }
 
 }  // namespace

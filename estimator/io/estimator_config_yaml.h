@@ -24,7 +24,16 @@
 //               plane_radius_factor
 //   map_cloud:  enabled, voxel_m, max_points
 //   robustness: max_imu_gap_ms, gap_velocity_std_m_s
-//   vision:     enabled
+//   vision:     enabled, cameras (list of rig indices and/or camera names; default all),
+//               patch_size, pyramid_levels, max_observations, min_observation_translation_m,
+//               min_observation_rotation_deg, min_observation_view_angle_deg, grid_cell_px,
+//               min_shi_tomasi, max_visual_points, max_iterations, rot_threshold_deg,
+//               pos_threshold_mm, outlier_mean_sq, estimate_exposure,
+//               intra_reference_tau (stored | state), adaptive_covariance
+//               (false: fixed_sigma), fixed_sigma, sigma_min, sigma_max, e_max, lambda,
+//               cross_view (false: intra-camera references only), migration_max_frame_gap,
+//               depth_cell_px, occlusion_tol_abs_m, occlusion_tol_rel,
+//               colored_map: {enabled, voxel_m, max_points}
 // Booleans are true / false.
 
 #include <string>

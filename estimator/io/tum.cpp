@@ -128,23 +128,29 @@ Result<int64_t> ParseSecondsToNs(const std::string& text) {
   }
   const bool plain_decimal = i == n && (int_end > int_begin || frac_end > frac_begin);
   if (plain_decimal) {
-    int64_t seconds = 0;
+    // Unsigned magnitude, so that every stamp FormatNsAsSeconds writes (all of int64) reads back.
+    constexpr uint64_t kMaxMagnitude = uint64_t{1} << 63;  // |INT64_MIN|
+    uint64_t seconds = 0;
     for (size_t k = int_begin; k < int_end; ++k) {
-      seconds = seconds * 10 + (text[k] - '0');
-      if (seconds > kMaxWholeSeconds) {
+      seconds = seconds * 10 + static_cast<uint64_t>(text[k] - '0');
+      if (seconds > kMaxMagnitude / kNsPerS) {
         return Error{"timestamp '" + ShortText(text) + "' out of range"};
       }
     }
-    int64_t frac_ns = 0;
+    uint64_t frac_ns = 0;
     for (size_t k = 0; k < 9; ++k) {
       const size_t pos = frac_begin + k;
-      frac_ns = frac_ns * 10 + (pos < frac_end ? text[pos] - '0' : 0);
+      frac_ns = frac_ns * 10 + static_cast<uint64_t>(pos < frac_end ? text[pos] - '0' : 0);
     }
     if (frac_begin + 9 < frac_end && text[frac_begin + 9] >= '5') {
       ++frac_ns;  // round half up
     }
-    const int64_t total = seconds * kNsPerS + frac_ns;
-    return negative ? -total : total;
+    const uint64_t total = seconds * kNsPerS + frac_ns;
+    if (total > (negative ? kMaxMagnitude : kMaxMagnitude - 1)) {
+      return Error{"timestamp '" + ShortText(text) + "' out of range"};
+    }
+    if (!negative || total == 0) return static_cast<int64_t>(total);
+    return -static_cast<int64_t>(total - 1) - 1;
   }
   double seconds = 0.0;
   switch (ParseDouble(text, &seconds)) {

@@ -1,5 +1,7 @@
 #include "estimator/lidar/point_to_plane.h"
 
+#include <algorithm>
+
 #include "estimator/core/so3.h"
 
 namespace omnilivo {
@@ -15,6 +17,8 @@ PointToPlaneTerm pointToPlane(const Plane& plane, const Eigen::Vector3d& p_l,
   t.J_r_pos = plane.n_w.transpose();
   t.variance = pointToPlaneVariance(plane, p_w, cov_p_w);
   t.n_w = plane.n_w;
+  t.plane = &plane;
+  t.plane_variance = planeDistanceVariance(plane, p_w);
   return t;
 }
 
@@ -55,6 +59,8 @@ void buildPointToPlaneTerms(const VoxelMap& map, const std::vector<ScanPoint>& s
     t.variance = match->sigma2 + n.dot((cov_sensor_w - cov_gate_w) * n);
     t.n_w = n;
     t.plane_level = match->level;
+    t.plane = match->plane;
+    t.plane_variance = std::max(0.0, match->sigma2 - n.dot(cov_gate_w * n));
   }
 }
 

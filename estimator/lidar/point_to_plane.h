@@ -27,6 +27,10 @@ struct PointToPlaneTerm {
   double variance = 0.0;                                    // sigma_r^2
   Eigen::Vector3d n_w = Eigen::Vector3d::UnitZ();           // the plane normal (for diagnostics)
   int plane_level = 0;
+  // The plane matched (points into the map: valid until its next insertScan / prune) and its
+  // share J_nq Σ_nq J_nq^T of `variance` (common to every point on that plane).
+  const Plane* plane = nullptr;
+  double plane_variance = 0.0;
 };
 
 /// r, its Jacobians and variance for a point p_l (LiDAR frame) against `plane`.

@@ -19,8 +19,11 @@ struct Command {
 /// Exit codes shared by the subcommands.
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;  // bad input file, evaluation not possible, output not writable
+constexpr int kExitThresholdsMissed = 2;  // suite: some run missed its declared thresholds
 
 Command AddEvaluateCommand(CLI::App& parent);
 Command AddRunCommand(CLI::App& parent);
+Command AddSimulateCommand(CLI::App& parent);
+Command AddSuiteCommand(CLI::App& parent);
 
 }  // namespace omnilivo::cli

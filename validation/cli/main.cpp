@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
     std::vector<omnilivo::cli::Command> commands;
     commands.push_back(omnilivo::cli::AddEvaluateCommand(app));
     commands.push_back(omnilivo::cli::AddRunCommand(app));
+    commands.push_back(omnilivo::cli::AddSimulateCommand(app));
+    commands.push_back(omnilivo::cli::AddSuiteCommand(app));
     // simulate, run, suite: add their Add*Command here.
 
     try {

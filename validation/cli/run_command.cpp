@@ -2,8 +2,10 @@
 // estimator on a ROS1 bag. Streams the bag's IMU and LiDAR messages (topics from the
 // calibration) through the packet builder into the Estimator (estimator/estimator_runner.h) and
 // writes DIR/trajectory.tum (flushed per pose), DIR/frames.csv (flushed per row), DIR/map.pcd and
-// DIR/map.ply at the end; a progress line on the terminal, then a summary with the skip counts
-// and the per-frame times.
+// DIR/map.ply at the end (vision on: the camera topics are read too, and DIR/colored_map.pcd and
+// DIR/colored_map.ply are written as well); a progress line on the terminal, then a summary with
+// the skip counts and the per-frame times. SIGINT/SIGTERM stop the run cleanly: the outputs hold
+// what was processed (map included) and the exit status is 128 + signal (interrupt.h).
 
 #include <chrono>
 #include <cmath>
@@ -25,6 +27,7 @@
 #include "estimator/io/rosbag/bag_reader.h"
 #include "estimator/io/tum.h"
 #include "validation/cli/command.h"
+#include "validation/cli/interrupt.h"
 
 namespace omnilivo::cli {
 namespace {
@@ -124,10 +127,8 @@ int RunRun(const RunArgs& args) {
     config = *loaded;
   }
   if (!args.vision.empty()) config.vision.enabled = args.vision == "on";
-  if (config.vision.enabled) {
-    return Fail(
-        "the vision update is not available yet (LiDAR-inertial only): use --vision off or set "
-        "vision.enabled: false in the preset");
+  if (config.vision.enabled && rig->cameras.empty()) {
+    return Fail(args.calib_path + ": --vision on needs cameras in the calibration (it has none)");
   }
 
   std::error_code ec;
@@ -143,6 +144,7 @@ int RunRun(const RunArgs& args) {
   BagReadOptions read_options;  // vision off: IMU and LiDAR only, no image decoding
   read_options.topics = {rig->imu.topic, rig->lidar.topic};
   if (rig->imu.topic == rig->lidar.topic) read_options.topics.pop_back();
+  if (config.vision.enabled) read_options = ReadOptionsForRig(*rig);  // + every camera topic
   auto stream = reader->Read(read_options);
   if (!stream) return Fail(reader->path() + ": " + stream.error());
 
@@ -153,11 +155,12 @@ int RunRun(const RunArgs& args) {
 
   std::printf(
       "omnilivo run\n  bag          %s  (%.1f s)\n  calibration  %s\n  preset       %s\n"
-      "  output       %s\n  mode         LiDAR-inertial (vision off)\n",
+      "  output       %s\n  mode         %s\n",
       args.bag_path.c_str(), (reader->end_ns() - reader->begin_ns()) * 1e-9,
       args.calib_path.c_str(),
       args.config_path.empty() ? "(built-in defaults)" : args.config_path.c_str(),
-      args.out_dir.c_str());
+      args.out_dir.c_str(),
+      config.vision.enabled ? "LiDAR-inertial-visual (vision on)" : "LiDAR-inertial (vision off)");
   std::fflush(stdout);
 
   Progress progress(reader->begin_ns(), reader->end_ns(), !args.quiet);
@@ -165,8 +168,11 @@ int RunRun(const RunArgs& args) {
   std::map<FrameOutcome, int64_t> warned;
   std::string write_error;
   int64_t frames = 0;
+  std::shared_ptr<const ColoredMap> colored;  // vision on: the estimator's colored map
 
+  const InterruptGuard interrupt;  // SIGINT/SIGTERM: stop reading, then flush as at the end
   const MeasurementSource source = [&](SensorMeasurement& m) {
+    if (interrupt.interrupted()) return false;
     std::optional<BagMessage> msg = stream->Next();
     if (!msg) return false;
     m = std::move(msg->measurement);
@@ -174,6 +180,7 @@ int RunRun(const RunArgs& args) {
   };
   const FrameCallback on_frame = [&](const FrameResult& frame) {
     ++frames;
+    if (frame.colored_map) colored = frame.colored_map;
     if (!frame.warning.empty() && warned[frame.stats.outcome]++ < args.max_warnings) {
       progress.interrupt();
       std::fprintf(stderr, "  warning: frame %lld skipped (%s): %s\n",
@@ -215,6 +222,17 @@ int RunRun(const RunArgs& args) {
   map.intensity = summary.map_cloud.intensities();
   const Status pcd = WriteMapPcd(dir + "map.pcd", map);
   const Status ply = WriteMapPly(dir + "map.ply", map);
+  Status colored_pcd, colored_ply;
+  MapCloud colored_cloud;
+  if (config.vision.enabled) {
+    if (colored) {
+      colored_cloud.p_w = colored->points();
+      colored_cloud.intensity = colored->intensities();
+      colored_cloud.rgb = colored->colors();
+    }
+    colored_pcd = WriteMapPcd(dir + "colored_map.pcd", colored_cloud);
+    colored_ply = WriteMapPly(dir + "colored_map.ply", colored_cloud);
+  }
   const Status tum_closed = tum->Close();
   const Status csv_closed = csv->Close();
 
@@ -245,13 +263,25 @@ int RunRun(const RunArgs& args) {
               tum->lines_written(), dir.c_str());
   if (pcd.ok()) std::printf("  %smap.pcd (%zu points)\n", dir.c_str(), map.size());
   if (ply.ok()) std::printf("  %smap.ply\n", dir.c_str());
+  if (config.vision.enabled && colored_pcd.ok()) {
+    std::printf("  %scolored_map.pcd/.ply (%zu colored points)\n", dir.c_str(),
+                colored_cloud.size());
+  }
 
   int code = kExitOk;
-  for (const Status* s : {&pcd, &ply, &tum_closed, &csv_closed}) {
+  for (const Status* s : std::initializer_list<const Status*>{
+           &pcd, &ply, &colored_pcd, &colored_ply, &tum_closed, &csv_closed}) {
     if (!s->ok()) code = Fail(s->error());
   }
   if (!write_error.empty()) code = Fail(write_error + " (run stopped)");
   if (stream->failed()) code = Fail(args.bag_path + ": " + stream->error() + " (run stopped)");
+  if (interrupt.interrupted()) {
+    std::fprintf(stderr,
+                 "omnilivo run: interrupted by %s after %lld frames; the outputs hold what was "
+                 "processed\n",
+                 SignalName(interrupt.signal()), static_cast<long long>(frames));
+    return InterruptExitCode(interrupt.signal());
+  }
   if (summary.estimator.poses() == 0) {
     code = Fail("no pose was estimated" + (summary.estimator.imu_init_message.empty()
                                                ? std::string()

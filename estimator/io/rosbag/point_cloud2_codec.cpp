@@ -311,7 +311,8 @@ Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, co
     }
     if (*ring) {
       const double v = (*ring)->AsDouble(p);
-      pt.ring = static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
+      // NaN would survive the clamp and make the cast undefined: a NaN ring is ring 0.
+      pt.ring = std::isnan(v) ? 0 : static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
     }
     if (time) {
       const double v = time->AsDouble(p);

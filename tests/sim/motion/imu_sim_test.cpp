@@ -17,7 +17,7 @@ namespace {
 using motion_test::Real;
 
 /// A few seconds of walking with fast yaw turns and shake, from a random seed.
-Trajectory ShakyTurningWalk(uint64_t seed, double duration_s) {
+SplineTrajectory ShakyTurningWalk(uint64_t seed, double duration_s) {
   WalkParams w;
   w.path_xy = {{0, 0}, {6, 0}, {6, 4}, {0, 4}};
   w.closed = true;
@@ -26,7 +26,7 @@ Trajectory ShakyTurningWalk(uint64_t seed, double duration_s) {
   w.turns = {90.0, 0.8, 1.5};
   w.shake = {0.02, 2.0, 0.02, 1.8, 0.7, 3.5};
   w.sample_dt_s = 0.05;
-  return Trajectory::FromWaypoints(GenerateWalk(w, duration_s, seed).value(), 0.05).value();
+  return SplineTrajectory::FromWaypoints(GenerateWalk(w, duration_s, seed).value(), 0.05).value();
 }
 
 struct NavState {
@@ -51,7 +51,7 @@ NavState Add(const NavState& x, const Deriv& d, double h) {
 // RK4 with step h = 2 / rate: the stage values at t, t + h/2 and t + h are exact samples.
 RC_GTEST_PROP(ImuSimulator, NoiseFreeSamplesIntegrateBackToTheTrajectory, ()) {
   const uint64_t seed = *rc::gen::inRange<uint64_t>(0, 1000);
-  const Trajectory traj = ShakyTurningWalk(seed, 4.0);
+  const SplineTrajectory traj = ShakyTurningWalk(seed, 4.0);
   ImuSimConfig cfg;
   cfg.rate_hz = 400.0;
   cfg.noise_enabled = false;
@@ -83,7 +83,7 @@ RC_GTEST_PROP(ImuSimulator, NoiseFreeSamplesIntegrateBackToTheTrajectory, ()) {
 TEST(ImuSimulator, TrueSignalAtRestIsMinusGravityInTheBody) {
   const std::vector<Waypoint> w = {WaypointFromYpr(0.0, Eigen::Vector3d::Zero(), 0.4, 0.3, -0.2),
                                    WaypointFromYpr(2.0, Eigen::Vector3d::Zero(), 0.4, 0.3, -0.2)};
-  const Trajectory traj = Trajectory::FromWaypoints(w, 0.1).value();
+  const SplineTrajectory traj = SplineTrajectory::FromWaypoints(w, 0.1).value();
   const PoseDerivatives x = traj.State(1.0);
   const ImuSample m = TrueImuSignal(x, Eigen::Vector3d(0, 0, -9.81), 0);
   EXPECT_LT((m.accel_b - x.R_w_b.transpose() * Eigen::Vector3d(0, 0, 9.81)).norm(), 1e-9);
@@ -100,11 +100,11 @@ RC_GTEST_PROP(ImuSimulator, WhiteNoiseStdMatchesDensityOverSqrtDt, ()) {
   cfg.accelerometer_random_walk = Real(0.0, 1e-2);
   const int n = 4000;
   const double span = n / cfg.rate_hz;
-  const Trajectory traj =
-      Trajectory::FromWaypoints({WaypointFromYpr(0, Eigen::Vector3d::Zero(), 0.3, 0.1, 0),
-                                 WaypointFromYpr(span, Eigen::Vector3d(1, 2, 0), 0.6, 0, 0.1)},
-                                1.0)
-          .value();
+  const SplineTrajectory traj = SplineTrajectory::FromWaypoints(
+                                    {WaypointFromYpr(0, Eigen::Vector3d::Zero(), 0.3, 0.1, 0),
+                                     WaypointFromYpr(span, Eigen::Vector3d(1, 2, 0), 0.6, 0, 0.1)},
+                                    1.0)
+                                    .value();
   const uint64_t seed = *rc::gen::arbitrary<uint64_t>();
   ImuSimulator imu(traj, cfg, seed);
   Eigen::Array3d sum_g = Eigen::Array3d::Zero(), sum_a = sum_g, sq_g = sum_g, sq_a = sum_g;
@@ -147,7 +147,7 @@ RC_GTEST_PROP(ImuSimulator, WhiteNoiseStdMatchesDensityOverSqrtDt, ()) {
 
 RC_GTEST_PROP(ImuSimulator, SameSeedGivesIdenticalSamples, ()) {
   const uint64_t seed = *rc::gen::arbitrary<uint64_t>();
-  const Trajectory traj = ShakyTurningWalk(3, 2.0);
+  const SplineTrajectory traj = ShakyTurningWalk(3, 2.0);
   ImuSimConfig cfg;
   cfg.initial_gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.003);
   ImuSimulator a(traj, cfg, seed), b(traj, cfg, seed), c(traj, cfg, seed + 1);
@@ -169,7 +169,7 @@ RC_GTEST_PROP(ImuSimulator, SameSeedGivesIdenticalSamples, ()) {
 }
 
 TEST(ImuSimulator, StampsFollowTheRateAndOffset) {
-  const Trajectory traj = ShakyTurningWalk(1, 1.0);
+  const SplineTrajectory traj = ShakyTurningWalk(1, 1.0);
   ImuSimConfig cfg;
   ImuSimulator imu(traj, cfg, 5, 1'000'000'000);
   const std::vector<ImuSimSample> s = imu.GenerateUntil(1.0);

@@ -44,7 +44,7 @@ TEST(ScenarioYaml, ShippedScenariosLoadWithCiAndFullSizes) {
     const Scenario full = LoadShipped(name, ScenarioSize::kFull);
     EXPECT_EQ(full.duration_s(), full.duration_full_s);
     for (const Scenario* s : {&ci, &full}) {
-      const Result<Trajectory> traj = BuildTrajectory(*s);
+      const Result<SplineTrajectory> traj = BuildTrajectory(*s);
       ASSERT_TRUE(traj.ok()) << traj.error();
       EXPECT_GE(traj->t_end(), s->duration_s() - 1e-9);
     }

@@ -168,7 +168,8 @@ struct Clearance {
   Eigen::Vector3d p_w = Eigen::Vector3d::Zero();
 };
 
-Clearance MinClearance(const mjModel* m, const mjData* d, const Trajectory& traj, double t_end) {
+Clearance MinClearance(const mjModel* m, const mjData* d, const SplineTrajectory& traj,
+                       double t_end) {
   Clearance c;
   for (double t = traj.t_begin(); t <= t_end + 1e-9; t += 0.05) {
     const Eigen::Vector3d p = traj.State(t).p_w;
@@ -200,7 +201,7 @@ TEST(Scenes, EveryScenarioTrajectoryKeepsClearOfTheGeometry) {
     ASSERT_TRUE(m) << error;
     const DataPtr d(mj_makeData(m.get()));
     mj_forward(m.get(), d.get());
-    const Result<Trajectory> traj = BuildTrajectory(*s);
+    const Result<SplineTrajectory> traj = BuildTrajectory(*s);
     ASSERT_TRUE(traj.ok()) << traj.error();
     const Clearance c = MinClearance(m.get(), d.get(), *traj, s->duration_s());
     std::cout << s->name << ": minimum clearance " << c.distance << " m (t = " << c.t_s << " s, at "
@@ -217,10 +218,10 @@ TEST(Scenes, ClearanceCheckCatchesAPathThroughAWall) {
   ASSERT_TRUE(m) << error;
   const DataPtr d(mj_makeData(m.get()));
   mj_forward(m.get(), d.get());
-  const Trajectory traj =
-      Trajectory::FromWaypoints({WaypointFromYpr(0, Eigen::Vector3d(20, 0, 1.4), 0, 0, 0),
-                                 WaypointFromYpr(4, Eigen::Vector3d(20, 3, 1.4), 0, 0, 0)},
-                                0.05)
+  const SplineTrajectory traj =
+      SplineTrajectory::FromWaypoints({WaypointFromYpr(0, Eigen::Vector3d(20, 0, 1.4), 0, 0, 0),
+                                       WaypointFromYpr(4, Eigen::Vector3d(20, 3, 1.4), 0, 0, 0)},
+                                      0.05)
           .value();
   EXPECT_LT(MinClearance(m.get(), d.get(), traj, 4.0).distance, 0.05);
 }

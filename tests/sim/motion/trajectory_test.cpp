@@ -1,4 +1,4 @@
-// Trajectory from waypoints: passes through on-grid waypoints, stays near off-grid ones,
+// SplineTrajectory from waypoints: passes through on-grid waypoints, stays near off-grid ones,
 // rejects bad input with a message naming the waypoint.
 #include <cmath>
 #include <iostream>
@@ -37,10 +37,10 @@ std::vector<Waypoint> RandomWaypoints(int n, double dt_min, double dt_max, bool 
   return w;
 }
 
-RC_GTEST_PROP(Trajectory, PassesThroughWaypointsOnTheKnotGrid, ()) {
+RC_GTEST_PROP(SplineTrajectory, PassesThroughWaypointsOnTheKnotGrid, ()) {
   const double dt = Real(0.02, 0.2);
   const std::vector<Waypoint> w = RandomWaypoints(*rc::gen::inRange(2, 20), 0.1, 1.5, true, dt);
-  const Result<Trajectory> traj = Trajectory::FromWaypoints(w, dt);
+  const Result<SplineTrajectory> traj = SplineTrajectory::FromWaypoints(w, dt);
   RC_ASSERT(traj.ok());
   RC_ASSERT(std::abs(traj->t_begin() - w.front().t_s) < 1e-12);
   RC_ASSERT(traj->t_end() >= w.back().t_s - 1e-9);
@@ -53,9 +53,9 @@ RC_GTEST_PROP(Trajectory, PassesThroughWaypointsOnTheKnotGrid, ()) {
 
 // Off the knot grid the spline follows the C2 reference through the waypoints to O(dt^4):
 // with walking-like waypoints 0.5-2 s apart and dt = 0.05 s the error stays below 1 mm / 0.05 deg.
-RC_GTEST_PROP(Trajectory, PassesNearWaypointsOffTheGrid, ()) {
+RC_GTEST_PROP(SplineTrajectory, PassesNearWaypointsOffTheGrid, ()) {
   const std::vector<Waypoint> w = RandomWaypoints(*rc::gen::inRange(2, 15), 0.5, 2.0, false, 0);
-  const Result<Trajectory> traj = Trajectory::FromWaypoints(w, 0.05);
+  const Result<SplineTrajectory> traj = SplineTrajectory::FromWaypoints(w, 0.05);
   RC_ASSERT(traj.ok());
   for (const Waypoint& wp : w) {
     const PoseDerivatives x = traj->State(wp.t_s);
@@ -64,7 +64,7 @@ RC_GTEST_PROP(Trajectory, PassesNearWaypointsOffTheGrid, ()) {
   }
 }
 
-TEST(Trajectory, StatesTheOffGridWaypointError) {
+TEST(SplineTrajectory, StatesTheOffGridWaypointError) {
   // Not a check: prints the observed error for the report and the header's contract.
   double worst_p = 0.0, worst_r = 0.0;
   for (int trial = 0; trial < 50; ++trial) {
@@ -81,7 +81,7 @@ TEST(Trajectory, StatesTheOffGridWaypointError) {
       }
       w.push_back(WaypointFromYpr(t, p, yaw, 0.7 * (u(rng) - 0.5), 0.7 * (u(rng) - 0.5)));
     }
-    const Trajectory traj = Trajectory::FromWaypoints(w, 0.05).value();
+    const SplineTrajectory traj = SplineTrajectory::FromWaypoints(w, 0.05).value();
     for (const Waypoint& wp : w) {
       const PoseDerivatives x = traj.State(wp.t_s);
       worst_p = std::max(worst_p, (x.p_w - wp.p_w).norm());
@@ -93,7 +93,7 @@ TEST(Trajectory, StatesTheOffGridWaypointError) {
   EXPECT_LT(worst_p, 1e-3);
 }
 
-TEST(Trajectory, YprRoundTrip) {
+TEST(SplineTrajectory, YprRoundTrip) {
   const Eigen::Matrix3d R = RotationFromYpr(2.5, -0.4, 0.3);
   const Eigen::Vector3d ypr = YprFromRotation(R);
   EXPECT_NEAR(ypr.x(), 2.5, 1e-12);
@@ -103,33 +103,33 @@ TEST(Trajectory, YprRoundTrip) {
   EXPECT_LT((RotationFromYpr(0, 0.3, 0) * Eigen::Vector3d::UnitX()).z(), 0.0);
 }
 
-TEST(Trajectory, RejectsBadWaypointsNamingThem) {
+TEST(SplineTrajectory, RejectsBadWaypointsNamingThem) {
   std::vector<Waypoint> w = {WaypointFromYpr(0, Eigen::Vector3d::Zero(), 0, 0, 0),
                              WaypointFromYpr(1, Eigen::Vector3d::Ones(), 0, 0, 0),
                              WaypointFromYpr(1, Eigen::Vector3d::Ones(), 0, 0, 0)};
-  Result<Trajectory> r = Trajectory::FromWaypoints(w, 0.05);
+  Result<SplineTrajectory> r = SplineTrajectory::FromWaypoints(w, 0.05);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("waypoint 2"), std::string::npos) << r.error();
 
-  EXPECT_FALSE(Trajectory::FromWaypoints({w[0]}, 0.05).ok());
-  EXPECT_FALSE(Trajectory::FromWaypoints({w[0], w[1]}, 0.0).ok());
+  EXPECT_FALSE(SplineTrajectory::FromWaypoints({w[0]}, 0.05).ok());
+  EXPECT_FALSE(SplineTrajectory::FromWaypoints({w[0], w[1]}, 0.0).ok());
   w.pop_back();
   w[1].p_w.x() = std::nan("");
-  EXPECT_FALSE(Trajectory::FromWaypoints(w, 0.05).ok());
+  EXPECT_FALSE(SplineTrajectory::FromWaypoints(w, 0.05).ok());
   w[1] = WaypointFromYpr(1, Eigen::Vector3d::Ones(), 0, 1.55, 0);  // pitch 89 deg
-  r = Trajectory::FromWaypoints(w, 0.05);
+  r = SplineTrajectory::FromWaypoints(w, 0.05);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("pitch"), std::string::npos) << r.error();
   w[1].R_w_b *= 2.0;
-  EXPECT_FALSE(Trajectory::FromWaypoints(w, 0.05).ok());
+  EXPECT_FALSE(SplineTrajectory::FromWaypoints(w, 0.05).ok());
 }
 
-TEST(Trajectory, YawUnwrapsAcrossPlusMinusPi) {
+TEST(SplineTrajectory, YawUnwrapsAcrossPlusMinusPi) {
   // Yaw 170 deg -> -170 deg is a 20-deg turn, not a 340-deg one.
   const std::vector<Waypoint> w = {
       WaypointFromYpr(0.0, Eigen::Vector3d::Zero(), 170.0 * kPi / 180, 0, 0),
       WaypointFromYpr(1.0, Eigen::Vector3d::Zero(), -170.0 * kPi / 180, 0, 0)};
-  const Trajectory traj = Trajectory::FromWaypoints(w, 0.05).value();
+  const SplineTrajectory traj = SplineTrajectory::FromWaypoints(w, 0.05).value();
   double max_rate = 0.0;
   for (double t = 0.0; t <= 1.0; t += 0.01) {
     max_rate = std::max(max_rate, traj.State(t).omega_b.norm());

@@ -18,16 +18,16 @@ using motion_test::Real;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
 
-Trajectory Fit(const WalkParams& w, double duration, uint64_t seed) {
+SplineTrajectory Fit(const WalkParams& w, double duration, uint64_t seed) {
   const Result<std::vector<Waypoint>> wp = GenerateWalk(w, duration, seed);
   EXPECT_TRUE(wp.ok()) << wp.error();
-  return Trajectory::FromWaypoints(wp.value(), w.sample_dt_s).value();
+  return SplineTrajectory::FromWaypoints(wp.value(), w.sample_dt_s).value();
 }
 
 /// Local maxima of |yaw rate| (world z component of the body rate) above `threshold_dps`,
 /// at least min_gap_s apart.
-std::vector<double> YawRatePeaks(const Trajectory& traj, double t0, double t1, double threshold_dps,
-                                 double min_gap_s) {
+std::vector<double> YawRatePeaks(const SplineTrajectory& traj, double t0, double t1,
+                                 double threshold_dps, double min_gap_s) {
   std::vector<double> peaks;
   double last_t = -1e9;
   double prev2 = 0, prev1 = 0;
@@ -51,7 +51,7 @@ TEST(Walk, TurningScenarioHasRepeatedYawRatePeaksOfAtLeast90DegPerSecond) {
   for (const ScenarioSize size : {ScenarioSize::kCi, ScenarioSize::kFull}) {
     const Result<Scenario> s = LoadScenarioYaml(file.string(), size);
     ASSERT_TRUE(s.ok()) << s.error();
-    const Trajectory traj = BuildTrajectory(*s).value();
+    const SplineTrajectory traj = BuildTrajectory(*s).value();
     const std::vector<double> peaks = YawRatePeaks(traj, 0.0, s->duration_s(), 90.0, 0.5);
     // A turn every 2.5 s once walking (static 1 s + ramp 1.5 s): >= 4 peaks in the 15-s CI run.
     EXPECT_GE(peaks.size(), size == ScenarioSize::kCi ? 4u : 30u);
@@ -66,7 +66,7 @@ RC_GTEST_PROP(Walk, LookAroundTurnPeakRateIsAnglePiOverTwoDuration, ()) {
   w.turns.angle_deg = Real(30.0, 120.0);
   w.turns.duration_s = Real(0.6, 2.0);
   w.turns.interval_s = w.turns.duration_s + Real(0.5, 2.0);
-  const Trajectory traj = Fit(w, 12.0, 1);
+  const SplineTrajectory traj = Fit(w, 12.0, 1);
   const double expected = w.turns.angle_deg * kPi / (2.0 * w.turns.duration_s);
   const double t_walk = w.static_start_s + w.ramp_s;
   const std::vector<double> peaks =
@@ -83,7 +83,7 @@ RC_GTEST_PROP(Walk, CruisesAtTheGivenSpeedAndStartsAtRest, ()) {
   w.corner_radius_m = Real(0.5, 2.0);
   w.static_start_s = Real(0.5, 2.0);
   w.shake.pos_m = 0.0;
-  const Trajectory traj = Fit(w, 15.0, 2);
+  const SplineTrajectory traj = Fit(w, 15.0, 2);
   // At rest, no rotation (up to the interpolating spline's ringing, which decays by 0.27 per
   // knot away from the start of the motion).
   for (double t = 0.0; t < w.static_start_s - 0.1; t += 0.05) {
@@ -101,7 +101,7 @@ TEST(Walk, OpenPathsTurnRoundAtTheEndsAndFaceTheWalkingDirection) {
   WalkParams w;
   w.path_xy = {{0, 0}, {6, 0}};
   w.ramp_s = 1.0;
-  const Trajectory traj = Fit(w, 20.0, 3);
+  const SplineTrajectory traj = Fit(w, 20.0, 3);
   double max_x = -1, min_x_after = 1e9;
   for (double t = 0.0; t < 20.0; t += 0.05) {
     const PoseDerivatives x = traj.State(t);

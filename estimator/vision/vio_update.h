@@ -1,0 +1,118 @@
+#pragma once
+// The multi-camera VIO update of one frame (paper Alg. 1 lines 4-16): the stacked intra-camera
+// (Eq. 9) and Cross-View (Eq. 10, 10b) residuals of the tracked visual points over the error-state
+// blocks rot, pos and one tau per estimated camera (width 6 + N_c, the gauge camera's tau left
+// out), with R = sigma_c I per camera (Eq. 19-20), solved by the iterated ESIKF (esikf.h, stop on
+// cost rise, l_max, 0.001 deg / 0.01 mm) coarse-to-fine over the pyramid levels.
+//
+// Coarse-to-fine with the one prior: every level L is one esikfUpdate from the prior (x̂^-, P^-);
+// its first linearisation is taken at the previous (coarser) level's result x_s and carried to
+// x̂^- by the linear model, r(x̂^-) ~= r(x_s) + H (x̂^- [-] x_s), i.e. b += A (x̂^- [-] x_s), so the
+// first step lands where Gauss-Newton from x_s does; later iterations linearise where they are.
+// Only the finest level's posterior covariance is kept (one use of the images), so P shrinks once.
+// Outliers: at the first linearisation of each level a patch whose gain-compensated mean squared
+// residual (min_g |g tau_cur I_cur - tau_ref W|^2 / n, g in [1/4, 4], so an exposure mismatch that
+// tau explains is not an outlier) exceeds outlier_mean_sq, or which no longer projects, is left
+// out of that level (counted at level 0); the same test at the posterior sets VioTrack::inlier.
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "estimator/core/esikf.h"
+#include "estimator/core/state.h"
+#include "estimator/core/status.h"
+#include "estimator/vision/camera_model.h"
+#include "estimator/vision/photometric_residual.h"
+#include "estimator/vision/reference_patch.h"
+#include "estimator/vision/visual_point.h"
+
+namespace omnilivo {
+
+struct VioUpdateConfig {
+  int patch_size = kDefaultPatchSize;
+  int levels = 3;  // coarse-to-fine over levels levels-1 .. 0 (at most the pyramids' levels)
+  EsikfConfig esikf = DefaultVioEsikf();
+  bool estimate_tau = true;        // tau_c of every camera but the gauge camera is in H
+  int gauge_camera = 0;            // its tau is never estimated: it fixes the exposure gauge
+  bool reference_jacobian = true;  // photometric_residual.h ResidualOptions::reference_jacobian
+  // Eq. (9)'s tau_ref. kStored (the paper's letter): the observation's stored tau; intra rows
+  // then follow exposure changes over time, but they also hold each camera's tau at the value it
+  // had when its observations were made (initially the guess 1), which keeps the ratios between
+  // cameras from converging (measured: 1.03 for a true 2.0). kState (default): the camera's
+  // exposure is taken as constant between its reference and now, as Eq. (10) already does for
+  // the reference camera: r = tau_c (I_c - W) with no tau column, so intra rows constrain the
+  // pose only and the Cross-View rows (Eq. 10b's d r / d tau_i, tau_j) fix the ratios.
+  enum class IntraReferenceTau { kStored, kState };
+  IntraReferenceTau intra_reference_tau = IntraReferenceTau::kState;
+  double outlier_mean_sq = 1000.0;  // gain-compensated mean r^2 (intensity^2) above: dropped
+  double border_px = 1.0;           // level-L pixels the current patch keeps from the edge
+
+  static EsikfConfig DefaultVioEsikf() {
+    EsikfConfig c;
+    c.max_iterations = 10;  // Alg. 1: l_max = 10
+    c.rot_threshold_deg = 1e-3;
+    c.pos_threshold_mm = 1e-2;
+    c.stop_on_cost_rise = true;
+    c.cost = EsikfConfig::Cost::kMeanSquared;  // Alg. 1: e = |r|^2 / n_meas
+    return c;
+  }
+};
+
+/// Names the first field out of range.
+Status validate(const VioUpdateConfig& config);
+
+/// One current camera of the frame.
+struct VioCamera {
+  int cam_id = 0;
+  const CameraModel* camera = nullptr;
+  const ImagePyramid* image = nullptr;                      // this frame's normalised pyramid
+  Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();  // camera -> body
+  double sigma = 100.0;  // variance of one residual row of this camera (Eq. 19-20's sigma~)
+};
+
+/// One visual point tracked in the frame: its current camera and reference observation, chosen
+/// before the update (Eq. 4 / 4b). The kind follows from the cameras.
+struct VioTrack {
+  const VisualPoint* point = nullptr;
+  int cam_cur = -1;    // index into the cameras vector's cam_id
+  int ref_index = -1;  // index into point->observations()
+  // Filled by vioUpdate: the final (level 0, posterior) mean squared residual and whether the
+  // patch passed the outlier gate there.
+  double mean_sq = 0.0;
+  bool inlier = false;
+
+  ResidualKind kind() const;
+};
+
+struct VioCameraStats {
+  int points = 0;                 // tracks with rows at the finest level
+  int cross_view = 0;             // ... of which Eq. (10) rows
+  int outliers = 0;               // above the outlier gate at the posterior
+  std::optional<double> mean_sq;  // posterior mean squared error over the inliers (Eq. 19's e)
+};
+
+struct VioUpdateResult {
+  bool updated = false;
+  EsikfReport esikf;                                 // the finest level's
+  std::vector<EsikfReport> levels;                   // per level, coarse first
+  int points = 0, cross_view = 0, rows = 0;          // posterior inliers, level 0
+  int outliers = 0;                                  // left out by the finest level's gate
+  double mean_sq_before = 0.0, mean_sq_after = 0.0;  // level 0, at x̂^- and at the posterior
+  std::vector<VioCameraStats> cameras;               // indexed by cam_id (layout.numCameras())
+};
+
+/// Updates (x, P) in place. cameras[k].cam_id must be < layout.numCameras(); a track's cam_cur
+/// names one of them and its reference observation must carry its image. Never throws.
+VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
+                          const std::vector<VioCamera>& cameras, std::vector<VioTrack>& tracks,
+                          const std::vector<const CameraModel*>& models_by_cam,
+                          const VioUpdateConfig& config);
+
+/// The error-state blocks of the VIO H: rot, pos, then tau(c) for every c != gauge (if tau is
+/// estimated).
+std::vector<StateBlock> vioBlocks(const StateLayout& layout, const VioUpdateConfig& config);
+
+}  // namespace omnilivo

@@ -1,0 +1,10 @@
+// libFuzzer target config_yaml_fuzzer: the entry point and its contract are in
+// fuzz/entries/config_yaml.h.
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz/entries/config_yaml.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return omnilivo::fuzz::FuzzConfigYaml(data, size);
+}

@@ -1,0 +1,161 @@
+// The map stays bounded on a long run (issue 4, "The map is bounded"; "peak memory"): a 65 s
+// straight run down a 160 m corridor leaves old voxels behind; with the prune radius the map's
+// root-voxel count reaches a plateau under a bound set by the geometry, while the same scans in
+// an unpruned map keep growing. Prints the voxel count, the resident memory over time and the
+// peak RSS (getrusage) of the process.
+
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "estimator/estimator.h"
+#include "estimator/estimator_runner.h"
+#include "estimator/lidar/voxel_map.h"  // VoxelKey
+#include "synthetic_lio.h"
+#include "synthetic_scene.h"
+#include "validation/evaluate.h"
+
+namespace omnilivo {
+namespace {
+
+using testing_lio::SyntheticScene;
+using testing_lio::SyntheticSceneOptions;
+
+/// Resident set size now (VmRSS of /proc/self/status) in MB; NaN when unavailable.
+double currentRssMb() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == "VmRSS:") {
+      double kb = 0.0;
+      in >> kb;
+      return kb / 1024.0;
+    }
+    std::getline(in, key);
+  }
+  return NAN;
+}
+
+/// Peak resident set size of the process so far (getrusage, Linux reports kB) in MB.
+double peakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+/// Straight down the corridor at 2 m/s after 1 s standing still, swaying gently in y and yaw.
+Eigen::Isometry3d corridorWalk(double t) {
+  const double tau = t - 1.0;
+  const double e = testing_lio::smoothstep(tau, 3.0);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const double tt = std::max(tau, 0.0);
+  T.translation() =
+      Eigen::Vector3d(2.0 * testing_lio::smoothstepIntegral(tau, 3.0), 0.3 * e * std::sin(0.4 * tt),
+                      1.2 + 0.05 * e * std::sin(0.7 * tt));
+  T.linear() = Eigen::AngleAxisd(0.1 * e * std::sin(0.3 * tt), Eigen::Vector3d::UnitZ()).matrix();
+  return T;
+}
+
+TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
+  constexpr double kPruneRadius = 20.0;
+  constexpr double kVoxel = 0.5;
+  constexpr double kLength = 160.0, kWidth = 4.0, kHeight = 3.0;
+  SyntheticSceneOptions o;
+  o.duration_s = 65.0;
+  o.points_per_scan = 2000;
+  o.max_range_m = 40.0;
+  o.range_noise_m = 0.01;
+  o.gyro_noise_std = 2e-3;
+  o.accel_noise_std = 2e-2;
+  const SyntheticScene seq(testing_lio::corridorScene(kLength, kWidth, kHeight), corridorWalk, o);
+
+  EstimatorConfig config;
+  config.imu_init.window_s = 0.5;
+  config.imu_init.min_samples = 50;
+  config.lidar.noise.sigma_range_m = 0.01;
+  config.map.voxel_size_m = kVoxel;
+  config.map.prune_radius_m = kPruneRadius;
+  config.map_cloud.enabled = true;  // scan_w feeds the unpruned reference map below
+
+  // The root voxels the same registered scans would occupy in a map that is never pruned (the
+  // counterfactual), as a set of keys only so that it does not weigh on the RSS figures.
+  std::unordered_set<VoxelKey, VoxelKeyHash> unpruned;
+  double rss_at_20s = NAN;
+  std::vector<int64_t> voxels, voxels_unpruned;
+  std::vector<double> seconds;
+  const double rss_before = currentRssMb();
+  double next_print_s = 0.0;
+  const FrameCallback cb = [&](const FrameResult& f) {
+    if (!f.hasPose()) return true;
+    for (const Eigen::Vector3f& p : f.scan_w) {
+      const Eigen::Vector3d k = (p.cast<double>() / kVoxel).array().floor();
+      unpruned.insert(VoxelKey{static_cast<int64_t>(k.x()), static_cast<int64_t>(k.y()),
+                               static_cast<int64_t>(k.z())});
+    }
+    voxels.push_back(f.stats.map_voxels);
+    voxels_unpruned.push_back(static_cast<int64_t>(unpruned.size()));
+    seconds.push_back(seq.secondsOf(f.stats.t_ns));
+    if (std::isnan(rss_at_20s) && seconds.back() >= 20.0) rss_at_20s = currentRssMb();
+    if (seconds.back() >= next_print_s) {
+      std::printf(
+          "[ long run ] t %5.1f s  x %6.1f m  map voxels %6lld  (unpruned %6zu)  RSS %.1f MB\n",
+          seconds.back(), f.state.p_w.x(), static_cast<long long>(f.stats.map_voxels),
+          unpruned.size(), currentRssMb());
+      next_print_s += 10.0;
+    }
+    return true;
+  };
+  RunOptions run_options;
+  run_options.keep_map_cloud = false;
+  const RunSummary s =
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config, cb, run_options);
+  ASSERT_GT(voxels.size(), 500u);
+
+  // Geometric bound: the surfaces within the prune sphere are at most a 2R + 2 voxel stretch of
+  // the corridor's walls, floor and ceiling plus the pillars' sides there; a surface cuts at
+  // most ~2 voxel layers (noise at voxel faces), so twice the area over voxel^2 bounds them.
+  const double stretch = 2.0 * kPruneRadius + 2.0 * kVoxel;
+  const double area =
+      stretch * 2.0 * (kWidth + kHeight) + stretch / 3.0 * (2.0 * 0.6 * kHeight + 0.8 * kHeight);
+  const double bound = 2.0 * area / (kVoxel * kVoxel);
+  const int64_t max_pruned = *std::max_element(voxels.begin(), voxels.end());
+  // Plateau: the count over the last third is not above the count over the middle third.
+  const size_t third = voxels.size() / 3;
+  const int64_t max_middle = *std::max_element(voxels.begin() + third, voxels.begin() + 2 * third);
+  const int64_t max_last = *std::max_element(voxels.begin() + 2 * third, voxels.end());
+  std::printf(
+      "[ long run ] %zu frames over %.0f s, %.0f m: map voxels max %lld (bound %.0f), middle "
+      "third max %lld, last third max %lld; unpruned %lld\n",
+      voxels.size(), seconds.back(), s.trajectory.back().T_w_b.translation().x(),
+      static_cast<long long>(max_pruned), bound, static_cast<long long>(max_middle),
+      static_cast<long long>(max_last), static_cast<long long>(voxels_unpruned.back()));
+  std::printf(
+      "[ long run ] RSS before the run %.1f MB (the sequence is in memory), at 20 s "
+      "%.1f MB, at the end %.1f MB; process peak (getrusage) %.1f MB\n",
+      rss_before, rss_at_20s, currentRssMb(), peakRssMb());
+  EXPECT_LT(static_cast<double>(max_pruned), bound);
+  EXPECT_LE(static_cast<double>(max_last), 1.1 * static_cast<double>(max_middle));
+  // Without pruning the same scans go beyond the bound (so the check above can fail).
+  EXPECT_GT(static_cast<double>(voxels_unpruned.back()), bound);
+
+  // And the run stays accurate while the old map is dropped.
+  auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
+  ASSERT_TRUE(eval.ok()) << eval.error();
+  std::printf(
+      "[ long run ] ATE (SE3-aligned) rmse %.3f m, final position error %.3f m\n",
+      eval->ate.translation_m.rmse,
+      (s.trajectory.back().T_w_b.translation() - seq.poseAt(s.trajectory.back().t_ns).translation())
+          .norm());
+  EXPECT_LT(eval->ate.translation_m.rmse, 0.5);
+  EXPECT_EQ(s.estimator.count(FrameOutcome::kTooFewResiduals), 0);
+}
+
+}  // namespace
+}  // namespace omnilivo

@@ -1,0 +1,184 @@
+// The estimator with the vision step on the synthetic multi-camera room (synthetic_livo.h):
+// ATE no worse than LIO-only, colored map and per-frame vision figures, exposure ratio, the
+// ablation switches, and the vision keys of the preset YAML.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "estimator/estimator.h"
+#include "estimator/estimator_runner.h"
+#include "estimator/frame_log.h"
+#include "estimator/io/estimator_config_yaml.h"
+#include "synthetic_livo.h"
+#include "validation/evaluate.h"
+
+namespace omnilivo {
+namespace {
+
+using testing_lio::SyntheticLivo;
+using testing_lio::SyntheticLivoOptions;
+
+SyntheticLivoOptions ShortSequence(int cams) {
+  SyntheticLivoOptions o;
+  o.lio.duration_s = 4.0;
+  o.lio.range_noise_m = 0.01;
+  o.lio.gyro_noise_std = 2e-3;
+  o.lio.accel_noise_std = 2e-2;
+  o.num_cameras = cams;
+  o.pixel_noise = 1.0;
+  return o;
+}
+
+EstimatorConfig Config(bool vision) {
+  EstimatorConfig c;
+  c.imu_init.window_s = 0.5;
+  c.imu_init.min_samples = 50;
+  c.vision.enabled = vision;
+  c.vision.grid_cell_px = 20;
+  return c;
+}
+
+struct VisionTotals {
+  int frames = 0, points = 0, cross_view = 0, migrations = 0, new_points = 0;
+  double sigma_min = 1e9, sigma_max = 0;
+  std::vector<double> tau;
+  double vision_ms = 0;
+  FrameCallback callback() {
+    return [this](const FrameResult& f) {
+      const VisionFrameStats& v = f.stats.vision;
+      if (!v.ran) return true;
+      ++frames;
+      points += v.points;
+      cross_view += v.cross_view;
+      migrations += v.migrations;
+      new_points += v.new_points;
+      vision_ms += f.stats.timings.vision_ms;
+      for (double s : v.sigma_per_cam) {
+        if (s > 0) sigma_min = std::min(sigma_min, s), sigma_max = std::max(sigma_max, s);
+      }
+      tau = v.tau_per_cam;
+      return true;
+    };
+  }
+};
+
+double Ate(const SyntheticLivo& seq, const RunSummary& s) {
+  auto ev = Evaluate(seq.lio().truthAt(s.trajectory), s.trajectory);
+  return ev.ok() ? ev->ate.translation_m.rmse : 1e9;
+}
+
+TEST(VioPipeline, VisionOnIsNotWorseThanLioOnly) {
+  const SyntheticLivo seq(ShortSequence(3));
+  ASSERT_GT(seq.images(), 90);
+  const RunSummary lio =
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(false));
+  VisionTotals totals;
+  std::shared_ptr<const ColoredMap> colored;
+  FrameCallback cb = totals.callback();
+  const RunSummary vis = runEstimator(
+      testing_lio::sourceOf(seq.stream()), seq.rig(), Config(true), [&](const FrameResult& f) {
+        if (f.colored_map) colored = f.colored_map;
+        EXPECT_EQ(frameLogRow(f, StateLayout(3)).size(), frameLogHeader().size());
+        return cb(f);
+      });
+  ASSERT_TRUE(vis.config_warning.empty()) << vis.config_warning;
+  const double ate_lio = Ate(seq, lio), ate_vis = Ate(seq, vis);
+  std::printf(
+      "[ vio pipeline ] ATE LIO %.4f m, LIVO %.4f m; vision frames %d, points/frame %.1f, "
+      "cross-view %d, migrations %d, new points %d, vision %.2f ms/frame, "
+      "sigma [%.0f, %.0f], colored %zu\n",
+      ate_lio, ate_vis, totals.frames, totals.points / std::max(1.0, 1.0 * totals.frames),
+      totals.cross_view, totals.migrations, totals.new_points,
+      totals.vision_ms / std::max(1, totals.frames), totals.sigma_min, totals.sigma_max,
+      colored ? colored->size() : 0u);
+  EXPECT_EQ(vis.trajectory.size(), lio.trajectory.size());
+  EXPECT_LE(ate_vis, ate_lio * 1.05 + 0.002);
+  EXPECT_GT(totals.frames, 20);
+  EXPECT_GT(totals.points, 10 * totals.frames);
+  EXPECT_GT(totals.new_points, 50);
+  EXPECT_GE(totals.sigma_min, 100.0);
+  EXPECT_LE(totals.sigma_max, 1000.0);
+  ASSERT_TRUE(colored != nullptr);
+  EXPECT_GT(colored->size(), 1000u);
+  ASSERT_EQ(totals.tau.size(), 3u);
+  EXPECT_EQ(totals.tau[0], 1.0);  // the gauge camera
+}
+
+TEST(VioPipeline, ExposureRatioAndAblations) {
+  SyntheticLivoOptions o = ShortSequence(2);
+  o.exposure = {1.0, 0.5};
+  const SyntheticLivo seq(o);
+  VisionTotals stored, on, no_cross, no_ac, subset;
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(true), on.callback());
+  EstimatorConfig c = Config(true);
+  c.vision.update.intra_reference_tau = VioUpdateConfig::IntraReferenceTau::kStored;
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, stored.callback());
+  c = Config(true);
+  c.vision.migration.enabled = false;
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_cross.callback());
+  c = Config(true);
+  c.vision.covariance.enabled = false;
+  c.vision.covariance.fixed_sigma = 250.0;
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_ac.callback());
+  c = Config(true);
+  c.vision.camera_names = {"cam_left"};
+  const RunSummary s =
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, subset.callback());
+  ASSERT_EQ(on.tau.size(), 2u);
+  std::printf(
+      "[ vio pipeline ] tau_1 / tau_0 (true 2.0): %.3f (intra tau_ref from the state), "
+      "%.3f stored (paper); cross-view rows on %d / off %d; fixed sigma [%.0f, %.0f]\n",
+      on.tau[1] / on.tau[0], stored.tau[1] / stored.tau[0], on.cross_view, no_cross.cross_view,
+      no_ac.sigma_min, no_ac.sigma_max);
+  EXPECT_NEAR(on.tau[1] / on.tau[0], 2.0, 0.1);  // within 5 %
+  EXPECT_EQ(no_cross.cross_view, 0);
+  EXPECT_EQ(no_cross.migrations, 0);
+  EXPECT_DOUBLE_EQ(no_ac.sigma_min, 250.0);
+  EXPECT_DOUBLE_EQ(no_ac.sigma_max, 250.0);
+  // Only camera 1 in use: it is the gauge, camera 0's tau is never touched.
+  ASSERT_EQ(subset.tau.size(), 2u);
+  EXPECT_EQ(subset.tau[0], 1.0);
+  EXPECT_EQ(subset.tau[1], 1.0);
+  EXPECT_GT(subset.points, 0);
+  EXPECT_TRUE(s.config_warning.empty()) << s.config_warning;
+}
+
+TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
+  const auto c = ParseEstimatorConfig(
+      "vision:\n  enabled: true\n  cameras: [0, cam_left]\n  patch_size: 6\n"
+      "  pyramid_levels: 2\n  grid_cell_px: 24\n  adaptive_covariance: false\n"
+      "  fixed_sigma: 300\n  cross_view: false\n  outlier_mean_sq: 500\n"
+      "  colored_map: {voxel_m: 0.05}\n",
+      "v.yaml");
+  ASSERT_TRUE(c.ok()) << c.error();
+  EXPECT_TRUE(c->vision.enabled);
+  EXPECT_EQ(c->vision.cameras, std::vector<int>{0});
+  EXPECT_EQ(c->vision.camera_names, std::vector<std::string>{"cam_left"});
+  EXPECT_EQ(c->vision.point.patch_size, 6);
+  EXPECT_EQ(c->vision.update.levels, 2);
+  EXPECT_EQ(c->vision.grid_cell_px, 24);
+  EXPECT_FALSE(c->vision.covariance.enabled);
+  EXPECT_DOUBLE_EQ(c->vision.covariance.fixed_sigma, 300.0);
+  EXPECT_FALSE(c->vision.migration.enabled);
+  EXPECT_DOUBLE_EQ(c->vision.update.outlier_mean_sq, 500.0);
+  EXPECT_DOUBLE_EQ(c->vision.colored_map.voxel_m, 0.05);
+  for (const char* bad : {"vision: {patch_size: 1}\n", "vision: {cameras: 3}\n",
+                          "vision: {sigma_min: 500, sigma_max: 200}\n", "vision: {lambda: 0}\n",
+                          "vision: {colored_map: {voxel: 1}}\n"}) {
+    const auto r = ParseEstimatorConfig(bad, "bad.yaml");
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.error().find("bad.yaml"), std::string::npos) << r.error();
+    EXPECT_NE(r.error().find("vision."), std::string::npos) << r.error();
+  }
+  for (const char* preset : {"default.yaml", "lio_mid360.yaml", "livo_sim.yaml"}) {
+    const auto p =
+        LoadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/" + preset);
+    ASSERT_TRUE(p.ok()) << p.error();
+  }
+}
+
+}  // namespace
+}  // namespace omnilivo

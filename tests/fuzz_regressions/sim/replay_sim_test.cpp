@@ -1,0 +1,21 @@
+// The simulator's fuzz targets (scenario YAML, MuJoCo scenes): seed corpora and fixed crash
+// inputs replayed through fuzz/entries (see ../replay_test.cpp).
+
+#include <gtest/gtest.h>
+
+#include "../replay_util.h"
+#include "fuzz/entries/mujoco_scene.h"
+#include "fuzz/entries/scenario_yaml.h"
+
+namespace omnilivo {
+namespace {
+
+using fuzz_regressions::Replay;
+
+TEST(FuzzReplaySim, ScenarioYaml) {
+  EXPECT_GT(Replay("scenario_yaml", fuzz::FuzzScenarioYaml), 0u);
+}
+TEST(FuzzReplaySim, MujocoScene) { EXPECT_GT(Replay("mujoco_scene", fuzz::FuzzMujocoScene), 0u); }
+
+}  // namespace
+}  // namespace omnilivo

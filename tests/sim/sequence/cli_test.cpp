@@ -1,0 +1,150 @@
+// `omnilivo simulate` end to end (the built binary, run with std::system): a tiny scenario
+// writes every file with the counts the summary reports, `omnilivo run` reads the result with
+// the written calibration, and a broken scene, a missing scene file or a bad YAML key give
+// their message and a non-zero exit.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "estimator/io/rosbag/bag_reader.h"
+#include "sequence_test_support.h"
+#include "sim/scenario_yaml.h"
+
+namespace omnilivo {
+namespace {
+
+const std::string kBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+int RunOmnilivo(const std::string& args, const std::string& log) {
+  const std::string cmd = Quote(kBinary) + " " + args + " > " + Quote(log) + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (status == -1 || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const char* kTiny = " --duration 1 --max-width 160 --lidar-points 2000 ";
+
+TEST(SimulateCli, TinyScenarioWritesEverything) {
+  const std::string dir = sequence_test::MakeTempDir() + "/out", log = dir + ".log";
+  const std::string args =
+      "simulate " + Quote(sequence_test::ScenarioPath("turning")) + " -o " + Quote(dir) + kTiny;
+  ASSERT_EQ(RunOmnilivo(args, log), 0) << ReadAll(log);
+  const std::string out = ReadAll(log);
+  EXPECT_NE(out.find("x real time"), std::string::npos) << out;
+  EXPECT_NE(out.find("100%"), std::string::npos) << out;  // the progress bar's last line
+  EXPECT_NE(out.find("wrote " + dir), std::string::npos) << out;
+  EXPECT_NE(out.find("201 IMU samples, 10 scans"), std::string::npos) << out;
+  EXPECT_NE(out.find("33 images"), std::string::npos) << out;
+  for (const char* f : {"sequence.bag", "calib.yaml", "groundtruth.tum", "groundtruth_state.csv",
+                        "exposure.csv", "scenario.yaml"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/" + f)) << f;
+  }
+  auto reader = BagReader::Open(dir + "/sequence.bag");
+  ASSERT_TRUE(reader.ok()) << reader.error();
+  std::map<std::string, uint64_t> counts;
+  for (const BagTopicInfo& t : reader->topics()) counts[t.topic] = t.message_count;
+  EXPECT_EQ(counts["/livox/imu"], 201u);
+  EXPECT_EQ(counts["/livox/lidar"], 10u);
+  EXPECT_EQ(counts["/cam_front/image"], 11u);
+  // The resolved scenario reads back and names the seed actually used.
+  auto resolved = LoadScenarioYaml(dir + "/scenario.yaml");
+  ASSERT_TRUE(resolved.ok()) << resolved.error();
+  EXPECT_EQ(resolved->seed, 101u);
+  EXPECT_EQ(resolved->duration_s(), 1.0);
+  EXPECT_EQ(resolved->rig.cameras[0].width, 160);
+}
+
+TEST(SimulateCli, NoCamerasSequenceRunsThroughOmnilivoRun) {
+  const std::string dir = sequence_test::MakeTempDir(), log = dir + "/sim.log";
+  const std::string args = "simulate " + Quote(sequence_test::ScenarioPath("turning")) + " -o " +
+                           Quote(dir) + " --duration 2 --lidar-points 4000 --no-cameras --seed 7" +
+                           " --lidar-format pointcloud2 --compression none";
+  ASSERT_EQ(RunOmnilivo(args, log), 0) << ReadAll(log);
+  EXPECT_NE(ReadAll(dir + "/calib.yaml").find("livox_pointcloud2"), std::string::npos);
+  EXPECT_NE(ReadAll(dir + "/scenario.yaml").find("seed: 7"), std::string::npos);
+  const std::string run_log = dir + "/run.log";
+  const std::string run = "run " + Quote(dir + "/sequence.bag") + " --calib " +
+                          Quote(dir + "/calib.yaml") + " --vision off -o " + Quote(dir + "/run");
+  const int code = RunOmnilivo(run, run_log);
+  // A build without PCL (OMNILIVO's optional map export) fails only on writing the map.
+  std::istringstream lines(ReadAll(run_log));
+  bool other_error = false;
+  for (std::string line; std::getline(lines, line);) {
+    other_error |=
+        line.find("error:") != std::string::npos && line.find("without PCL") == std::string::npos;
+  }
+  EXPECT_TRUE(code == 0 || (code == 1 && !other_error)) << ReadAll(run_log);
+  EXPECT_FALSE(other_error) << ReadAll(run_log);
+  EXPECT_NE(ReadAll(run_log).find("messages decoded"), std::string::npos) << ReadAll(run_log);
+  std::istringstream tum(ReadAll(dir + "/run/trajectory.tum"));
+  int poses = 0;
+  for (std::string line; std::getline(tum, line);) poses += !line.empty() && line[0] != '#';
+  EXPECT_GT(poses, 0);
+}
+
+/// turning.yaml with its scene replaced.
+std::string ScenarioWithScene(const std::string& dir, const std::string& scene) {
+  Scenario s = sequence_test::LoadScenario("turning");
+  s.scene = scene;
+  const std::string path = dir + "/bad_scene.yaml";
+  std::ofstream(path) << ScenarioToYaml(s);
+  return path;
+}
+
+TEST(SimulateCli, MissingOrBrokenSceneFailsWithMujocosMessage) {
+  const std::string dir = sequence_test::MakeTempDir(), log = dir + "/log.txt";
+  const std::string missing = dir + "/no_such_scene.xml";
+  std::string args =
+      "simulate " + Quote(ScenarioWithScene(dir, missing)) + " -o " + Quote(dir + "/out") + kTiny;
+  EXPECT_EQ(RunOmnilivo(args, log), 1);
+  std::string out = ReadAll(log);
+  EXPECT_NE(out.find("omnilivo simulate: error:"), std::string::npos) << out;
+  EXPECT_NE(out.find("no_such_scene.xml"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));  // nothing written for a bad scene
+
+  const std::string broken = dir + "/broken.xml";
+  std::ofstream(broken) << "<mujoco><worldbody><geom type=\"box\" size=\"1 1 1\"/>"
+                           "<bogus_element/></worldbody></mujoco>\n";
+  args = "simulate " + Quote(ScenarioWithScene(dir, broken)) + " -o " + Quote(dir + "/out") + kTiny;
+  EXPECT_EQ(RunOmnilivo(args, log), 1);
+  out = ReadAll(log);
+  EXPECT_NE(out.find("broken.xml"), std::string::npos) << out;
+  EXPECT_NE(out.find("bogus_element"), std::string::npos) << out;  // MuJoCo's schema message
+}
+
+TEST(SimulateCli, BadYamlNamesFileKeyAndValue) {
+  const std::string dir = sequence_test::MakeTempDir(), log = dir + "/log.txt";
+  std::string yaml = ReadAll(sequence_test::ScenarioPath("turning"));
+  const std::string from = "rate_hz: 200";
+  ASSERT_NE(yaml.find(from), std::string::npos);
+  yaml.replace(yaml.find(from), from.size(), "rate_hz: fast");
+  std::string text = yaml;
+  const std::string path = dir + "/bad.yaml";
+  std::ofstream(path) << text;
+  const std::string args = "simulate " + Quote(path) + " -o " + Quote(dir + "/out");
+  EXPECT_EQ(RunOmnilivo(args, log), 1);
+  const std::string out = ReadAll(log);
+  EXPECT_NE(out.find("bad.yaml"), std::string::npos) << out;
+  EXPECT_NE(out.find("imu.rate_hz"), std::string::npos) << out;
+  EXPECT_NE(out.find("fast"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace omnilivo

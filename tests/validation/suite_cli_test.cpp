@@ -1,0 +1,119 @@
+// `omnilivo suite` end to end on a tiny suite (one short handheld sequence, small images, LIO
+// and full): the chain simulate -> run -> evaluate -> tables -> report, the sequence cache, and
+// the exit status that CI gates on.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/validation/test_support.h"
+
+namespace omnilivo {
+namespace {
+
+const std::string kBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
+const std::string kSource = OMNILIVO_SOURCE_DIR;
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+int RunOmnilivo(const std::string& args, const std::string& log) {
+  const std::string cmd = Quote(kBinary) + " " + args + " > " + Quote(log) + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return status == -1 || !WIFEXITED(status) ? -1 : WEXITSTATUS(status);
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string TinySuite(const test::ScratchDir& dir, const std::string& bound) {
+  const std::string path = dir.File("tiny.yaml");
+  test::WriteText(path,
+                  "name: tiny\nsize: ci\nseeds: [5]\n"
+                  "simulate: {max_width: 160, lidar_points: 8000, duration_s: 4}\n"
+                  "config: " +
+                      kSource +
+                      "/estimator/config/default.yaml\n"
+                      "variants:\n  - name: full\n    config: {vision: {enabled: true}}\n"
+                      "  - name: lio\n    config: {vision: {enabled: false}}\n"
+                      "scenarios:\n  - scenario: " +
+                      kSource +
+                      "/scenes/scenarios/handheld.yaml\n"
+                      "    ate_rmse_m: " +
+                      bound + "\n    max_failures: 3\n");
+  return path;
+}
+
+bool HaveSimulator(const test::ScratchDir& dir) {
+  RunOmnilivo("simulate --help", dir.File("help.log"));
+  const int code =
+      RunOmnilivo("simulate /nonexistent.yaml -o " + Quote(dir.File("x")), dir.File("probe.log"));
+  return code != 0 &&
+         ReadAll(dir.File("probe.log")).find("without the simulator") == std::string::npos;
+}
+
+TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
+  const test::ScratchDir dir;
+  if (!HaveSimulator(dir)) GTEST_SKIP() << "omnilivo was built without the simulator";
+  const std::string cache = dir.File("cache");
+
+  // 1. Generous bound: every run passes, tables and report are written.
+  const std::string out = dir.File("out");
+  const std::string log = dir.File("suite.log");
+  ASSERT_EQ(RunOmnilivo("suite " + Quote(TinySuite(dir, "0.2")) + " -o " + Quote(out) +
+                            " --cache " + Quote(cache) + " --jobs 2",
+                        log),
+            0)
+      << ReadAll(log);
+  const nlohmann::json j = nlohmann::json::parse(ReadAll(out + "/results.json"));
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (const auto& run : j["runs"]) {
+    EXPECT_TRUE(run["passed"].get<bool>()) << run.dump();
+    EXPECT_LT(run["ate_rmse_m"].get<double>(), 0.2);
+    EXPECT_GT(run["matched_poses"].get<int>(), 10);
+    EXPECT_TRUE(std::filesystem::exists(run["run_dir"].get<std::string>() + "/errors.csv"));
+  }
+  EXPECT_EQ(j["runs"][0]["variant"], "full");
+  EXPECT_GT(j["runs"][0]["colored_points"].get<int>(), 0);  // vision on colors the map
+  EXPECT_EQ(j["runs"][1]["colored_points"].get<int>(), 0);
+  const std::string md = ReadAll(out + "/results.md");
+  EXPECT_NE(md.find("| handheld |"), std::string::npos) << md;
+  EXPECT_NE(md.find("All 2 runs passed"), std::string::npos) << md;
+  const std::string html = ReadAll(out + "/report.html");
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos) << ReadAll(out + "/report.err");
+  EXPECT_NE(ReadAll(log).find("simulate handheld seed 5  "), std::string::npos) << ReadAll(log);
+
+  // 2. The same sequence again from the cache, with a bound no run can meet: exit 2, named.
+  const std::string out2 = dir.File("out2");
+  const std::string log2 = dir.File("suite2.log");
+  EXPECT_EQ(RunOmnilivo("suite " + Quote(TinySuite(dir, "1e-9")) + " -o " + Quote(out2) +
+                            " --cache " + Quote(cache) + " --no-report",
+                        log2),
+            2)
+      << ReadAll(log2);
+  const std::string text = ReadAll(log2);
+  EXPECT_NE(text.find("cached"), std::string::npos) << text;
+  EXPECT_NE(text.find("handheld/full/seed5: ATE RMSE"), std::string::npos) << text;
+  EXPECT_NE(text.find("handheld/lio/seed5: ATE RMSE"), std::string::npos) << text;
+  EXPECT_FALSE(std::filesystem::exists(out2 + "/report.html"));
+
+  // 3. A broken suite file: exit 1 with the file and key.
+  test::WriteText(dir.File("bad.yaml"), "name: bad\nsize: enormous\n");
+  EXPECT_EQ(RunOmnilivo("suite " + Quote(dir.File("bad.yaml")) + " -o " + Quote(dir.File("o3")),
+                        dir.File("bad.log")),
+            1);
+  EXPECT_NE(ReadAll(dir.File("bad.log")).find("size"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace omnilivo

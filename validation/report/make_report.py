@@ -1,0 +1,350 @@
+#!/usr/bin/python3
+"""HTML report of an `omnilivo suite` run: one self-contained file with the suite's tables and,
+per run, plots drawn with matplotlib (Debian's python3-matplotlib; run with /usr/bin/python3):
+top view of the aligned estimate against ground truth, position and rotation error over time,
+estimated against true inverse exposure ratio per camera, adaptive sigma per camera, migrations
+and visual points per frame, and NEES over time with its chi-square band when the run has one.
+
+Usage: make_report.py DIR/results.json -o DIR/report.html
+
+Inputs per run (written by `omnilivo simulate`, `omnilivo run` and the suite's evaluation):
+  sequence_dir/groundtruth.tum, sequence_dir/exposure.csv,
+  run_dir/trajectory_aligned.tum, run_dir/errors.csv, run_dir/frames.csv, run_dir/nees.csv.
+A missing input leaves its plot out with a note; it never stops the report.
+"""
+
+import argparse
+import base64
+import csv
+import html
+import io
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_tum(path):
+    rows = []
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            v = [float(x) for x in line.split()]
+            if len(v) == 8:
+                rows.append(v)
+    return rows
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        text = [line for line in f if line.strip()]
+    if not text:
+        return {}
+    if text[0].startswith("#"):
+        text[0] = text[0][1:]
+    reader = csv.reader(text)
+    header = [h.strip() for h in next(reader)]
+    cols = {h: [] for h in header}
+    for row in reader:
+        for h, cell in zip(header, row):
+            cols[h].append(cell.strip())
+    return cols
+
+
+def expand_packed(cols):
+    """Per-camera cells packed as "a;b;c" (frames.csv *_per_cam) become columns name[0], ..."""
+    out = dict(cols)
+    for name, values in cols.items():
+        if not any(";" in v for v in values):
+            continue
+        width = max(len(v.split(";")) for v in values)
+        for i in range(width):
+            out["%s[%d]" % (name, i)] = [
+                (v.split(";")[i] if i < len(v.split(";")) else "") for v in values]
+        del out[name]
+    return out
+
+
+def floats(values):
+    out = []
+    for v in values:
+        try:
+            out.append(float(v))
+        except ValueError:
+            out.append(math.nan)
+    return out
+
+
+def figure_html(fig, alt):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    data = base64.b64encode(buf.getvalue()).decode("ascii")
+    return '<img alt="%s" src="data:image/png;base64,%s">' % (html.escape(alt), data)
+
+
+def note(text):
+    return '<p class="note">%s</p>' % html.escape(text)
+
+
+def frame_times(frames):
+    if "t_ns" in frames:
+        t = floats(frames["t_ns"])
+        t0 = next((x for x in t if not math.isnan(x)), 0.0)
+        return [(x - t0) * 1e-9 for x in t]
+    return list(range(len(next(iter(frames.values()), []))))
+
+
+def columns_like(frames, prefix):
+    return [c for c in frames if c.startswith(prefix)]
+
+
+def plot_top_view(seq_dir, run_dir):
+    gt_path = os.path.join(seq_dir, "groundtruth.tum")
+    est_path = os.path.join(run_dir, "trajectory_aligned.tum")
+    if not (os.path.exists(gt_path) and os.path.exists(est_path)):
+        return note("top view: groundtruth.tum or trajectory_aligned.tum missing")
+    gt, est = read_tum(gt_path), read_tum(est_path)
+    fig, ax = plt.subplots(figsize=(5, 4.5))
+    ax.plot([r[1] for r in gt], [r[2] for r in gt], "k-", lw=1.2, label="ground truth")
+    ax.plot([r[1] for r in est], [r[2] for r in est], "r-", lw=1.0, label="estimate (SE3-aligned)")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title("top view")
+    return figure_html(fig, "top view")
+
+
+def plot_errors(run_dir):
+    path = os.path.join(run_dir, "errors.csv")
+    if not os.path.exists(path):
+        return note("errors: errors.csv missing (the run was not evaluated)")
+    e = read_csv(path)
+    t = floats(e.get("t_s", []))
+    if not t:
+        return note("errors: no matched poses")
+    t = [x - t[0] for x in t]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 4.5), sharex=True)
+    a1.plot(t, [x * 100 for x in floats(e["translation_m"])], "b-", lw=1)
+    a1.set_ylabel("position error [cm]")
+    a2.plot(t, floats(e["rotation_deg"]), "m-", lw=1)
+    a2.set_ylabel("rotation error [deg]")
+    a2.set_xlabel("t [s]")
+    a1.set_title("absolute error after SE3 alignment")
+    return figure_html(fig, "errors over time")
+
+
+def true_exposure_ratios(seq_dir):
+    """{camera: (t, t_0 / t_c)} from exposure.csv; camera 0 fixes the gauge."""
+    path = os.path.join(seq_dir, "exposure.csv")
+    if not os.path.exists(path):
+        return None
+    e = read_csv(path)
+    cam_col = next((c for c in ("camera", "camera_index", "cam") if c in e), None)
+    exp_col = next((c for c in e if c.startswith("exposure")), None)
+    t_col = next((c for c in ("t_s", "t", "time_s", "t_ns") if c in e), None)
+    if cam_col is None or exp_col is None or t_col is None:
+        return None
+    scale = 1e-9 if t_col == "t_ns" else 1.0
+    per_cam = {}
+    for t, cam, x in zip(floats(e[t_col]), e[cam_col], floats(e[exp_col])):
+        per_cam.setdefault(cam, []).append((t * scale, x))
+    cams = list(per_cam)
+    if not cams:
+        return None
+    ref = dict(per_cam[cams[0]])
+    out = {}
+    for cam in cams:
+        pts = [(t, ref[t] / x) for t, x in per_cam[cam] if t in ref and x > 0]
+        if pts:
+            t0 = pts[0][0]
+            out[cam] = ([p[0] - t0 for p in pts], [p[1] for p in pts])
+    return out
+
+
+def plot_tau(seq_dir, frames):
+    taus = columns_like(frames, "tau_per_cam[") or columns_like(frames, "tau")
+    if not taus:
+        return note("inverse exposure: not in frames.csv (vision off)")
+    t = frame_times(frames)
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    ref = floats(frames[taus[0]])
+    for c in taus:
+        v = floats(frames[c])
+        ratio = [a / b if b and not math.isnan(b) else math.nan for a, b in zip(v, ref)]
+        ax.plot(t, ratio, lw=1.2, label="estimated, camera %s" % c[len("tau_per_cam"):])
+    truth = true_exposure_ratios(seq_dir)
+    if truth:
+        for cam, (tt, r) in truth.items():
+            ax.plot(tt, r, "--", lw=0.8, label="true t_0 / t_c, %s" % cam)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tau_c / tau_0")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("inverse exposure per camera, relative to camera 0")
+    return figure_html(fig, "inverse exposure")
+
+
+def plot_columns(frames, prefixes, title, ylabel, missing):
+    cols = [c for p in prefixes for c in columns_like(frames, p)]
+    if not cols:
+        return note(missing)
+    t = frame_times(frames)
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for c in cols:
+        ax.plot(t, floats(frames[c]), lw=1.0, label=c)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(title)
+    return figure_html(fig, title)
+
+
+def chi2_band(dof, runs, p=0.95):
+    """Two-sided band of the average NEES of `runs` runs with `dof` each (Wilson-Hilferty)."""
+    k = dof * runs
+    z = 1.959963984540054 if p == 0.95 else 2.5758293035489
+    lo = k * (1 - 2 / (9 * k) - z * math.sqrt(2 / (9 * k))) ** 3
+    hi = k * (1 - 2 / (9 * k) + z * math.sqrt(2 / (9 * k))) ** 3
+    return lo / runs, hi / runs
+
+
+def plot_nees(run_dir):
+    path = os.path.join(run_dir, "nees.csv")
+    if not os.path.exists(path):
+        return ""
+    n = read_csv(path)
+    t = floats(n.get("t_s", []))
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for c in n:
+        if c.startswith("nees"):
+            ax.plot(t, floats(n[c]), lw=1.0, label=c)
+    lo, hi = chi2_band(3, 1)
+    ax.axhspan(lo, hi, color="g", alpha=0.15, label="95%% chi-square band (3 dof)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("NEES")
+    ax.legend(fontsize=7)
+    ax.set_title("NEES over time")
+    return figure_html(fig, "NEES")
+
+
+def markdown_tables_to_html(md):
+    """The suite's results.md (headings, tables, lists, paragraphs) as HTML."""
+    out, table = [], []
+
+    def flush():
+        if not table:
+            return
+        out.append("<table>")
+        for i, row in enumerate(table):
+            if i == 1 and set(row.replace("|", "").strip()) <= set(":- "):
+                continue
+            cells = [c.strip() for c in row.strip().strip("|").split("|")]
+            tag = "th" if i == 0 else "td"
+            tds = []
+            for c in cells:
+                text = html.escape(c)
+                if text.startswith("**") and text.endswith("**"):
+                    text = "<b>%s</b>" % text[2:-2]
+                tds.append("<%s>%s</%s>" % (tag, text, tag))
+            out.append("<tr>%s</tr>" % "".join(tds))
+        out.append("</table>")
+        table.clear()
+
+    for line in md.splitlines():
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        flush()
+        if line.startswith("## "):
+            out.append("<h2>%s</h2>" % html.escape(line[3:]))
+        elif line.startswith("# "):
+            out.append("<h1>%s</h1>" % html.escape(line[2:]).replace("`", ""))
+        elif line.startswith("- "):
+            out.append("<p class='fail'>%s</p>" % html.escape(line[2:]))
+        elif line.strip():
+            out.append("<p>%s</p>" % html.escape(line))
+    flush()
+    return "\n".join(out)
+
+
+STYLE = """
+body { font-family: sans-serif; margin: 2em; color: #222; max-width: 1300px; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em 0; }
+th, td { border: 1px solid #bbb; padding: 3px 9px; text-align: right; }
+th:first-child, td:first-child { text-align: left; }
+th { background: #eee; }
+.run { border-top: 2px solid #888; margin-top: 2em; padding-top: 0.5em; }
+.plots img { margin: 4px; border: 1px solid #ddd; vertical-align: top; }
+.note { color: #777; font-style: italic; display: inline-block; margin: 1em; }
+.fail { color: #b00; }
+.ok { color: #070; }
+"""
+
+
+def run_section(run):
+    status = "ok" if run.get("passed") else "fail"
+    ate = run.get("ate_rmse_m")
+    head = "%s &nbsp; <span class='%s'>%s</span>" % (
+        html.escape(run["label"]), status, html.escape(run.get("verdict", "")))
+    facts = "ATE RMSE %s m, %s frames (%s failed), %s ms/frame mean, %s MB peak" % (
+        "%.4f" % ate if ate is not None else "–", run.get("frames"), run.get("failed_frames"),
+        "%.2f" % run["frame_ms_mean"] if run.get("frame_ms_mean") is not None else "–",
+        "%.0f" % run["peak_rss_mb"] if run.get("peak_rss_mb") is not None else "–")
+    seq_dir, run_dir = run["sequence_dir"], run["run_dir"]
+    frames_path = os.path.join(run_dir, "frames.csv")
+    frames = expand_packed(read_csv(frames_path)) if os.path.exists(frames_path) else {}
+    plots = [plot_top_view(seq_dir, run_dir), plot_errors(run_dir)]
+    if frames:
+        plots.append(plot_tau(seq_dir, frames))
+        plots.append(plot_columns(frames, ["sigma_per_cam"], "adaptive photometric sigma per camera",
+                                  "sigma", "adaptive sigma: not in frames.csv (vision off)"))
+        plots.append(plot_columns(frames, ["vis_migrations", "vis_cross_view", "vis_points_per_cam"],
+                                  "migrations and visual points per frame", "count",
+                                  "visual points: not in frames.csv (vision off)"))
+    else:
+        plots.append(note("frames.csv missing"))
+    plots.append(plot_nees(run_dir))
+    return "<div class='run'><h3>%s</h3><p>%s</p><div class='plots'>%s</div></div>" % (
+        head, html.escape(facts), "\n".join(p for p in plots if p))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("results", help="results.json of `omnilivo suite`")
+    parser.add_argument("-o", "--output", required=True, help="report.html to write")
+    args = parser.parse_args()
+    with open(args.results) as f:
+        results = json.load(f)
+    md_path = os.path.join(os.path.dirname(args.results), "results.md")
+    tables = ""
+    if os.path.exists(md_path):
+        with open(md_path) as f:
+            tables = markdown_tables_to_html(f.read())
+    sections = []
+    for run in results.get("runs", []):
+        try:
+            sections.append(run_section(run))
+        except Exception as e:  # one broken run must not lose the report of the others
+            sections.append("<div class='run'><h3>%s</h3>%s</div>" % (
+                html.escape(run.get("label", "?")), note("could not draw: %s" % e)))
+    page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>Omni-LIVO suite %s</title>"
+            "<style>%s</style></head><body>%s<h2>Runs</h2>%s</body></html>") % (
+                html.escape(results.get("suite", "")), STYLE, tables, "\n".join(sections))
+    tmp = args.output + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(page)
+    os.replace(tmp, args.output)
+    print("report: %s (%d runs)" % (args.output, len(sections)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

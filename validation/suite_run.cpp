@@ -1,0 +1,124 @@
+#include "validation/suite_run.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "estimator/estimator_runner.h"
+#include "estimator/io/csv.h"
+#include "estimator/io/tum.h"
+#include "validation/evaluate.h"
+#include "validation/metrics_json.h"
+
+namespace omnilivo {
+
+std::string SuiteRunId::label() const {
+  return scenario + "/" + variant + "/seed" + std::to_string(seed);
+}
+
+bool IsFailedOutcome(const std::string& outcome) {
+  return outcome == "too_few_residuals" || outcome == "update_failed" ||
+         outcome == "propagation_failed" || outcome == "imu_init_failed";
+}
+
+namespace {
+
+// "POINTS n" of a PCD header; 0 when the file is missing or has no such line.
+int64_t PcdPointCount(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int i = 0; i < 16 && std::getline(in, line); ++i) {
+    if (line.rfind("POINTS ", 0) == 0) return std::stoll(line.substr(7));
+  }
+  return 0;
+}
+
+Status ReadFrames(const std::string& path, SuiteRunResult* r) {
+  auto table = ReadCsv(path);
+  if (!table) return Error{table.error()};
+  auto outcome = table->Strings("outcome");
+  if (!outcome) return Error{outcome.error()};
+  auto total = table->Doubles("total_ms");
+  if (!total) return Error{total.error()};
+  std::vector<double> with_pose;
+  r->frames = static_cast<int64_t>(outcome->size());
+  for (size_t i = 0; i < outcome->size(); ++i) {
+    if (IsFailedOutcome((*outcome)[i])) ++r->failed_frames;
+    if ((*outcome)[i] == "updated" || (*outcome)[i] == "map_initialized") {
+      with_pose.push_back((*total)[i]);
+    }
+  }
+  r->frame_ms_mean = RunSummary::mean(with_pose);
+  r->frame_ms_p95 = RunSummary::percentile(with_pose, 0.95);
+  return Status::Ok();
+}
+
+Status WriteEvaluationFiles(const std::string& dir, const Trajectory& gt, const Trajectory& est,
+                            const EvaluationResult& ev) {
+  Trajectory aligned;
+  for (const StampedPose& p : est) {
+    aligned.push_back({p.t_ns, ev.S_gt_est.ApplyToPose(p.T_w_b)});
+  }
+  Status s = WriteTum(dir + "/trajectory_aligned.tum", aligned);
+  if (!s.ok()) return s;
+  auto csv = CsvWriter::Open(dir + "/errors.csv", {"t_s", "translation_m", "rotation_deg"});
+  if (!csv) return Error{csv.error()};
+  for (size_t k = 0; k < ev.pairs.size() && k < ev.ate.translation_errors_m.size(); ++k) {
+    const double t_s = static_cast<double>(gt[ev.pairs[k].gt_index].t_ns) * 1e-9;
+    s = csv->WriteRow({CsvCell(t_s), CsvCell(ev.ate.translation_errors_m[k]),
+                       CsvCell(ev.ate.rotation_errors_deg[k])});
+    if (!s.ok()) return s;
+  }
+  s = csv->Close();
+  if (!s.ok()) return s;
+  std::ofstream json(dir + "/metrics.json");
+  json << nlohmann::json(ev).dump(2) << "\n";
+  if (!json) return Error{dir + "/metrics.json: cannot write"};
+  return Status::Ok();
+}
+
+}  // namespace
+
+void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* r) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r->ate_rmse_m = r->ate_max_m = r->rot_rmse_deg = nan;
+  r->passed = false;
+  auto fail = [&](const std::string& why) {
+    if (r->error.empty()) r->error = why;
+    r->verdict = r->error;
+  };
+  if (!r->error.empty()) return fail(r->error);
+
+  const Status frames = ReadFrames(r->run_dir + "/frames.csv", r);
+  if (!frames.ok()) return fail(frames.error());
+  r->colored_points = PcdPointCount(r->run_dir + "/colored_map.pcd");
+
+  auto gt = ReadTum(r->sequence_dir + "/groundtruth.tum");
+  if (!gt) return fail(gt.error());
+  auto est = ReadTum(r->run_dir + "/trajectory.tum");
+  if (!est) return fail(est.error());
+  auto ev = Evaluate(*gt, *est);
+  if (!ev) return fail(r->run_dir + "/trajectory.tum: " + ev.error());
+  r->matched_poses = ev->pairs.size();
+  r->ate_rmse_m = ev->ate.translation_m.rmse;
+  r->ate_max_m = ev->ate.translation_m.max;
+  r->rot_rmse_deg = ev->ate.rotation_deg.rmse;
+  const Status written = WriteEvaluationFiles(r->run_dir, *gt, *est, *ev);
+  if (!written.ok()) return fail(written.error());
+
+  std::ostringstream why;
+  if (!(r->ate_rmse_m <= thresholds.ate_rmse_m)) {
+    why << "ATE RMSE " << r->ate_rmse_m << " m > bound " << thresholds.ate_rmse_m << " m";
+  }
+  if (r->failed_frames > thresholds.max_failures) {
+    if (!why.str().empty()) why << "; ";
+    why << r->failed_frames << " failed frames > allowed " << thresholds.max_failures;
+  }
+  r->verdict = why.str().empty() ? "ok" : why.str();
+  r->passed = why.str().empty();
+}
+
+}  // namespace omnilivo

@@ -1,0 +1,56 @@
+#pragma once
+// One run of a suite (scenario x variant x seed) and how its outputs are judged: the run's
+// trajectory.tum against the sequence's groundtruth.tum (SE3-aligned ATE, evo's APE), the
+// per-frame times and outcomes of frames.csv, the colored map's point count. Writes the
+// run's metrics.json, errors.csv (t, translation and rotation error after alignment) and
+// trajectory_aligned.tum next to its outputs for the report.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "estimator/core/status.h"
+#include "validation/suite_spec.h"
+
+namespace omnilivo {
+
+struct SuiteRunId {
+  std::string scenario;
+  std::string variant;
+  uint64_t seed = 0;
+  /// "turning/full/seed1"
+  std::string label() const;
+};
+
+struct SuiteRunResult {
+  SuiteRunId id;
+  std::string run_dir;
+  std::string sequence_dir;
+  std::string error;  // why the run or its evaluation failed ("" when it produced a result)
+  double wall_s = 0.0;
+  double peak_rss_mb = 0.0;
+  // Accuracy (NaN when not evaluated).
+  double ate_rmse_m = 0.0;
+  double ate_max_m = 0.0;
+  double rot_rmse_deg = 0.0;
+  size_t matched_poses = 0;
+  // Frames.
+  int64_t frames = 0;
+  int64_t failed_frames = 0;  // too_few_residuals, update_failed, propagation_failed,
+                              // imu_init_failed (skips of bad input are not failures)
+  double frame_ms_mean = 0.0, frame_ms_p95 = 0.0;  // total_ms of frames with a pose
+  int64_t colored_points = 0;                      // colored_map.pcd, 0 when absent
+  // Verdict against the scenario's thresholds.
+  bool passed = false;
+  std::string verdict;  // "ok" or what was missed
+};
+
+/// Frames whose outcome counts as a failure of the estimator.
+bool IsFailedOutcome(const std::string& outcome);
+
+/// Fills the accuracy, frame and map fields of `result` from result->run_dir and
+/// result->sequence_dir, writes the evaluation files into the run directory, and sets the
+/// verdict. Problems (missing or unreadable files, no matched poses) go to result->error.
+void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* result);
+
+}  // namespace omnilivo
