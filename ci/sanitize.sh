@@ -23,10 +23,12 @@ labels+='|fuzz_regressions)$'
 pipeline_quick='^(EstimatorConfigYaml|MapIo|LioPreprocess|LioMapCloud|FrameLog|ChiSquare|RunInterrupt)[.]'
 
 # --quick (what ci/test.sh runs, to stay inside the CI budget): the unit and property tests of
-# the layers with no I/O dependencies beyond Eigen/OpenCV/YAML, no pipeline or bag tests.
+# the math layers and the packet builder; no I/O, pipeline or bag tests (the parsers are covered
+# by the clang fuzz targets, which run with ASan + UBSan, and by the full run of this script).
+# Measured on a clean 2-core machine: build ~10 min, tests ~45 s.
 if [ "${1:-}" = "--quick" ]; then
-  targets=(test_core test_core_filter test_lidar test_vision test_estimator test_io_text)
-  labels='^(core|core/filter|lidar|vision|estimator|io/text)$'
+  targets=(test_core test_core_filter test_lidar test_vision test_estimator)
+  labels='^(core|core/filter|lidar|vision|estimator)$'
   pipeline_quick=''
 fi
 
