@@ -13,28 +13,17 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/omnilivo_cli.h"
 #include "tests/validation/test_support.h"
 
 namespace omnilivo {
 namespace {
 
-const std::string kBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
 const std::string kSource = OMNILIVO_SOURCE_DIR;
 
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-int RunOmnilivo(const std::string& args, const std::string& log) {
-  const std::string cmd = Quote(kBinary) + " " + args + " > " + Quote(log) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return status == -1 || !WIFEXITED(status) ? -1 : WEXITSTATUS(status);
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_cli::Quote;
+using test_cli::ReadAll;
+using test_cli::RunOmnilivo;
 
 std::string TinySuite(const test::ScratchDir& dir, const std::string& bound) {
   const std::string path = dir.File("tiny.yaml");

@@ -52,6 +52,20 @@ constexpr uint32_t kCustomPointSerializedSize = 19;
 
 }  // namespace livox_ros_driver
 
+// The text of livox_ros_driver/msg/CustomPoint.msg: CustomPoint's definition, and the last
+// section of CustomMsg's full definition (#undef'd at the end of this header).
+#define OMNILIVO_LIVOX_CUSTOM_POINT_MSG                               \
+  "# Livox costom pointcloud format.\n"                               \
+  "\n"                                                                \
+  "uint32 offset_time      # offset time relative to the base time\n" \
+  "float32 x               # X axis, unit:m\n"                        \
+  "float32 y               # Y axis, unit:m\n"                        \
+  "float32 z               # Z axis, unit:m\n"                        \
+  "uint8 reflectivity      # reflectivity, 0~255\n"                   \
+  "uint8 tag               # livox tag\n"                             \
+  "uint8 line              # laser number in lidar\n"                 \
+  "\n"
+
 namespace ros {
 namespace message_traits {
 
@@ -73,18 +87,7 @@ struct DataType<livox_ros_driver::CustomPoint> {
 };
 template <>
 struct Definition<livox_ros_driver::CustomPoint> {
-  static const char* value() {
-    return "# Livox costom pointcloud format.\n"
-           "\n"
-           "uint32 offset_time      # offset time relative to the base time\n"
-           "float32 x               # X axis, unit:m\n"
-           "float32 y               # Y axis, unit:m\n"
-           "float32 z               # Z axis, unit:m\n"
-           "uint8 reflectivity      # reflectivity, 0~255\n"
-           "uint8 tag               # livox tag\n"
-           "uint8 line              # laser number in lidar\n"
-           "\n";
-  }
+  static const char* value() { return OMNILIVO_LIVOX_CUSTOM_POINT_MSG; }
   static const char* value(const livox_ros_driver::CustomPoint&) { return value(); }
 };
 
@@ -136,17 +139,7 @@ struct Definition<livox_ros_driver::CustomMsg> {
            "string frame_id\n"
            "\n"
            "================================================================================\n"
-           "MSG: livox_ros_driver/CustomPoint\n"
-           "# Livox costom pointcloud format.\n"
-           "\n"
-           "uint32 offset_time      # offset time relative to the base time\n"
-           "float32 x               # X axis, unit:m\n"
-           "float32 y               # Y axis, unit:m\n"
-           "float32 z               # Z axis, unit:m\n"
-           "uint8 reflectivity      # reflectivity, 0~255\n"
-           "uint8 tag               # livox tag\n"
-           "uint8 line              # laser number in lidar\n"
-           "\n";
+           "MSG: livox_ros_driver/CustomPoint\n" OMNILIVO_LIVOX_CUSTOM_POINT_MSG;
   }
   static const char* value(const livox_ros_driver::CustomMsg&) { return value(); }
 };
@@ -209,3 +202,5 @@ struct Serializer<livox_ros_driver::CustomMsg> {
 
 }  // namespace serialization
 }  // namespace ros
+
+#undef OMNILIVO_LIVOX_CUSTOM_POINT_MSG

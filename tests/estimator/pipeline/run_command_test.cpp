@@ -14,34 +14,20 @@
 
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/csv.h"
-#include "estimator/io/rosbag/bag_writer.h"
 #include "estimator/io/tum.h"
+#include "sequence_bag.h"
 #include "synthetic_lio.h"
+#include "tests/support/omnilivo_cli.h"
 
 namespace omnilivo {
 namespace {
 
 using testing_lio::SyntheticLio;
 
-const std::string kBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
-
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-int RunOmnilivo(const std::string& args, const std::string& log) {
-  const std::string cmd = Quote(kBinary) + " " + args + " > " + Quote(log) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (status == -1 || !WIFEXITED(status)) return -1;
-  return WEXITSTATUS(status);
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool BinaryExists() { return std::ifstream(kBinary).good(); }
+const std::string kBinary = test_cli::OmnilivoBinary();
+using test_cli::Quote;
+using test_cli::ReadAll;
+using test_cli::RunOmnilivo;
 
 class RunCommand : public ::testing::Test {
  protected:
@@ -54,17 +40,9 @@ class RunCommand : public ::testing::Test {
     o.accel_noise_std = 2e-2;
     o.duration_s = 4.0;
     seq_ = new SyntheticLio(o);
-    auto bag = BagWriter::Open(*dir_ + "/seq.bag");
+    const Status bag =
+        testing_lio::WriteSequenceBag(seq_->stream(), seq_->rig(), *dir_ + "/seq.bag");
     ASSERT_TRUE(bag.ok()) << bag.error();
-    for (const SensorMeasurement& m : seq_->stream()) {
-      Status s;
-      if (const auto* imu = std::get_if<ImuSample>(&m)) s = bag->WriteImu("/livox/imu", *imu);
-      if (const auto* scan = std::get_if<LidarScan>(&m)) {
-        s = bag->WriteLivoxCustom("/livox/lidar", *scan);
-      }
-      ASSERT_TRUE(s.ok()) << s.error();
-    }
-    ASSERT_TRUE(bag->Close().ok());
     const Status calib = WriteRigCalib(seq_->rig(), *dir_ + "/calib.yaml");
     ASSERT_TRUE(calib.ok()) << calib.error();
     std::ofstream(*dir_ + "/preset.yaml") << "imu_init: {window_s: 0.5, min_samples: 50}\n";
@@ -74,7 +52,7 @@ class RunCommand : public ::testing::Test {
     delete dir_;
   }
   void SetUp() override {
-    if (!BinaryExists())
+    if (!test_cli::OmnilivoBuilt())
       GTEST_SKIP() << kBinary << " not built (cmake --build ... --target omnilivo)";
   }
   static std::string* dir_;

@@ -24,14 +24,17 @@
 #include "estimator/io/csv.h"
 #include "estimator/io/rosbag/bag_writer.h"
 #include "estimator/io/tum.h"
+#include "sequence_bag.h"
 #include "synthetic_lio.h"
+#include "tests/support/omnilivo_cli.h"
 
 namespace omnilivo {
 namespace {
 
 using testing_lio::SyntheticLio;
 
-const std::string kBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
+const std::string kBinary = test_cli::OmnilivoBinary();
+using test_cli::ReadAll;
 
 size_t CountPoseLines(const std::string& path) {
   std::ifstream in(path);
@@ -39,13 +42,6 @@ size_t CountPoseLines(const std::string& path) {
   size_t n = 0;
   while (std::getline(in, line)) n += !line.empty() && line[0] != '#';
   return n;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 class RunInterrupt : public ::testing::Test {
@@ -74,17 +70,8 @@ class RunInterrupt : public ::testing::Test {
     std::ofstream(*dir_ + "/preset.yaml") << "imu_init: {window_s: 0.5, min_samples: 50}\n";
   }
   static void WriteBag(const std::string& path, const BagWriterOptions& options) {
-    auto bag = BagWriter::Open(path, options);
+    const Status bag = testing_lio::WriteSequenceBag(seq_->stream(), seq_->rig(), path, options);
     ASSERT_TRUE(bag.ok()) << bag.error();
-    for (const SensorMeasurement& m : seq_->stream()) {
-      Status s;
-      if (const auto* imu = std::get_if<ImuSample>(&m)) s = bag->WriteImu("/livox/imu", *imu);
-      if (const auto* scan = std::get_if<LidarScan>(&m)) {
-        s = bag->WriteLivoxCustom("/livox/lidar", *scan);
-      }
-      ASSERT_TRUE(s.ok()) << s.error();
-    }
-    ASSERT_TRUE(bag->Close().ok());
   }
   static void TearDownTestSuite() {
     delete seq_;

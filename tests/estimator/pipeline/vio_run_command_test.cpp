@@ -13,25 +13,19 @@
 
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/csv.h"
-#include "estimator/io/rosbag/bag_writer.h"
+#include "sequence_bag.h"
 #include "synthetic_livo.h"
+#include "tests/support/omnilivo_cli.h"
 
 namespace omnilivo {
 namespace {
 
-const std::string kVioBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
-
-std::string Q(const std::string& s) { return "'" + s + "'"; }
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_cli::Quote;
+using test_cli::ReadAll;
+using test_cli::RunOmnilivo;
 
 TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
-  if (!std::ifstream(kVioBinary).good()) GTEST_SKIP() << kVioBinary << " not built";
+  if (!test_cli::OmnilivoBuilt()) GTEST_SKIP() << test_cli::OmnilivoBinary() << " not built";
   std::string pattern = ::testing::TempDir() + "omnilivo_vio_run_XXXXXX";
   const std::string dir = mkdtemp(pattern.data());
   testing_lio::SyntheticLivoOptions o;
@@ -39,38 +33,23 @@ TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
   o.lio.range_noise_m = 0.005;
   o.num_cameras = 3;
   const testing_lio::SyntheticLivo seq(o);
-  {
-    auto bag = BagWriter::Open(dir + "/seq.bag");
-    ASSERT_TRUE(bag.ok()) << bag.error();
-    for (const SensorMeasurement& m : seq.stream()) {
-      Status s;
-      if (const auto* imu = std::get_if<ImuSample>(&m)) s = bag->WriteImu("/livox/imu", *imu);
-      if (const auto* scan = std::get_if<LidarScan>(&m)) {
-        s = bag->WriteLivoxCustom("/livox/lidar", *scan);
-      }
-      if (const auto* img = std::get_if<CameraFrame>(&m)) {
-        s = bag->WriteImage(seq.rig().cameras[static_cast<size_t>(img->cam_id)].topic, *img,
-                            RawImageEncoding::kRgb8);
-      }
-      ASSERT_TRUE(s.ok()) << s.error();
-    }
-    ASSERT_TRUE(bag->Close().ok());
-  }
+  const Status bag = testing_lio::WriteSequenceBag(seq.stream(), seq.rig(), dir + "/seq.bag");
+  ASSERT_TRUE(bag.ok()) << bag.error();
   ASSERT_TRUE(WriteRigCalib(seq.rig(), dir + "/calib.yaml").ok());
   std::ofstream(dir + "/preset.yaml")
       << "imu_init: {window_s: 0.5, min_samples: 50}\nvision: {grid_cell_px: 20}\n";
   const std::string out = dir + "/out", log = dir + "/run.log";
-  const std::string cmd = Q(kVioBinary) + " run " + Q(dir + "/seq.bag") + " --calib " +
-                          Q(dir + "/calib.yaml") + " --config " + Q(dir + "/preset.yaml") +
-                          " --vision on -q -o " + Q(out) + " > " + Q(log) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(status));
-  ASSERT_EQ(WEXITSTATUS(status), 0) << Slurp(log);
-  EXPECT_NE(Slurp(log).find("vision on"), std::string::npos) << Slurp(log);
-  const std::string pcd = Slurp(out + "/colored_map.pcd");
+  ASSERT_EQ(RunOmnilivo("run " + Quote(dir + "/seq.bag") + " --calib " +
+                            Quote(dir + "/calib.yaml") + " --config " +
+                            Quote(dir + "/preset.yaml") + " --vision on -q -o " + Quote(out),
+                        log),
+            0)
+      << ReadAll(log);
+  EXPECT_NE(ReadAll(log).find("vision on"), std::string::npos) << ReadAll(log);
+  const std::string pcd = ReadAll(out + "/colored_map.pcd");
   EXPECT_NE(pcd.find("rgb"), std::string::npos);
   EXPECT_EQ(pcd.find("POINTS 0\n"), std::string::npos) << "empty colored map";
-  EXPECT_EQ(Slurp(out + "/colored_map.ply").rfind("ply", 0), 0u);
+  EXPECT_EQ(ReadAll(out + "/colored_map.ply").rfind("ply", 0), 0u);
   auto csv = ReadCsv(out + "/frames.csv");
   ASSERT_TRUE(csv.ok()) << csv.error();
   auto tau = csv->Strings("tau_per_cam");

@@ -17,27 +17,14 @@
 #include "estimator/io/rosbag/bag_reader.h"
 #include "sequence_test_support.h"
 #include "sim/scenario_yaml.h"
+#include "tests/support/omnilivo_cli.h"
 
 namespace omnilivo {
 namespace {
 
-const std::string kBinary = std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo";
-
-std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-int RunOmnilivo(const std::string& args, const std::string& log) {
-  const std::string cmd = Quote(kBinary) + " " + args + " > " + Quote(log) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (status == -1 || !WIFEXITED(status)) return -1;
-  return WEXITSTATUS(status);
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_cli::Quote;
+using test_cli::ReadAll;
+using test_cli::RunOmnilivo;
 
 const char* kTiny = " --duration 1 --max-width 160 --lidar-points 2000 ";
 
