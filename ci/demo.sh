@@ -30,6 +30,16 @@ for run in r["runs"]:
         print("  time per frame          mean %.1f ms, p95 %.1f ms (%d frames)" % (
             run["frame_ms_mean"], run["frame_ms_p95"], run["frames"]))
     print("  colored map points      %d" % run["colored_points"])
+    dur, rtf_run, rtf_chain = run.get("duration_s"), run.get("rtf_run"), run.get("rtf_chain")
+    if rtf_run is not None:
+        sim = run.get("simulate_wall_s")
+        print("  real-time factor        run %.2f, chain %s (wall / %.1f s of sequence; < 1 is "
+              "faster than real time)" % (rtf_run, "%.2f" % rtf_chain if rtf_chain is not None
+                                          else "n/a", dur))
+        print("  wall time               simulate %s%s, run %.1f s, evaluate %.2f s" % (
+            "%.1f s" % sim if sim is not None else "n/a",
+            " (cached)" if run.get("simulate_cached") else "", run["wall_s"],
+            run.get("evaluate_wall_s") or 0.0))
     print("  sequence                %s" % run["sequence_dir"])
     print("  trajectory              %s/trajectory.tum" % d)
     print("  colored map             %s/colored_map.ply (and .pcd)" % d)

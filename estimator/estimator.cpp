@@ -86,6 +86,9 @@ FrameResult Estimator::processPacket(const MeasurementPacket& packet) {
   }
 
   runPipeline(packet, *imu, frame);
+  report_.images_rejected += stats.vision.images_rejected;
+  countImuIntervals(packet.imu, packet.t_prev_sync_ns, packet.t_sync_ns, rig_.imu.rate_hz,
+                    &report_);
 
   if (frame.hasPose()) {
     frame.state = x_;
@@ -218,9 +221,13 @@ bool Estimator::prepareScan(const MeasurementPacket& packet, const ImuTrajectory
              " points is finite and within the range gate");
     return false;
   }
+  // One point per voxel (raw points in B), then the cap: only the kept points are undistorted.
+  const std::vector<int> kept =
+      downsampleRawPoints(packet.points, valid, T_b_l_, config_.preprocess.downsample_voxel_m,
+                          config_.preprocess.max_points);
   std::vector<TimedPoint> points;
-  points.reserve(valid.size());
-  for (int i : valid) points.push_back(packet.points[static_cast<size_t>(i)]);
+  points.reserve(kept.size());
+  for (int i : kept) points.push_back(packet.points[static_cast<size_t>(i)]);
   double gate_ms = msSince(t0);
 
   // Backward propagation: p_bk = T_bk_w T_w_bi T_b_l p_li for each point's own time.
@@ -232,19 +239,17 @@ bool Estimator::prepareScan(const MeasurementPacket& packet, const ImuTrajectory
   report_.undistort_points_clamped += undistort.clamped;
   stats.timings.undistort_ms = msSince(t0);
 
-  // One point per voxel in B, then the cap; the update works on p_l = T_l_b p_b.
+  // The update works on p_l = T_l_b p_b.
   t0 = Clock::now();
-  const std::vector<int> kept =
-      voxelDownsample(p_b, config_.preprocess.downsample_voxel_m, config_.preprocess.max_points);
   const Eigen::Isometry3d T_l_b = T_b_l_.inverse();
-  scan->reserve(kept.size());
-  intensity->reserve(kept.size());
-  for (int i : kept) {
+  scan->reserve(p_b.size());
+  intensity->reserve(p_b.size());
+  for (size_t i = 0; i < p_b.size(); ++i) {
     ScanPoint s;
-    s.p_l = T_l_b * p_b[static_cast<size_t>(i)];
+    s.p_l = T_l_b * p_b[i];
     s.cov_l = lidarPointCovariance(s.p_l, config_.lidar.noise);
     scan->push_back(s);
-    intensity->push_back(points[static_cast<size_t>(i)].point.intensity);
+    intensity->push_back(points[i].point.intensity);
   }
   stats.points_used = static_cast<int>(scan->size());
   stats.timings.downsample_ms = gate_ms + msSince(t0);
@@ -284,7 +289,10 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
   Clock::time_point t0 = Clock::now();
   const Eigen::Matrix<double, 6, 6> cov_pose = poseCovariance(P_, layout_);
   const std::vector<PointWithCov> points_w = scanToWorld(scan, T_b_l_, x_.R_w_b, x_.p_w, &cov_pose);
-  report_.map_points_skipped += map_.insertScan(points_w);
+  // The pose's error is the anchor of the voxels this scan creates (lidar/map_error.h).
+  const Eigen::Matrix<double, 6, 6> cov_anchor_w =
+      worldAnchorCovariance(x_.R_w_b, x_.p_w, cov_pose);
+  report_.map_points_skipped += map_.insertScan(points_w, &cov_anchor_w);
   frame.stats.timings.map_insert_ms = msSince(t0);
 
   t0 = Clock::now();

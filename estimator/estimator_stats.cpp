@@ -32,6 +32,18 @@ const char* toString(FrameOutcome outcome) {
   return "?";
 }
 
+void countImuIntervals(const std::vector<ImuSample>& imu, int64_t t_prev_ns, int64_t t_sync_ns,
+                       double rate_hz, EstimatorReport* report) {
+  if (!(rate_hz > 0.0)) return;
+  const double period_ns = 1e9 / rate_hz;
+  for (size_t i = 1; i < imu.size(); ++i) {
+    if (imu[i].t_ns <= t_prev_ns || imu[i].t_ns > t_sync_ns) continue;
+    const double dt_ns = static_cast<double>(imu[i].t_ns - imu[i - 1].t_ns);
+    if (dt_ns > 1.5 * period_ns) ++report->imu_intervals_long;
+    if (dt_ns < 0.5 * period_ns) ++report->imu_intervals_short;
+  }
+}
+
 std::string formatReport(const EstimatorReport& report) {
   std::string out;
   auto line = [&out](const char* label, int64_t value) {
@@ -52,6 +64,9 @@ std::string formatReport(const EstimatorReport& report) {
     line("points beyond undistortion", report.undistort_points_clamped);
   }
   if (report.map_points_skipped) line("map points refused", report.map_points_skipped);
+  if (report.images_rejected) line("images rejected (vision)", report.images_rejected);
+  if (report.imu_intervals_long) line("imu intervals > 1.5 periods", report.imu_intervals_long);
+  if (report.imu_intervals_short) line("imu intervals < 0.5 period", report.imu_intervals_short);
   if (!report.imu_init_message.empty()) out += "  imu init: " + report.imu_init_message + "\n";
   return out;
 }

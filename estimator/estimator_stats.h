@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "estimator/core/esikf.h"
+#include "estimator/measurement.h"
 
 namespace omnilivo {
 
@@ -100,6 +101,11 @@ struct EstimatorReport {
   int64_t imu_samples_unordered = 0;         // stamps not after the previous one in a packet
   int64_t undistort_points_clamped = 0;
   int64_t map_points_skipped = 0;  // the map refused (non-finite)
+  int64_t images_rejected = 0;     // vision: wrong type / size, black or saturated (not used)
+  // IMU intervals (ending inside a packet) longer than 1.5 or shorter than 0.5 nominal periods
+  // (1 / rig imu rate): dropped samples, or jittered stamps. Counted, not skipped.
+  int64_t imu_intervals_long = 0;
+  int64_t imu_intervals_short = 0;
   std::string imu_init_message;    // how the IMU was initialised, or why it failed
 
   int64_t count(FrameOutcome o) const { return outcomes[static_cast<int>(o)]; }
@@ -108,6 +114,12 @@ struct EstimatorReport {
   }
   int64_t skipped() const { return packets - poses(); }
 };
+
+/// Adds to report->imu_intervals_long/short the intervals between consecutive samples of `imu`
+/// that end in (t_prev_ns, t_sync_ns] (so a packet boundary's interval counts once); nothing
+/// when rate_hz <= 0.
+void countImuIntervals(const std::vector<ImuSample>& imu, int64_t t_prev_ns, int64_t t_sync_ns,
+                       double rate_hz, EstimatorReport* report);
 
 /// A multi-line human-readable summary of the counts ("  updated  120" ...), zero counts left out
 /// except the pose counts.

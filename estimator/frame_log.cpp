@@ -131,4 +131,35 @@ std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayo
           pose ? worstStd(frame.covariance, layout.rot()) * kRadToDeg : nan};
 }
 
+const std::vector<std::string>& covarianceLogHeader() {
+  static const std::vector<std::string> kHeader = [] {
+    std::vector<std::string> h{"t_ns"};
+    const char* axes = "xyz";
+    for (const char* block : {"pos", "rot"}) {
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) h.push_back(std::string(block) + "_" + axes[r] + axes[c]);
+      }
+    }
+    return h;
+  }();
+  return kHeader;
+}
+
+std::vector<FrameLogValue> covarianceLogRow(const FrameResult& frame, const StateLayout& layout) {
+  std::vector<FrameLogValue> row{frame.stats.t_ns};
+  if (frame.hasPose()) row.front() = frame.state.t_ns;
+  const Eigen::MatrixXd& P = frame.covariance;
+  for (const StateBlock* block : {&layout.pos(), &layout.rot()}) {
+    const bool fits =
+        frame.hasPose() && block->size == 3 && P.rows() == layout.dim() && P.cols() == layout.dim();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        row.push_back(fits ? P(block->offset + r, block->offset + c)
+                           : std::numeric_limits<double>::quiet_NaN());
+      }
+    }
+  }
+  return row;
+}
+
 }  // namespace omnilivo

@@ -77,4 +77,16 @@ std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double v
   return kept;
 }
 
+std::vector<int> downsampleRawPoints(const std::vector<TimedPoint>& points,
+                                     const std::vector<int>& valid, const Eigen::Isometry3d& T_b_l,
+                                     double voxel_m, int max_points) {
+  std::vector<Eigen::Vector3d> p_b;
+  p_b.reserve(valid.size());
+  for (int i : valid)
+    p_b.push_back(T_b_l * points[static_cast<size_t>(i)].point.p_l.cast<double>());
+  std::vector<int> kept = voxelDownsample(p_b, voxel_m, max_points);
+  for (int& k : kept) k = valid[static_cast<size_t>(k)];
+  return kept;
+}
+
 }  // namespace omnilivo

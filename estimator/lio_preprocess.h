@@ -1,13 +1,16 @@
 #pragma once
 // Scan preparation for the LiDAR update (pure functions): the range gate on raw points, and the
-// voxel-grid downsampling of the undistorted scan in the body frame (one point per voxel, the
-// first one in scan order, so the result is deterministic and keeps the input order), followed
-// by a cap on the number of points (uniform stride).
+// voxel-grid downsampling (one point per voxel, the first one in scan order, so the result is
+// deterministic and keeps the input order), followed by a cap on the number of points (uniform
+// stride). The estimator downsamples the raw points (before undistortion, so that only the kept
+// ones are undistorted, each at its own time): the motion during one sweep moves a point by
+// much less than a voxel, so the grid picks the same kind of sample.
 
 #include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "estimator/measurement.h"
 
@@ -23,5 +26,11 @@ std::vector<int> selectValidPoints(const std::vector<TimedPoint>& points, double
 /// of them so that at most max_points are left.
 std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double voxel_m,
                                  int max_points);
+
+/// voxelDownsample of the raw points points[valid[i]] placed in B by T_b_l (not undistorted);
+/// returns indices into `points` (a subset of `valid`, in its order).
+std::vector<int> downsampleRawPoints(const std::vector<TimedPoint>& points,
+                                     const std::vector<int>& valid, const Eigen::Isometry3d& T_b_l,
+                                     double voxel_m, int max_points);
 
 }  // namespace omnilivo

@@ -5,78 +5,124 @@
 #include <functional>
 #include <vector>
 
+#include "estimator/lidar/map_error.h"
 #include "estimator/lidar/point_covariance.h"
 
 namespace omnilivo {
+namespace {
+
+/// The normal equations of the matched terms, with each point's weight 1 / (sensor + k plane)
+/// written to *weights (0 for a row left out).
+struct Normal {
+  Eigen::Matrix<double, 6, 6> HtWH = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> HtWr = Eigen::Matrix<double, 6, 1>::Zero();
+  double chi2 = 0.0, sum_sq = 0.0, sum_abs = 0.0, sum_sigma = 0.0;
+  int rows = 0;
+};
+
+Normal accumulate(const std::vector<PointToPlaneTerm>& terms, std::vector<const Plane*>* planes,
+                  std::vector<double>* weights) {
+  // The plane's own error is common to every point matched to it: counted once per plane,
+  // not once per point, by giving each of its k points the variance sensor + k * plane.
+  planes->clear();
+  for (const PointToPlaneTerm& t : terms) planes->push_back(t.plane);
+  std::sort(planes->begin(), planes->end(), std::less<const Plane*>());
+  const auto matchesOf = [&](const Plane* plane) {
+    const auto range =
+        std::equal_range(planes->begin(), planes->end(), plane, std::less<const Plane*>());
+    return static_cast<double>(range.second - range.first);
+  };
+  weights->assign(terms.size(), 0.0);
+  Normal n;
+  Eigen::Matrix<double, 6, 1> h;
+  for (size_t i = 0; i < terms.size(); ++i) {
+    const PointToPlaneTerm& t = terms[i];
+    h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
+    if (!(t.variance > 0.0) || !std::isfinite(t.r) || !std::isfinite(t.variance) ||
+        !std::isfinite(t.plane_variance) || !h.allFinite()) {
+      continue;
+    }
+    const double var = t.variance + (matchesOf(t.plane) - 1.0) * t.plane_variance;
+    const double w = 1.0 / var;
+    (*weights)[i] = w;
+    n.HtWH.noalias() += (w * h) * h.transpose();
+    n.HtWr.noalias() += (w * t.r) * h;
+    n.chi2 += w * t.r * t.r;
+    n.sum_sq += t.r * t.r;
+    n.sum_abs += std::abs(t.r);
+    n.sum_sigma += std::abs(t.r) / std::sqrt(t.variance);  // the point's own sigma_r
+    ++n.rows;
+  }
+  return n;
+}
+
+}  // namespace
 
 LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
                               const VoxelMap& map, const std::vector<ScanPoint>& scan,
                               const Eigen::Isometry3d& T_b_l, const LidarUpdateConfig& config) {
   LidarUpdateResult result;
   // Gating uses the prior's pose uncertainty (FAST-LIVO2); P itself changes only at the end.
-  const Eigen::Matrix<double, 6, 6> cov_pose = poseCovariance(P, layout);
+  Eigen::Matrix<double, 6, 6> cov_pose = poseCovariance(P, layout);
   const Eigen::Matrix<double, 6, 6>* gate_cov =
       config.gate_with_pose_covariance ? &cov_pose : nullptr;
 
   // Reused across the iterations (no per-iteration allocation).
   std::vector<PointToPlaneTerm> terms;
   std::vector<const Plane*> planes;
+  std::vector<double> weights;
+  // Eq. (16) at the prior x̂: r = n^T (R_w_b (R_b_l p_l + t_b_l) + p_w - q), H over [dθ, dp].
+  buildPointToPlaneTerms(map, scan, T_b_l, x.R_w_b, x.p_w, gate_cov, &terms);
+  if (static_cast<int>(terms.size()) < config.min_residuals) {
+    // Map lock-out (nothing to register against, e.g. new surroundings): no update; the
+    // matched count is kept for the log.
+    result.too_few_residuals = true;
+    result.residuals = static_cast<int>(terms.size());
+    result.esikf.message = "too few residuals";
+    return result;
+  }
+
+  // The map's own error (map_error.h): the part Σ_m of the prior's pose covariance that is the
+  // error of the map (the prior, registered to this map before, carries it already) is held
+  // out of the update, which then sees only the pose relative to the map, and is added back to
+  // the posterior: P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T.
+  const VoxelMapConfig& map_config = map.config();
+  Matrix6d sigma_m = Matrix6d::Zero();
+  if (map_config.model_map_error) {
+    accumulate(terms, &planes, &weights);
+    sigma_m = clampToPrior(
+        mapPoseCovariance(terms, weights, x.R_w_b, x.p_w, map_config.map_error_plane_fit), P,
+        layout, map_config.map_error_max_fraction);
+    addPoseCovariance(sigma_m, -1.0, layout, &P);
+    // Where a point falls relative to the map's planes depends on the pose relative to the
+    // map: the later associations gate with that part only (the full pose covariance, which
+    // holds the map's error, would widen the gate on a long run until wrong planes match).
+    cov_pose = poseCovariance(P, layout);
+  }
+  result.map_pose_covariance = sigma_m;
+
   const MeasurementFunction measure = [&](const NavState& x_check, int iteration,
                                           LinearizedMeasurement& out) {
-    // Eq. (16) at x̌: r = n^T (R_w_b (R_b_l p_l + t_b_l) + p_w - q), H over [dθ, dp].
-    buildPointToPlaneTerms(map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms);
-    if (iteration == 1 && static_cast<int>(terms.size()) < config.min_residuals) {
-      // Map lock-out (nothing to register against, e.g. new surroundings): no update; the
-      // matched count is kept for the log.
-      result.too_few_residuals = true;
-      result.residuals = static_cast<int>(terms.size());
-      return false;
+    // Association is redone at every iteration but the first (done above at x̂).
+    if (iteration > 1) {
+      buildPointToPlaneTerms(map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms);
     }
     // The normal equations in fixed size (esikf_measurement.h lets the fields be set directly),
     // with the row checks of LinearizedMeasurement::addRow.
-    Eigen::Matrix<double, 6, 6> HtWH = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> HtWr = Eigen::Matrix<double, 6, 1>::Zero();
-    // The plane's own error is common to every point matched to it: counted once per plane,
-    // not once per point, by giving each of its k points the variance sensor + k * plane.
-    planes.clear();
-    for (const PointToPlaneTerm& t : terms) planes.push_back(t.plane);
-    std::sort(planes.begin(), planes.end(), std::less<const Plane*>());
-    const auto matchesOf = [&](const Plane* plane) {
-      const auto range =
-          std::equal_range(planes.begin(), planes.end(), plane, std::less<const Plane*>());
-      return static_cast<double>(range.second - range.first);
-    };
-    Eigen::Matrix<double, 6, 1> h;
-    double chi2 = 0.0, sum_sq = 0.0, sum_abs = 0.0, sum_sigma = 0.0;
-    int rows = 0;
-    for (const PointToPlaneTerm& t : terms) {
-      h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
-      if (!(t.variance > 0.0) || !std::isfinite(t.r) || !std::isfinite(t.variance) ||
-          !std::isfinite(t.plane_variance) || !h.allFinite()) {
-        continue;
-      }
-      const double var = t.variance + (matchesOf(t.plane) - 1.0) * t.plane_variance;
-      const double w = 1.0 / var;
-      HtWH.noalias() += (w * h) * h.transpose();
-      HtWr.noalias() += (w * t.r) * h;
-      chi2 += w * t.r * t.r;
-      sum_sq += t.r * t.r;
-      sum_abs += std::abs(t.r);
-      sum_sigma += std::abs(t.r) / std::sqrt(t.variance);  // the point's own sigma_r
-      ++rows;
-    }
+    const Normal n = accumulate(terms, &planes, &weights);
     out = LinearizedMeasurement({layout.rot(), layout.pos()});
-    out.HtWH = HtWH;
-    out.HtWr = HtWr;
-    out.chi2 = chi2;
-    out.sum_sq = sum_sq;
-    out.rows = rows;
-    result.residuals = rows;
-    result.residual_mean_m = rows > 0 ? sum_abs / rows : 0.0;
-    result.residual_mean_sigma = rows > 0 ? sum_sigma / rows : 0.0;
-    return rows > 0;
+    out.HtWH = n.HtWH;
+    out.HtWr = n.HtWr;
+    out.chi2 = n.chi2;
+    out.sum_sq = n.sum_sq;
+    out.rows = n.rows;
+    result.residuals = n.rows;
+    result.residual_mean_m = n.rows > 0 ? n.sum_abs / n.rows : 0.0;
+    result.residual_mean_sigma = n.rows > 0 ? n.sum_sigma / n.rows : 0.0;
+    return n.rows > 0;
   };
   result.esikf = esikfUpdate(x, P, layout, measure, config.esikf);
+  if (map_config.model_map_error) addPoseCovariance(sigma_m, 1.0, layout, &P);
   return result;
 }
 

@@ -7,6 +7,9 @@
 // Correlated plane error: the plane's share of sigma_r^2 (J_nq Σ_nq J_nq^T) is the same error
 // for every point matched to that plane, so each of a plane's k points is weighted with
 // sigma_sensor^2 + k * sigma_plane^2 (the plane's information is counted once, not k times).
+// Map error (VoxelMapConfig::model_map_error, lidar/map_error.h): the pose-equivalent map
+// covariance Σ_m of the matches is held out of the prior during the update and added back to the
+// posterior, so the pose covariance never drops below the error of the map it is registered to.
 // Map lock-out: when the first association finds fewer than min_residuals planes, nothing is
 // updated and too_few_residuals is set; the caller should still insert the scan at the prior
 // (estimator.cpp), so that the map keeps growing into new surroundings.
@@ -30,6 +33,8 @@ struct LidarUpdateResult {
   double residual_mean_m = 0.0;      // mean |r| there
   double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
   bool too_few_residuals = false;    // map lock-out: < min_residuals matched, x and P untouched
+  Eigen::Matrix<double, 6, 6> map_pose_covariance =
+      Eigen::Matrix<double, 6, 6>::Zero();  // Σ_m held out ([dθ, dp]; 0 when not modelled)
 };
 
 /// Updates (x, P) in place with the scan (points in L, undistorted to the state's time).

@@ -108,7 +108,17 @@ VioModule::VioModule(const VisionConfig& config, const RigCalib& rig)
     if (in_use_[static_cast<size_t>(c)]) used_.push_back(c);
   }
   gauge_ = used_.empty() ? 0 : used_.front();
-  config_.update.gauge_camera = gauge_;
+  config_.update.gauge_camera =
+      config_.update.gauge == VioUpdateConfig::Gauge::kFixedCamera ? gauge_ : -1;
+  use_scale_ = config_.update.intra_reference_tau == VioUpdateConfig::IntraReferenceTau::kStored &&
+               config_.update.estimate_tau && config_.update.exposure_scale.enabled;
+  ExposureScaleConfig scale_config = config_.update.exposure_scale;
+  scale_config.enabled = use_scale_;
+  scale_ = ExposureScale(n, gauge_, scale_config);
+}
+
+double VioModule::storedTau(const NavState& x, int cam) const {
+  return x.tau[static_cast<size_t>(cam)] / scale_.scale(cam);
 }
 
 void VioModule::dropPoints(const std::vector<int>& ids) {
@@ -273,13 +283,21 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
       t.point = &pt;
       t.cam_cur = cam;
       t.ref_index = pt.referenceIndex();
+      t.ref_tau_scale = scale_.scale(pt.referenceCamera());
       tracks.push_back(t);
       track_ids.push_back(pick.id);
     }
   }
   vs.tracked = static_cast<int>(tracks.size());
-  // Eq. (4)'s temporal_migrated looks at the camera that saw the point in the previous frame.
-  for (const auto& [id, cam] : seen) points_.get(id)->markTracked(frame_index, cam);
+  // Eq. (4)'s temporal_migrated looks at the last frame the point was seen by its reference
+  // camera i: a point that is now only in j and was in i at most migration.max_frame_gap frames
+  // ago migrated i -> j. (Marking every camera would make the frames a point spends in j as a
+  // Cross-View track without a j observation, or the frames it needs to cross the band between
+  // two abutting FoVs where no patch fits, hide that it came from i.)
+  for (const auto& [id, cam] : seen) {
+    VisualPoint& pt = *points_.get(id);
+    if (cam == pt.referenceCamera()) pt.markTracked(frame_index, cam);
+  }
 
   // Eq. (19-20): sigma~ per camera from the previous frame's error.
   std::vector<VioCamera> vio_cams;
@@ -293,6 +311,26 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     previous_error_[static_cast<size_t>(fc.cam_id)].reset();
     vs.sigma_per_cam[static_cast<size_t>(fc.cam_id)] = vc.sigma;
     vio_cams.push_back(vc);
+  }
+
+  // The map scales first (exposure_scale.h), from the Cross-View gains at the prior: camera c's
+  // tau and its map's stored references are rescaled together, so that the update's intra and
+  // Cross-View rows agree on the scale.
+  if (update && use_scale_ && !tracks.empty()) {
+    const std::vector<ScaleMeasurement> gains =
+        crossViewLogGains(x, layout, vio_cams, tracks, model_ptrs_, config_.update);
+    const std::vector<double> factor = scale_.update(gains);
+    for (int c = 0; c < n_cams && c < scale_.numCameras(); ++c) {
+      const double f = factor[static_cast<size_t>(c)];
+      if (f == 1.0) continue;
+      x.tau[static_cast<size_t>(c)] *= f;  // the same tau, expressed in the corrected scale
+      const int k = layout.tau(c).offset;
+      P.row(k) *= f;
+      P.col(k) *= f;
+    }
+    for (VioTrack& t : tracks) {
+      t.ref_tau_scale = scale_.scale(t.point->observations()[t.ref_index].cam_id);
+    }
   }
 
   // Alg. 1 lines 4-16.
@@ -327,7 +365,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     if (!isNeeded(shouldAddObservation(pt, cam, fc.T_c_w, config_.point))) continue;
     auto obs =
         makeObservation(pt.position_w(), *models_[static_cast<size_t>(cam)], cam, packet.t_sync_ns,
-                        fc.T_c_w, x.tau[static_cast<size_t>(cam)], fc.pyramid, config_.point, 1.0);
+                        fc.T_c_w, storedTau(x, cam), fc.pyramid, config_.point, 1.0);
     if (obs) {
       pt.addObservation(std::move(*obs), config_.point);
       ++vs.observations_added;
@@ -363,9 +401,8 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
         if (!plane) continue;
         // The point on its plane (Eq. 15), normal from the plane.
         const Eigen::Vector3d on_plane = p_w - plane->distance * plane->plane->n_w;
-        auto obs =
-            makeObservation(on_plane, model, fc.cam_id, packet.t_sync_ns, fc.T_c_w,
-                            x.tau[static_cast<size_t>(fc.cam_id)], fc.pyramid, config_.point, 1.0);
+        auto obs = makeObservation(on_plane, model, fc.cam_id, packet.t_sync_ns, fc.T_c_w,
+                                   storedTau(x, fc.cam_id), fc.pyramid, config_.point, 1.0);
         if (!obs) continue;
         VisualPoint pt(on_plane, plane->plane->n_w);
         pt.addObservation(std::move(*obs), config_.point);

@@ -7,8 +7,12 @@
 //   sigma~ per camera (Eq. 19-20 from the previous frame's error) -> iterated VIO update
 //   (vio_update.h) -> new observations (Eq. 18 rules) -> new points (grid + Shi-Tomasi on scan
 //   points lying on map planes) -> colored map.
-// Gauge: the first camera in use has tau fixed (not estimated); every tau starts at 1, i.e. tau_c
-// is camera c's inverse exposure relative to that camera's nominal one.
+// Gauge (VioUpdateConfig::Gauge): kFixedCamera, the first camera in use has tau fixed at 1 (not
+// estimated); kFirstFrame, every tau is estimated and the first frame's stored references
+// (tau = 1) fix the scale. Every tau starts at 1. With Eq. (9)'s stored tau_ref, observations
+// store tau_c / m_c and residuals use m_c tau_stored, m_c the camera's map scale
+// (exposure_scale.h), learned from the Cross-View gains before each update; the first camera in
+// use has m = 1.
 
 #include <memory>
 #include <optional>
@@ -28,6 +32,7 @@
 #include "estimator/vision/adaptive_covariance.h"
 #include "estimator/vision/camera_model.h"
 #include "estimator/vision/colored_map.h"
+#include "estimator/vision/exposure_scale.h"
 #include "estimator/vision/photometric.h"
 #include "estimator/vision/visual_map.h"
 
@@ -58,11 +63,14 @@ class VioModule {
   const VisualMap& visualMap() const { return points_; }
   std::shared_ptr<const ColoredMap> coloredMap() const { return colored_; }
   const AdaptiveCovariance& covariance() const { return covariance_; }
+  const ExposureScale& exposureScale() const { return scale_; }
 
  private:
   struct FrameCamera;
   std::vector<FrameCamera> prepareCameras(const MeasurementPacket& packet, const NavState& x,
                                           FrameStats& stats);
+  /// Eq. (18)'s tau^(k) of a new observation of camera cam: tau_c / m_c (exposure_scale.h).
+  double storedTau(const NavState& x, int cam) const;
 
   VisionConfig config_;
   RigCalib rig_;
@@ -75,6 +83,8 @@ class VioModule {
   std::vector<char> in_use_;  // by rig index
   int gauge_ = 0;
   AdaptiveCovariance covariance_;
+  ExposureScale scale_;  // m_c per camera (all 1 unless intra rows use the stored tau_ref)
+  bool use_scale_ = false;
   std::vector<std::optional<double>> previous_error_;  // Eq. (19)'s e(t-1) per camera
   VisualMap points_;
   std::shared_ptr<ColoredMap> colored_;

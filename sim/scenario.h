@@ -89,6 +89,33 @@ struct ScenarioTrajectory {
   std::vector<Waypoint> waypoints;  // kWaypoints
 };
 
+/// A defect injected into the simulated stream (applied by sim/sequence_faults.h; the ground
+/// truth stays the true trajectory). Windows are [start_s, start_s + duration_s) of scenario
+/// time; random choices are drawn from SensorSeed(seed, "fault_...") streams.
+enum class FaultType {
+  kCameraBlack,       // camera's images all 0 in the window
+  kCameraSaturated,   // camera's images all 255 in the window
+  kLidarDropout,      // no scan that overlaps the window
+  kImuDrop,           // each IMU sample dropped with probability `fraction`
+  kImuJitter,         // IMU stamps += N(0, std_ms), clamped to +-min(3 std, 0.45 period)
+  kCameraTimeOffset,  // camera's stamps = true exposure time + offset_ms
+  kCorruptMessage,    // one extra, truncated message on `topic` at at_s (written bags only)
+};
+const char* FaultTypeName(FaultType type);
+
+struct ScenarioFault {
+  FaultType type = FaultType::kCameraBlack;
+  int camera = 0;                          // camera_black, camera_saturated, camera_time_offset
+  double start_s = 0.0, duration_s = 0.0;  // camera_black, camera_saturated, lidar_dropout
+  double fraction = 0.0;                   // imu_drop, in [0, 1)
+  double std_ms = 0.0;                     // imu_jitter
+  double offset_ms = 0.0;                  // camera_time_offset (may be negative)
+  std::string topic;                       // corrupt_message: a topic of the written bag
+  double at_s = 0.0;                       // corrupt_message
+
+  bool InWindow(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
+};
+
 struct Scenario {
   std::string name;
   std::string scene;  // MuJoCo XML; the YAML loader resolves it against the YAML's directory
@@ -101,6 +128,7 @@ struct Scenario {
   ScenarioLidar lidar;
   ImuSimConfig imu;
   std::vector<LightSchedule> lighting;
+  std::vector<ScenarioFault> faults;  // none: a clean sequence
 
   double duration_s() const { return size == ScenarioSize::kCi ? duration_ci_s : duration_full_s; }
 };

@@ -169,7 +169,7 @@ ImuSimConfig ReadImu(const Reader& r, const YAML::Node& n, const std::string& pa
 Scenario ReadScenario(const Reader& r, const YAML::Node& root, const std::string& base_dir) {
   r.CheckKeys(root, "",
               {"name", "scene", "seed", "size", "duration_ci_s", "duration_full_s", "trajectory",
-               "rig", "lidar", "imu", "lighting"});
+               "rig", "lidar", "imu", "lighting", "faults"});
   Scenario s;
   s.name = r.String(root, "", "name");
   s.scene = r.String(root, "", "scene");
@@ -211,6 +211,9 @@ Scenario ReadScenario(const Reader& r, const YAML::Node& root, const std::string
       s.lighting.push_back(ls);
     }
   }
+  if (const YAML::Node faults = root["faults"]) {
+    s.faults = ReadFaults(r, faults, "faults", static_cast<int>(s.rig.cameras.size()));
+  }
   return s;
 }
 
@@ -223,6 +226,15 @@ Result<Scenario> ParseScenarioYaml(const std::string& yaml_text, const std::stri
   try {
     const YAML::Node root = YAML::Load(yaml_text);
     if (!root.IsMap()) return Error{source + ": expected a YAML mapping at the top level"};
+    if (root["base"]) {
+      YAML::Node merged = scenario_yaml::MergeBase(reader, root, base_dir);  // no nested base
+      // The base must be a valid scenario on its own (its errors name its file).
+      std::filesystem::path base = root["base"].Scalar();
+      if (base.is_relative() && !base_dir.empty()) base = std::filesystem::path(base_dir) / base;
+      const Result<Scenario> alone = LoadScenarioYaml(base.lexically_normal().string());
+      if (!alone.ok()) return Error{source + ": key 'base': " + alone.error()};
+      return scenario_yaml::ReadScenario(reader, merged, base_dir);
+    }
     return scenario_yaml::ReadScenario(reader, root, base_dir);
   } catch (const scenario_yaml::LoadError& e) {
     return Error{e.message};

@@ -143,6 +143,12 @@ Schedule ReadSchedule(const Reader& r, const YAML::Node& n, const std::string& p
                       std::initializer_list<const char*> allowed);
 
 ScenarioRig ReadRig(const Reader& r, const YAML::Node& n, const std::string& path);
+/// The `faults` list; camera indices must be < num_cameras (scenario_yaml_faults.cpp).
+std::vector<ScenarioFault> ReadFaults(const Reader& r, const YAML::Node& n, const std::string& path,
+                                      int num_cameras);
+/// `root` with its `base: FILE` replaced by that file's keys (those of root win; the base's
+/// relative scene resolved against the base's directory). One level: a base has no base.
+YAML::Node MergeBase(const Reader& r, const YAML::Node& root, const std::string& base_dir);
 ScenarioLidar ReadLidar(const Reader& r, const YAML::Node& n, const std::string& path);
 
 }  // namespace omnilivo::scenario_yaml

@@ -91,6 +91,36 @@ void Camera(YAML::Emitter& out, const ScenarioCamera& c) {
   out << YAML::EndMap;
 }
 
+void Fault(YAML::Emitter& out, const ScenarioFault& f) {
+  out << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "type" << YAML::Value << FaultTypeName(f.type);
+  switch (f.type) {
+    case FaultType::kCameraBlack:
+    case FaultType::kCameraSaturated:
+      out << YAML::Key << "camera" << YAML::Value << f.camera;
+      [[fallthrough]];
+    case FaultType::kLidarDropout:
+      out << YAML::Key << "start_s" << YAML::Value << f.start_s;
+      out << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
+      break;
+    case FaultType::kImuDrop:
+      out << YAML::Key << "fraction" << YAML::Value << f.fraction;
+      break;
+    case FaultType::kImuJitter:
+      out << YAML::Key << "std_ms" << YAML::Value << f.std_ms;
+      break;
+    case FaultType::kCameraTimeOffset:
+      out << YAML::Key << "camera" << YAML::Value << f.camera;
+      out << YAML::Key << "offset_ms" << YAML::Value << f.offset_ms;
+      break;
+    case FaultType::kCorruptMessage:
+      out << YAML::Key << "topic" << YAML::Value << f.topic;
+      out << YAML::Key << "at_s" << YAML::Value << f.at_s;
+      break;
+  }
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 std::string ScenarioToYaml(const Scenario& s) {
@@ -170,6 +200,11 @@ std::string ScenarioToYaml(const Scenario& s) {
       ScheduleBody(out, ls.factor);
       out << YAML::EndMap;
     }
+    out << YAML::EndSeq;
+  }
+  if (!s.faults.empty()) {
+    out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
+    for (const ScenarioFault& f : s.faults) Fault(out, f);
     out << YAML::EndSeq;
   }
   out << YAML::EndMap;

@@ -121,6 +121,8 @@ Result<std::unique_ptr<SequenceSimulator>> SequenceSimulator::Create(
   }
   sim->imu_ = std::make_unique<ImuSimulator>(*sim->trajectory_, s.imu, SensorSeed(s.seed, "imu"),
                                              options.t0_ns);
+  sim->faults_ = std::make_unique<FaultInjector>(s.faults, s.seed,
+                                                 s.imu.rate_hz > 0.0 ? 1.0 / s.imu.rate_hz : 0.0);
   sim->last_t_ns_ = options.t0_ns;
   sim->FetchImu();
   return sim;
@@ -149,16 +151,22 @@ bool SequenceSimulator::FetchImu() {
   imu_step_.reset();
   const double rate = scenario_.imu.rate_hz;
   if (!(rate > 0.0)) return false;
-  // The time formula of ImuSimulator::Next, so the truth is evaluated where the sample was.
-  const double t_s = trajectory_->t_begin() + static_cast<double>(imu_k_) * (1.0 / rate);
-  if (t_s > duration_s() + 1e-9) return false;
   const auto t0 = std::chrono::steady_clock::now();
-  std::optional<ImuSimSample> sample = imu_->Next();
-  if (!sample) return false;
-  ++imu_k_;
+  double t_s = 0.0;
+  int64_t t_true_ns = 0;
+  std::optional<ImuSimSample> sample;
+  do {  // skipping the samples an imu_drop fault drops
+    // The time formula of ImuSimulator::Next, so the truth is evaluated where the sample was.
+    t_s = trajectory_->t_begin() + static_cast<double>(imu_k_) * (1.0 / rate);
+    if (t_s > duration_s() + 1e-9) return false;
+    sample = imu_->Next();
+    if (!sample) return false;
+    ++imu_k_;
+    t_true_ns = sample->sample.t_ns;
+  } while (!faults_->empty() && !faults_->ApplyImu(&sample->sample));
   const PoseDerivatives state = trajectory_->State(t_s);
   ImuTruth truth;
-  truth.t_ns = sample->sample.t_ns;
+  truth.t_ns = t_true_ns;  // the true time (a jittered sample's stamp differs)
   truth.T_w_b.linear() = state.R_w_b;
   truth.T_w_b.translation() = state.p_w;
   truth.v_w = state.v_w;
@@ -209,11 +217,16 @@ bool SequenceSimulator::RunTrigger() {
   if (!s.ok()) return Fail(s.error());
   ++trigger_k_;
   for (size_t i = 0; i < frames.size(); ++i) {
+    faults_->ApplyCamera(t_s, &frames[i]);
     SimStep step;
     step.measurement = std::move(frames[i]);
     step.camera = std::move(truths[i]);
     pending_.push_back(std::move(step));
   }
+  // Offset stamps: pending frames by stamp (stable: cam_id order at equal stamps).
+  std::stable_sort(pending_.begin(), pending_.end(), [](const SimStep& a, const SimStep& b) {
+    return std::get<CameraFrame>(a.measurement).t_ns < std::get<CameraFrame>(b.measurement).t_ns;
+  });
   stats_.images += static_cast<int64_t>(frames.size());
   stats_.render_seconds = cameras_->render_seconds();
   stats_.formation_seconds = cameras_->formation_seconds();
@@ -222,31 +235,48 @@ bool SequenceSimulator::RunTrigger() {
 
 bool SequenceSimulator::Next(SimStep& step) {
   if (!error_.empty()) return false;
-  if (pending_.empty()) {
-    const int64_t t_imu = imu_step_ ? imu_step_->imu->t_ns : kNever;
+  for (;;) {
+    const int64_t t_imu = imu_step_ ? std::get<ImuSample>(imu_step_->measurement).t_ns : kNever;
     const int64_t t_scan = lidar_ && scan_k_ < scan_count_
                                ? options_.t0_ns + scan_k_ * lidar_->frame_period_ns()
                                : kNever;
+    // A trigger runs when its earliest frame is due (camera_time_offset < 0 stamps it early).
     const int64_t t_trig =
         cameras_ && trigger_k_ < trigger_count_
-            ? Stamp(static_cast<double>(trigger_k_) / scenario_.rig.camera_rate_hz)
+            ? Stamp(static_cast<double>(trigger_k_) / scenario_.rig.camera_rate_hz) +
+                  faults_->MinCameraOffsetNs()
             : kNever;
-    if (t_imu == kNever && t_scan == kNever && t_trig == kNever) return false;
-    if (t_imu <= t_scan && t_imu <= t_trig) {
+    const int64_t t_frame =
+        pending_.empty() ? kNever : std::get<CameraFrame>(pending_.front().measurement).t_ns;
+    if (t_imu == kNever && t_scan == kNever && t_trig == kNever && t_frame == kNever) {
+      return false;
+    }
+    // At equal stamps: IMU, LiDAR, then the frames of a trigger already run, then a new trigger.
+    if (t_imu <= t_scan && t_imu <= t_frame && t_imu <= t_trig) {
       step = std::move(*imu_step_);
       last_t_ns_ = t_imu;
       ++stats_.imu_samples;
       FetchImu();
       return true;
     }
-    if (t_scan <= t_trig) return EmitScan(step);
+    if (t_scan <= t_frame && t_scan <= t_trig) {
+      const double t_begin_s = ToScenarioSeconds(t_scan);
+      if (!faults_->empty() &&
+          faults_->DropScan(t_begin_s, t_begin_s + lidar_->frame_period_ns() * 1e-9)) {
+        ++scan_k_;  // lidar_dropout: not cast at all (scans are seeded per index)
+        continue;
+      }
+      return EmitScan(step);
+    }
+    if (t_frame <= t_trig) {
+      step = std::move(pending_.front());
+      pending_.pop_front();
+      last_t_ns_ = std::max(last_t_ns_, t_frame);
+      return true;
+    }
     if (!RunTrigger()) return false;
-    last_t_ns_ = t_trig;
+    last_t_ns_ = std::max(last_t_ns_, t_trig);
   }
-  if (pending_.empty()) return false;
-  step = std::move(pending_.front());
-  pending_.pop_front();
-  return true;
 }
 
 bool SequenceSimulator::Next(SensorMeasurement& m) {
@@ -276,6 +306,7 @@ Result<SimulatedSequence> SimulateSequence(const Scenario& scenario,
   }
   if (!(*sim)->error().empty()) return Error{(*sim)->error()};
   out.stats = (*sim)->stats();
+  out.fault_stats = (*sim)->fault_stats();
   return out;
 }
 

@@ -12,6 +12,9 @@
 //    for lights, exposure schedules and auto-exposure.
 // Order: increasing t_ns; at equal stamps IMU, then LiDAR, then cameras by cam_id. The same
 // scenario, seed and options give bit-identical measurements.
+// Faults (scenario.faults, sim/sequence_faults.h) change the emitted measurements only: dropped
+// IMU samples and scans are not emitted (a dropped IMU sample's truth neither), jittered IMU
+// and offset camera stamps keep the stream order above, and the truths keep the true times.
 
 #include <cstdint>
 #include <deque>
@@ -32,6 +35,7 @@
 #include "sim/lidar_sim.h"
 #include "sim/mujoco_world.h"
 #include "sim/scenario.h"
+#include "sim/sequence_faults.h"
 #include "sim/sequence_options.h"
 #include "sim/sequence_truth.h"
 #include "sim/trajectory.h"
@@ -85,6 +89,8 @@ class SequenceSimulator {
   /// Scenario time of the last emitted measurement (progress).
   double done_s() const;
   const SequenceStats& stats() const { return stats_; }
+  /// What the scenario's faults did so far.
+  const FaultStats& fault_stats() const { return faults_->stats(); }
   /// Scenario time of a stamp.
   double ToScenarioSeconds(int64_t t_ns) const;
 
@@ -105,11 +111,12 @@ class SequenceSimulator {
   std::unique_ptr<LidarSimulator> lidar_;
   std::unique_ptr<CameraRigSimulator> cameras_;
   std::vector<std::string> light_names_;
+  std::unique_ptr<FaultInjector> faults_;
 
   std::optional<SimStep> imu_step_;  // the next IMU sample with its truth
   int64_t imu_k_ = 0;                // index of the sample after imu_step_
   int64_t scan_k_ = 0, scan_count_ = 0, trigger_k_ = 0, trigger_count_ = 0;
-  std::deque<SimStep> pending_;  // camera frames of the current trigger
+  std::deque<SimStep> pending_;  // camera frames not yet emitted, by stamp
   int64_t last_t_ns_ = 0;
   SequenceStats stats_;
   std::string error_;
@@ -125,6 +132,7 @@ struct SimulatedSequence {
   std::vector<ImuTruth> imu_truth;
   std::vector<CameraTruth> camera_truth;
   SequenceStats stats;
+  FaultStats fault_stats;
 };
 
 Result<SimulatedSequence> SimulateSequence(const Scenario& scenario,

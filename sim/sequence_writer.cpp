@@ -1,6 +1,8 @@
 #include "sim/sequence_writer.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -9,6 +11,7 @@
 #include <utility>
 
 #include "estimator/io/calibration_yaml.h"
+#include "sim/bag_corruption.h"
 #include "sim/scenario_yaml.h"
 #include "sim/sequence_truth_writer.h"
 
@@ -79,6 +82,22 @@ class BagSink {
   std::map<std::string, int64_t>* counts_;
 };
 
+/// Every corrupt_message fault names a topic of the bag.
+Status CheckCorruptTopics(const Scenario& s, const RigCalib& rig) {
+  std::vector<std::string> topics{rig.imu.topic, rig.lidar.topic};
+  for (const CameraCalib& c : rig.cameras) topics.push_back(c.topic);
+  for (size_t i = 0; i < s.faults.size(); ++i) {
+    const ScenarioFault& f = s.faults[i];
+    if (f.type != FaultType::kCorruptMessage) continue;
+    if (std::find(topics.begin(), topics.end(), f.topic) != topics.end()) continue;
+    std::string known;
+    for (const std::string& t : topics) known += (known.empty() ? "" : ", ") + t;
+    return Error{"scenario '" + s.name + "', faults[" + std::to_string(i) + "].topic: '" + f.topic +
+                 "' is not a topic of the sequence (topics: " + known + ")"};
+  }
+  return Status::Ok();
+}
+
 uintmax_t FileSize(const std::string& path) {
   std::error_code ec;
   const uintmax_t n = std::filesystem::file_size(path, ec);
@@ -124,6 +143,8 @@ Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
   summary.setup_seconds = setup_seconds;
   summary.sim_seconds = sim.duration_s();
   summary.rig = RigForBagFormat(sim.rig(), sim.scenario().lidar.pattern, options.lidar_format);
+  Status topics = CheckCorruptTopics(sim.scenario(), summary.rig);
+  if (!topics.ok()) return Error{topics.error()};
 
   const std::string scenario_path = dir + "/scenario.yaml";
   Status s = WriteText(scenario_path, ScenarioFileText(sim.scenario(), sim_options));
@@ -162,6 +183,13 @@ Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
   const Clock::time_point t_close = Clock::now();
   s = bag->Close();
   if (!s.ok()) return Error{s.error()};
+  for (const ScenarioFault& f : sim.scenario().faults) {
+    if (f.type != FaultType::kCorruptMessage || f.at_s > sim.done_s()) continue;
+    s = AppendTruncatedMessage(
+        bag_path, f.topic, sim_options.t0_ns + static_cast<int64_t>(std::llround(f.at_s * 1e9)));
+    if (!s.ok()) return Error{s.error()};
+    ++summary.corrupt_messages;
+  }
   s = (*truth)->Close();
   if (!s.ok()) return Error{s.error()};
   summary.write_seconds += SecondsSince(t_close);
@@ -176,6 +204,7 @@ Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
   summary.scans = summary.sensors.scans;
   summary.points = summary.sensors.points;
   summary.images = summary.sensors.images;
+  summary.faults = sim.fault_stats();
   summary.wall_seconds = SecondsSince(t_start);
   return summary;
 }

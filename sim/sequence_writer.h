@@ -9,7 +9,8 @@
 //   DIR/scenario.yaml          the resolved scenario (seed, size, scaled cameras) as simulated
 // The bag carries neither CameraFrame::exposure_us nor rgb (sensor_msgs/Image has no exposure;
 // rgb only with rgb_topics, and RGB is not even formed without them); exposure.csv has the
-// exposures. Errors name the file.
+// exposures. Errors name the file. A corrupt_message fault appends its broken message to the
+// closed bag (sim/bag_corruption.h); one past the simulated time (a shorter run) is left out.
 
 #include <cstdint>
 #include <functional>
@@ -44,13 +45,15 @@ struct SequenceWriteSummary {
   std::map<std::string, int64_t> messages;  // per bag topic
   int64_t imu_samples = 0, scans = 0, points = 0, images = 0;
   uintmax_t bag_bytes = 0, total_bytes = 0;
-  bool stopped = false;        // the progress callback stopped it early
-  double sim_seconds = 0.0;    // simulated (the done part when stopped)
-  double wall_seconds = 0.0;   // whole call
-  double setup_seconds = 0.0;  // scene load, BVH build, renderer start
-  double write_seconds = 0.0;  // inside the bag and truth writers
-  SequenceStats sensors;       // time spent per sensor
-  RigCalib rig;                // as written to calib.yaml
+  bool stopped = false;          // the progress callback stopped it early
+  double sim_seconds = 0.0;      // simulated (the done part when stopped)
+  double wall_seconds = 0.0;     // whole call
+  double setup_seconds = 0.0;    // scene load, BVH build, renderer start
+  double write_seconds = 0.0;    // inside the bag and truth writers
+  SequenceStats sensors;         // time spent per sensor
+  RigCalib rig;                  // as written to calib.yaml
+  FaultStats faults;             // what the scenario's faults did
+  int64_t corrupt_messages = 0;  // appended to the bag
 };
 
 /// Called after every measurement with the simulated seconds done and in total; returning false

@@ -1,6 +1,8 @@
 #include "validation/suite_run.h"
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -10,6 +12,7 @@
 #include "estimator/estimator_runner.h"
 #include "estimator/io/csv.h"
 #include "estimator/io/tum.h"
+#include "validation/covariance_csv.h"
 #include "validation/evaluate.h"
 #include "validation/metrics_json.h"
 
@@ -72,10 +75,59 @@ Status WriteEvaluationFiles(const std::string& dir, const Trajectory& gt, const 
                        CsvCell(ev.ate.rotation_errors_deg[k])});
     if (!s.ok()) return s;
   }
-  s = csv->Close();
-  if (!s.ok()) return s;
+  return csv->Close();
+}
+
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// NEES over time against the truth from the run's covariance.csv (nees.csv written beside it).
+void EvaluateNees(const Trajectory& gt, const Trajectory& est, SuiteRunResult* r) {
+  const std::string path = r->run_dir + "/covariance.csv";
+  if (!std::filesystem::exists(path)) {
+    r->nees_error = path + ": missing (no NEES)";
+    return;
+  }
+  auto cov = ReadCovarianceCsv(path);
+  if (!cov) {
+    r->nees_error = cov.error();
+    return;
+  }
+  auto series = ComputeNeesSeries(gt, est, *cov);
+  if (!series) {
+    r->nees_error = path + ": " + series.error();
+    return;
+  }
+  r->nees = series->samples;
+  std::vector<double> pos, ori;
+  for (const NeesSample& n : r->nees) {
+    if (std::isfinite(n.position)) pos.push_back(n.position);
+    if (std::isfinite(n.orientation)) ori.push_back(n.orientation);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r->nees_position_mean = pos.empty() ? nan : RunSummary::mean(pos);
+  r->nees_orientation_mean = ori.empty() ? nan : RunSummary::mean(ori);
+  const Status written = WriteNeesCsv(r->run_dir + "/nees.csv", r->nees);
+  if (!written.ok()) r->nees_error = written.error();
+}
+
+Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
+                        const SuiteRunResult& r) {
+  nlohmann::json j = ev;
+  j["nees"] = {{"steps", r.nees.size()},
+               {"alignment", "4-DoF (yaw + position) at the first estimated pose"},
+               {"position_mean", Number(r.nees_position_mean)},
+               {"orientation_mean", Number(r.nees_orientation_mean)},
+               {"error", r.nees_error}};
+  j["timing"] = {{"duration_s", Number(r.duration_s)},
+                 {"simulate_wall_s", Number(r.simulate_wall_s)},
+                 {"simulate_cached", r.simulate_cached},
+                 {"run_wall_s", r.wall_s},
+                 {"evaluate_wall_s", r.evaluate_wall_s},
+                 {"rtf_run", Number(r.rtf_run)},
+                 {"rtf_chain", Number(r.rtf_chain)},
+                 {"rtf_definition", "wall time / sequence duration (< 1: faster than real time)"}};
   std::ofstream json(dir + "/metrics.json");
-  json << nlohmann::json(ev).dump(2) << "\n";
+  json << j.dump(2) << "\n";
   if (!json) return Error{dir + "/metrics.json: cannot write"};
   return Status::Ok();
 }
@@ -83,8 +135,13 @@ Status WriteEvaluationFiles(const std::string& dir, const Trajectory& gt, const 
 }  // namespace
 
 void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* r) {
+  const auto start = std::chrono::steady_clock::now();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   r->ate_rmse_m = r->ate_max_m = r->rot_rmse_deg = nan;
+  r->nees_position_mean = r->nees_orientation_mean = nan;
+  r->duration_s = r->rtf_run = r->rtf_chain = nan;
+  r->nees.clear();
+  r->nees_error.clear();
   r->passed = false;
   auto fail = [&](const std::string& why) {
     if (r->error.empty()) r->error = why;
@@ -108,6 +165,8 @@ void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* r) {
   r->rot_rmse_deg = ev->ate.rotation_deg.rmse;
   const Status written = WriteEvaluationFiles(r->run_dir, *gt, *est, *ev);
   if (!written.ok()) return fail(written.error());
+  EvaluateNees(*gt, *est, r);
+  r->duration_s = ev->gt_duration_s;
 
   std::ostringstream why;
   if (!(r->ate_rmse_m <= thresholds.ate_rmse_m)) {
@@ -119,6 +178,18 @@ void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* r) {
   }
   r->verdict = why.str().empty() ? "ok" : why.str();
   r->passed = why.str().empty();
+
+  r->evaluate_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (r->duration_s > 0.0) {
+    r->rtf_run = r->wall_s / r->duration_s;
+    r->rtf_chain = (r->simulate_wall_s + r->wall_s + r->evaluate_wall_s) / r->duration_s;
+  }
+  const Status metrics = WriteMetricsJson(r->run_dir, *ev, *r);
+  if (!metrics.ok()) {
+    fail(metrics.error());
+    r->passed = false;
+  }
 }
 
 }  // namespace omnilivo

@@ -1,15 +1,18 @@
 #pragma once
 // One run of a suite (scenario x variant x seed) and how its outputs are judged: the run's
 // trajectory.tum against the sequence's groundtruth.tum (SE3-aligned ATE, evo's APE), the
-// per-frame times and outcomes of frames.csv, the colored map's point count. Writes the
-// run's metrics.json, errors.csv (t, translation and rotation error after alignment) and
-// trajectory_aligned.tum next to its outputs for the report.
+// per-frame times and outcomes of frames.csv, the colored map's point count, the NEES over time
+// when the run wrote covariance.csv (validation/nees_series.h), and the real-time factors. Writes
+// the run's metrics.json, errors.csv (t, translation and rotation error after alignment),
+// trajectory_aligned.tum and nees.csv next to its outputs for the report.
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "estimator/core/status.h"
+#include "validation/nees_series.h"
 #include "validation/suite_spec.h"
 
 namespace omnilivo {
@@ -40,6 +43,20 @@ struct SuiteRunResult {
                               // imu_init_failed (skips of bad input are not failures)
   double frame_ms_mean = 0.0, frame_ms_p95 = 0.0;  // total_ms of frames with a pose
   int64_t colored_points = 0;                      // colored_map.pcd, 0 when absent
+  // Consistency: NEES of every pose after the alignment pose (empty without covariance.csv).
+  std::vector<NeesSample> nees;
+  double nees_position_mean = std::numeric_limits<double>::quiet_NaN();  // over the run's steps
+  double nees_orientation_mean = std::numeric_limits<double>::quiet_NaN();
+  std::string nees_error;  // why there is no NEES ("" when computed)
+  // Timing. Real-time factor = wall time / sequence duration (< 1: faster than real time);
+  // the chain is simulate + run + evaluate (simulate_wall_s is the recorded time of the cached
+  // simulation when the sequence was reused, NaN when unknown).
+  double duration_s = std::numeric_limits<double>::quiet_NaN();  // the ground truth's time span
+  double simulate_wall_s = std::numeric_limits<double>::quiet_NaN();
+  bool simulate_cached = false;
+  double evaluate_wall_s = 0.0;
+  double rtf_run = std::numeric_limits<double>::quiet_NaN();
+  double rtf_chain = std::numeric_limits<double>::quiet_NaN();
   // Verdict against the scenario's thresholds.
   bool passed = false;
   std::string verdict;  // "ok" or what was missed

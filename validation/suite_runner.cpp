@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -23,6 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kCompleteMarker = ".complete";
+constexpr const char* kSimulateTimeFile = "simulate_wall_s.txt";  // for the real-time factor
 
 Result<std::string> ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -41,17 +43,29 @@ uint64_t Fnv1a(const std::string& data, uint64_t h = 1469598103934665603ull) {
   return h;
 }
 
-// The scene file a scenario names, resolved against the scenario file's directory.
-std::string ScenePath(const std::string& scenario_path, const std::string& scenario_text) {
+// The file a scenario's `key` (scene, base) names, resolved against the scenario's directory.
+std::string ReferencedPath(const std::string& scenario_path, const std::string& scenario_text,
+                           const char* key) {
   try {
     const YAML::Node root = YAML::Load(scenario_text);
-    if (!root.IsMap() || !root["scene"] || !root["scene"].IsScalar()) return "";
-    const fs::path scene = root["scene"].as<std::string>();
-    return scene.is_absolute() ? scene.string()
-                               : (fs::path(scenario_path).parent_path() / scene).string();
+    if (!root.IsMap() || !root[key] || !root[key].IsScalar()) return "";
+    const fs::path path = root[key].as<std::string>();
+    return path.is_absolute() ? path.string()
+                              : (fs::path(scenario_path).parent_path() / path).string();
   } catch (const YAML::Exception&) {
     return "";
   }
+}
+
+// Hashes a scenario file and its scene file into h.
+uint64_t HashScenarioFile(const std::string& path, const std::string& text, uint64_t h) {
+  h = Fnv1a(text, h);
+  const std::string scene = ReferencedPath(path, text, "scene");
+  if (!scene.empty()) {
+    auto scene_text = ReadText(scene);
+    if (scene_text) h = Fnv1a(*scene_text, h);
+  }
+  return h;
 }
 
 // Work items run by a pool of `jobs` threads; each item returns its log line.
@@ -80,6 +94,9 @@ struct SequenceJob {
   uint64_t seed = 0;
   std::string dir;
   std::string error;  // simulation failed
+  // The simulation's wall time (the recorded one when the sequence was cached).
+  double wall_s = std::numeric_limits<double>::quiet_NaN();
+  bool cached = false;
 };
 
 std::string Format(const char* fmt, double v) {
@@ -94,11 +111,13 @@ Result<std::string> SequenceCacheName(const SuiteScenario& scenario, const std::
                                       uint64_t seed, const std::vector<std::string>& sim_args) {
   auto text = ReadText(scenario.path);
   if (!text) return Error{text.error()};
-  uint64_t h = Fnv1a(*text);
-  const std::string scene = ScenePath(scenario.path, *text);
-  if (!scene.empty()) {
-    auto scene_text = ReadText(scene);
-    if (scene_text) h = Fnv1a(*scene_text, h);
+  uint64_t h = HashScenarioFile(scenario.path, *text, 1469598103934665603ull);
+  // A `base:` scenario (and its scene) is part of the scenario too.
+  const std::string base = ReferencedPath(scenario.path, *text, "base");
+  if (!base.empty()) {
+    auto base_text = ReadText(base);
+    if (!base_text) return Error{scenario.path + ": key 'base': " + base_text.error()};
+    h = HashScenarioFile(base, *base_text, h);
   }
   h = Fnv1a(size + "/" + std::to_string(seed) + "/" + kSimulatorVersion, h);
   for (const std::string& a : sim_args) h = Fnv1a("/" + a, h);
@@ -142,7 +161,11 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         SequenceJob& job = sequences[i];
         const std::string label =
             "simulate " + job.scenario->name + " seed " + std::to_string(job.seed);
-        if (fs::exists(job.dir + "/" + kCompleteMarker)) return label + "  cached  " + job.dir;
+        if (fs::exists(job.dir + "/" + kCompleteMarker)) {
+          job.cached = true;
+          std::ifstream(job.dir + "/" + kSimulateTimeFile) >> job.wall_s;
+          return label + "  cached  " + job.dir;
+        }
         fs::remove_all(job.dir, ec);
         fs::create_directories(job.dir, ec);
         std::vector<std::string> argv{options.omnilivo_exe,
@@ -164,6 +187,8 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
               ")";
           return label + "  FAILED  " + job.error;
         }
+        job.wall_s = child->wall_s;
+        std::ofstream(job.dir + "/" + kSimulateTimeFile) << child->wall_s << "\n";
         std::ofstream(job.dir + "/" + kCompleteMarker) << kSimulatorVersion << "\n";
         return label + "  " + Format("%.1f s", child->wall_s) + "  " + job.dir;
       },
@@ -180,6 +205,8 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         const SequenceJob& seq = sequences[sequence_of[{scenario.name, seed}]];
         r.sequence_dir = seq.dir;
         r.error = seq.error;
+        r.simulate_wall_s = seq.wall_s;
+        r.simulate_cached = seq.cached;
         result.runs.push_back(r);
       }
     }
@@ -220,6 +247,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         std::string line = r.id.label() + "  " + (r.passed ? "ok" : "FAILED: " + r.verdict);
         if (!std::isnan(r.ate_rmse_m)) line += "  ATE " + Format("%.4f m", r.ate_rmse_m);
         line += "  " + Format("%.1f s", r.wall_s);
+        if (std::isfinite(r.rtf_run)) line += "  RTF run " + Format("%.2f", r.rtf_run);
         return line;
       },
       options.log);

@@ -44,7 +44,8 @@ struct SuiteResult {
 };
 
 /// The cache directory name of a sequence (stable across runs; changes with the scenario file,
-/// its scene file, the seed, the size, the simulate arguments or kSimulatorVersion).
+/// its scene file, its `base:` scenario file and that one's scene, the seed, the size, the
+/// simulate arguments or kSimulatorVersion).
 Result<std::string> SequenceCacheName(const SuiteScenario& scenario, const std::string& size,
                                       uint64_t seed, const std::vector<std::string>& sim_args = {});
 

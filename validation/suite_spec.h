@@ -42,6 +42,8 @@ struct SuiteThresholds {
 struct SuiteScenario {
   std::string path;  // scenario YAML, absolute or relative to the working directory
   std::string name;  // the scenario's own name (from its YAML)
+  // The stem of the scenario's scene file ("cupola"; "" when it has none).
+  std::string scene;
   std::vector<std::string> variants;  // the variants run on it (names from SuiteSpec)
   SuiteThresholds thresholds;
 };

@@ -8,6 +8,8 @@
 #include <map>
 #include <sstream>
 
+#include "validation/suite_nees.h"
+
 namespace omnilivo {
 namespace {
 
@@ -55,9 +57,67 @@ std::string MarkdownRow(const std::vector<std::string>& cells) {
   return s + "\n";
 }
 
-std::string Separator(size_t n) {
+// The row label of a scenario: its motion ("turning" of "turning_construction") and its scene.
+std::vector<std::string> ScenarioCells(const SuiteScenario& sc) {
+  std::string motion = sc.name;
+  const std::string suffix = "_" + sc.scene;
+  if (!sc.scene.empty() && motion.size() > suffix.size() &&
+      motion.compare(motion.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    motion.resize(motion.size() - suffix.size());
+  }
+  return {motion, sc.scene.empty() ? "–" : sc.scene};
+}
+
+double MeanOf(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : s / v.size();
+}
+
+double MaxOf(const std::vector<double>& v) {
+  double m = std::numeric_limits<double>::quiet_NaN();
+  for (double x : v) m = std::isnan(m) ? x : std::max(m, x);
+  return m;
+}
+
+std::string FmtOrDash(const char* fmt, double v) { return std::isfinite(v) ? Fmt(fmt, v) : "–"; }
+
+std::string Separator(size_t n, size_t left_columns = 1);
+
+// Real-time factor per variant: wall time / sequence duration (< 1: faster than real time).
+std::string RtfMarkdown(const SuiteResult& result) {
+  std::ostringstream md;
+  md << "\n## Real-time factor (wall time / sequence duration; < 1 is faster than real time)\n\n"
+     << "Chain = simulate + run + evaluate of one run (a cached sequence counts the simulation "
+        "time recorded when it was made). Mean (max) over runs.\n\n";
+  md << MarkdownRow({"variant", "sequence s", "simulate s", "run s", "evaluate s", "RTF run",
+                     "RTF chain", "runs"})
+     << Separator(8);
+  for (const SuiteVariant& v : result.spec.variants) {
+    std::vector<double> dur, sim, run, eval, rtf_run, rtf_chain;
+    for (const SuiteRunResult& r : result.runs) {
+      if (r.id.variant != v.name || !std::isfinite(r.rtf_run)) continue;
+      dur.push_back(r.duration_s);
+      if (std::isfinite(r.simulate_wall_s)) sim.push_back(r.simulate_wall_s);
+      run.push_back(r.wall_s);
+      eval.push_back(r.evaluate_wall_s);
+      rtf_run.push_back(r.rtf_run);
+      if (std::isfinite(r.rtf_chain)) rtf_chain.push_back(r.rtf_chain);
+    }
+    if (run.empty()) continue;
+    md << MarkdownRow({v.name, Fmt("%.1f", MeanOf(dur)), FmtOrDash("%.1f", MeanOf(sim)),
+                       Fmt("%.1f", MeanOf(run)), Fmt("%.2f", MeanOf(eval)),
+                       Fmt("%.2f", MeanOf(rtf_run)) + " (" + Fmt("%.2f", MaxOf(rtf_run)) + ")",
+                       FmtOrDash("%.2f", MeanOf(rtf_chain)) +
+                           (rtf_chain.empty() ? "" : " (" + Fmt("%.2f", MaxOf(rtf_chain)) + ")"),
+                       std::to_string(run.size())});
+  }
+  return md.str();
+}
+
+std::string Separator(size_t n, size_t left_columns) {
   std::string s = "|";
-  for (size_t i = 0; i < n; ++i) s += i == 0 ? ":---|" : "---:|";
+  for (size_t i = 0; i < n; ++i) s += i < left_columns ? ":---|" : "---:|";
   return s + "\n";
 }
 
@@ -74,11 +134,11 @@ std::string SuiteMarkdown(const SuiteResult& result) {
                                std::to_string(result.runs.size()) + " runs FAILED")
      << "; wall time " << Fmt("%.1f", result.wall_s) << " s with " << result.jobs << " jobs.\n\n";
 
-  std::vector<std::string> header{"scenario"};
+  std::vector<std::string> header{"scenario", "scene"};
   for (const SuiteVariant& v : spec.variants) header.push_back(v.name);
 
   md << "## ATE RMSE (m, SE3-aligned; mean ± std over seeds; best per row in bold)\n\n";
-  md << MarkdownRow(header) << Separator(header.size());
+  md << MarkdownRow(header) << Separator(header.size(), 2);
   const auto ate = Collect(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
   for (const SuiteScenario& sc : spec.scenarios) {
     const auto& row = ate.at(sc.name);
@@ -86,7 +146,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
     for (const auto& [variant, cell] : row) {
       if (!cell.values.empty() && cell.failed == 0) best = std::min(best, cell.mean());
     }
-    std::vector<std::string> cells{sc.name};
+    std::vector<std::string> cells = ScenarioCells(sc);
     for (const SuiteVariant& v : spec.variants) {
       auto it = row.find(v.name);
       if (it == row.end()) {
@@ -122,11 +182,11 @@ std::string SuiteMarkdown(const SuiteResult& result) {
   }
 
   md << "\n## Colored map points (mean over seeds)\n\n";
-  md << MarkdownRow(header) << Separator(header.size());
+  md << MarkdownRow(header) << Separator(header.size(), 2);
   const auto colored = Collect(
       result, [](const SuiteRunResult& r) { return static_cast<double>(r.colored_points); });
   for (const SuiteScenario& sc : spec.scenarios) {
-    std::vector<std::string> cells{sc.name};
+    std::vector<std::string> cells = ScenarioCells(sc);
     for (const SuiteVariant& v : spec.variants) {
       auto it = colored.at(sc.name).find(v.name);
       cells.push_back(it == colored.at(sc.name).end() || it->second.values.empty()
@@ -135,6 +195,9 @@ std::string SuiteMarkdown(const SuiteResult& result) {
     }
     md << MarkdownRow(cells);
   }
+
+  md << RtfMarkdown(result);
+  if (spec.nees) md << "\n" << SuiteNeesMarkdown(SuiteNees(result));
 
   if (!result.failed.empty()) {
     md << "\n## Failed runs\n\n";
@@ -158,6 +221,7 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
   for (const SuiteVariant& v : result.spec.variants) j["variants"].push_back(v.name);
   for (const SuiteScenario& s : result.spec.scenarios) {
     j["scenarios"].push_back({{"name", s.name},
+                              {"scene", s.scene},
                               {"path", s.path},
                               {"ate_rmse_m_bound", num(s.thresholds.ate_rmse_m)},
                               {"max_failures", s.thresholds.max_failures}});
@@ -183,8 +247,19 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"frame_ms_p95", num(r.frame_ms_p95)},
                          {"peak_rss_mb", num(r.peak_rss_mb)},
                          {"wall_s", r.wall_s},
-                         {"colored_points", r.colored_points}});
+                         {"colored_points", r.colored_points},
+                         {"duration_s", num(r.duration_s)},
+                         {"simulate_wall_s", num(r.simulate_wall_s)},
+                         {"simulate_cached", r.simulate_cached},
+                         {"evaluate_wall_s", r.evaluate_wall_s},
+                         {"rtf_run", num(r.rtf_run)},
+                         {"rtf_chain", num(r.rtf_chain)},
+                         {"nees_steps", r.nees.size()},
+                         {"nees_position_mean", num(r.nees_position_mean)},
+                         {"nees_orientation_mean", num(r.nees_orientation_mean)},
+                         {"nees_error", r.nees_error}});
   }
+  if (result.spec.nees) j["nees_montecarlo"] = SuiteNeesJson(SuiteNees(result));
   return j;
 }
 

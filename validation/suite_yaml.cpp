@@ -42,6 +42,27 @@ Result<std::string> ScenarioName(const std::string& path) {
   }
 }
 
+// The stem of the `scene:` file a scenario names ("../cupola.xml" -> "cupola"), or its `base:`
+// scenario's; "" when neither names one.
+std::string ScenarioScene(const std::string& path, int depth = 0) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    if (!root.IsMap()) return "";
+    if (root["scene"] && root["scene"].IsScalar()) {
+      return std::filesystem::path(root["scene"].as<std::string>()).stem().string();
+    }
+    if (root["base"] && root["base"].IsScalar() && depth < 4) {
+      const std::filesystem::path base = root["base"].as<std::string>();
+      return ScenarioScene(base.is_absolute()
+                               ? base.string()
+                               : (std::filesystem::path(path).parent_path() / base).string(),
+                           depth + 1);
+    }
+  } catch (const YAML::Exception&) {
+  }
+  return "";
+}
+
 void ReadSimulate(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
   YamlMap sim(root.Child("simulate"), "simulate", errors, root.Mark("simulate"));
   if (!sim.valid()) return;
@@ -147,6 +168,7 @@ void ReadScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_di
       break;
     }
     scenario.name = *name;
+    scenario.scene = ScenarioScene(scenario.path);
     if (!names.insert(scenario.name).second) {
       s.Fail("scenario", "scenario '" + scenario.name + "' listed twice");
     }

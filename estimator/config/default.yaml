@@ -42,6 +42,11 @@ map:
   planarity_threshold: 0.0025
   prune_radius_m: 100.0
   sigma_gate: 3.0
+  # The map's own error in the LiDAR update (lidar/map_error.h): the pose covariance does not
+  # drop below the error of the map it is registered to (voxel anchors + plane fits).
+  model_map_error: true
+  map_error_plane_fit: true
+  map_error_max_fraction: 0.9
 
 map_cloud:                      # map.pcd / map.ply
   enabled: true

@@ -43,6 +43,11 @@ map:
   max_points_per_node: 50
   prune_radius_m: 150.0
   sigma_gate: 3.0
+  # The map's own error in the LiDAR update (lidar/map_error.h): the pose covariance does not
+  # drop below the error of the map it is registered to (voxel anchors + plane fits).
+  model_map_error: true
+  map_error_plane_fit: true
+  map_error_max_fraction: 0.9
 
 map_cloud:
   enabled: true

@@ -43,6 +43,11 @@ map:
   planarity_threshold: 0.0025
   prune_radius_m: 100.0
   sigma_gate: 3.0
+  # The map's own error in the LiDAR update (lidar/map_error.h): the pose covariance does not
+  # drop below the error of the map it is registered to (voxel anchors + plane fits).
+  model_map_error: true
+  map_error_plane_fit: true
+  map_error_max_fraction: 0.9
 
 map_cloud:                      # map.pcd / map.ply
   enabled: true
@@ -64,10 +69,17 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h)
   pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
   outlier_mean_sq: 1000         # gain-compensated patch mean squared error above: dropped
   estimate_exposure: true       # tau_c in the state (the first camera in use fixes the gauge)
+  # The paper-letter exposure model (vio_update.h, exposure_scale.h) is opt-in: on `illumination`
+  # it cuts camera 1's tau ratio error from 28% to 9% (camera 2: 18% to 17%) but raises the ATE
+  # from 3.2 to 7.7 mm (tests/integration/vio_integration_test.cpp, IlluminationTauRatios...):
+  #   exposure_gauge: first_frame, intra_reference_tau: stored, cross_reference_tau: stored,
+  #   exposure_scale: true, max_patch_intensity: 190, propagation.tau_random_walk: 0.2
   adaptive_covariance: true     # Eq. (19-20); false: fixed_sigma
   sigma_min: 100
   sigma_max: 1000
   e_max: 100
   lambda: 0.3
   cross_view: true              # Eq. (4, 10); false: intra-camera references only
+  migration_max_frame_gap: 5    # Eq. (4) condition 5: seen by i at most 5 frames ago (the band
+                                # between two abutting FoVs where no patch fits takes 2-5 frames)
   colored_map: {enabled: true, voxel_m: 0.1, max_points: 2000000}

@@ -252,6 +252,9 @@ void ReadMap(YamlMap* top, YamlErrors* errors, VoxelMapConfig* c) {
   s.Double("prune_radius_m", &c->prune_radius_m, kPositive);
   s.Double("sigma_gate", &c->sigma_gate, kPositive);
   s.Double("plane_radius_factor", &c->plane_radius_factor, kPositive);
+  s.Bool("model_map_error", &c->model_map_error);
+  s.Bool("map_error_plane_fit", &c->map_error_plane_fit);
+  s.Double("map_error_max_fraction", &c->map_error_max_fraction, Range{0.0, 1.0, false, true});
   if (!errors->failed() && c->max_points_per_node < c->min_points_to_fit) {
     s.Fail(s.has("max_points_per_node") ? "max_points_per_node" : "min_points_to_fit",
            "max_points_per_node must be >= min_points_to_fit (" +
@@ -296,6 +299,17 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
       "intra_reference_tau", &c->update.intra_reference_tau,
       {{"stored", VioUpdateConfig::IntraReferenceTau::kStored},
        {"state", VioUpdateConfig::IntraReferenceTau::kState}});
+  s.Enum<VioUpdateConfig::CrossReferenceTau>(
+      "cross_reference_tau", &c->update.cross_reference_tau,
+      {{"stored", VioUpdateConfig::CrossReferenceTau::kStored},
+       {"state", VioUpdateConfig::CrossReferenceTau::kState}});
+  s.Enum<VioUpdateConfig::Gauge>("exposure_gauge", &c->update.gauge,
+                                 {{"fixed_camera", VioUpdateConfig::Gauge::kFixedCamera},
+                                  {"first_frame", VioUpdateConfig::Gauge::kFirstFrame}});
+  s.Double("max_patch_intensity", &c->update.max_intensity, kPositive);
+  s.Bool("exposure_scale", &c->update.exposure_scale.enabled);
+  s.Double("exposure_scale_prior_log_std", &c->update.exposure_scale.prior_log_std, kPositive);
+  s.Double("exposure_scale_gain_log_std", &c->update.exposure_scale.gain_log_std, kPositive);
   s.Bool("adaptive_covariance", &c->covariance.enabled);
   s.Double("fixed_sigma", &c->covariance.fixed_sigma, kPositive);
   s.Double("sigma_min", &c->covariance.sigma_min, kPositive);

@@ -21,7 +21,8 @@
 //               pos_threshold_mm, gate_with_pose_covariance, min_residuals
 //   map:        voxel_size_m, max_levels, min_points_to_fit, planarity_threshold,
 //               max_points_per_node, refit_every, prune_radius_m, sigma_gate,
-//               plane_radius_factor
+//               plane_radius_factor, model_map_error, map_error_plane_fit,
+//               map_error_max_fraction
 //   map_cloud:  enabled, voxel_m, max_points
 //   robustness: max_imu_gap_ms, gap_velocity_std_m_s
 //   vision:     enabled, cameras (list of rig indices and/or camera names; default all),
@@ -29,7 +30,10 @@
 //               min_observation_rotation_deg, min_observation_view_angle_deg, grid_cell_px,
 //               min_shi_tomasi, max_visual_points, max_iterations, rot_threshold_deg,
 //               pos_threshold_mm, outlier_mean_sq, estimate_exposure,
-//               intra_reference_tau (stored | state), adaptive_covariance
+//               intra_reference_tau (stored | state), cross_reference_tau (stored | state),
+//               exposure_gauge (fixed_camera | first_frame), exposure_scale (bool),
+//               exposure_scale_prior_log_std, exposure_scale_gain_log_std,
+//               max_patch_intensity, adaptive_covariance
 //               (false: fixed_sigma), fixed_sigma, sigma_min, sigma_max, e_max, lambda,
 //               cross_view (false: intra-camera references only), migration_max_frame_gap,
 //               depth_cell_px, occlusion_tol_abs_m, occlusion_tol_rel,

@@ -41,4 +41,21 @@ Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::
                                      const Eigen::Vector3d& p_b, const Eigen::Matrix3d& R_w_b,
                                      const Eigen::Matrix<double, 6, 6>* cov_pose = nullptr);
 
+/// Map-anchor covariance (the map's error that comes from the pose it was built at): a scan
+/// inserted at a pose with error [dθ; dp] (right perturbation, world position) is displaced in W
+/// by the world twist p_w -> p_w + φ x p_w + t with
+///   φ = R_w_b dθ,  t = dp + hat(p_w_b) φ,  i.e. [φ; t] = J_ins [dθ; dp],
+///   J_ins = [R_w_b, 0; hat(p_w_b) R_w_b, I];  returns J_ins cov_pose J_ins^T.
+/// Every point of the scan shares this one error (it is not independent per point).
+Eigen::Matrix<double, 6, 6> worldAnchorCovariance(const Eigen::Matrix3d& R_w_b,
+                                                  const Eigen::Vector3d& p_w_b,
+                                                  const Eigen::Matrix<double, 6, 6>& cov_pose);
+
+/// The pose error [dθ; dp] at (R_w_b, p_w_b) that registering to a map displaced by the twist
+/// [φ; t] produces: dθ = R_w_b^T φ, dp = t + φ x p_w_b, i.e. G = [R_w_b^T, 0; -hat(p_w_b), I];
+/// returns G cov_anchor_w G^T (the inverse of worldAnchorCovariance at the same pose).
+Eigen::Matrix<double, 6, 6> anchorPoseCovariance(const Eigen::Matrix3d& R_w_b,
+                                                 const Eigen::Vector3d& p_w_b,
+                                                 const Eigen::Matrix<double, 6, 6>& cov_anchor_w);
+
 }  // namespace omnilivo

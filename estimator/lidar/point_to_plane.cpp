@@ -19,6 +19,7 @@ PointToPlaneTerm pointToPlane(const Plane& plane, const Eigen::Vector3d& p_l,
   t.n_w = plane.n_w;
   t.plane = &plane;
   t.plane_variance = planeDistanceVariance(plane, p_w);
+  t.p_w = p_w;
   return t;
 }
 
@@ -61,6 +62,8 @@ void buildPointToPlaneTerms(const VoxelMap& map, const std::vector<ScanPoint>& s
     t.plane_level = match->level;
     t.plane = match->plane;
     t.plane_variance = std::max(0.0, match->sigma2 - n.dot(cov_gate_w * n));
+    t.p_w = p_w;
+    t.cov_anchor_w = match->cov_anchor_w;
   }
 }
 

@@ -31,6 +31,8 @@ struct PointToPlaneTerm {
   // share J_nq Σ_nq J_nq^T of `variance` (common to every point on that plane).
   const Plane* plane = nullptr;
   double plane_variance = 0.0;
+  Eigen::Vector3d p_w = Eigen::Vector3d::Zero();  // the point in W at the linearisation
+  const Matrix6d* cov_anchor_w = nullptr;         // the plane's voxel anchor (voxel_map.h)
 };
 
 /// r, its Jacobians and variance for a point p_l (LiDAR frame) against `plane`.

@@ -68,7 +68,7 @@ RootVoxel* VoxelMap::findOrCreate(const Eigen::Vector3d& p_w) {
   return it->second.get();
 }
 
-int VoxelMap::insertScan(const std::vector<PointWithCov>& points) {
+int VoxelMap::insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w) {
   int skipped = 0;
   std::vector<OctreeNode*> touched;  // nodes are heap- or map-owned: stable during the scan
   for (const PointWithCov& p : points) {
@@ -76,10 +76,14 @@ int VoxelMap::insertScan(const std::vector<PointWithCov>& points) {
       ++skipped;
       continue;
     }
+    const size_t count_before = voxels_.size();
     RootVoxel* voxel = findOrCreate(p.p_w);
     if (voxel == nullptr) {
       ++skipped;
       continue;
+    }
+    if (cov_anchor_w != nullptr && voxels_.size() > count_before) {
+      voxel->cov_anchor_w = *cov_anchor_w;  // created by this scan: its pose error is the anchor
     }
     OctreeNode* node = voxel->octree.add(p, config_);
     if (node != nullptr) touched.push_back(node);
@@ -88,10 +92,10 @@ int VoxelMap::insertScan(const std::vector<PointWithCov>& points) {
   return skipped;
 }
 
-void VoxelMap::matchInTree(const OctreeNode& root, const Eigen::Vector3d& p_w,
+void VoxelMap::matchInTree(const RootVoxel& voxel, const Eigen::Vector3d& p_w,
                            const Eigen::Matrix3d& cov_p_w, Candidate* best) const {
   const double gate2 = config_.sigma_gate * config_.sigma_gate;
-  root.forEachPlane([&](const OctreeNode& node) {
+  voxel.octree.forEachPlane([&](const OctreeNode& node) {
     const Plane& plane = node.plane();
     const Eigen::Vector3d d = p_w - plane.q_w;
     const double r = plane.n_w.dot(d);  // Eq. (16)
@@ -103,7 +107,7 @@ void VoxelMap::matchInTree(const OctreeNode& root, const Eigen::Vector3d& p_w,
     if (r * r >= gate2 * sigma2) return;  // k-sigma gate
     // Most likely plane: the highest density N(r; 0, sigma2).
     if (best->better(r, sigma2)) {
-      best->match = PlaneMatch{&plane, r, sigma2, node.level()};
+      best->match = PlaneMatch{&plane, r, sigma2, node.level(), &voxel.cov_anchor_w};
       best->found = true;
     }
   });
@@ -115,7 +119,7 @@ std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
   const VoxelKey key = keyOf(p_w);
   Candidate best;
   const auto it = voxels_.find(key);
-  if (it != voxels_.end()) matchInTree(it->second->octree, p_w, cov_p_w, &best);
+  if (it != voxels_.end()) matchInTree(*it->second, p_w, cov_p_w, &best);
   if (!best.found || config_.always_search_neighbours) {
     const Eigen::Vector3d offset = p_w - centerOf(key);
     const double quarter = 0.25 * config_.voxel_size_m;
@@ -127,7 +131,7 @@ std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
       VoxelKey near = key;
       (axis == 0 ? near.x : axis == 1 ? near.y : near.z) += step;
       const auto jt = voxels_.find(near);
-      if (jt != voxels_.end()) matchInTree(jt->second->octree, p_w, cov_p_w, &best);
+      if (jt != voxels_.end()) matchInTree(*jt->second, p_w, cov_p_w, &best);
     }
   }
   if (!best.found) return std::nullopt;

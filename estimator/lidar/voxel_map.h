@@ -38,20 +38,27 @@ struct VoxelKeyHash {
 /// subdivision S_k; `visual_point_ids` is W_k, left to the vision map (ids of its visual points
 /// whose position falls in this voxel; the LiDAR map never reads or changes it, and prune()
 /// hands the ids of dropped voxels back so the vision map can free those points).
+/// `cov_anchor_w` is the map-anchor covariance of the voxel: the covariance of the world twist
+/// [φ; t] (p -> p + φ x p + t) by which the voxel's content is displaced because the pose it was
+/// inserted at was uncertain (worldAnchorCovariance of the first scan that created the voxel;
+/// zero when the scans came without one). The whole voxel shares it (one pose error for all its
+/// points, not averaged over them).
 struct RootVoxel {
   explicit RootVoxel(const Eigen::Vector3d& center_w, double size)
       : octree(center_w, 0.5 * size, 0) {}
   OctreeNode octree;
   std::vector<int> visual_point_ids;
+  Matrix6d cov_anchor_w = Matrix6d::Zero();
 };
 
 /// The plane a point was associated with, and the residual of Eq. (16) at the query point.
 /// `plane` points into the map: valid until the next insertScan() / prune().
 struct PlaneMatch {
   const Plane* plane = nullptr;
-  double distance = 0.0;  // signed n^T (p_w - q)
-  double sigma2 = 0.0;    // J_nq Σ_nq J_nq^T + n^T Σ_p n  (Yuan et al., Eq. 12)
-  int level = 0;          // octree level of the plane (0 = root voxel)
+  double distance = 0.0;                   // signed n^T (p_w - q)
+  double sigma2 = 0.0;                     // J_nq Σ_nq J_nq^T + n^T Σ_p n  (Yuan et al., Eq. 12)
+  int level = 0;                           // octree level of the plane (0 = root voxel)
+  const Matrix6d* cov_anchor_w = nullptr;  // RootVoxel::cov_anchor_w of the plane's voxel
 };
 
 struct PruneResult {
@@ -70,8 +77,9 @@ class VoxelMap {
 
   /// Adds world points with covariances; non-finite or out-of-range points are skipped and
   /// counted. Every touched node is fit / refit / split / frozen once, after all points are in.
-  /// Returns the number of points skipped.
-  int insertScan(const std::vector<PointWithCov>& points);
+  /// Returns the number of points skipped. `cov_anchor_w` (worldAnchorCovariance of the pose
+  /// the scan was registered at), when given, becomes the anchor of the voxels this scan creates.
+  int insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w = nullptr);
 
   /// The most likely plane for p_w (with world covariance cov_p_w): the highest density of
   /// N(r; 0, sigma_r^2) among the planes (any octree level) of p's root voxel that pass the
@@ -103,7 +111,7 @@ class VoxelMap {
  private:
   bool validPoint(const Eigen::Vector3d& p_w) const;
   struct Candidate;
-  void matchInTree(const OctreeNode& node, const Eigen::Vector3d& p_w,
+  void matchInTree(const RootVoxel& voxel, const Eigen::Vector3d& p_w,
                    const Eigen::Matrix3d& cov_p_w, Candidate* best) const;
 
   VoxelMapConfig config_;

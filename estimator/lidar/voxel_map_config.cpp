@@ -39,6 +39,9 @@ std::optional<std::string> validate(const VoxelMapConfig& c) {
   if (!positiveFinite(c.plane_radius_factor)) {
     return bad("plane_radius_factor", c.plane_radius_factor, "must be > 0");
   }
+  if (!(c.map_error_max_fraction >= 0.0 && c.map_error_max_fraction < 1.0)) {
+    return bad("map_error_max_fraction", c.map_error_max_fraction, "must be in [0, 1)");
+  }
   return std::nullopt;
 }
 

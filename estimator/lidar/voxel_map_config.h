@@ -18,6 +18,13 @@ struct VoxelMapConfig {
   double sigma_gate = 3.0;              // association accepts |r| < sigma_gate * sigma_r
   double plane_radius_factor = 3.0;     // ... and an in-plane offset < factor * plane radius
   bool always_search_neighbours = false;  // also try neighbour voxels when the own one matches
+  // The map's own error in the LiDAR update (lio_update.h): the registered pose cannot be known
+  // better than the map it is registered to. On: the pose-equivalent map covariance Σ_m (voxel
+  // anchors + plane-fit noise, lio_map_error.h) is held out of the ESIKF update and added back
+  // to the posterior. Off: the map is exact (the pose covariance shrinks with every scan).
+  bool model_map_error = true;
+  bool map_error_plane_fit = true;      // Σ_m includes the plane-fit noise (Eq. 15-16 Σ_nq)
+  double map_error_max_fraction = 0.9;  // Σ_m is clamped to <= this * the prior's pose part
 };
 
 /// An error naming the offending field and its value, or nothing when the config is usable.

@@ -5,18 +5,6 @@
 
 namespace omnilivo {
 
-bool bilinearCell(const Eigen::Vector2d& uv, int cols, int rows, int* u0, int* v0, double* fu,
-                  double* fv) {
-  if (cols < 2 || rows < 2) return false;
-  const double u = uv.x(), v = uv.y();
-  if (!(u >= 0.0 && v >= 0.0 && u <= cols - 1 && v <= rows - 1)) return false;  // also NaN
-  *u0 = std::min(static_cast<int>(std::floor(u)), cols - 2);
-  *v0 = std::min(static_cast<int>(std::floor(v)), rows - 2);
-  *fu = u - *u0;
-  *fv = v - *v0;
-  return true;
-}
-
 namespace {
 
 template <typename T>

@@ -2,6 +2,8 @@
 // Bilinear image sampling with its gradient d I / d uv, for photometric residual Jacobians
 // (Eq. 9-10). uv = (column, row), pixel centres at integers. Single-channel CV_8UC1 or CV_32FC1.
 
+#include <algorithm>
+
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
@@ -9,8 +11,17 @@ namespace omnilivo {
 
 /// Integer cell and fractions of uv: fills (u0, v0) with 0 <= u0 <= cols-2 (same for v) and
 /// (fu, fv) in [0, 1]. False unless 0 <= u <= cols-1 and 0 <= v <= rows-1 (and size >= 2x2).
-bool bilinearCell(const Eigen::Vector2d& uv, int cols, int rows, int* u0, int* v0, double* fu,
-                  double* fv);
+inline bool bilinearCell(const Eigen::Vector2d& uv, int cols, int rows, int* u0, int* v0,
+                         double* fu, double* fv) {
+  if (cols < 2 || rows < 2) return false;
+  const double u = uv.x(), v = uv.y();
+  if (!(u >= 0.0 && v >= 0.0 && u <= cols - 1 && v <= rows - 1)) return false;  // also NaN
+  *u0 = std::min(static_cast<int>(u), cols - 2);  // u >= 0: truncation is floor
+  *v0 = std::min(static_cast<int>(v), rows - 2);
+  *fu = u - *u0;
+  *fv = v - *v0;
+  return true;
+}
 
 /// Bilinear blend of the cell corners c00 = I(u0,v0), c10 = I(u0+1,v0), c01 = I(u0,v0+1),
 /// c11 = I(u0+1,v0+1); grad (optional) is the exact derivative of the interpolant in the cell.
@@ -23,6 +34,19 @@ inline double bilinearBlend(double c00, double c10, double c01, double c11, doub
     (*grad)(1) = bottom - top;
   }
   return top + fv * (bottom - top);
+}
+
+/// interpolateBilinear for an image known to be CV_32FC1 (no type dispatch; inlined in the
+/// photometric residual's inner loop). Same values and gradient.
+inline bool interpolateBilinear32f(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
+                                   Eigen::RowVector2d* d_value_d_uv) {
+  int u0, v0;
+  double fu, fv;
+  if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
+  const float* row0 = image.ptr<float>(v0) + u0;
+  const float* row1 = image.ptr<float>(v0 + 1) + u0;
+  *value = bilinearBlend(row0[0], row0[1], row1[0], row1[1], fu, fv, d_value_d_uv);
+  return true;
 }
 
 /// Samples image at uv. False (outputs untouched) outside [0, cols-1] x [0, rows-1] or for an

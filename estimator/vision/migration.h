@@ -11,7 +11,10 @@
 //      front, inside the image with a border) and p lies in no other camera's valid region now
 //   5. temporal_migrated(p, i -> j): the camera that observed p in the most recent frame it was
 //      tracked in was i, that frame is at most max_frame_gap frames back (1 = the previous
-//      frame: "successive frames"), and j sees p now (visible_now[j])
+//      frame: "successive frames"), and j sees p now (visible_now[j]). The pipeline
+//      (vio_module.cpp) records only the frames p is seen by its reference camera, so "the most
+//      recent frame" is the last one p was in i; a gap > 1 lets p cross the band between two
+//      abutting FoVs where no patch fits (livo_sim.yaml: 5 frames).
 // When M = 0 the reason names the first condition that fails.
 
 #include <cstdint>

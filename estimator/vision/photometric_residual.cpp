@@ -35,6 +35,14 @@ ReferenceView makeReferenceView(const VisualObservation& obs, const CameraModel&
   ref.image = obs.image.get();
   ref.T_c_w = obs.T_c_w;
   ref.tau = obs.tau;
+  if (!obs.image_origin.empty()) {
+    if (obs.image == nullptr ||
+        static_cast<int>(obs.image_origin.size()) != obs.image->numLevels()) {
+      ref.image = nullptr;  // inconsistent window: kInvalidInput
+    } else {
+      ref.origin = obs.image_origin.data();
+    }
+  }
   return ref;
 }
 
@@ -45,9 +53,10 @@ bool validInputs(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w, const R
   const int L = o.level;
   return ref.camera != nullptr && cur.camera != nullptr && ref.image != nullptr &&
          cur.image != nullptr && L >= 0 && L < ref.image->numLevels() &&
-         L < cur.image->numLevels() && o.patch_size >= 1 && p_w.allFinite() && n_w.allFinite() &&
-         n_w.norm() > 1e-9 && ref.T_c_w.matrix().allFinite() && cur.T_b_c.matrix().allFinite() &&
-         x.R_w_b.allFinite() && x.p_w.allFinite() && std::isfinite(ref.tau) && cur.cam_id >= 0 &&
+         L < cur.image->numLevels() && o.patch_size >= 1 && o.patch_size <= kMaxPatchSize &&
+         p_w.allFinite() && n_w.allFinite() && n_w.norm() > 1e-9 &&
+         ref.T_c_w.matrix().allFinite() && cur.T_b_c.matrix().allFinite() && x.R_w_b.allFinite() &&
+         x.p_w.allFinite() && std::isfinite(ref.tau) && cur.cam_id >= 0 &&
          cur.cam_id < static_cast<int>(x.tau.size()) && std::isfinite(x.tau[cur.cam_id]) &&
          std::isfinite(o.border);
 }
@@ -64,6 +73,8 @@ bool referenceTauFromState(ResidualKind kind, ResidualOptions::ReferenceTau rule
   return kind == ResidualKind::kCrossView;
 }
 
+// Inline storage (PhotometricRows) and vectors that keep their capacity: no allocation once the
+// vectors have held one patch.
 void resizeRows(int n, int tau_cols, PhotometricRows* rows) {
   rows->r.resize(n);
   rows->J_rot.resize(n, 3);
@@ -71,8 +82,15 @@ void resizeRows(int n, int tau_cols, PhotometricRows* rows) {
   rows->J_tau.setZero(n, tau_cols);
   rows->current.resize(n);
   rows->reference.resize(n);
-  rows->current_uv.resize(n);
-  rows->reference_uv.resize(n);
+  rows->current_uv.resize(static_cast<size_t>(n));
+  rows->reference_uv.resize(static_cast<size_t>(n));
+}
+
+// A CV_32FC1 sample (interpolateBilinear32f) or the generic one for other types.
+inline bool sample(const cv::Mat& image, bool is_float, const Eigen::Vector2d& uv, double* value,
+                   Eigen::RowVector2d* grad) {
+  return is_float ? interpolateBilinear32f(image, uv, value, grad)
+                  : interpolateBilinear(image, uv, value, grad);
 }
 
 void clearRows(PhotometricRows* rows) {
@@ -122,12 +140,17 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
     }
   }
 
-  // Reference side: W_k = I'_i(q_k), q_k = uv_i / 2^L + B o_k.
+  // Reference side: W_k = I'_i(q_k), q_k = uv_i / 2^L + B o_k (frame pixels; minus the window
+  // origin when the reference holds windows).
   ReferenceWarp warp;
-  const ResidualStatus warp_status = computeReferenceWarp(
-      p_w, n_w.normalized(), ref, *cur.camera, pose, L, options.reference_jacobian, &warp);
+  const ResidualStatus warp_status =
+      computeReferenceWarp(p_w, n_w.normalized(), ref, *cur.camera, pose, uv_j, J_uv_pc, L,
+                           options.reference_jacobian, &warp);
   if (warp_status != ResidualStatus::kOk) return warp_status;
   const cv::Mat& img_i = ref.image->levels[L];
+  const Eigen::Vector2d origin_i = ref.origin != nullptr
+                                       ? Eigen::Vector2d(ref.origin[L].cast<double>())
+                                       : Eigen::Vector2d::Zero().eval();
 
   const double tau_cur = x.tau[cur.cam_id];
   const double tau_ref = ref_tau_in_state ? x.tau[ref.cam_id] : ref.tau;
@@ -143,35 +166,44 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
   // Signs: Eq. (9) r = tau_c I_c - tau_ref W; Eq. (10) r = tau_i W - tau_j I_j.
   const double s_cur = kind == ResidualKind::kIntraCamera ? 1.0 : -1.0;
   const double s_ref = -s_cur;
-  const Eigen::Matrix<double, 2, 6> J_uv_x = scale * J_uv_pc * pose.J_pc_x;  // level-L pixels
+  const double a_cur = s_cur * tau_cur, a_ref = s_ref * tau_ref;
+  // Eq. (10b) per sample: J = a_cur g_cur d c_k / dx + a_ref g_ref d q_k / dx, with
+  // d c_k / dx = J_uv_x (level-L pixels) and d q_k / dx = [dB_m o]_m = M_u o_u + M_v o_v.
+  const Eigen::Matrix<double, 2, 6> J_uv_x = (a_cur * scale) * J_uv_pc * pose.J_pc_x;
+  Eigen::Matrix<double, 2, 6> M_u, M_v;
+  const bool with_ref_jacobian = options.reference_jacobian;
+  if (with_ref_jacobian) {
+    for (int m = 0; m < 6; ++m) {
+      M_u.col(m) = a_ref * warp.dB_dx[m].col(0);
+      M_v.col(m) = a_ref * warp.dB_dx[m].col(1);
+    }
+  }
+  const bool float_j = img_j.type() == CV_32FC1, float_i = img_i.type() == CV_32FC1;
   const Eigen::Vector2d c0 = uv_j * scale, q0 = warp.uv_i * scale;
   for (int y = 0; y < n_side; ++y) {
+    const double o_v = y - half;
     for (int xk = 0; xk < n_side; ++xk) {
       const int k = y * n_side + xk;
-      const Eigen::Vector2d o(xk - half, y - half);
-      const Eigen::Vector2d c_k = c0 + o;
-      const Eigen::Vector2d q_k = q0 + warp.B * o;
+      const double o_u = xk - half;
+      const Eigen::Vector2d c_k(c0.x() + o_u, c0.y() + o_v);
+      const Eigen::Vector2d q_k = q0 + warp.B.col(0) * o_u + warp.B.col(1) * o_v;
       double I_cur, I_ref;
       Eigen::RowVector2d g_cur, g_ref;
-      if (!interpolateBilinear(img_j, c_k, &I_cur, &g_cur)) {
+      if (!sample(img_j, float_j, c_k, &I_cur, &g_cur)) {
         clearRows(rows);
         return ResidualStatus::kOutsideCurrent;
       }
-      if (!interpolateBilinear(img_i, q_k, &I_ref, &g_ref)) {
+      if (!sample(img_i, float_i, q_k - origin_i, &I_ref, &g_ref)) {
         clearRows(rows);
         return ResidualStatus::kReferenceOutside;
       }
       rows->current(k) = I_cur;
       rows->reference(k) = I_ref;
-      rows->current_uv[k] = c_k;
-      rows->reference_uv[k] = q_k;
-      rows->r(k) = s_cur * tau_cur * I_cur + s_ref * tau_ref * I_ref;
-      Eigen::Matrix<double, 1, 6> J = (s_cur * tau_cur) * g_cur * J_uv_x;
-      if (options.reference_jacobian) {
-        Eigen::Matrix<double, 2, 6> dq_dx;
-        for (int m = 0; m < 6; ++m) dq_dx.col(m) = warp.dB_dx[m] * o;
-        J += (s_ref * tau_ref) * g_ref * dq_dx;
-      }
+      rows->current_uv[static_cast<size_t>(k)] = c_k;
+      rows->reference_uv[static_cast<size_t>(k)] = q_k;
+      rows->r(k) = a_cur * I_cur + a_ref * I_ref;
+      Eigen::Matrix<double, 1, 6> J = g_cur * J_uv_x;
+      if (with_ref_jacobian) J.noalias() += (g_ref * M_u) * o_u + (g_ref * M_v) * o_v;
       rows->J_rot.row(k) = J.leftCols<3>();
       rows->J_pos.row(k) = J.rightCols<3>();
       rows->J_tau(k, 0) = s_cur * I_cur;

@@ -12,9 +12,14 @@
 //   W_k = I'_i(q_k), q_k = pi_i(T_ci_w p) / 2^L + A^-1 o_k 2^L   the reference patch warped by
 //         W_H (Eq. 7-8): A = affineWarp(cam_i, cam_j, H_j_i, uv_i, L) from the reference pose
 //         T_ci_w (its time, fixed in the map) to the current camera pose T_cj_w (the state, now),
-//         plane = (n_w, n_w^T p_w), sampled on level L of the reference pyramid.
+//         plane = (n_w, n_w^T p_w), sampled on level L of the reference pyramid (or of the
+//         observation's stored window of it, ReferenceView::origin).
 // I' are the vignetting-normalised pyramids (Eq. 5); samples and gradients are bilinear
-// (interpolation.h), so the Jacobians are exact derivatives of the residual as computed.
+// (interpolation.h), so the Jacobians are exact derivatives of the residual as computed. They are
+// analytic: image gradient times d pixel / d pose, through the projection for c_k and through the
+// warp's derivative d A^-1 / d x (photometric_residual_warp.h, projection Hessians of
+// camera_model_hessian.h) for q_k. No heap allocation: the rows live inline in PhotometricRows
+// (patch_size <= kMaxPatchSize), which the caller reuses from point to point.
 //
 // What is differentiated: the current body pose x = (R_w_b, p_w) through T_cj_w = (T_w_b T_b_cj)^-1
 // moves both c_k (the current projection) and A (the warp depends on T_cj_w through Eq. 7), so
@@ -69,9 +74,14 @@ struct ReferenceView {
   const ImagePyramid* image = nullptr;                      // normalised pyramid at t_i
   Eigen::Isometry3d T_c_w = Eigen::Isometry3d::Identity();  // world -> camera i at t_i
   double tau = 1.0;                                         // stored tau at t_i
+  // null: image->levels are whole frames. Else origin[l] (l < image->numLevels()) is the frame
+  // pixel (level-l pixels) of image->levels[l]'s top-left pixel: the levels are windows of the
+  // frame (VisualObservation::image_origin), and a sample outside the window is kReferenceOutside.
+  const Eigen::Vector2i* origin = nullptr;
 };
 
-/// ReferenceView of a visual-point observation (its image may be null: then kInvalidInput).
+/// ReferenceView of a visual-point observation (its image may be null: then kInvalidInput; so is
+/// an image_origin that is neither empty nor one entry per level).
 ReferenceView makeReferenceView(const VisualObservation& obs, const CameraModel& camera);
 
 /// The current camera j: its model, this frame's normalised pyramid and its extrinsic.
@@ -95,19 +105,28 @@ struct ResidualOptions {
   double border = 0.0;  // level-L pixels the current patch keeps from the image edge
 };
 
+/// Largest patch side photometricResidual takes (larger: kInvalidInput); vio_update.h allows 32.
+constexpr int kMaxPatchSize = 32;
+constexpr int kMaxPatchRows = kMaxPatchSize * kMaxPatchSize;
+
 /// The rows of one point: n = patch_size^2 rows, Jacobian columns rot (3), pos (3) and one per
-/// entry of tau_cams.
+/// entry of tau_cams. Storage is inline (capacity kMaxPatchRows rows, ~90 kB), so filling it never
+/// allocates: keep one and reuse it for every point.
 struct PhotometricRows {
+  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPatchRows, 1>;
+  using Columns3 = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxPatchRows, 3>;
+  using TauColumns = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPatchRows, 2>;
+
   ResidualKind kind = ResidualKind::kIntraCamera;
   int cam_cur = -1, cam_ref = -1;
   int level = 0;
-  Eigen::VectorXd r;
-  Eigen::Matrix<double, Eigen::Dynamic, 3> J_rot;  // d r / d dθ
-  Eigen::Matrix<double, Eigen::Dynamic, 3> J_pos;  // d r / d dp_w
-  std::vector<int> tau_cams;                       // camera of each J_tau column
-  Eigen::MatrixXd J_tau;                           // n x tau_cams.size()
+  Column r;
+  Columns3 J_rot;             // d r / d dθ
+  Columns3 J_pos;             // d r / d dp_w
+  std::vector<int> tau_cams;  // camera of each J_tau column (at most 2)
+  TauColumns J_tau;           // n x tau_cams.size()
   // Diagnostics: the samples (without tau) and where they were taken (level-L pixels).
-  Eigen::VectorXd current, reference;  // I'_cur(c_k) and W_k
+  Column current, reference;  // I'_cur(c_k) and W_k
   std::vector<Eigen::Vector2d> current_uv, reference_uv;
   double tau_cur = 0.0, tau_ref = 0.0;  // the exposures used
 

@@ -3,14 +3,16 @@
 // its Jacobian, and the reference patch warp W_H (Eq. 7-8) with its derivative w.r.t. the
 // current body pose error [dθ, dp] (right perturbation of R_w_b).
 //
-// Warp derivative: with E a basis of the plane's tangent space at p (n_w^T E = 0),
+// The warp: with E a basis of the plane's tangent space at p (n_w^T E = 0),
 //   D_i = J_pi_i(p_ci) R_ci_w E,  D_j = J_pi_j(p_cj) R_cj_w E   (d uv / d plane coordinates),
-// the warp's reference offsets per current offset are B = D_i D_j^-1 (= (d uv_j / d uv_i)^-1,
-// exactly affineWarp's A^-1 2^L at the point), and
+// the homography map of Eq. (8), uv_i -> pi_j(H_j_i pi_i^-1(uv_i)), has the derivative
+// d uv_j / d uv_i = D_j D_i^-1 at uv_i (p itself is the plane point there, so no unprojection is
+// needed): A_j_i = D_j D_i^-1 2^L is homography.h's affineWarp, and the reference offsets per
+// current offset are B = A_j_i^-1 2^L = D_i D_j^-1. Its derivative w.r.t. the current pose,
 //   d B / d x_m = -B (d D_j / d x_m) D_j^-1,
 //   d D_j / d x_m = (d J_pi_j / d p_c [d p_c / d x_m]) R_cj_w E + J_pi_j (d R_cj_w / d x_m) E,
-// where D_i is constant (reference pose in the past). The projection's second derivative
-// d J_pi / d p_c comes from central differences of CameraModel::project's analytic Jacobian.
+// is analytic: D_i is constant (reference pose in the past) and d J_pi / d p_c is the
+// projection's second derivative (camera_model_hessian.h).
 
 #include <array>
 
@@ -36,11 +38,6 @@ struct CurrentCameraPose {
 CurrentCameraPose currentCameraPose(const NavState& x, const Eigen::Isometry3d& T_b_c,
                                     const Eigen::Vector3d& p_w);
 
-/// d J_uv_p / d p_c[n] (n = 0..2) by central differences of the analytic Jacobian (step
-/// 1e-5 |p_c|). False when a perturbed projection is kBehind or kInvalid.
-bool projectionJacobianDerivative(const CameraModel& camera, const Eigen::Vector3d& p_c,
-                                  std::array<Eigen::Matrix<double, 2, 3>, 3>* dJ_dp);
-
 /// The reference patch warp at level L for one point.
 struct ReferenceWarp {
   Eigen::Vector2d uv_i = Eigen::Vector2d::Zero();       // pi_i(T_ci_w p), level-0 pixels
@@ -51,12 +48,19 @@ struct ReferenceWarp {
 };
 
 /// Eq. (7)-(8) and affineWarp (homography.h) from camera i at ref.T_c_w to camera j at
-/// pose.T_c_w, for the plane (n_w, n_w^T p_w). with_jacobian fills dB_dx. Status: kOk,
-/// kReferenceInvalid (p not projecting into camera i), kDegenerateWarp (no homography, singular
-/// D_j, failed projection derivative).
+/// pose.T_c_w, for the plane (n_w, n_w^T p_w) (n_w unit). with_jacobian fills dB_dx. Status:
+/// kOk, kReferenceInvalid (p not projecting into camera i), kDegenerateWarp (p does not project
+/// into camera j, the plane passes through a camera centre or is seen edge-on: singular D_i/D_j).
 ResidualStatus computeReferenceWarp(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w,
                                     const ReferenceView& ref, const CameraModel& cam_j,
                                     const CurrentCameraPose& pose, int level, bool with_jacobian,
                                     ReferenceWarp* warp);
+
+/// The same with camera j's projection of pose.p_c already done (uv_j, J_uvj_p = its Jacobian).
+ResidualStatus computeReferenceWarp(const Eigen::Vector3d& p_w, const Eigen::Vector3d& n_w,
+                                    const ReferenceView& ref, const CameraModel& cam_j,
+                                    const CurrentCameraPose& pose, const Eigen::Vector2d& uv_j,
+                                    const Eigen::Matrix<double, 2, 3>& J_uvj_p, int level,
+                                    bool with_jacobian, ReferenceWarp* warp);
 
 }  // namespace omnilivo

@@ -25,7 +25,9 @@ Status validate(const VioUpdateConfig& c) {
   if (c.esikf.max_iterations < 1) return bad("max_iterations", c.esikf.max_iterations);
   if (!(c.outlier_mean_sq > 0.0)) return bad("outlier_mean_sq", c.outlier_mean_sq);
   if (!(c.border_px >= 0.0)) return bad("border_px", c.border_px);
-  return Status::Ok();
+  if (c.gauge_camera < -1) return bad("gauge_camera", c.gauge_camera);
+  if (!(c.max_intensity > 0.0)) return bad("max_intensity", c.max_intensity);
+  return validate(c.exposure_scale);
 }
 
 std::vector<StateBlock> vioBlocks(const StateLayout& layout, const VioUpdateConfig& config) {
@@ -80,7 +82,8 @@ class Linearizer {
         models_[static_cast<size_t>(obs.cam_id)] == nullptr) {
       return false;
     }
-    const ReferenceView ref = makeReferenceView(obs, *models_[static_cast<size_t>(obs.cam_id)]);
+    ReferenceView ref = makeReferenceView(obs, *models_[static_cast<size_t>(obs.cam_id)]);
+    ref.tau *= t.ref_tau_scale;
     CurrentView cur;
     cur.cam_id = cur_cam->cam_id;
     cur.camera = cur_cam->camera;
@@ -91,11 +94,23 @@ class Linearizer {
     options.patch_size = config_.patch_size;
     options.reference_jacobian = config_.reference_jacobian && jacobian;
     options.border = config_.border_px;
-    if (config_.intra_reference_tau == VioUpdateConfig::IntraReferenceTau::kState) {
-      options.reference_tau = ResidualOptions::ReferenceTau::kState;
+    if (t.kind() == ResidualKind::kIntraCamera) {
+      options.reference_tau =
+          config_.intra_reference_tau == VioUpdateConfig::IntraReferenceTau::kState
+              ? ResidualOptions::ReferenceTau::kState
+              : ResidualOptions::ReferenceTau::kStored;
+    } else {
+      options.reference_tau =
+          config_.cross_reference_tau == VioUpdateConfig::CrossReferenceTau::kState
+              ? ResidualOptions::ReferenceTau::kState
+              : ResidualOptions::ReferenceTau::kStored;
     }
-    return photometricResidual(t.kind(), t.point->position_w(), t.point->normal_w(), ref, cur, x,
-                               options, rows) == ResidualStatus::kOk;
+    if (photometricResidual(t.kind(), t.point->position_w(), t.point->normal_w(), ref, cur, x,
+                            options, rows) != ResidualStatus::kOk) {
+      return false;
+    }
+    return !(rows->current.maxCoeff() >= config_.max_intensity ||
+             rows->reference.maxCoeff() >= config_.max_intensity);
   }
 
   /// Adds the rows of `rows` (camera sigma) to m, as one block: A += H^T H / var, b += H^T r /
@@ -137,6 +152,13 @@ class Linearizer {
 
 double meanSq(const PhotometricRows& rows) {
   return rows.rows() > 0 ? rows.r.squaredNorm() / rows.rows() : 0.0;
+}
+
+/// The best gain g with g c ~= w, c = tau_cur I_cur, w = tau_ref W (0 without a current patch).
+double bestGain(const PhotometricRows& rows) {
+  const Eigen::VectorXd c = rows.tau_cur * rows.current;
+  const double cc = c.squaredNorm();
+  return cc > 0.0 ? c.dot(rows.tau_ref * rows.reference) / cc : 0.0;
 }
 
 /// The outlier test's error: the mean squared residual after the best gain g between the two
@@ -301,6 +323,25 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
   result.rows = total_rows;
   result.mean_sq_after = total_rows > 0 ? total / total_rows : 0.0;
   return result;
+}
+
+std::vector<ScaleMeasurement> crossViewLogGains(
+    const NavState& x, const StateLayout& layout, const std::vector<VioCamera>& cameras,
+    const std::vector<VioTrack>& tracks, const std::vector<const CameraModel*>& models_by_cam,
+    const VioUpdateConfig& config) {
+  std::vector<ScaleMeasurement> out;
+  if (!validate(config).ok() || static_cast<int>(x.tau.size()) != layout.numCameras()) return out;
+  const Linearizer lin(layout, cameras, models_by_cam, config);
+  PhotometricRows rows;
+  for (const VioTrack& t : tracks) {
+    if (t.kind() != ResidualKind::kCrossView) continue;
+    if (!lin.rowsOf(t, x, 0, &rows, /*jacobian=*/false)) continue;
+    if (structureError(rows) > config.outlier_mean_sq) continue;
+    const double g = bestGain(rows);
+    if (!(g > 0.0) || !std::isfinite(g)) continue;
+    out.push_back(ScaleMeasurement{rows.cam_ref, rows.cam_cur, std::log(g)});
+  }
+  return out;
 }
 
 }  // namespace omnilivo

@@ -15,6 +15,7 @@
 // tau explains is not an outlier) exceeds outlier_mean_sq, or which no longer projects, is left
 // out of that level (counted at level 0); the same test at the posterior sets VioTrack::inlier.
 
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -25,6 +26,7 @@
 #include "estimator/core/state.h"
 #include "estimator/core/status.h"
 #include "estimator/vision/camera_model.h"
+#include "estimator/vision/exposure_scale.h"
 #include "estimator/vision/photometric_residual.h"
 #include "estimator/vision/reference_patch.h"
 #include "estimator/vision/visual_point.h"
@@ -35,8 +37,16 @@ struct VioUpdateConfig {
   int patch_size = kDefaultPatchSize;
   int levels = 3;  // coarse-to-fine over levels levels-1 .. 0 (at most the pyramids' levels)
   EsikfConfig esikf = DefaultVioEsikf();
-  bool estimate_tau = true;        // tau_c of every camera but the gauge camera is in H
-  int gauge_camera = 0;            // its tau is never estimated: it fixes the exposure gauge
+  bool estimate_tau = true;  // tau_c of every camera but the gauge camera is in H
+  // The exposure gauge. kFixedCamera: gauge_camera's tau is never estimated (fixed at 1 for the
+  // whole run). kFirstFrame: every tau is estimated (gauge_camera = -1 in vioUpdate); the scale
+  // is fixed once, by the first frame's stored references (tau = 1, as FAST-LIVO2 fixes its
+  // first frame's exposure), and carried on by Eq. (9)'s stored tau_ref (use with kStored), so
+  // a global illumination change is absorbed by every camera alike instead of being pushed into
+  // the others' tau. VioModule resolves the mode; vioUpdate only reads gauge_camera.
+  enum class Gauge { kFixedCamera, kFirstFrame };
+  Gauge gauge = Gauge::kFixedCamera;
+  int gauge_camera = 0;  // its tau is never estimated: it fixes the exposure gauge (-1: none)
   bool reference_jacobian = true;  // photometric_residual.h ResidualOptions::reference_jacobian
   // Eq. (9)'s tau_ref. kStored (the paper's letter): the observation's stored tau; intra rows
   // then follow exposure changes over time, but they also hold each camera's tau at the value it
@@ -47,8 +57,20 @@ struct VioUpdateConfig {
   // pose only and the Cross-View rows (Eq. 10b's d r / d tau_i, tau_j) fix the ratios.
   enum class IntraReferenceTau { kStored, kState };
   IntraReferenceTau intra_reference_tau = IntraReferenceTau::kState;
+  // Eq. (10)'s tau_i of the reference image. kState (the paper's Eq. 10b, d r / d tau_i = W):
+  // the state's tau_i now. kStored: the exposure the reference image was taken with (Eq. 18's
+  // tau^(k), times the map scale of its camera, VioTrack::ref_tau_scale), no tau_i column; right
+  // when camera i's exposure changed since (a step, auto-exposure, the lights).
+  enum class CrossReferenceTau { kState, kStored };
+  CrossReferenceTau cross_reference_tau = CrossReferenceTau::kState;
+  // The per-camera map scale (exposure_scale.h), used by VioModule with kStored intra rows.
+  ExposureScaleConfig exposure_scale;
   double outlier_mean_sq = 1000.0;  // gain-compensated mean r^2 (intensity^2) above: dropped
   double border_px = 1.0;           // level-L pixels the current patch keeps from the edge
+  // A patch with a current or reference sample I' at or above this gives no rows: a clipped
+  // sample breaks Eq. (9-10)'s linear exposure model (tau I' = radiance) and biases tau.
+  // I' = V I with V <= 1 off-centre, so a clipped 8-bit 255 is I' >= 255 V_min. Default: off.
+  double max_intensity = std::numeric_limits<double>::infinity();
 
   static EsikfConfig DefaultVioEsikf() {
     EsikfConfig c;
@@ -83,6 +105,9 @@ struct VioTrack {
   // patch passed the outlier gate there.
   double mean_sq = 0.0;
   bool inlier = false;
+  // The stored tau of the reference observation is multiplied by this (the map scale m of its
+  // camera, exposure_scale.h): tau_ref = ref_tau_scale * tau_stored.
+  double ref_tau_scale = 1.0;
 
   ResidualKind kind() const;
 };
@@ -110,6 +135,13 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
                           const std::vector<VioCamera>& cameras, std::vector<VioTrack>& tracks,
                           const std::vector<const CameraModel*>& models_by_cam,
                           const VioUpdateConfig& config);
+
+/// For every Cross-View track that passes the outlier gate at x (level 0): log of the best gain g
+/// with g tau_j I'_j ~= tau_i W (ExposureScale's measurement; structureError's g).
+std::vector<ScaleMeasurement> crossViewLogGains(
+    const NavState& x, const StateLayout& layout, const std::vector<VioCamera>& cameras,
+    const std::vector<VioTrack>& tracks, const std::vector<const CameraModel*>& models_by_cam,
+    const VioUpdateConfig& config);
 
 /// The error-state blocks of the VIO H: rot, pos, then tau(c) for every c != gauge (if tau is
 /// estimated).

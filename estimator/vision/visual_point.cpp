@@ -28,6 +28,9 @@ Status validate(const VisualPointConfig& c) {
     return fieldError("pyramid_levels", "in [1, 8]", c.pyramid_levels);
   }
   if (c.max_observations < 2) return fieldError("max_observations", ">= 2", c.max_observations);
+  if (c.warp_margin_px < 0 || c.warp_margin_px > 64) {
+    return fieldError("warp_margin_px", "in [0, 64]", c.warp_margin_px);
+  }
   if (!(c.min_translation_m >= 0.0) || !std::isfinite(c.min_translation_m)) {
     return fieldError("min_translation_m", "finite and >= 0", c.min_translation_m);
   }
@@ -153,12 +156,49 @@ std::optional<VisualObservation> makeObservation(const Eigen::Vector3d& p_w,
                            border)) {
     return std::nullopt;
   }
+  auto window = std::make_shared<ImagePyramid>();
+  if (!cropPyramid(*image, obs.uv, config.patch_size, std::max(0, config.warp_margin_px),
+                   config.pyramid_levels, window.get(), &obs.image_origin)) {
+    return std::nullopt;
+  }
   obs.cam_id = cam_id;
   obs.t_ns = t_ns;
   obs.T_c_w = T_c_w;
   obs.tau = tau;
-  obs.image = std::move(image);
+  obs.image = std::move(window);
   return obs;
+}
+
+bool cropPyramid(const ImagePyramid& frame, const Eigen::Vector2d& uv, int patch_size, int margin,
+                 int num_levels, ImagePyramid* window, std::vector<Eigen::Vector2i>* origin) {
+  window->levels.clear();
+  origin->clear();
+  if (num_levels < 1 || num_levels > frame.numLevels() || !uv.allFinite() || patch_size < 1 ||
+      margin < 0) {
+    return false;
+  }
+  window->levels.reserve(static_cast<size_t>(num_levels));
+  origin->reserve(static_cast<size_t>(num_levels));
+  const int half = patch_size / 2;
+  for (int l = 0; l < num_levels; ++l) {
+    const cv::Mat& img = frame.levels[static_cast<size_t>(l)];
+    const Eigen::Vector2d c = uv * std::ldexp(1.0, -l);
+    if (!(std::abs(c.x()) < 1e9 && std::abs(c.y()) < 1e9)) return false;
+    // Samples c + o (o in [-half, patch_size - 1 - half]) read pixels floor(c) + o .. + 1.
+    const int u_lo = static_cast<int>(std::floor(c.x())) - half - margin;
+    const int v_lo = static_cast<int>(std::floor(c.y())) - half - margin;
+    const int side = patch_size + 1 + 2 * margin;
+    const int u0 = std::max(0, u_lo), v0 = std::max(0, v_lo);
+    const int u1 = std::min(img.cols, u_lo + side), v1 = std::min(img.rows, v_lo + side);
+    if (u1 - u0 < 2 || v1 - v0 < 2) {
+      window->levels.clear();
+      origin->clear();
+      return false;
+    }
+    window->levels.push_back(img(cv::Range(v0, v1), cv::Range(u0, u1)).clone());
+    origin->emplace_back(u0, v0);
+  }
+  return true;
 }
 
 }  // namespace omnilivo

@@ -22,6 +22,11 @@ struct VisualPointConfig {
   int patch_size = kDefaultPatchSize;  // pixels per side, every level (FAST-LIVO2: 8)
   int pyramid_levels = 3;              // levels stored per observation (paper: 3-4)
   int max_observations = 20;           // bound on |O(p)|, >= 2 (the reference + one more)
+  // Pixels (of each level) kept around the patch for the reference warp W_H (Eq. 10): an
+  // observation stores a window of patch_size + 1 + 2 warp_margin_px pixels a side per level,
+  // not the frame; a warped sample beyond it is kReferenceOutside. 8 (for patch 8) lets the warp
+  // scale the patch up ~2.5x (a reference seen from ~2.5x closer) or rotate it freely at ~1.5x.
+  int warp_margin_px = 8;
   // A new observation is useful (shouldAddObservation) when, relative to the most recent one,
   // the camera centre moved more than min_translation_m, or the camera rotated more than
   // min_rotation_deg, or the viewing ray from the point turned more than min_view_angle_deg.
@@ -49,9 +54,13 @@ struct VisualObservation {
   double tau = 1.0;                                         // camera's inverse exposure at t_ns
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();             // level-0 pixel of the point
   PatchPyramid patch;  // vignetting-normalised I' around uv (not multiplied by tau)
-  /// The frame's normalised pyramid, kept so the reference patch can be warped into another
-  /// view (Eq. 10's W_H). Shared between all points observed in that frame; may be null.
+  /// The normalised image the reference patch is warped from into another view (Eq. 10's W_H).
+  /// From makeObservation: this observation's own windows of the frame's levels (Eq. 18's patch
+  /// pyramid with the warp's margin, VisualPointConfig::warp_margin_px), so the frame itself is
+  /// freed after its update; levels[l] has its top-left pixel at frame pixel image_origin[l]
+  /// (level-l pixels). Empty image_origin: image is a whole frame. May be null (no warp).
   std::shared_ptr<const ImagePyramid> image;
+  std::vector<Eigen::Vector2i> image_origin;
 
   Eigen::Vector3d cameraCentre_w() const { return T_c_w.inverse().translation(); }
 };
@@ -126,14 +135,23 @@ int observationToDrop(const std::vector<VisualObservation>& observations,
                       VisualPointConfig::DropRule rule);
 
 /// The observation of p_w by camera `camera` (id cam_id) at pose T_c_w (world -> camera) in the
-/// frame `image` (normalised pyramid with at least config.pyramid_levels levels): projects p_w
-/// and extracts config.patch_size patches on config.pyramid_levels levels (reference_patch.h).
+/// frame `image` (normalised pyramid with at least config.pyramid_levels levels): projects p_w,
+/// extracts config.patch_size patches on config.pyramid_levels levels (reference_patch.h) and
+/// copies the warp's windows of those levels (VisualObservation::image; `image` is not kept).
 /// nullopt when p_w is not in front of the camera with every level's patch inside
 /// (`border` level pixels from the edges), or the image is null.
 std::optional<VisualObservation> makeObservation(
     const Eigen::Vector3d& p_w, const CameraModel& camera, int cam_id, int64_t t_ns,
     const Eigen::Isometry3d& T_c_w, double tau, std::shared_ptr<const ImagePyramid> image,
     const VisualPointConfig& config, double border = 0.0);
+
+/// The windows of frame levels 0 .. num_levels-1 around uv (level-0 pixels): level l covers the
+/// pixels floor(uv / 2^l) - patch_size/2 - margin ... + patch_size + margin (each axis), clipped
+/// to the level, copied (they do not share the frame's memory). origin[l] is the frame pixel of
+/// window l's top-left pixel. False for num_levels beyond the frame, a non-finite uv, or a
+/// window with less than 2x2 pixels inside the level.
+bool cropPyramid(const ImagePyramid& frame, const Eigen::Vector2d& uv, int patch_size, int margin,
+                 int num_levels, ImagePyramid* window, std::vector<Eigen::Vector2i>* origin);
 
 /// Angle (rad) between the rays from p_w to two camera centres (0 for a degenerate ray).
 double viewAngle(const Eigen::Vector3d& p_w, const Eigen::Vector3d& centre_a_w,

@@ -130,23 +130,25 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       c = threadCpuMs();
       const std::vector<int> valid =
           selectValidPoints(p.points, min_range, max_range, config.preprocess.point_stride);
+      // As estimator.cpp: downsample the raw points, undistort only the kept ones.
+      const std::vector<int> kept =
+          downsampleRawPoints(p.points, valid, T_b_l, config.preprocess.downsample_voxel_m,
+                              config.preprocess.max_points);
       std::vector<TimedPoint> points;
-      points.reserve(valid.size());
-      for (int i : valid) points.push_back(p.points[static_cast<size_t>(i)]);
+      points.reserve(kept.size());
+      for (int i : kept) points.push_back(p.points[static_cast<size_t>(i)]);
       const double gate = threadCpuMs() - c;
       c = threadCpuMs();
       const std::vector<Eigen::Vector3d> p_b =
           undistortTimedPoints(trajectory, p.t_sync_ns, points, T_b_l, config.undistort);
       cpu_undistort.push_back(threadCpuMs() - c);
       c = threadCpuMs();
-      const std::vector<int> kept =
-          voxelDownsample(p_b, config.preprocess.downsample_voxel_m, config.preprocess.max_points);
       std::vector<ScanPoint> scan;
-      scan.reserve(kept.size());
+      scan.reserve(p_b.size());
       const Eigen::Isometry3d T_l_b = T_b_l.inverse();
-      for (int i : kept) {
+      for (const Eigen::Vector3d& q_b : p_b) {
         ScanPoint sp;
-        sp.p_l = T_l_b * p_b[static_cast<size_t>(i)];
+        sp.p_l = T_l_b * q_b;
         sp.cov_l = lidarPointCovariance(sp.p_l, config.lidar.noise);
         scan.push_back(sp);
       }
@@ -165,7 +167,9 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
     if (f.stats.outcome == FrameOutcome::kUpdated && !prepared.empty()) {
       const Eigen::Matrix<double, 6, 6> cov_pose = poseCovariance(f.covariance, estimator.layout());
       const double c = threadCpuMs();
-      shadow.insertScan(scanToWorld(prepared, T_b_l, f.state.R_w_b, f.state.p_w, &cov_pose));
+      const Matrix6d cov_anchor_w = worldAnchorCovariance(f.state.R_w_b, f.state.p_w, cov_pose);
+      shadow.insertScan(scanToWorld(prepared, T_b_l, f.state.R_w_b, f.state.p_w, &cov_pose),
+                        &cov_anchor_w);
       shadow.prune(f.state.p_w);
       cpu_insert.push_back(threadCpuMs() - c);
     }
@@ -191,13 +195,13 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
   print("processPacket, CPU", cpu);
   print("processPacket, wall", wall);
   print("  propagate (wall)", propagate);
-  print("  undistort (wall)", undistort);
+  print("  undistort, kept points (wall)", undistort);
   print("  range gate + downsample (wall)", downsample);
   print("  LiDAR update: associate + ESIKF (wall)", update);
   print("  map insert + prune (wall)", insert);
   std::printf("[bench] the stages again, one-core CPU (re-run on copies of the state):\n");
   print("  propagate, CPU", cpu_propagate);
-  print("  undistort, CPU", cpu_undistort);
+  print("  undistort, kept points, CPU", cpu_undistort);
   print("  range gate + downsample + point covariance, CPU", cpu_downsample);
   print("  LiDAR update: associate + ESIKF, CPU", cpu_update);
   print("  scan to world + map insert + prune, CPU", cpu_insert);

@@ -6,8 +6,9 @@
 //   * corridor: 3-camera ATE (SE3-aligned RMSE) < LIO-only ATE (the corridor is degenerate
 //     along its axis for the LiDAR, textured for the cameras);
 //   * turning: 3-camera ATE <= 1.1 x 1-camera ATE + 2 mm;
-//   * illumination: tau_c / tau_0 matches t_0 / t_c (simulator exposure ratios) within 5%
-//     (DISABLED_: it does not hold, see the test for the measured figures);
+//   * illumination: tau_c / tau_0 matches t_0 / t_c (simulator exposure ratios) within 5%: mean
+//     |error| <= 5% and >= 90% of the settled frames within 5% (DISABLED_: it does not hold, see
+//     the test for the measured figures);
 //   * turning: 3 cameras color at least twice as many map points as 1 camera.
 // Every figure is printed so that it can be quoted.
 
@@ -17,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
@@ -66,8 +68,11 @@ struct VariantRun {
 };
 
 EstimatorConfig ConfigFor(Variant v) {
-  Result<EstimatorConfig> config =
-      LoadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/livo_sim.yaml");
+  // OMNILIVO_LIVO_CONFIG: another preset (ablations), default estimator/config/livo_sim.yaml.
+  const char* path = std::getenv("OMNILIVO_LIVO_CONFIG");
+  Result<EstimatorConfig> config = LoadEstimatorConfig(
+      path != nullptr ? std::string(path)
+                      : std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/livo_sim.yaml");
   EXPECT_TRUE(config.ok()) << config.error();
   EstimatorConfig c = config.ok() ? *config : EstimatorConfig{};
   c.vision.enabled = v != Variant::kLioOnly;
@@ -227,26 +232,36 @@ TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
   EXPECT_GE(three->colored_points, 2 * one->colored_points);
 }
 
-// tau_c is camera c's inverse exposure relative to its starting one, camera 0 the gauge
-// (tau_0 = 1); every camera starts at the nominal exposure (ratio 1), so tau_c / tau_0 should be
-// t_0 / t_c (CameraTruth::exposure_ratio). In the first 8 s of `illumination` camera 1 steps
-// 4 -> 8 ms at 5 s, camera 2 runs auto-exposure (ratio 0.75 after 0.5 s, back to 1.0 while the
-// lights dim to a quarter between 3 and 5 s). Checked on every vision frame once the true ratio
-// has been steady (within 1%) for the previous kSettleFrames frames, so that the filter has had
-// time to follow a step: the worst error per camera must stay within 5%.
+// tau_c / tau_0 should be t_0 / t_c (CameraTruth::exposure_ratio): a global illumination change
+// scales every tau alike and cancels in the ratio. In the first 8 s of `illumination` camera 1
+// steps 4 -> 8 ms at 5 s, camera 2 runs auto-exposure (ratio 0.75 after 0.5 s, back to 1.0
+// while the lights dim to a quarter between 3 and 5 s). Criterion (issue 5, "within 5%"): on the
+// checked frames, those whose true ratio has been steady (within 1%) for the previous
+// kSettleFrames frames (the filter has had time to follow a step), the mean |error| per camera
+// is at most 5% and at least 90% of them are within 5%.
 //
-// DISABLED: it does not hold. Measured (8 s, 320x240, livo_sim.yaml, 14:58 2026-12-13):
-//   cam 1: 66 checked frames, mean |error| 31.5%, worst 91.1%, 36 within 5%;
-//   cam 2: 47 checked frames, mean |error| 22.3%, worst 34.6%, 1 within 5%.
-// Not a gauge or migration bug: with intra_reference_tau = state (the default, vio_update.h) only
-// the Cross-View rows (Eq. 10b) have tau columns, and this sequence has few (0 rows per frame in
-// 0.5-2.6 s, 1-8 in the 45-deg turn at 2.7-3.6 s, 0-3 afterwards; 97 rows, 7 migrations in all;
-// ~35 inlier points per frame over 3 cameras). tau therefore stays at its initial 1 until the
-// turn (cam 2: -24.5% while its auto-exposure sits at 0.75), converges during the turn (3.0-3.6
-// s: cam 1 within 0.5-5%, cam 2 -6% -> +1%), and then follows the 5-s step of cam 1 only slowly
-// (0.95 -> 0.77 by 8 s for a true 0.5) and drifts for cam 2 (+32% -> +10%). Tried once, not
-// adopted (no better): propagation.tau_random_walk 0.1 (cam 1 mean 17%, cam 2 28%, noisy),
-// intra_reference_tau = stored (cam 1 38%, cam 2 13%), both (21%, 32%).
+// DISABLED: it does not hold. Measured (8 s, 320x240, 17:50-18:00 2026-12-13, OMNILIVO_LIVO_CONFIG
+// pointing at each variant of estimator/config/livo_sim.yaml; mean |error| / worst / frames
+// within 5% of 66 (cam 1) and 47 (cam 2) checked frames; ATE SE3 rmse):
+//   HEAD (tau_0 pinned, intra and Cross-View tau_ref from the state):
+//       cam 1 31.5% / 91.1% / 36, cam 2 22.3% / 34.6% / 1; ATE 3.7 mm; 7 migrations, 97 CV rows
+//   livo_sim.yaml now (the same + Eq. 4 condition 5 as migration.h says, gap 5):
+//       cam 1 27.8% / 80.6% / 30, cam 2 18.5% / 40.7% / 4; ATE 3.2 mm; 89 migrations, 98 CV rows
+//   paper-letter exposure model (exposure_gauge first_frame, intra/cross_reference_tau stored,
+//   exposure_scale, tau_random_walk 0.2):
+//       cam 1 24.7% / 78.6% / 22, cam 2 47.0% / 122.5% / 1; ATE 5.2 mm
+//   ... + max_patch_intensity 190 (clipped samples give no rows):
+//       cam 1 8.5% / 26.3% / 29, cam 2 17.0% / 30.1% / 6; ATE 7.7 mm
+// Why: (1) clipped pixels (the bright sky, camera 1 at 8 ms) break tau I' = radiance; without
+// the clip gate tau_0 follows the 4x dimming only to 1.3 instead of ~3.2, and camera 1's 2x step
+// only by 1.47x. (2) With stored references each camera's tau is relative tracking (odometry
+// of the exposure): a reference stores the current estimate, so estimation noise is baked into
+// the map, and camera 0 (the gauge's denominator) has only 2-9 inlier points per frame during
+// the dimming: after the clip gate the ratio errors of cameras 1 and 2 move together (+26%/+26%
+// at 6.4 s), i.e. they are tau_0's error. (3) Before the first Cross-View rows (2.8 s) camera
+// 2's map is in the scale of its first guess (-23.5% while its auto-exposure sits at 0.75);
+// exposure_scale.h corrects it then (to +5% at 3.2 s). With tau_random_walk 1.0 or 3.0 instead
+// of 0.2 the figures are the same (cam 1 22.6%, cam 2 44.8%): not a process-noise limit.
 // Run with --gtest_also_run_disabled_tests to print the per-frame table.
 TEST(VioIntegration, DISABLED_IlluminationTauRatiosMatchExposureRatios) {
   const SimLivoSequence* seq = LivoCache::Get().sequence("illumination");
@@ -271,7 +286,7 @@ TEST(VioIntegration, DISABLED_IlluminationTauRatiosMatchExposureRatios) {
         "%2d, inliers/cam",
         t_s, f.vision.tracked, f.vision.outliers, f.vision.cross_view, f.vision.migrations);
     for (int n : f.vision.points_per_cam) std::printf(" %3d", n);
-    std::printf(";");
+    std::printf("; tau_0 %.3f;", f.vision.tau_per_cam[0]);
     for (int c = 1; c < num_cams; ++c) {
       const auto rc = ratio.find({c, f.t_ns});
       if (rc == ratio.end()) continue;
@@ -284,8 +299,8 @@ TEST(VioIntegration, DISABLED_IlluminationTauRatiosMatchExposureRatios) {
       for (int k = 1; settled && k <= kSettleFrames; ++k) {
         settled = std::abs(h[h.size() - 1 - k] / expected - 1.0) < 0.01;
       }
-      std::printf("  cam %d true %.4f est %.4f (%+.1f%%)%s", c, expected, estimated, 100.0 * rel,
-                  settled ? "" : " [settling]");
+      std::printf("  cam %d tau %.3f true %.4f est %.4f (%+.1f%%)%s", c, f.vision.tau_per_cam[c],
+                  expected, estimated, 100.0 * rel, settled ? "" : " [settling]");
       if (!settled) continue;
       ++count[c];
       sum_abs[c] += std::abs(rel);
@@ -301,7 +316,8 @@ TEST(VioIntegration, DISABLED_IlluminationTauRatiosMatchExposureRatios) {
         c, c, count[c], count[c] ? 100.0 * sum_abs[c] / count[c] : 0.0, 100.0 * worst[c],
         within[c]);
     EXPECT_GT(count[c], 20) << "camera " << c;
-    EXPECT_LE(worst[c], 0.05) << "camera " << c;
+    EXPECT_LE(sum_abs[c], 0.05 * count[c]) << "camera " << c << ": mean |error|";
+    EXPECT_GE(within[c], 0.9 * count[c]) << "camera " << c << ": frames within 5%";
   }
 }
 

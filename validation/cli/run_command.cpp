@@ -1,7 +1,9 @@
 // `omnilivo run BAG --calib CALIB.yaml [--config PRESET.yaml] [--vision on|off] -o DIR`: the
 // estimator on a ROS1 bag. Streams the bag's IMU and LiDAR messages (topics from the
 // calibration) through the packet builder into the Estimator (estimator/estimator_runner.h) and
-// writes DIR/trajectory.tum (flushed per pose), DIR/frames.csv (flushed per row), DIR/map.pcd and
+// writes DIR/trajectory.tum (flushed per pose), DIR/frames.csv (flushed per row),
+// DIR/covariance.csv (the pose covariance blocks of every pose, estimator/frame_log.h; flushed
+// per row), DIR/map.pcd and
 // DIR/map.ply at the end (vision on: the camera topics are read too, and DIR/colored_map.pcd and
 // DIR/colored_map.ply are written as well); a progress line on the terminal, then a summary with
 // the skip counts and the per-frame times. SIGINT/SIGTERM stop the run cleanly: the outputs hold
@@ -114,6 +116,16 @@ void PrintPacketReport(const PacketReport& r) {
   line("imu gaps", static_cast<int64_t>(r.imu_gaps.size()));
   line("packets with imu incomplete", r.packets_imu_incomplete);
   line("images ignored", r.images_ignored);
+  line("images unmatched (skipped)", static_cast<int64_t>(r.unmatched_images.size()));
+  line("images backwards (skipped)", [&] {
+    int64_t n = 0;
+    for (int64_t v : r.images_backwards_per_camera) n += v;
+    return n;
+  }());
+  for (size_t c = 0; c < r.missing_images_per_camera.size(); ++c) {
+    const std::string label = "packets missing camera " + std::to_string(c);
+    line(label.c_str(), r.missing_images_per_camera[c]);
+  }
   line("triggers non-monotonic", r.triggers_non_monotonic);
 }
 
@@ -152,6 +164,8 @@ int RunRun(const RunArgs& args) {
   if (!tum) return Fail(tum.error());
   auto csv = CsvWriter::Open(dir + "frames.csv", frameLogHeader());
   if (!csv) return Fail(csv.error());
+  auto cov_csv = CsvWriter::Open(dir + "covariance.csv", covarianceLogHeader());
+  if (!cov_csv) return Fail(cov_csv.error());
 
   std::printf(
       "omnilivo run\n  bag          %s  (%.1f s)\n  calibration  %s\n  preset       %s\n"
@@ -196,6 +210,11 @@ int RunRun(const RunArgs& args) {
       pose.T_w_b.linear() = frame.state.R_w_b;
       pose.T_w_b.translation() = frame.state.p_w;
       s = tum->Append(pose);
+      if (s.ok()) {
+        std::vector<CsvCell> cov_row;
+        for (const FrameLogValue& v : covarianceLogRow(frame, layout)) cov_row.push_back(ToCell(v));
+        s = cov_csv->WriteRow(cov_row);
+      }
     }
     if (!s.ok()) {
       write_error = s.error();
@@ -235,6 +254,7 @@ int RunRun(const RunArgs& args) {
   }
   const Status tum_closed = tum->Close();
   const Status csv_closed = csv->Close();
+  const Status cov_closed = cov_csv->Close();
 
   std::printf("\nsummary (%.1f s wall, %lld measurements)\n", wall_s,
               static_cast<long long>(summary.measurements));
@@ -259,8 +279,8 @@ int RunRun(const RunArgs& args) {
               summary.frame_ms.size());
   std::printf("  %-28s mean %.2f ms  p95 %.2f ms\n", "LiDAR update",
               RunSummary::mean(summary.update_ms), RunSummary::percentile(summary.update_ms, 0.95));
-  std::printf("outputs\n  %strajectory.tum (%zu poses)\n  %sframes.csv\n", dir.c_str(),
-              tum->lines_written(), dir.c_str());
+  std::printf("outputs\n  %strajectory.tum (%zu poses)\n  %sframes.csv\n  %scovariance.csv\n",
+              dir.c_str(), tum->lines_written(), dir.c_str(), dir.c_str());
   if (pcd.ok()) std::printf("  %smap.pcd (%zu points)\n", dir.c_str(), map.size());
   if (ply.ok()) std::printf("  %smap.ply\n", dir.c_str());
   if (config.vision.enabled && colored_pcd.ok()) {
@@ -270,7 +290,7 @@ int RunRun(const RunArgs& args) {
 
   int code = kExitOk;
   for (const Status* s : std::initializer_list<const Status*>{
-           &pcd, &ply, &colored_pcd, &colored_ply, &tum_closed, &csv_closed}) {
+           &pcd, &ply, &colored_pcd, &colored_ply, &tum_closed, &csv_closed, &cov_closed}) {
     if (!s->ok()) code = Fail(s->error());
   }
   if (!write_error.empty()) code = Fail(write_error + " (run stopped)");

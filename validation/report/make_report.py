@@ -3,7 +3,8 @@
 per run, plots drawn with matplotlib (Debian's python3-matplotlib; run with /usr/bin/python3):
 top view of the aligned estimate against ground truth, position and rotation error over time,
 estimated against true inverse exposure ratio per camera, adaptive sigma per camera, migrations
-and visual points per frame, and NEES over time with its chi-square band when the run has one.
+and visual points per frame, and NEES over time with its chi-square band when the run has one; for Monte Carlo suites
+(results.json "nees_montecarlo") the ANEES over time across seeds with its chi-square band.
 
 Usage: make_report.py DIR/results.json -o DIR/report.html
 
@@ -235,6 +236,41 @@ def plot_nees(run_dir):
     return figure_html(fig, "NEES")
 
 
+def plot_montecarlo(entry):
+    """ANEES per time step over the seeds' runs (position, orientation) with the 95% band of
+    chi2(3N)/N, from one results.json "nees_montecarlo" entry."""
+    title = "%s / %s: ANEES over %d runs" % (entry.get("scenario", "?"), entry.get("variant", "?"),
+                                            entry.get("runs", 0))
+    if not entry.get("runs"):
+        return note(title + ": no run with NEES")
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    for ax, key in zip(axes, ("position", "orientation")):
+        q = entry.get(key, {})
+        t = q.get("t_s", [])
+        a = [math.nan if v is None else v for v in q.get("anees", [])]
+        if t:
+            t0 = t[0]
+            ax.plot([x - t0 for x in t], a, "b-", lw=1.0, label="ANEES %s" % key)
+        band = q.get("band", [None, None])
+        if band[0] is not None and band[1] is not None:
+            ax.axhspan(band[0], band[1], color="g", alpha=0.2,
+                       label="%.0f%% band [%.2f, %.2f]" % (100 * entry.get("confidence", 0.95),
+                                                           band[0], band[1]))
+        ax.axhline(q.get("dof", 3), color="g", lw=0.8, ls="--")
+        finite = [v for v in a if not math.isnan(v) and v > 0]
+        if finite and max(finite) > 30 * q.get("dof", 3):
+            ax.set_yscale("log")
+        mean = q.get("mean")
+        ax.set_ylabel("ANEES %s" % key)
+        ax.set_title("%s: mean %s, %.0f%% of %d steps in band" % (
+            key, "%.2f" % mean if mean is not None else "–",
+            100 * q.get("fraction_in_band", 0.0), q.get("steps", 0)), fontsize=9)
+        ax.legend(fontsize=7, loc="upper left")
+    axes[-1].set_xlabel("t [s] (from the first step)")
+    fig.suptitle(title, fontsize=10)
+    return figure_html(fig, title)
+
+
 def markdown_tables_to_html(md):
     """The suite's results.md (headings, tables, lists, paragraphs) as HTML."""
     out, table = [], []
@@ -265,6 +301,8 @@ def markdown_tables_to_html(md):
         flush()
         if line.startswith("## "):
             out.append("<h2>%s</h2>" % html.escape(line[3:]))
+        elif line.startswith("### "):
+            out.append("<h3>%s</h3>" % html.escape(line[4:]))
         elif line.startswith("# "):
             out.append("<h1>%s</h1>" % html.escape(line[2:]).replace("`", ""))
         elif line.startswith("- "):
@@ -298,6 +336,14 @@ def run_section(run):
         "%.4f" % ate if ate is not None else "–", run.get("frames"), run.get("failed_frames"),
         "%.2f" % run["frame_ms_mean"] if run.get("frame_ms_mean") is not None else "–",
         "%.0f" % run["peak_rss_mb"] if run.get("peak_rss_mb") is not None else "–")
+    if run.get("rtf_run") is not None:
+        facts += ", RTF run %.2f" % run["rtf_run"]
+        if run.get("rtf_chain") is not None:
+            facts += " (chain %.2f)" % run["rtf_chain"]
+    if run.get("nees_position_mean") is not None:
+        facts += ", mean NEES position %.2f, orientation %s" % (
+            run["nees_position_mean"], "%.2f" % run["nees_orientation_mean"]
+            if run.get("nees_orientation_mean") is not None else "–")
     seq_dir, run_dir = run["sequence_dir"], run["run_dir"]
     frames_path = os.path.join(run_dir, "frames.csv")
     frames = expand_packed(read_csv(frames_path)) if os.path.exists(frames_path) else {}
@@ -328,6 +374,15 @@ def main():
     if os.path.exists(md_path):
         with open(md_path) as f:
             tables = markdown_tables_to_html(f.read())
+    montecarlo = results.get("nees_montecarlo") or []
+    if montecarlo:
+        plots = []
+        for entry in montecarlo:
+            try:
+                plots.append(plot_montecarlo(entry))
+            except Exception as e:  # noqa: BLE001 - a broken entry must not lose the report
+                plots.append(note("could not draw the ANEES: %s" % e))
+        tables += "<h2>Monte Carlo NEES</h2><div class='plots'>%s</div>" % "\n".join(plots)
     sections = []
     for run in results.get("runs", []):
         try:

@@ -1,5 +1,7 @@
-# ablation: the paper's variants on every scenario at full size (60-90 s), three seeds. Shaped
-# like the paper's ATE table (rows scenario, columns variant). Takes hours on 2 cores.
+# ablation: the paper's variants on every scenario at full size (60-90 s), three seeds, each
+# motion (turning, illumination, corridor, handheld) in every scene (construction, corridor,
+# cupola). Shaped like the paper's ATE table (rows scenario / scene, columns variant). Takes
+# hours on 2 cores.
 # The relations the paper reports (full <= w/o cvtm on turning, full <= w/o ac on illumination,
 # ATE falling from 1 to 2 to 3 cameras, vision helping on corridor) are read off results.md.
 # Run: build/bin/omnilivo suite validation/suites/ablation.yaml -o out/ablation
@@ -21,15 +23,43 @@ variants:
   - name: full
     config: {vision: {enabled: true}}
 scenarios:
-  - scenario: ../../scenes/scenarios/turning.yaml
+  # turning: fast yaw turns (cross-camera migration)
+  - scenario: ../../scenes/scenarios/turning.yaml              # cupola
     ate_rmse_m: 0.20
     max_failures: 10
-  - scenario: ../../scenes/scenarios/illumination.yaml
+  - scenario: ../../scenes/scenarios/turning_construction.yaml
     ate_rmse_m: 0.20
     max_failures: 10
-  - scenario: ../../scenes/scenarios/corridor.yaml
+  - scenario: ../../scenes/scenarios/turning_corridor.yaml
     ate_rmse_m: 0.50
     max_failures: 20
-  - scenario: ../../scenes/scenarios/handheld.yaml
+  # illumination: dimming lights, exposure steps, auto-exposure
+  - scenario: ../../scenes/scenarios/illumination.yaml         # construction
+    ate_rmse_m: 0.20
+    max_failures: 10
+  - scenario: ../../scenes/scenarios/illumination_corridor.yaml
+    ate_rmse_m: 0.50
+    max_failures: 20
+  - scenario: ../../scenes/scenarios/illumination_cupola.yaml
+    ate_rmse_m: 0.20
+    max_failures: 10
+  # corridor: a straight stretch walked up and down
+  - scenario: ../../scenes/scenarios/corridor_construction.yaml
+    ate_rmse_m: 0.50
+    max_failures: 20
+  - scenario: ../../scenes/scenarios/corridor.yaml             # corridor
+    ate_rmse_m: 0.50
+    max_failures: 20
+  - scenario: ../../scenes/scenarios/corridor_cupola.yaml
+    ate_rmse_m: 0.50
+    max_failures: 20
+  # handheld: shake and gait bob, four_cross rig
+  - scenario: ../../scenes/scenarios/handheld_construction.yaml
+    ate_rmse_m: 0.20
+    max_failures: 10
+  - scenario: ../../scenes/scenarios/handheld.yaml             # corridor
+    ate_rmse_m: 0.20
+    max_failures: 10
+  - scenario: ../../scenes/scenarios/handheld_cupola.yaml
     ate_rmse_m: 0.20
     max_failures: 10

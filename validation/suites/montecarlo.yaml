@@ -1,5 +1,7 @@
 # montecarlo: one short scenario, many seeds, LIO-only and full; NEES over time against its
-# chi-square band in the report (nees.csv per run).
+# chi-square band in the report (nees.csv per run from the run's covariance.csv, truth aligned
+# by 4-DoF yaw + position at the first estimated pose; results.md/json: the ANEES per time step
+# over the seeds with the 95% band of chi2(3N)/N, validation/nees_series.h).
 # Run: build/bin/omnilivo suite validation/suites/montecarlo.yaml -o out/montecarlo
 name: montecarlo
 size: ci

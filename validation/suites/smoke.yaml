@@ -1,7 +1,9 @@
 # smoke: what CI gates on (ci/test.sh runs it after ctest). Every scenario at CI size (15 s),
 # the full estimator and LIO-only, one seed. Bounds are generous regression gates, not the
 # paper's figures: a run fails when its SE3-aligned ATE RMSE exceeds the bound or when more
-# frames than allowed fail (too few plane matches, rejected update).
+# frames than allowed fail (too few plane matches, rejected update). The fault scenarios
+# (scenes/scenarios/faults/: the turning walk, 8 s, with one kind of bad input each) run with the
+# full estimator only; their counted skips are in each run's run.log.
 # Run: build/bin/omnilivo suite validation/suites/smoke.yaml -o out/smoke
 name: smoke
 size: ci
@@ -24,5 +26,34 @@ scenarios:
     ate_rmse_m: 0.30
     max_failures: 5
   - scenario: ../../scenes/scenarios/handheld.yaml
+    ate_rmse_m: 0.10
+    max_failures: 2
+  # Bad input (README "Bad input"): the run must go through each and stay within its bound.
+  - scenario: ../../scenes/scenarios/faults/camera_black.yaml
+    variants: [full]
+    ate_rmse_m: 0.10
+    max_failures: 2
+  - scenario: ../../scenes/scenarios/faults/camera_saturated.yaml
+    variants: [full]
+    ate_rmse_m: 0.10
+    max_failures: 2
+  - scenario: ../../scenes/scenarios/faults/lidar_dropout.yaml
+    variants: [full]
+    ate_rmse_m: 0.15
+    max_failures: 3
+  - scenario: ../../scenes/scenarios/faults/imu_drop.yaml
+    variants: [full]
+    ate_rmse_m: 0.10
+    max_failures: 2
+  - scenario: ../../scenes/scenarios/faults/imu_jitter.yaml
+    variants: [full]
+    ate_rmse_m: 0.10
+    max_failures: 2
+  - scenario: ../../scenes/scenarios/faults/camera_time_offset.yaml
+    variants: [full]
+    ate_rmse_m: 0.10
+    max_failures: 2
+  - scenario: ../../scenes/scenarios/faults/corrupt_message.yaml
+    variants: [full]
     ate_rmse_m: 0.10
     max_failures: 2

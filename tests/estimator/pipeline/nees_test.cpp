@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -204,20 +205,56 @@ TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
   }
   ASSERT_EQ(sp.steps, static_cast<int>(stamps.size()));
   ASSERT_EQ(sr.steps, static_cast<int>(stamps.size()));
-  // KNOWN INCONSISTENCY (measured, see the report of issue 4): the LIO filter is overconfident by
-  // two orders of magnitude (ANEES ~170 position, ~190 orientation for dof 3; ~270 / ~280
-  // before the plane error was counted once per plane in lio_update.cpp). The map is treated as
-  // known: a pose error made while the map is young is written into the map and then locked in
-  // (errors ~1 mrad / ~3 mm stay constant), while the pose covariance keeps shrinking against
-  // the map (to ~0.05 mrad / ~0.3 mm). The IMU noise is not the cause (noise-free IMU: same
-  // figures). Until the map's own uncertainty is modelled, the assertion is a regression guard
-  // around the measured figures, not the consistent band [dof / 3, 3 dof] = [1, 9] (the
-  // per-step 95% band for 10 runs is [1.68, 4.70]) that the issue's generous check would be:
-  //   not underconfident: ANEES > dof / 3; not worse than now by far: ANEES < 1000.
+  // Measured (issue 4): with the map treated as exact the filter was overconfident by two orders
+  // of magnitude (ANEES 172.9 position, 191.3 orientation): a pose error made while the map was
+  // young was written into the map and locked in, while the pose covariance kept shrinking
+  // against it. With the map's own error modelled (VoxelMapConfig::model_map_error,
+  // lidar/map_error.h: voxel anchors + plane-fit noise held out of the update) the same run gives
+  // ANEES 17.3 position, 10.0 orientation. Still above the consistent band (per-step 95% band
+  // for 10 runs [1.68, 4.70]): the ~3 mm position error made in the first second of motion is
+  // larger than the ~1 mm the filter reports. The assertion guards the fixed figures with ~3x
+  // margin: not underconfident (ANEES > dof / 3), and ANEES < 50.
   EXPECT_GT(sp.mean, 1.0);
-  EXPECT_LT(sp.mean, 1000.0);
+  EXPECT_LT(sp.mean, 50.0);
   EXPECT_GT(sr.mean, 1.0);
-  EXPECT_LT(sr.mean, 1000.0);
+  EXPECT_LT(sr.mean, 50.0);
+}
+
+// Diagnostic (OMNILIVO_NEES_TRACE=1): error and 1-sigma per frame of one seed.
+TEST(LioConsistency, TraceOneSeed) {
+  if (std::getenv("OMNILIVO_NEES_TRACE") == nullptr) GTEST_SKIP() << "OMNILIVO_NEES_TRACE unset";
+  EstimatorConfig config;
+  config.imu_init.window_s = 0.5;
+  config.imu_init.min_samples = 50;
+  config.lidar.noise.sigma_range_m = 0.01;
+  config.lidar.noise.sigma_bearing_rad = 1e-5;
+  SyntheticLioOptions o;
+  o.duration_s = 3.5;
+  o.range_noise_m = 0.01;
+  o.gyro_noise_std = 2e-3;
+  o.accel_noise_std = 2e-2;
+  o.seed = static_cast<uint64_t>(std::atoi(std::getenv("OMNILIVO_NEES_TRACE")));
+  const SyntheticLio seq(o);
+  const StateLayout layout(static_cast<int>(seq.rig().cameras.size()));
+  const FrameCallback cb = [&](const FrameResult& f) {
+    if (!f.hasPose()) return true;
+    const Eigen::Isometry3d T_gt = seq.poseAt(f.state.t_ns);
+    const Eigen::Matrix<double, 6, 1> e = PoseError(f.state, T_gt.linear(), T_gt.translation());
+    const PoseNees n =
+        ComputePoseNees(f.state, f.covariance, layout, T_gt.linear(), T_gt.translation());
+    const auto sd = [&](const StateBlock& b, int i) {
+      return std::sqrt(f.covariance(b.offset + i, b.offset + i));
+    };
+    std::printf(
+        "f%3d rot err [%7.3f %7.3f %7.3f] sd [%6.3f %6.3f %6.3f] mrad | pos err [%6.2f %6.2f "
+        "%6.2f] sd [%5.2f %5.2f %5.2f] mm | nees %6.1f %6.1f res %d\n",
+        static_cast<int>(f.stats.frame), 1e3 * e(0), 1e3 * e(1), 1e3 * e(2),
+        1e3 * sd(layout.rot(), 0), 1e3 * sd(layout.rot(), 1), 1e3 * sd(layout.rot(), 2), 1e3 * e(3),
+        1e3 * e(4), 1e3 * e(5), 1e3 * sd(layout.pos(), 0), 1e3 * sd(layout.pos(), 1),
+        1e3 * sd(layout.pos(), 2), n.position, n.orientation, f.stats.residuals);
+    return true;
+  };
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config, cb);
 }
 
 }  // namespace

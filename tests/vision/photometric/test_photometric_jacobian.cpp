@@ -9,6 +9,7 @@
 
 #include "estimator/vision/photometric_residual.h"
 #include "estimator/vision/photometric_residual_warp.h"
+#include "estimator/vision/visual_point.h"
 #include "tests/vision/photometric/photometric_test_util.h"
 
 namespace omnilivo {
@@ -197,6 +198,48 @@ RC_GTEST_PROP(PhotometricJacobian, WarpDerivativeEqualsCentralDifferences, ()) {
     RC_ASSERT((numeric - warp.dB_dx[m]).cwiseAbs().maxCoeff() <=
               1e-5 * (1.0 + warp.dB_dx[m].cwiseAbs().maxCoeff()));
   }
+}
+
+// The reference stored as an observation's windows (visual_point.h cropPyramid, any margin)
+// gives the same rows as the whole reference frame, or kReferenceOutside exactly when a warped
+// sample's bilinear cell leaves the window.
+RC_GTEST_PROP(PhotometricJacobian, WindowedReferenceEqualsWholeFrame, ()) {
+  const JacobianCase c = *genCase();
+  const Evaluator eval(c);
+  PhotometricRows full, windowed;
+  RC_PRE(eval(c.x, &full, c.options) == ResidualStatus::kOk);
+  Eigen::Vector2d uv_i;
+  RC_ASSERT(eval.cams[c.ref_cam]->project(c.T_ci_w * c.p_w, &uv_i) == ProjectionStatus::kOk);
+  const int margin = *vision_test::genInt(0, 12);
+  ImagePyramid window;
+  std::vector<Eigen::Vector2i> origin;
+  RC_ASSERT(cropPyramid(*eval.past, uv_i, c.options.patch_size, margin, 3, &window, &origin));
+  ReferenceView ref = eval.ref();
+  ref.image = &window;
+  ref.origin = origin.data();
+  const ResidualStatus s =
+      photometricResidual(c.kind, c.p_w, c.n_w, ref, eval.cur(), c.x, c.options, &windowed);
+  const cv::Mat& level = window.levels[c.level];
+  const Eigen::Vector2d o = origin[c.level].cast<double>();
+  bool inside = true;
+  for (const Eigen::Vector2d& q : full.reference_uv) {
+    const Eigen::Vector2d w = q - o;
+    inside =
+        inside && w.x() >= 0 && w.y() >= 0 && w.x() <= level.cols - 1 && w.y() <= level.rows - 1;
+  }
+  RC_CLASSIFY(inside, "inside the window");
+  if (!inside) {
+    RC_ASSERT(s == ResidualStatus::kReferenceOutside);
+    RC_ASSERT(windowed.rows() == 0);
+    return;
+  }
+  RC_ASSERT(s == ResidualStatus::kOk);
+  RC_ASSERT(windowed.rows() == full.rows());
+  RC_ASSERT((windowed.r - full.r).cwiseAbs().maxCoeff() <=
+            1e-9 * (1.0 + full.r.cwiseAbs().maxCoeff()));
+  const double J_scale = 1.0 + full.J_rot.cwiseAbs().maxCoeff() + full.J_pos.cwiseAbs().maxCoeff();
+  RC_ASSERT((windowed.J_rot - full.J_rot).cwiseAbs().maxCoeff() <= 1e-9 * J_scale);
+  RC_ASSERT((windowed.J_pos - full.J_pos).cwiseAbs().maxCoeff() <= 1e-9 * J_scale);
 }
 
 // A Cross-View case where the warp turns a lot with the current pose (camera j rolled 25 deg

@@ -50,6 +50,9 @@ TEST(VisualPoint, ConfigValidation) {
   c = {};
   c.pyramid_levels = 0;
   EXPECT_FALSE(validate(c).ok());
+  c = {};
+  c.warp_margin_px = -1;
+  EXPECT_NE(validate(c).error().find("warp_margin_px"), std::string::npos);
 }
 
 TEST(VisualPoint, FirstObservationBecomesTheReference) {
@@ -173,7 +176,8 @@ TEST(VisualPoint, MostSimilarViewRuleDropsTheRedundantView) {
   EXPECT_EQ(viewAngle(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), onCircle(90)), 0.0);
 }
 
-// makeObservation projects the point and stores the patch pyramid of the frame (shared image).
+// makeObservation projects the point, stores the patch pyramid and its own windows of the frame's
+// levels (the warp's margin around the patch), not the frame.
 TEST(VisualPoint, MakeObservationExtractsThePatchPyramid) {
   const CameraCalib calib = photometric_test::smallCalib(CameraModelType::kPinholeRadtan, 90);
   const auto cam = makeCameraModel(calib);
@@ -186,11 +190,33 @@ TEST(VisualPoint, MakeObservationExtractsThePatchPyramid) {
   EXPECT_EQ(obs->cam_id, 2);
   EXPECT_EQ(obs->t_ns, 1234);
   EXPECT_EQ(obs->tau, 0.8);
-  EXPECT_EQ(obs->image.get(), image.get());
   ASSERT_EQ(obs->patch.numLevels(), 3);
   Eigen::Vector2d uv;
   ASSERT_EQ(cam->project(T_c_w * Eigen::Vector3d(0, 0.1, 0.05), &uv), ProjectionStatus::kOk);
   EXPECT_NEAR((obs->uv - uv).norm(), 0.0, 1e-12);
+  // The windows: their own copy, patch + 1 + 2 margin a side around floor(uv / 2^l), clipped.
+  ASSERT_NE(obs->image, nullptr);
+  EXPECT_NE(obs->image.get(), image.get());
+  ASSERT_EQ(obs->image->numLevels(), 3);
+  ASSERT_EQ(obs->image_origin.size(), 3u);
+  const int side = config.patch_size + 1 + 2 * config.warp_margin_px;
+  for (int l = 0; l < 3; ++l) {
+    const cv::Mat& w = obs->image->levels[l];
+    const cv::Mat& frame = image->levels[l];
+    const Eigen::Vector2i o = obs->image_origin[l];
+    const int u_lo = static_cast<int>(std::floor(uv.x() / (1 << l))) - 4 - config.warp_margin_px;
+    const int v_lo = static_cast<int>(std::floor(uv.y() / (1 << l))) - 4 - config.warp_margin_px;
+    EXPECT_EQ(o.x(), std::max(0, u_lo)) << l;
+    EXPECT_EQ(o.y(), std::max(0, v_lo)) << l;
+    EXPECT_EQ(w.cols, std::min(frame.cols, u_lo + side) - o.x()) << l;
+    EXPECT_EQ(w.rows, std::min(frame.rows, v_lo + side) - o.y()) << l;
+    EXPECT_NE(w.data, frame.data);
+    for (int v = 0; v < w.rows; ++v) {
+      for (int u = 0; u < w.cols; ++u) {
+        ASSERT_EQ(w.at<float>(v, u), frame.at<float>(o.y() + v, o.x() + u)) << l;
+      }
+    }
+  }
   PatchPyramid expected;
   ASSERT_TRUE(extractPatchPyramid(*image, uv, 8, 3, &expected));
   EXPECT_EQ(obs->patch.levels, expected.levels);
@@ -203,6 +229,23 @@ TEST(VisualPoint, MakeObservationExtractsThePatchPyramid) {
   config.pyramid_levels = 1;
   EXPECT_TRUE(makeObservation(near_edge, *cam, 2, 0, T_c_w, 1, image, config));
   EXPECT_FALSE(makeObservation(near_edge, *cam, 2, 0, T_c_w, 1, nullptr, config));
+  // The frame is not kept: only the caller holds it.
+  EXPECT_EQ(image.use_count(), 1);
+}
+
+TEST(VisualPoint, CropPyramidRejectsBadInput) {
+  const CameraCalib calib = photometric_test::smallCalib(CameraModelType::kPinholeRadtan, 90);
+  const auto frame = photometric_test::analyticPyramid(calib, 1.0, 0.0);
+  ImagePyramid window;
+  std::vector<Eigen::Vector2i> origin;
+  EXPECT_FALSE(cropPyramid(*frame, Eigen::Vector2d(50, 50), 8, 8, 4, &window, &origin));
+  EXPECT_FALSE(cropPyramid(*frame, Eigen::Vector2d(std::nan(""), 50), 8, 8, 3, &window, &origin));
+  EXPECT_FALSE(cropPyramid(*frame, Eigen::Vector2d(1e6, 50), 8, 8, 3, &window, &origin));
+  EXPECT_TRUE(window.levels.empty());
+  EXPECT_TRUE(origin.empty());
+  ASSERT_TRUE(cropPyramid(*frame, Eigen::Vector2d(0, 0), 8, 0, 3, &window, &origin));
+  EXPECT_EQ(window.levels[0].cols, 5);  // clipped: pixels 0..4 of 0 - 4 .. 0 + 4
+  EXPECT_EQ(origin[0], Eigen::Vector2i(0, 0));
 }
 
 }  // namespace

@@ -1,15 +1,22 @@
-// Timing of the VIO update (vio_update.h) for 1, 2, 3 and 4 cameras sharing ~150 visual points
-// per frame, 320x240 images of the analytic room, prior perturbed as after a LiDAR update
-// (~5 mm, ~0.1 deg). Prints mean and p95 per frame (thread CPU time, so other processes on
-// the machine do not count) and the ratio to 1 camera; asserts only
-// behaviour (every frame updated), never time.
+// Timing of the VIO update (vio_update.h) for 1, 2, 3 and 4 cameras sharing 150 visual points
+// per frame (150 / N per camera), 320x240 images of the analytic room, prior perturbed as after a
+// LiDAR update (~5 mm, ~0.1 deg). The camera counts are interleaved (one frame of each per round,
+// the order rotated every round) so that a change of the machine's load hits all of them alike,
+// and times are thread CPU time (other processes on the machine do not count). Prints, per camera
+// count, mean / median / p95 ms per frame and their ratio to the 1-camera figure of the same run.
+// Asserts only behaviour (every frame updated), never time.
 //   ./tests/test_vision_vio --gtest_filter=VioBench.*
+//   OMNILIVO_BENCH_ROUNDS=200 (default 40) for tighter figures.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -29,92 +36,151 @@ double threadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-struct Timing {
-  double mean = 0, p95 = 0;
-  double iterations = 0;  // ESIKF linearisations per frame, all levels
+/// One rig of n cameras looking out of the room's centre, with its points and current images.
+class BenchWorld {
+ public:
+  BenchWorld(int n_cams, int total_points) : n_(n_cams), layout_(n_cams), rng_(42 + n_cams) {
+    vio_test::Room room;
+    const Eigen::Vector3d dirs[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                     -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
+    for (int c = 0; c < n_; ++c) {
+      CameraCalib calib = vision_test::makeCalib(CameraModelType::kPinholeRadtan, 320, 0.75, 90.0,
+                                                 0.5, 0.5, 1.0, {0, 0, 0, 0});
+      calib.vignetting_beta = {0.2, 0.02, 0.0};
+      models_.push_back(makeCameraModel(calib));
+      ptrs_.push_back(models_.back().get());
+      T_b_c_.push_back(vio_test::cameraExtrinsic(dirs[c], 0.05 * dirs[c]));
+    }
+    T_true_ = pose(rotZ(0.2), Eigen::Vector3d(0.1, -0.2, 0.05));
+    const Eigen::Isometry3d T_ref = T_true_ * pose(rotZ(0.05), Eigen::Vector3d(0.1, 0.05, 0.0));
+    const int per_cam = total_points / n_;
+    for (int c = 0; c < n_; ++c) {
+      auto ref = vio_test::renderPyramid(room, *ptrs_[c], T_ref * T_b_c_[c], 1.0);
+      std::vector<VisualPoint> pts =
+          vio_test::makePoints(room, *ptrs_[c], c, T_ref * T_b_c_[c], 1.0, ref, 16);
+      const double stride = std::max(1.0, static_cast<double>(pts.size()) / per_cam);
+      for (int k = 0; k < per_cam && static_cast<size_t>(k * stride) < pts.size(); ++k) {
+        points_.push_back(std::move(pts[static_cast<size_t>(k * stride)]));
+        point_cam_.push_back(c);
+      }
+      cur_.push_back(vio_test::renderPyramid(room, *ptrs_[c], T_true_ * T_b_c_[c], 1.0));
+      cams_.push_back(VioCamera{c, ptrs_[c], cur_.back().get(), T_b_c_[c], 100.0});
+    }
+  }
+
+  int numPoints() const { return static_cast<int>(points_.size()); }
+
+  /// One frame from a fresh perturbed prior: CPU and wall ms, ESIKF iterations (all levels).
+  struct Frame {
+    double cpu_ms = 0, wall_ms = 0;
+    int iterations = 0;
+    bool updated = false;
+    int points = 0;
+  };
+  Frame run() {
+    std::normal_distribution<double> normal(0.0, 1.0);
+    NavState x;
+    x.R_w_b = T_true_.linear();
+    x.p_w = T_true_.translation();
+    x.tau.assign(static_cast<size_t>(n_), 1.0);
+    Eigen::VectorXd dx = Eigen::VectorXd::Zero(layout_.dim());
+    for (int i = 0; i < 3; ++i) {
+      layout_.rot().of(dx)(i) = 0.1 * 3.14159265358979 / 180.0 / std::sqrt(3.0) * normal(rng_);
+      layout_.pos().of(dx)(i) = 0.005 / std::sqrt(3.0) * normal(rng_);
+    }
+    x = boxplus(x, dx, layout_);
+    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(layout_.dim(), layout_.dim()) * 1e-4;
+    std::vector<VioTrack> tracks;
+    for (size_t i = 0; i < points_.size(); ++i) {
+      VioTrack t;
+      t.point = &points_[i];
+      t.cam_cur = point_cam_[i];
+      t.ref_index = 0;
+      tracks.push_back(t);
+    }
+    Frame f;
+    const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = threadCpuMs();
+    const VioUpdateResult r = vioUpdate(x, P, layout_, cams_, tracks, ptrs_, VioUpdateConfig{});
+    f.cpu_ms = threadCpuMs() - cpu0;
+    f.wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
+    f.updated = r.updated;
+    f.points = r.points;
+    for (const EsikfReport& lr : r.levels) f.iterations += lr.iterations;
+    return f;
+  }
+
+ private:
+  int n_;
+  StateLayout layout_;
+  std::mt19937_64 rng_;
+  std::vector<std::unique_ptr<CameraModel>> models_;
+  std::vector<const CameraModel*> ptrs_;
+  std::vector<Eigen::Isometry3d> T_b_c_;
+  Eigen::Isometry3d T_true_ = Eigen::Isometry3d::Identity();
+  std::vector<VisualPoint> points_;
+  std::vector<int> point_cam_;
+  std::vector<std::shared_ptr<const ImagePyramid>> cur_;
+  std::vector<VioCamera> cams_;
 };
 
-Timing measure(int n_cams, int frames, int total_points) {
-  vio_test::Room room;
-  const Eigen::Vector3d dirs[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
-                                   -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
-  std::vector<std::unique_ptr<CameraModel>> models;
-  std::vector<const CameraModel*> ptrs;
-  std::vector<Eigen::Isometry3d> T_b_c;
-  for (int c = 0; c < n_cams; ++c) {
-    CameraCalib calib = vision_test::makeCalib(CameraModelType::kPinholeRadtan, 320, 0.75, 90.0,
-                                               0.5, 0.5, 1.0, {0, 0, 0, 0});
-    calib.vignetting_beta = {0.2, 0.02, 0.0};
-    models.push_back(makeCameraModel(calib));
-    ptrs.push_back(models.back().get());
-    T_b_c.push_back(vio_test::cameraExtrinsic(dirs[c], 0.05 * dirs[c]));
+struct Summary {
+  double mean = 0, median = 0, p95 = 0, wall_mean = 0, iterations = 0;
+};
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const size_t k = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, k > 0 ? k - 1 : 0)];
+}
+
+Summary summarise(const std::vector<BenchWorld::Frame>& frames) {
+  Summary s;
+  std::vector<double> cpu;
+  for (const auto& f : frames) {
+    cpu.push_back(f.cpu_ms);
+    s.mean += f.cpu_ms / frames.size();
+    s.wall_mean += f.wall_ms / frames.size();
+    s.iterations += static_cast<double>(f.iterations) / frames.size();
   }
-  const Eigen::Isometry3d T_true = pose(rotZ(0.2), Eigen::Vector3d(0.1, -0.2, 0.05));
-  const Eigen::Isometry3d T_ref = T_true * pose(rotZ(0.05), Eigen::Vector3d(0.1, 0.05, 0.0));
-  std::vector<VisualPoint> points;
-  std::vector<int> point_cam;
-  std::vector<std::shared_ptr<const ImagePyramid>> cur;
-  std::vector<VioCamera> cams;
-  const int per_cam = total_points / n_cams;
-  for (int c = 0; c < n_cams; ++c) {
-    auto ref = vio_test::renderPyramid(room, *ptrs[c], T_ref * T_b_c[c], 1.0);
-    std::vector<VisualPoint> pts =
-        vio_test::makePoints(room, *ptrs[c], c, T_ref * T_b_c[c], 1.0, ref, 16);
-    const double stride = std::max(1.0, static_cast<double>(pts.size()) / per_cam);
-    for (int k = 0; k < per_cam && static_cast<size_t>(k * stride) < pts.size(); ++k) {
-      points.push_back(std::move(pts[static_cast<size_t>(k * stride)]));
-      point_cam.push_back(c);
-    }
-    cur.push_back(vio_test::renderPyramid(room, *ptrs[c], T_true * T_b_c[c], 1.0));
-    cams.push_back(VioCamera{c, ptrs[c], cur.back().get(), T_b_c[c], 100.0});
-  }
-  const StateLayout L(n_cams);
-  std::mt19937_64 rng(42);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<double> ms;
-  int iterations = 0;
-  for (int f = 0; f < frames; ++f) {
-    NavState x;
-    x.R_w_b = T_true.linear();
-    x.p_w = T_true.translation();
-    x.tau.assign(static_cast<size_t>(n_cams), 1.0);
-    Eigen::VectorXd dx = Eigen::VectorXd::Zero(L.dim());
-    for (int i = 0; i < 3; ++i) {
-      L.rot().of(dx)(i) = 0.1 * 3.14159265358979 / 180.0 / std::sqrt(3.0) * normal(rng);
-      L.pos().of(dx)(i) = 0.005 / std::sqrt(3.0) * normal(rng);
-    }
-    x = boxplus(x, dx, L);
-    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(L.dim(), L.dim()) * 1e-4;
-    std::vector<VioTrack> tracks;
-    for (size_t i = 0; i < points.size(); ++i)
-      tracks.push_back(VioTrack{&points[i], point_cam[i], 0});
-    const auto t0 = std::chrono::steady_clock::now();
-    const VioUpdateResult r = vioUpdate(x, P, L, cams, tracks, ptrs, VioUpdateConfig{});
-    ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    EXPECT_TRUE(r.updated);
-    EXPECT_GT(r.points, total_points * 8 / 10);
-    for (const EsikfReport& lr : r.levels) iterations += lr.iterations;
-  }
-  Timing t;
-  t.iterations = static_cast<double>(iterations) / frames;
-  for (double v : ms) t.mean += v / ms.size();
-  std::sort(ms.begin(), ms.end());
-  t.p95 = ms[std::min(ms.size() - 1, static_cast<size_t>(std::ceil(0.95 * ms.size())) - 1)];
-  return t;
+  s.median = percentile(cpu, 0.5);
+  s.p95 = percentile(cpu, 0.95);
+  return s;
 }
 
 TEST(VioBench, UpdateTimeFor1To4Cameras) {
-  const int points = 150, frames = 30;
-  measure(1, 5, points);  // warm-up (caches, allocator)
-  Timing one;
-  for (int n = 1; n <= 4; ++n) {
-    const Timing t = measure(n, frames, points);
-    if (n == 1) one = t;
+  constexpr int kPoints = 150, kCounts = 4, kWarmupRounds = 3;
+  int rounds = 40;
+  if (const char* env = std::getenv("OMNILIVO_BENCH_ROUNDS")) rounds = std::max(1, std::atoi(env));
+  std::vector<std::unique_ptr<BenchWorld>> worlds;
+  for (int n = 1; n <= kCounts; ++n) worlds.push_back(std::make_unique<BenchWorld>(n, kPoints));
+  std::vector<std::vector<BenchWorld::Frame>> frames(kCounts);
+  for (int round = 0; round < kWarmupRounds + rounds; ++round) {
+    for (int k = 0; k < kCounts; ++k) {
+      const int w = (round + k) % kCounts;  // rotated order: no count always runs first
+      const BenchWorld::Frame f = worlds[static_cast<size_t>(w)]->run();
+      EXPECT_TRUE(f.updated);
+      EXPECT_GT(f.points, worlds[static_cast<size_t>(w)]->numPoints() * 8 / 10);
+      if (round >= kWarmupRounds) frames[static_cast<size_t>(w)].push_back(f);
+    }
+  }
+  std::vector<Summary> s;
+  for (const auto& f : frames) s.push_back(summarise(f));
+  std::printf(
+      "[ vio bench ] %d rounds, interleaved; thread CPU ms per frame (wall mean for "
+      "reference)\n",
+      rounds);
+  std::printf(
+      "[ vio bench ] cams points   mean  median    p95  | ratio to 1 cam: mean median  "
+      "p95 | wall mean  iter/frame\n");
+  for (int k = 0; k < kCounts; ++k) {
     std::printf(
-        "[ vio bench ] %d camera(s), %d points: mean %.2f ms, p95 %.2f ms, "
-        "ratio to 1 camera %.2f (mean) %.2f (p95), %.1f iterations/frame\n",
-        n, points, t.mean, t.p95, t.mean / one.mean, t.p95 / one.p95, t.iterations);
+        "[ vio bench ] %4d %6d %6.2f  %6.2f %6.2f  |                 %5.2f  %5.2f %5.2f "
+        "| %9.2f  %5.1f\n",
+        k + 1, worlds[static_cast<size_t>(k)]->numPoints(), s[k].mean, s[k].median, s[k].p95,
+        s[k].mean / s[0].mean, s[k].median / s[0].median, s[k].p95 / s[0].p95, s[k].wall_mean,
+        s[k].iterations);
   }
 }
 

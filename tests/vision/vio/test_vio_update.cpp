@@ -152,7 +152,8 @@ TEST(VioUpdate, LargeResidualPatchesAreDropped) {
     VisualPoint& p = s.points[i];
     VisualPoint bad(p.position_w(), p.normal_w());
     VisualObservation o = p.observations()[0];
-    o.image = wrong;
+    o.image = wrong;  // a whole frame: no window origins
+    o.image_origin.clear();
     bad.addObservation(o, {});
     p = std::move(bad);
   }
