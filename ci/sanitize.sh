@@ -23,13 +23,16 @@ labels+='|fuzz_regressions)$'
 pipeline_quick='^(EstimatorConfigYaml|MapIo|LioPreprocess|LioMapCloud|FrameLog|ChiSquare|RunInterrupt)[.]'
 
 # --quick (what ci/test.sh runs, to stay inside the CI budget): the unit and property tests of
-# the math layers (core, filter, LiDAR map, vision); no packet-builder, I/O, pipeline or bag tests
-# (the packet builder and the parsers are covered by the clang fuzz targets, which run with
-# ASan + UBSan, and by the full run of this script). Measured on a clean 2-core machine with the
-# packet builder still in: build 569 s, tests 41 s (ci/test.sh 1672 s in all, too close to 30 min).
+# the filter, LiDAR map and vision layers (which run the core library's code too); no Lie-group
+# unit tests (tests/core: fixed-size Eigen math whose three files cost ~3 min of this build), no
+# packet-builder, I/O, pipeline or bag tests (the packet builder and the parsers are covered by
+# the clang fuzz targets, which run with ASan + UBSan, and by the full run of this script).
+# Measured on a clean 2-core machine with core and the packet builder still in: build 569 s,
+# tests 41 s (ci/test.sh 1672 s in all, too close to 30 min). -O0 instead of -O1 was tried: the
+# build was no faster and single property tests took ~1 min.
 if [ "${1:-}" = "--quick" ]; then
-  targets=(test_core test_core_filter test_lidar test_vision)
-  labels='^(core|core/filter|lidar|vision)$'
+  targets=(test_core_filter test_lidar test_vision)
+  labels='^(core/filter|lidar|vision)$'
   pipeline_quick=''
 fi
 

@@ -7,12 +7,17 @@
 
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/imu_undistort.h"
+#include "estimator/lidar/map_error.h"
 #include "estimator/lidar/point_covariance.h"
 #include "estimator/lio_preprocess.h"
 #include "estimator/lio_update.h"
 
 namespace omnilivo {
 namespace {
+
+// Σ_m may take at most this share of the LiDAR posterior's pose block before the VIO update
+// (that posterior holds Σ_m plus the positive map-relative part, so this only guards rounding).
+constexpr double kVioMapErrorMaxFraction = 0.99;
 
 using Clock = std::chrono::steady_clock;
 
@@ -261,6 +266,7 @@ bool Estimator::updateWithScan(const std::vector<ScanPoint>& scan, FrameResult& 
   const Clock::time_point t0 = Clock::now();
   const LidarUpdateResult u = lidarUpdate(x_, P_, layout_, map_, scan, T_b_l_, config_.lidar);
   stats.timings.update_ms = msSince(t0);
+  map_pose_covariance_ = u.map_pose_covariance;
   stats.residuals = u.residuals;
   stats.residual_mean_m = u.residual_mean_m;
   stats.residual_mean_sigma = u.residual_mean_sigma;
@@ -311,8 +317,17 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
 
 void Estimator::runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
                           bool update, FrameResult& frame) {
+  // The LiDAR posterior is P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T: the VIO update refines the
+  // map-relative part (P - E Σ_m E^T, positive definite by construction; clamped for rounding)
+  // and the map's error is added back (estimator_config.h VisionConfig::model_map_error).
+  Eigen::Matrix<double, 6, 6> sigma_m = Eigen::Matrix<double, 6, 6>::Zero();
+  if (update && config_.vision.model_map_error && config_.map.model_map_error) {
+    sigma_m = clampToPrior(map_pose_covariance_, P_, layout_, kVioMapErrorMaxFraction);
+    addPoseCovariance(sigma_m, -1.0, layout_, &P_);
+  }
   vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
                      frame.stats);
+  if (!sigma_m.isZero(0.0)) addPoseCovariance(sigma_m, 1.0, layout_, &P_);
 }
 
 void Estimator::skip(FrameResult& frame, FrameOutcome outcome, std::string warning) {

@@ -100,6 +100,8 @@ class Estimator {
   Eigen::MatrixXd P_;
   VoxelMap map_;
   EstimatorReport report_;
+  // This frame's LiDAR update's Σ_m (lidar/map_error.h), held out of the VIO update as well.
+  Eigen::Matrix<double, 6, 6> map_pose_covariance_ = Eigen::Matrix<double, 6, 6>::Zero();
   int64_t next_frame_ = 0;
   std::unique_ptr<VioModule> vio_;
 };

@@ -45,6 +45,10 @@ struct LidarUpdateConfig {
   static EsikfConfig DefaultLidarEsikf() {
     EsikfConfig c;
     c.max_iterations = 5;  // FAST-LIO uses 4 for LiDAR; paper Alg. 1 allows 10
+    // Looser than Alg. 1's VIO stop (0.001 deg / 0.01 mm): with the map-error model the LiDAR
+    // update took 4 iterations to reach those, for no change in ATE or NEES (Monte Carlo).
+    c.rot_threshold_deg = 0.01;
+    c.pos_threshold_mm = 0.1;
     return c;
   }
 };
@@ -88,6 +92,12 @@ struct VisionConfig {
   double occlusion_tol_abs_m = 0.3;
   double occlusion_tol_rel = 0.05;
   ColoredMapConfig colored_map;
+  // The map's own error (lidar/map_error.h) in the VIO update as in the LiDAR update: the visual
+  // points sit on the LiDAR map and their reference patches were taken at poses registered to
+  // it, so the photometric rows give the pose relative to the same map. The LiDAR update's Σ_m is
+  // held out of the prior during the VIO update and added back after it (needs
+  // map.model_map_error; off: the VIO update may shrink the pose covariance below the map's error).
+  bool model_map_error = true;
 };
 
 struct EstimatorConfig {

@@ -373,10 +373,12 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   }
 
   // New points: scan points on map planes, best Shi-Tomasi score per free cell.
+  // The scan is in L: W <- L at the posterior is T_w_b_post * T_b_l (not T_w_b_post alone).
+  const Eigen::Isometry3d T_w_l_post = T_w_b_post * T_b_l;
   std::vector<PlanePointCandidate> plane_points;
-  plane_points.reserve(scan_w.size());
-  for (const Eigen::Vector3d& p : scan_w)
-    plane_points.push_back({T_w_b_post * (T_w_l.inverse() * p), Eigen::Vector3d::Zero()});
+  plane_points.reserve(scan.size());
+  for (const ScanPoint& s : scan)
+    plane_points.push_back({T_w_l_post * s.p_l, Eigen::Vector3d::Zero()});
   const Eigen::Matrix3d R_w_l = T_w_b_post.linear() * T_b_l.linear();
   std::vector<char> used_candidate(plane_points.size(), 0);
   for (size_t k = 0; k < cams.size() && !points_.full(); ++k) {

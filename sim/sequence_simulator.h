@@ -28,6 +28,7 @@
 #include <Eigen/Geometry>
 
 #include "estimator/core/status.h"
+#include "estimator/estimator_runner.h"  // SensorMeasurement, MeasurementSource
 #include "estimator/measurement.h"
 #include "estimator/rig.h"
 #include "sim/camera_rig_sim.h"
@@ -41,11 +42,6 @@
 #include "sim/trajectory.h"
 
 namespace omnilivo {
-
-// The same aliases as estimator/estimator_runner.h (a redeclaration of the same type), so that
-// the simulator does not depend on the estimator's pipeline headers.
-using SensorMeasurement = std::variant<ImuSample, LidarScan, CameraFrame>;
-using MeasurementSource = std::function<bool(SensorMeasurement& m)>;
 
 /// One emitted measurement with its truth (imu for an ImuSample, camera for a CameraFrame).
 struct SimStep {

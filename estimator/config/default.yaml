@@ -33,6 +33,8 @@ lidar:
   sigma_range_m: 0.02
   sigma_bearing_deg: 0.1
   max_iterations: 5
+  rot_threshold_deg: 0.01         # ESIKF stop: |d theta| < 0.01 deg and |d p| < 0.1 mm
+  pos_threshold_mm: 0.1           # (10x the VIO's; 2 iterations instead of 4, same ATE)
   gate_with_pose_covariance: true
   min_residuals: 20
 
@@ -67,6 +69,9 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h); li
   rot_threshold_deg: 0.001      # Alg. 1 stop: |d theta| < 0.001 deg ...
   pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
   outlier_mean_sq: 1000         # gain-compensated patch mean squared error above: dropped
+  model_map_error: true         # the LiDAR update's map error is kept through this update
+  patch_shift_sigma_px: 0.0     # > 0: each patch's rows share a shift error of this std
+                                # (R = sigma I + s^2 G G^T; more consistent, higher ATE)
   estimate_exposure: true       # tau_c in the state (the first camera in use fixes the gauge)
   adaptive_covariance: true     # Eq. (19-20); false: fixed_sigma
   sigma_min: 100

@@ -32,6 +32,8 @@ lidar:
   sigma_range_m: 0.02           # MID360: 2 cm (1 sigma) at 10 m
   sigma_bearing_deg: 0.15
   max_iterations: 5
+  rot_threshold_deg: 0.01         # ESIKF stop: |d theta| < 0.01 deg and |d p| < 0.1 mm
+  pos_threshold_mm: 0.1           # (10x the VIO's; 2 iterations instead of 4, same ATE)
   gate_with_pose_covariance: true
   min_residuals: 30
 

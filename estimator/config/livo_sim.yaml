@@ -34,6 +34,8 @@ lidar:
   sigma_range_m: 0.02
   sigma_bearing_deg: 0.1
   max_iterations: 5
+  rot_threshold_deg: 0.01         # ESIKF stop: |d theta| < 0.01 deg and |d p| < 0.1 mm
+  pos_threshold_mm: 0.1           # (10x the VIO's; 2 iterations instead of 4, same ATE)
   gate_with_pose_covariance: true
   min_residuals: 20
 
@@ -68,6 +70,9 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h)
   rot_threshold_deg: 0.001      # Alg. 1 stop: |d theta| < 0.001 deg ...
   pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
   outlier_mean_sq: 1000         # gain-compensated patch mean squared error above: dropped
+  model_map_error: true         # the LiDAR update's map error is kept through this update
+  patch_shift_sigma_px: 0.0     # > 0: each patch's rows share a shift error of this std
+                                # (R = sigma I + s^2 G G^T; more consistent, higher ATE)
   estimate_exposure: true       # tau_c in the state (the first camera in use fixes the gauge)
   # The paper-letter exposure model (vio_update.h, exposure_scale.h) is opt-in: on `illumination`
   # it cuts camera 1's tau ratio error from 28% to 9% (camera 2: 18% to 17%) but raises the ATE

@@ -294,6 +294,7 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Double("rot_threshold_deg", &c->update.esikf.rot_threshold_deg, kPositive);
   s.Double("pos_threshold_mm", &c->update.esikf.pos_threshold_mm, kPositive);
   s.Double("outlier_mean_sq", &c->update.outlier_mean_sq, kPositive);
+  s.Double("patch_shift_sigma_px", &c->update.patch_shift_sigma_px, kNonNegative);
   s.Bool("estimate_exposure", &c->update.estimate_tau);
   s.Enum<VioUpdateConfig::IntraReferenceTau>(
       "intra_reference_tau", &c->update.intra_reference_tau,
@@ -318,9 +319,11 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Double("lambda", &c->covariance.lambda, Range{0.0, 1.0, true, false});
   s.Bool("cross_view", &c->migration.enabled);
   s.Int("migration_max_frame_gap", &c->migration.max_frame_gap, Range{1, 1000});
+  s.Double("cross_view_max_angle_deg", &c->migration.max_view_angle_deg, Range{0.0, 180.0});
   s.Int("depth_cell_px", &c->depth_cell_px, Range{1, 1000});
   s.Double("occlusion_tol_abs_m", &c->occlusion_tol_abs_m, kNonNegative);
   s.Double("occlusion_tol_rel", &c->occlusion_tol_rel, kNonNegative);
+  s.Bool("model_map_error", &c->model_map_error);
   if (!errors->failed() && c->covariance.sigma_max < c->covariance.sigma_min) {
     s.Fail(s.has("sigma_max") ? "sigma_max" : "sigma_min", "sigma_max must be >= sigma_min");
   }

@@ -29,14 +29,15 @@
 //               patch_size, pyramid_levels, max_observations, min_observation_translation_m,
 //               min_observation_rotation_deg, min_observation_view_angle_deg, grid_cell_px,
 //               min_shi_tomasi, max_visual_points, max_iterations, rot_threshold_deg,
-//               pos_threshold_mm, outlier_mean_sq, estimate_exposure,
+//               pos_threshold_mm, outlier_mean_sq, patch_shift_sigma_px, estimate_exposure,
 //               intra_reference_tau (stored | state), cross_reference_tau (stored | state),
 //               exposure_gauge (fixed_camera | first_frame), exposure_scale (bool),
 //               exposure_scale_prior_log_std, exposure_scale_gain_log_std,
 //               max_patch_intensity, adaptive_covariance
 //               (false: fixed_sigma), fixed_sigma, sigma_min, sigma_max, e_max, lambda,
 //               cross_view (false: intra-camera references only), migration_max_frame_gap,
-//               depth_cell_px, occlusion_tol_abs_m, occlusion_tol_rel,
+//               cross_view_max_angle_deg,
+//               depth_cell_px, occlusion_tol_abs_m, occlusion_tol_rel, model_map_error,
 //               colored_map: {enabled, voxel_m, max_points}
 // Booleans are true / false.
 

@@ -32,6 +32,9 @@ struct MigrationConfig {
   bool enabled = true;     // false: M is always 0 (the paper's "w/o Cross-View" ablation)
   int max_frame_gap = 1;   // condition 5: frames since the point was last tracked, >= 1
   double border_px = 0.0;  // Omega_c: the image inset by this many pixels (visibleCameras' border)
+  // Not in the paper (track_selection.h): a Cross-View reference whose viewing ray from the
+  // point differs from the current camera's by more than this is not used (180: no limit).
+  double max_view_angle_deg = 180.0;
 };
 
 /// Where the point was tracked before this frame (VisualPoint::lastCamera/lastFrame).

@@ -80,6 +80,7 @@ void resizeRows(int n, int tau_cols, PhotometricRows* rows) {
   rows->J_rot.resize(n, 3);
   rows->J_pos.resize(n, 3);
   rows->J_tau.setZero(n, tau_cols);
+  rows->J_shift.resize(n, 2);
   rows->current.resize(n);
   rows->reference.resize(n);
   rows->current_uv.resize(static_cast<size_t>(n));
@@ -206,6 +207,7 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
       if (with_ref_jacobian) J.noalias() += (g_ref * M_u) * o_u + (g_ref * M_v) * o_v;
       rows->J_rot.row(k) = J.leftCols<3>();
       rows->J_pos.row(k) = J.rightCols<3>();
+      rows->J_shift.row(k) = (a_cur * scale) * g_cur;
       rows->J_tau(k, 0) = s_cur * I_cur;
       if (ref_col >= 0) rows->J_tau(k, ref_col) += s_ref * I_ref;
     }

@@ -116,6 +116,7 @@ struct PhotometricRows {
   using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPatchRows, 1>;
   using Columns3 = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxPatchRows, 3>;
   using TauColumns = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPatchRows, 2>;
+  using Columns2 = Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxPatchRows, 2>;
 
   ResidualKind kind = ResidualKind::kIntraCamera;
   int cam_cur = -1, cam_ref = -1;
@@ -125,6 +126,10 @@ struct PhotometricRows {
   Columns3 J_pos;             // d r / d dp_w
   std::vector<int> tau_cams;  // camera of each J_tau column (at most 2)
   TauColumns J_tau;           // n x tau_cams.size()
+  // d r / d s: the rows' derivative w.r.t. a shift s of the whole current patch by s level-0
+  // pixels (a_cur 2^-L g_cur per sample): the direction of a patch-wide misalignment error
+  // (vio_update.h, VioUpdateConfig::patch_shift_sigma_px).
+  Columns2 J_shift;
   // Diagnostics: the samples (without tau) and where they were taken (level-L pixels).
   Column current, reference;  // I'_cur(c_k) and W_k
   std::vector<Eigen::Vector2d> current_uv, reference_uv;

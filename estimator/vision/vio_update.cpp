@@ -25,6 +25,9 @@ Status validate(const VioUpdateConfig& c) {
   if (c.esikf.max_iterations < 1) return bad("max_iterations", c.esikf.max_iterations);
   if (!(c.outlier_mean_sq > 0.0)) return bad("outlier_mean_sq", c.outlier_mean_sq);
   if (!(c.border_px >= 0.0)) return bad("border_px", c.border_px);
+  if (!(c.patch_shift_sigma_px >= 0.0) || !std::isfinite(c.patch_shift_sigma_px)) {
+    return bad("patch_shift_sigma_px", c.patch_shift_sigma_px);
+  }
   if (c.gauge_camera < -1) return bad("gauge_camera", c.gauge_camera);
   if (!(c.max_intensity > 0.0)) return bad("max_intensity", c.max_intensity);
   return validate(c.exposure_scale);
@@ -130,11 +133,17 @@ class Linearizer {
       const int j = c >= 0 && c < layout_.numCameras() ? tau_col_[static_cast<size_t>(c)] : -1;
       if (j >= 0) H_.col(j) += rows.J_tau.col(static_cast<int>(col));
     }
-    if (!H_.allFinite() || !rows.r.allFinite() || !(w > 0.0) || !std::isfinite(w)) return;
-    m->HtWH.noalias() += w * (H_.transpose() * H_);
-    m->HtWr.noalias() += w * (H_.transpose() * rows.r);
+    if (!(w > 0.0) || !std::isfinite(w)) return;
+    // R = sigma I + G Σ_s G^T per patch (patch_noise.h); sigma_s = 0: R = sigma I.
+    double chi2 = 0.0;
+    if (!patchNormalEquations(H_, rows.r, rows.J_shift, 1.0 / w, config_.patch_shift_sigma_px,
+                              &HtWH_, &HtWr_, &chi2)) {
+      return;
+    }
+    m->HtWH += HtWH_;
+    m->HtWr += HtWr_;
     const double sq = rows.r.squaredNorm();
-    m->chi2 += w * sq;
+    m->chi2 += chi2;
     m->sum_sq += sq;
     m->rows += n;
   }
@@ -148,6 +157,8 @@ class Linearizer {
   std::vector<int> tau_col_;                 // column of tau(c) in H, -1: not estimated
   std::vector<const VioCamera*> camera_of_;  // by cam_id
   mutable Eigen::MatrixXd H_;                // scratch: one point's Jacobian rows
+  mutable Eigen::MatrixXd HtWH_;             // scratch: one point's normal equations
+  mutable Eigen::VectorXd HtWr_;
 };
 
 double meanSq(const PhotometricRows& rows) {

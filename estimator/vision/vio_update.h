@@ -27,6 +27,7 @@
 #include "estimator/core/status.h"
 #include "estimator/vision/camera_model.h"
 #include "estimator/vision/exposure_scale.h"
+#include "estimator/vision/patch_noise.h"
 #include "estimator/vision/photometric_residual.h"
 #include "estimator/vision/reference_patch.h"
 #include "estimator/vision/visual_point.h"
@@ -67,6 +68,9 @@ struct VioUpdateConfig {
   ExposureScaleConfig exposure_scale;
   double outlier_mean_sq = 1000.0;  // gain-compensated mean r^2 (intensity^2) above: dropped
   double border_px = 1.0;           // level-L pixels the current patch keeps from the edge
+  // The patch-wide shift error (patch_noise.h), level-0 pixels: each patch's rows get
+  // R = sigma I + sigma_s^2 G G^T instead of sigma I (0: independent rows, the paper's R).
+  double patch_shift_sigma_px = 0.0;
   // A patch with a current or reference sample I' at or above this gives no rows: a clipped
   // sample breaks Eq. (9-10)'s linear exposure model (tau I' = radiance) and biases tau.
   // I' = V I with V <= 1 off-centre, so a clipped 8-bit 255 is I' >= 255 V_min. Default: off.

@@ -190,10 +190,7 @@ RC_GTEST_PROP(CameraModel, JacobianMatchesCentralDifferences, ()) {
 
 // Jacobian right at (and within 1e-9 of) the optical axis, where the fisheye's theta_d / r is 0/0.
 TEST(CameraModel, JacobianOnOpticalAxis) {
-  for (CameraModelType type :
-       {CameraModelType::kPinholeRadtan, CameraModelType::kPinholeEquidistant}) {
-    const CameraCalib calib =
-        vision_test::makeCalib(type, 640, 0.75, 90, 0.5, 0.5, 1.0, {0.02, -0.01, 1e-3, -1e-3});
+  for (const CameraCalib& calib : vision_test::opticalAxisCalibs()) {
     const auto cam = makeCameraModel(calib);
     ASSERT_NE(cam, nullptr);
     for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(1e-9, -2e-9, 2),

@@ -69,10 +69,7 @@ RC_GTEST_PROP(CameraModelHessian, EqualsCentralDifferencesOfTheJacobian, ()) {
 
 // On the optical axis and close to it (the fisheye's 0/0 and its small-r series), both models.
 TEST(CameraModelHessian, OnAndNearTheOpticalAxis) {
-  for (CameraModelType type :
-       {CameraModelType::kPinholeRadtan, CameraModelType::kPinholeEquidistant}) {
-    const CameraCalib calib =
-        vision_test::makeCalib(type, 640, 0.75, 90, 0.5, 0.5, 1.0, {0.02, -0.01, 1e-3, -1e-3});
+  for (const CameraCalib& calib : vision_test::opticalAxisCalibs()) {
     const auto cam = makeCameraModel(calib);
     ASSERT_NE(cam, nullptr);
     for (const Eigen::Vector3d& p :
@@ -84,7 +81,8 @@ TEST(CameraModelHessian, OnAndNearTheOpticalAxis) {
       ASSERT_TRUE(numericHessian(*cam, p, &numeric));
       double scale;
       const double diff = maxDifference(analytic, numeric, &scale);
-      EXPECT_LE(diff, 1e-6 * scale + 1e-7) << static_cast<int>(type) << " p " << p.transpose();
+      EXPECT_LE(diff, 1e-6 * scale + 1e-7)
+          << static_cast<int>(calib.model) << " p " << p.transpose();
     }
   }
 }

@@ -1,7 +1,7 @@
 #pragma once
 // RapidCheck generators for the vision tests: realistic 80-120 deg cameras (radtan |k1| < 0.3,
-// small fisheye k's), cameras whose radtan model folds inside the image, rigid poses and
-// numeric helpers.
+// small fisheye k's), cameras whose radtan model folds inside the image, fixed cameras for the
+// tests on the optical axis, rigid poses and numeric helpers.
 
 #include <rapidcheck.h>
 
@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "estimator/rig.h"
 #include "estimator/vision/camera_model.h"
@@ -116,6 +117,17 @@ inline rc::Gen<CameraCalib> genFoldingRadtanCalib() {
     return makeCalib(CameraModelType::kPinholeRadtan, *genInt(200, 800), *genUniform(0.6, 1.0),
                      *genUniform(70, 85), 0.5, 0.5, 1.0, dist);
   });
+}
+
+/// One camera of each model (radtan, then equidistant): 640x480, HFoV 90 deg, mild distortion
+/// (0.02, -0.01, 1e-3, -1e-3), for the checks on and near the optical axis.
+inline std::vector<CameraCalib> opticalAxisCalibs() {
+  std::vector<CameraCalib> calibs;
+  for (CameraModelType type :
+       {CameraModelType::kPinholeRadtan, CameraModelType::kPinholeEquidistant}) {
+    calibs.push_back(makeCalib(type, 640, 0.75, 90, 0.5, 0.5, 1.0, {0.02, -0.01, 1e-3, -1e-3}));
+  }
+  return calibs;
 }
 
 inline std::unique_ptr<CameraModel> makeModelOrFail(const CameraCalib& c) {

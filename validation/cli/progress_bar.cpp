@@ -51,9 +51,17 @@ std::string ProgressBar::Format(const std::string& label, double done, double to
 void ProgressBar::Draw(double done, double total, bool final_line) {
   const auto now = std::chrono::steady_clock::now();
   const double wall = std::chrono::duration<double>(now - start_).count();
-  const std::string line = Format(label_, done, total, wall);
+  std::string line = Format(label_, done, total, wall);
+  if (!count_unit_.empty()) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "  %s %lld  %.1f/s", count_unit_.c_str(),
+                  static_cast<long long>(count_),
+                  wall > 0 ? static_cast<double>(count_) / wall : 0.0);
+    line += buf;
+  }
   if (tty_) {
     std::fprintf(out_, "\r%s   %s", line.c_str(), final_line ? "\n" : "");
+    line_open_ = !final_line;
   } else {
     std::fprintf(out_, "%s\n", line.c_str());
   }
@@ -62,10 +70,13 @@ void ProgressBar::Draw(double done, double total, bool final_line) {
   drawn_ = true;
 }
 
-void ProgressBar::Update(double done, double total) {
+void ProgressBar::ShowCount(std::string unit) { count_unit_ = std::move(unit); }
+
+void ProgressBar::Update(double done, double total, int64_t count) {
   if (!enabled_ || finished_ || !(total > 0)) return;
   done_ = done;
   total_ = total;
+  count_ = count;
   if (tty_) {
     const auto now = std::chrono::steady_clock::now();
     if (drawn_ && now - last_draw_ < std::chrono::milliseconds(200)) return;
@@ -76,6 +87,13 @@ void ProgressBar::Update(double done, double total) {
   if (decile <= last_decile_ || decile >= 10) return;  // 100 % is Finish()'s line
   last_decile_ = decile;
   Draw(done, total, false);
+}
+
+void ProgressBar::Break() {
+  if (!line_open_) return;
+  std::fprintf(out_, "\n");
+  std::fflush(out_);
+  line_open_ = false;
 }
 
 void ProgressBar::Finish() {

@@ -3,9 +3,11 @@
 // (simulated seconds, frames...), the rate against wall time ("1.25x real time" when the unit is
 // seconds of data) and the ETA. On a terminal it redraws one line with '\r' at most every
 // 200 ms; otherwise (a log file, a pipe) it prints a line at every further 10 % of the total,
-// so logs stay short. Finish() ends the line (and prints the 100 % line if none was).
+// so logs stay short. Finish() ends the line (and prints the 100 % line if none was). With
+// ShowCount the line also shows a count (frames...) and its rate against wall time.
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -17,8 +19,13 @@ class ProgressBar {
   explicit ProgressBar(std::string label, bool enabled = true, std::FILE* out = stderr,
                        int tty = -1);
 
-  /// `done` of `total` (same unit; total > 0). Cheap when nothing is drawn.
-  void Update(double done, double total);
+  /// Appends "  <unit> <count>  <count per wall second>/s" to every line (count: Update's).
+  void ShowCount(std::string unit);
+  /// `done` of `total` (same unit; total > 0); `count` for ShowCount. Cheap when nothing is drawn.
+  void Update(double done, double total, int64_t count = 0);
+  /// Ends the terminal line now (before other output on the same stream); the next Update draws
+  /// on a new line. Nothing to do in a log.
+  void Break();
   /// Draws the final state and ends the line.
   void Finish();
 
@@ -35,8 +42,10 @@ class ProgressBar {
   bool tty_;
   std::chrono::steady_clock::time_point start_, last_draw_;
   int last_decile_ = -1;
-  bool drawn_ = false, finished_ = false;
+  bool drawn_ = false, finished_ = false, line_open_ = false;
   double done_ = 0.0, total_ = 0.0;
+  std::string count_unit_;  // empty: no count shown
+  int64_t count_ = 0;
 };
 
 }  // namespace omnilivo::cli

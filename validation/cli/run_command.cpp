@@ -9,6 +9,7 @@
 // the skip counts and the per-frame times. SIGINT/SIGTERM stop the run cleanly: the outputs hold
 // what was processed (map included) and the exit status is 128 + signal (interrupt.h).
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +31,7 @@
 #include "estimator/io/tum.h"
 #include "validation/cli/command.h"
 #include "validation/cli/interrupt.h"
+#include "validation/cli/progress_bar.h"
 
 namespace omnilivo::cli {
 namespace {
@@ -56,44 +58,6 @@ CsvCell ToCell(const FrameLogValue& v) {
   if (const auto* d = std::get_if<double>(&v)) return CsvCell(*d);
   return CsvCell(std::get<std::string>(v));
 }
-
-/// "\r frames 120  t 12.0/60.0 s  20.1 fps  ETA 48 s" on stderr, at most a few times a second.
-class Progress {
- public:
-  Progress(int64_t begin_ns, int64_t end_ns, bool enabled)
-      : begin_ns_(begin_ns), end_ns_(end_ns), enabled_(enabled), start_(Clock::now()) {}
-
-  void update(int64_t frames, int64_t t_ns, bool force = false) {
-    if (!enabled_) return;
-    const Clock::time_point now = Clock::now();
-    if (!force && now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    const double wall = std::chrono::duration<double>(now - start_).count();
-    const double done_s = std::max(0.0, static_cast<double>(t_ns - begin_ns_) * 1e-9);
-    const double total_s = std::max(0.0, static_cast<double>(end_ns_ - begin_ns_) * 1e-9);
-    const double rate = wall > 0.0 ? static_cast<double>(frames) / wall : 0.0;
-    char eta[32] = "?";
-    if (done_s > 0.0 && wall > 0.0) {
-      std::snprintf(eta, sizeof(eta), "%.0f s", (total_s - done_s) / done_s * wall);
-    }
-    std::fprintf(stderr, "\r  frames %lld  t %.1f/%.1f s  %.1f fps  ETA %s   ",
-                 static_cast<long long>(frames), done_s, total_s, rate, eta);
-    std::fflush(stderr);
-    shown_ = true;
-  }
-  void finish() {
-    if (enabled_ && shown_) std::fprintf(stderr, "\n");
-    shown_ = false;
-  }
-  /// Ends the progress line before other output.
-  void interrupt() { finish(); }
-
- private:
-  int64_t begin_ns_, end_ns_;
-  bool enabled_;
-  Clock::time_point start_, last_;
-  bool shown_ = false;
-};
 
 void PrintPacketReport(const PacketReport& r) {
   auto line = [](const char* label, int64_t v) {
@@ -177,7 +141,14 @@ int RunRun(const RunArgs& args) {
       config.vision.enabled ? "LiDAR-inertial-visual (vision on)" : "LiDAR-inertial (vision off)");
   std::fflush(stdout);
 
-  Progress progress(reader->begin_ns(), reader->end_ns(), !args.quiet);
+  // Seconds of the bag done (the last frame's stamp) and frames per wall second, on stderr.
+  ProgressBar progress("  running", !args.quiet);
+  progress.ShowCount("frames");
+  const double total_s =
+      std::max(0.0, static_cast<double>(reader->end_ns() - reader->begin_ns()) * 1e-9);
+  const auto bag_seconds = [&](int64_t t_ns) {
+    return std::max(0.0, static_cast<double>(t_ns - reader->begin_ns()) * 1e-9);
+  };
   const StateLayout layout(static_cast<int>(rig->cameras.size()));
   std::map<FrameOutcome, int64_t> warned;
   std::string write_error;
@@ -196,7 +167,7 @@ int RunRun(const RunArgs& args) {
     ++frames;
     if (frame.colored_map) colored = frame.colored_map;
     if (!frame.warning.empty() && warned[frame.stats.outcome]++ < args.max_warnings) {
-      progress.interrupt();
+      progress.Break();
       std::fprintf(stderr, "  warning: frame %lld skipped (%s): %s\n",
                    static_cast<long long>(frame.stats.frame), toString(frame.stats.outcome),
                    frame.warning.c_str());
@@ -220,7 +191,7 @@ int RunRun(const RunArgs& args) {
       write_error = s.error();
       return false;
     }
-    progress.update(frames, frame.stats.t_ns);
+    progress.Update(bag_seconds(frame.stats.t_ns), total_s, frames);
     return true;
   };
 
@@ -229,8 +200,8 @@ int RunRun(const RunArgs& args) {
   const Clock::time_point t_start = Clock::now();
   const RunSummary summary = runEstimator(source, *rig, config, on_frame, run_options);
   const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
-  progress.update(frames, reader->end_ns(), /*force=*/true);
-  progress.finish();
+  progress.Update(total_s, total_s, frames);
+  progress.Finish();
   if (!summary.config_warning.empty()) {
     std::fprintf(stderr, "  warning: %s\n", summary.config_warning.c_str());
   }

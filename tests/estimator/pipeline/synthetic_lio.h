@@ -3,8 +3,9 @@
 // simulator): a box room with two boxes inside, a smooth trajectory that stands still for
 // `static_s` and then translates and rotates (all derivatives in closed form), an IMU sampled
 // from it (gyro = omega_b, accel = R_w_b^T (a_w - g_w), optional seeded white noise), and a
-// MID360-like LiDAR whose every point is the intersection of a ray cast from the pose at the
-// point's own time with the scene.
+// LiDAR in a non-repetitive pattern over elevations -50..60 deg whose every point is the
+// intersection of a ray cast from the pose at the point's own time with the scene (the stream of
+// synthetic_stream.h).
 
 #include <cstdint>
 #include <vector>
@@ -14,20 +15,12 @@
 #include "estimator/estimator_runner.h"
 #include "estimator/rig.h"
 #include "estimator/trajectory.h"
+#include "synthetic_stream.h"
 
 namespace omnilivo::testing_lio {
 
-struct SyntheticLioOptions {
-  double static_s = 1.0;    // the rig stands still first (IMU initialisation)
-  double duration_s = 6.0;  // total
-  double imu_rate_hz = 200.0;
-  double lidar_rate_hz = 10.0;
-  int points_per_scan = 4000;
-  double range_noise_m = 0.0;
-  double gyro_noise_std = 0.0;   // per sample, rad/s
-  double accel_noise_std = 0.0;  // per sample, m/s^2
-  uint64_t seed = 7;
-  int64_t t0_ns = 1'700'000'000'000'000'000;  // stamps look like a real recording's
+struct SyntheticLioOptions : SyntheticStreamOptions {
+  double static_s = 1.0;  // the rig stands still first (IMU initialisation)
 };
 
 /// The analytic motion: T_w_b(t) with its body rate and world acceleration.

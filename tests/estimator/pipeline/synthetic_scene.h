@@ -3,12 +3,13 @@
 // benchmark tests: a scene of axis-aligned boxes (rooms/corridors seen from inside, solids seen
 // from outside), any smooth body motion given as a pose function (velocity, acceleration and
 // body rate by central differences, h = 0.1 ms), an IMU sampled from it with optional white
-// noise, and a MID360-like LiDAR whose every point is cast from the pose at its own time. The
-// scene can be displaced at one instant (`shift_at_s`): from then on the LiDAR sees the same
-// scene moved by `shift_w` while the IMU motion stays smooth, i.e. the estimator meets
-// surfaces that are not in its map (a "jump into unmapped space"); with a blank LiDAR interval
-// just before the jump, no packet straddles it (packets take the points nearest their trigger,
-// Eq. 2, so a packet would otherwise hold old surfaces too).
+// noise, and a MID360-like LiDAR (elevation -7..52 deg) whose every point is cast from the pose
+// at its own time (the stream of synthetic_stream.h). The scene can be displaced at one instant
+// (`shift_at_s`): from then on the LiDAR sees the same scene moved by `shift_w` while the IMU
+// motion stays smooth, i.e. the estimator meets surfaces that are not in its map (a "jump into
+// unmapped space"); with a blank LiDAR interval just before the jump, no packet straddles it
+// (packets take the points nearest their trigger, Eq. 2, so a packet would otherwise hold old
+// surfaces too).
 // The motion must start level with yaw 0 and stand still for the IMU initialisation; the
 // estimator's world is then the scene's world translated to the start position.
 
@@ -21,32 +22,19 @@
 #include "estimator/estimator_runner.h"
 #include "estimator/rig.h"
 #include "estimator/trajectory.h"
+#include "synthetic_stream.h"
 
 namespace omnilivo::testing_lio {
-
-struct SceneBox {
-  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
-  bool inside = false;  // true: the rays start inside (walls of a room), false: a solid
-};
 
 /// T_w_b at scenario time t (seconds from the start of the sequence).
 using PoseFunction = std::function<Eigen::Isometry3d(double t_s)>;
 
-struct SyntheticSceneOptions {
-  double duration_s = 6.0;
-  double imu_rate_hz = 200.0;
-  double lidar_rate_hz = 10.0;
-  int points_per_scan = 4000;
+struct SyntheticSceneOptions : SyntheticStreamOptions {
   double max_range_m = 60.0;  // rays with a longer hit give no point
-  double range_noise_m = 0.0;
-  double gyro_noise_std = 0.0;   // per sample, rad/s
-  double accel_noise_std = 0.0;  // per sample, m/s^2
-  double shift_at_s = -1.0;      // < 0: the scene never moves
+  double shift_at_s = -1.0;   // < 0: the scene never moves
   Eigen::Vector3d shift_w = Eigen::Vector3d::Zero();
   // Rays at times in [blank_from_s, blank_to_s) give no point (a blinded or covered sensor).
   double blank_from_s = -1.0, blank_to_s = -1.0;
-  uint64_t seed = 7;
-  int64_t t0_ns = 1'700'000'000'000'000'000;
 };
 
 class SyntheticScene {
@@ -83,8 +71,5 @@ double smoothstepIntegral(double tau, double T);
 /// motion along the corridor is observable).
 std::vector<SceneBox> corridorScene(double length_m, double width_m = 4.0, double height_m = 3.0,
                                     double pillar_spacing_m = 3.0);
-
-/// The box room of synthetic_lio.h: 10 x 8 x 3 m with two boxes.
-std::vector<SceneBox> boxRoomScene();
 
 }  // namespace omnilivo::testing_lio

@@ -107,6 +107,49 @@ TEST(VioPipeline, VisionOnIsNotWorseThanLioOnly) {
   EXPECT_EQ(totals.tau[0], 1.0);  // the gauge camera
 }
 
+/// Mean over the frames with a pose of sqrt(trace) of the position covariance.
+struct PositionStd {
+  double sum = 0.0;
+  int frames = 0;
+  double mean() const { return frames > 0 ? sum / frames : 0.0; }
+  FrameCallback callback(const StateLayout& layout) {
+    return [this, layout](const FrameResult& f) {
+      if (!f.hasPose() || f.covariance.rows() != layout.dim()) return true;
+      const StateBlock pos = layout.pos();
+      sum += std::sqrt(f.covariance.block(pos.offset, pos.offset, 3, 3).trace());
+      ++frames;
+      return true;
+    };
+  }
+};
+
+// VisionConfig::model_map_error: the VIO update refines the pose relative to the map and keeps
+// the LiDAR update's map error Σ_m, so with it the pose covariance stays near the LiDAR one;
+// without it the photometric rows shrink the whole of it.
+TEST(VioPipeline, MapErrorIsKeptThroughTheVisionUpdate) {
+  const SyntheticLivo seq(ShortSequence(2));
+  const StateLayout layout(2);
+  PositionStd lio_std, on_std, off_std;
+  const RunSummary lio = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(false),
+                                      lio_std.callback(layout));
+  EstimatorConfig on = Config(true), off = Config(true);
+  off.vision.model_map_error = false;
+  const RunSummary vis_on =
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), on, on_std.callback(layout));
+  const RunSummary vis_off =
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), off, off_std.callback(layout));
+  std::printf(
+      "[ vio map error ] mean position std: LIO %.3f mm, vision with map error %.3f mm, "
+      "without %.3f mm; ATE %.4f / %.4f / %.4f m\n",
+      1e3 * lio_std.mean(), 1e3 * on_std.mean(), 1e3 * off_std.mean(), Ate(seq, lio),
+      Ate(seq, vis_on), Ate(seq, vis_off));
+  ASSERT_GT(on_std.frames, 20);
+  ASSERT_EQ(on_std.frames, off_std.frames);
+  EXPECT_LE(on_std.mean(), 1.05 * lio_std.mean());  // the vision update never adds uncertainty
+  EXPECT_LT(off_std.mean(), 0.9 * on_std.mean());   // and without Σ_m it shrinks below the map's
+  EXPECT_LE(Ate(seq, vis_on), Ate(seq, lio) * 1.05 + 0.002);
+}
+
 TEST(VioPipeline, ExposureRatioAndAblations) {
   SyntheticLivoOptions o = ShortSequence(2);
   o.exposure = {1.0, 0.5};
@@ -151,7 +194,8 @@ TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
       "vision:\n  enabled: true\n  cameras: [0, cam_left]\n  patch_size: 6\n"
       "  pyramid_levels: 2\n  grid_cell_px: 24\n  adaptive_covariance: false\n"
       "  fixed_sigma: 300\n  cross_view: false\n  outlier_mean_sq: 500\n"
-      "  colored_map: {voxel_m: 0.05}\n",
+      "  colored_map: {voxel_m: 0.05}\n  model_map_error: false\n"
+      "  patch_shift_sigma_px: 0.5\n",
       "v.yaml");
   ASSERT_TRUE(c.ok()) << c.error();
   EXPECT_TRUE(c->vision.enabled);
@@ -165,9 +209,12 @@ TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
   EXPECT_FALSE(c->vision.migration.enabled);
   EXPECT_DOUBLE_EQ(c->vision.update.outlier_mean_sq, 500.0);
   EXPECT_DOUBLE_EQ(c->vision.colored_map.voxel_m, 0.05);
-  for (const char* bad : {"vision: {patch_size: 1}\n", "vision: {cameras: 3}\n",
-                          "vision: {sigma_min: 500, sigma_max: 200}\n", "vision: {lambda: 0}\n",
-                          "vision: {colored_map: {voxel: 1}}\n"}) {
+  EXPECT_FALSE(c->vision.model_map_error);
+  EXPECT_DOUBLE_EQ(c->vision.update.patch_shift_sigma_px, 0.5);
+  for (const char* bad :
+       {"vision: {patch_size: 1}\n", "vision: {cameras: 3}\n",
+        "vision: {sigma_min: 500, sigma_max: 200}\n", "vision: {lambda: 0}\n",
+        "vision: {colored_map: {voxel: 1}}\n", "vision: {patch_shift_sigma_px: -1}\n"}) {
     const auto r = ParseEstimatorConfig(bad, "bad.yaml");
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.error().find("bad.yaml"), std::string::npos) << r.error();

@@ -36,35 +36,35 @@ double threadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+/// The bench's cameras: 320x240, 90 deg, vignetting beta = (0.2, 0.02).
+CameraCalib benchCalib() {
+  CameraCalib calib = vision_test::makeCalib(CameraModelType::kPinholeRadtan, 320, 0.75, 90.0, 0.5,
+                                             0.5, 1.0, {0, 0, 0, 0});
+  calib.vignetting_beta = {0.2, 0.02, 0.0};
+  return calib;
+}
+
 /// One rig of n cameras looking out of the room's centre, with its points and current images.
 class BenchWorld {
  public:
-  BenchWorld(int n_cams, int total_points) : n_(n_cams), layout_(n_cams), rng_(42 + n_cams) {
+  BenchWorld(int n_cams, int total_points)
+      : n_(n_cams), layout_(n_cams), rng_(42 + n_cams), rig_(n_cams, benchCalib()) {
     vio_test::Room room;
-    const Eigen::Vector3d dirs[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
-                                     -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
-    for (int c = 0; c < n_; ++c) {
-      CameraCalib calib = vision_test::makeCalib(CameraModelType::kPinholeRadtan, 320, 0.75, 90.0,
-                                                 0.5, 0.5, 1.0, {0, 0, 0, 0});
-      calib.vignetting_beta = {0.2, 0.02, 0.0};
-      models_.push_back(makeCameraModel(calib));
-      ptrs_.push_back(models_.back().get());
-      T_b_c_.push_back(vio_test::cameraExtrinsic(dirs[c], 0.05 * dirs[c]));
-    }
     T_true_ = pose(rotZ(0.2), Eigen::Vector3d(0.1, -0.2, 0.05));
     const Eigen::Isometry3d T_ref = T_true_ * pose(rotZ(0.05), Eigen::Vector3d(0.1, 0.05, 0.0));
     const int per_cam = total_points / n_;
     for (int c = 0; c < n_; ++c) {
-      auto ref = vio_test::renderPyramid(room, *ptrs_[c], T_ref * T_b_c_[c], 1.0);
+      const CameraModel& cam = *rig_.ptrs[c];
+      auto ref = vio_test::renderPyramid(room, cam, rig_.T_w_c(T_ref, c), 1.0);
       std::vector<VisualPoint> pts =
-          vio_test::makePoints(room, *ptrs_[c], c, T_ref * T_b_c_[c], 1.0, ref, 16);
+          vio_test::makePoints(room, cam, c, rig_.T_w_c(T_ref, c), 1.0, ref, 16);
       const double stride = std::max(1.0, static_cast<double>(pts.size()) / per_cam);
       for (int k = 0; k < per_cam && static_cast<size_t>(k * stride) < pts.size(); ++k) {
         points_.push_back(std::move(pts[static_cast<size_t>(k * stride)]));
         point_cam_.push_back(c);
       }
-      cur_.push_back(vio_test::renderPyramid(room, *ptrs_[c], T_true_ * T_b_c_[c], 1.0));
-      cams_.push_back(VioCamera{c, ptrs_[c], cur_.back().get(), T_b_c_[c], 100.0});
+      cur_.push_back(vio_test::renderPyramid(room, cam, rig_.T_w_c(T_true_, c), 1.0));
+      cams_.push_back(VioCamera{c, rig_.ptrs[c], cur_.back().get(), rig_.T_b_c[c], 100.0});
     }
   }
 
@@ -79,10 +79,7 @@ class BenchWorld {
   };
   Frame run() {
     std::normal_distribution<double> normal(0.0, 1.0);
-    NavState x;
-    x.R_w_b = T_true_.linear();
-    x.p_w = T_true_.translation();
-    x.tau.assign(static_cast<size_t>(n_), 1.0);
+    NavState x = vio_test::stateAt(T_true_, n_);
     Eigen::VectorXd dx = Eigen::VectorXd::Zero(layout_.dim());
     for (int i = 0; i < 3; ++i) {
       layout_.rot().of(dx)(i) = 0.1 * 3.14159265358979 / 180.0 / std::sqrt(3.0) * normal(rng_);
@@ -90,18 +87,11 @@ class BenchWorld {
     }
     x = boxplus(x, dx, layout_);
     Eigen::MatrixXd P = Eigen::MatrixXd::Identity(layout_.dim(), layout_.dim()) * 1e-4;
-    std::vector<VioTrack> tracks;
-    for (size_t i = 0; i < points_.size(); ++i) {
-      VioTrack t;
-      t.point = &points_[i];
-      t.cam_cur = point_cam_[i];
-      t.ref_index = 0;
-      tracks.push_back(t);
-    }
+    std::vector<VioTrack> tracks = vio_test::intraTracks(points_, point_cam_);
     Frame f;
     const auto wall0 = std::chrono::steady_clock::now();
     const double cpu0 = threadCpuMs();
-    const VioUpdateResult r = vioUpdate(x, P, layout_, cams_, tracks, ptrs_, VioUpdateConfig{});
+    const VioUpdateResult r = vioUpdate(x, P, layout_, cams_, tracks, rig_.ptrs, VioUpdateConfig{});
     f.cpu_ms = threadCpuMs() - cpu0;
     f.wall_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
@@ -115,9 +105,7 @@ class BenchWorld {
   int n_;
   StateLayout layout_;
   std::mt19937_64 rng_;
-  std::vector<std::unique_ptr<CameraModel>> models_;
-  std::vector<const CameraModel*> ptrs_;
-  std::vector<Eigen::Isometry3d> T_b_c_;
+  vio_test::TestRig rig_;
   Eigen::Isometry3d T_true_ = Eigen::Isometry3d::Identity();
   std::vector<VisualPoint> points_;
   std::vector<int> point_cam_;

@@ -26,31 +26,6 @@ using vio_test::rotZ;
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Two 90-deg cameras: front (+x_b) and left (+y_b).
-struct Rig2 {
-  std::vector<std::unique_ptr<CameraModel>> models;
-  std::vector<const CameraModel*> ptrs;
-  std::vector<Eigen::Isometry3d> T_b_c;
-  Rig2() {
-    const Eigen::Vector3d dirs[2] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
-    for (int c = 0; c < 2; ++c) {
-      models.push_back(makeCameraModel(
-          vio_test::smallCalib(CameraModelType::kPinholeRadtan, 90.0, {0, 0, 0, 0}, {0.2, 0, 0})));
-      ptrs.push_back(models.back().get());
-      T_b_c.push_back(vio_test::cameraExtrinsic(dirs[c], 0.05 * dirs[c]));
-    }
-  }
-  Eigen::Isometry3d T_w_c(const Eigen::Isometry3d& T_w_b, int c) const { return T_w_b * T_b_c[c]; }
-};
-
-NavState stateAt(const Eigen::Isometry3d& T_w_b, int n_cams) {
-  NavState x;
-  x.R_w_b = T_w_b.linear();
-  x.p_w = T_w_b.translation();
-  x.tau.assign(static_cast<size_t>(n_cams), 1.0);
-  return x;
-}
-
 Eigen::MatrixXd prior(const StateLayout& L, double tau_std) {
   Eigen::VectorXd d = Eigen::VectorXd::Constant(L.dim(), 1e-6);  // pose: at the truth
   for (int c = 0; c < L.numCameras(); ++c) d(L.tau(c).offset) = tau_std * tau_std;
@@ -62,7 +37,7 @@ Eigen::MatrixXd prior(const StateLayout& L, double tau_std) {
 double intraTauAfter(double t_now, double m, int gauge_camera,
                      double max_intensity = std::numeric_limits<double>::infinity()) {
   Room room;
-  Rig2 rig;
+  vio_test::TestRig rig(2);
   const Eigen::Isometry3d T_ref = pose(rotZ(0.02), Eigen::Vector3d(0.05, 0.02, 0.0));
   const Eigen::Isometry3d T_now = pose(rotZ(0.0), Eigen::Vector3d(0.1, 0.0, 0.0));
   auto ref = vio_test::renderPyramid(room, *rig.ptrs[0], rig.T_w_c(T_ref, 0), 1.0);
@@ -80,7 +55,7 @@ double intraTauAfter(double t_now, double m, int gauge_camera,
     tracks.push_back(t);
   }
   const StateLayout L(2);
-  NavState x = stateAt(T_now, 2);
+  NavState x = vio_test::stateAt(T_now, 2);
   Eigen::MatrixXd P = prior(L, 0.5);
   VioUpdateConfig config;
   config.intra_reference_tau = VioUpdateConfig::IntraReferenceTau::kStored;
@@ -126,7 +101,7 @@ TEST(VioExposure, StoredIntraRowsFollowTheExposureOverTime) {
 // 1's tau must halve), and the scale filter fed with them sets m_1 (and so tau_1) to 1/2.
 TEST(VioExposure, CrossViewGainsMeasureTheScaleBetweenCameras) {
   Room room;
-  Rig2 rig;
+  vio_test::TestRig rig(2);
   const Eigen::Isometry3d T_ref = pose(rotZ(0.0), Eigen::Vector3d(0.1, 0.0, 0.0));
   const Eigen::Isometry3d T_now = pose(rotZ(-kPi / 2), Eigen::Vector3d(0.15, 0.05, 0.0));
   auto ref0 = vio_test::renderPyramid(room, *rig.ptrs[0], rig.T_w_c(T_ref, 0), 1.0);
@@ -151,7 +126,7 @@ TEST(VioExposure, CrossViewGainsMeasureTheScaleBetweenCameras) {
     tracks.push_back(t);
   }
   const StateLayout L(2);
-  const NavState x = stateAt(T_now, 2);
+  const NavState x = vio_test::stateAt(T_now, 2);
   VioUpdateConfig config;
   config.cross_reference_tau = VioUpdateConfig::CrossReferenceTau::kStored;
   const std::vector<ScaleMeasurement> gains =

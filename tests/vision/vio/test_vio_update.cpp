@@ -22,35 +22,11 @@ namespace {
 using vio_test::pose;
 using vio_test::Room;
 using vio_test::rotZ;
+using vio_test::stateAt;
+using vio_test::TestRig;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-
-/// Up to four 90-deg cameras: front (+x_b), left (+y_b), back, right.
-struct Rig {
-  std::vector<std::unique_ptr<CameraModel>> models;
-  std::vector<const CameraModel*> ptrs;
-  std::vector<Eigen::Isometry3d> T_b_c;
-  explicit Rig(int n) {
-    const Eigen::Vector3d dirs[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
-                                     -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
-    for (int c = 0; c < n; ++c) {
-      models.push_back(makeCameraModel(
-          vio_test::smallCalib(CameraModelType::kPinholeRadtan, 90.0, {0, 0, 0, 0}, {0.2, 0, 0})));
-      ptrs.push_back(models.back().get());
-      T_b_c.push_back(vio_test::cameraExtrinsic(dirs[c], 0.05 * dirs[c]));
-    }
-  }
-  Eigen::Isometry3d T_w_c(const Eigen::Isometry3d& T_w_b, int c) const { return T_w_b * T_b_c[c]; }
-};
-
-NavState stateAt(const Eigen::Isometry3d& T_w_b, int n_cams) {
-  NavState x;
-  x.R_w_b = T_w_b.linear();
-  x.p_w = T_w_b.translation();
-  x.tau.assign(static_cast<size_t>(n_cams), 1.0);
-  return x;
-}
 
 Eigen::MatrixXd priorCovariance(const StateLayout& L, double rot_std, double pos_std,
                                 double tau_std) {
@@ -64,7 +40,7 @@ Eigen::MatrixXd priorCovariance(const StateLayout& L, double rot_std, double pos
 /// Points of every camera seen from T_ref, tracked now by the same camera (intra-camera).
 struct IntraSetup {
   Room room;
-  Rig rig;
+  TestRig rig;
   std::vector<VisualPoint> points;
   std::vector<int> point_cam;
   std::vector<std::shared_ptr<const ImagePyramid>> current;
@@ -88,17 +64,7 @@ struct IntraSetup {
       cams.push_back(vc);
     }
   }
-  std::vector<VioTrack> tracks() const {
-    std::vector<VioTrack> t;
-    for (size_t i = 0; i < points.size(); ++i) {
-      VioTrack tr;
-      tr.point = &points[i];
-      tr.cam_cur = point_cam[i];
-      tr.ref_index = 0;
-      t.push_back(tr);
-    }
-    return t;
-  }
+  std::vector<VioTrack> tracks() const { return vio_test::intraTracks(points, point_cam); }
 };
 
 double minEigenvalue(const Eigen::MatrixXd& M) {
@@ -181,7 +147,7 @@ TEST(VioUpdate, LargeResidualPatchesAreDropped) {
 /// camera 1 (left, exposure 2) sees them now: Cross-View rows fix tau_1 / tau_0 = 1 / 2.
 TEST(VioUpdate, CrossViewRowsEstimateTheExposureRatio) {
   Room room;
-  Rig rig(2);
+  TestRig rig(2);
   const double t_exp[2] = {1.0, 2.0};
   const Eigen::Isometry3d T_ref = pose(rotZ(0.0), Eigen::Vector3d(0.1, 0.0, 0.0));
   const Eigen::Isometry3d T_now = pose(rotZ(-kPi / 2), Eigen::Vector3d(0.15, 0.05, 0.0));
@@ -245,13 +211,18 @@ TEST(VioUpdate, CrossViewRowsEstimateTheExposureRatio) {
   EXPECT_EQ(ch.decision.reason, MigrationReason::kDisabled);
 }
 
-TEST(TrackSelection, MigrationGivesCrossViewThenIntraOnceObserved) {
+/// Visual points made by camera 0 of a two-camera rig at the origin (their reference images
+/// are shared, so the points outlive the rig).
+std::vector<VisualPoint> camera0RoomPoints() {
   Room room;
-  Rig rig(2);
+  TestRig rig(2);
   const Eigen::Isometry3d T0 = pose(rotZ(0.0), Eigen::Vector3d::Zero());
   auto ref = vio_test::renderPyramid(room, *rig.ptrs[0], rig.T_w_c(T0, 0), 1.0);
-  std::vector<VisualPoint> pts =
-      vio_test::makePoints(room, *rig.ptrs[0], 0, rig.T_w_c(T0, 0), 1.0, ref, 40, 0);
+  return vio_test::makePoints(room, *rig.ptrs[0], 0, rig.T_w_c(T0, 0), 1.0, ref, 40, 0);
+}
+
+TEST(TrackSelection, MigrationGivesCrossViewThenIntraOnceObserved) {
+  std::vector<VisualPoint> pts = camera0RoomPoints();
   ASSERT_FALSE(pts.empty());
   VisualPoint& p = pts.front();
   p.markTracked(7, 0);
@@ -275,6 +246,47 @@ TEST(TrackSelection, MigrationGivesCrossViewThenIntraOnceObserved) {
   EXPECT_TRUE(ch.use);
   EXPECT_EQ(ch.kind, ResidualKind::kIntraCamera);
   EXPECT_EQ(p.referenceCamera(), 1);
+}
+
+// MigrationConfig::max_view_angle_deg: a Cross-View reference seen from too far off the
+// current view is replaced by the closest view of any camera, or the point is not used.
+TEST(TrackSelection, CrossViewReferenceMustBeNearTheCurrentView) {
+  std::vector<VisualPoint> pts = camera0RoomPoints();
+  ASSERT_FALSE(pts.empty());
+  VisualPoint& p = pts.front();
+  const Eigen::Vector3d ref_centre = p.observations()[0].cameraCentre_w();
+  const Eigen::Vector3d ray = (ref_centre - p.position_w()).normalized();
+  const Eigen::Vector3d side = ray.unitOrthogonal();
+  const double d = (ref_centre - p.position_w()).norm();
+  // The current camera 1 sees the point along a ray 40 deg from the reference's.
+  const double a = 40.0 * 3.14159265358979323846 / 180.0;
+  const Eigen::Vector3d centre = p.position_w() + d * (std::cos(a) * ray + std::sin(a) * side);
+  const std::vector<bool> only_cam1 = {false, true};
+  MigrationConfig wide, narrow;
+  wide.max_view_angle_deg = 45.0;
+  narrow.max_view_angle_deg = 30.0;
+  TrackChoice ch = chooseReference(p, 1, only_cam1, 8, centre, wide, {});
+  EXPECT_TRUE(ch.use);
+  EXPECT_FALSE(ch.too_oblique);
+  EXPECT_EQ(ch.kind, ResidualKind::kCrossView);
+  ch = chooseReference(p, 1, only_cam1, 8, centre, narrow, {});
+  EXPECT_FALSE(ch.use);
+  EXPECT_TRUE(ch.too_oblique);
+  // A second camera-0 observation from 10 deg off the current view becomes the reference.
+  VisualObservation near = p.observations()[0];
+  const double b = 30.0 * 3.14159265358979323846 / 180.0;
+  Eigen::Isometry3d T_w_c = near.T_c_w.inverse();
+  T_w_c.translation() = p.position_w() + d * (std::cos(b) * ray + std::sin(b) * side);
+  near.T_c_w = T_w_c.inverse();
+  near.t_ns += 1000;
+  ASSERT_GE(p.addObservation(near, {}), 0);
+  ASSERT_TRUE(p.setReference(0));
+  ch = chooseReference(p, 1, only_cam1, 9, centre, narrow, {});
+  EXPECT_TRUE(ch.use);
+  EXPECT_FALSE(ch.too_oblique);
+  EXPECT_EQ(ch.kind, ResidualKind::kCrossView);
+  EXPECT_LT(viewAngle(p.position_w(), p.reference()->cameraCentre_w(), centre),
+            11.0 * 3.14159265358979323846 / 180.0);
 }
 
 /// A fixed scene for the property: three cameras, references at T_ref, images at T_true.

@@ -1,8 +1,9 @@
 #pragma once
 // An analytic textured world for the VIO tests (no files): the inside of a box room whose walls
 // carry a smooth solid texture, rendered per pixel by ray-plane intersection into any camera with
-// exposure time t and the calib's vignetting (I = t B / V, float, unclipped), and visual points
-// on its walls with one observation from a reference pose.
+// exposure time t and the calib's vignetting (I = t B / V, float, unclipped), visual points
+// on its walls with one observation from a reference pose, a rig of up to four cameras, states
+// and intra-camera tracks.
 
 #include <cmath>
 #include <memory>
@@ -12,9 +13,11 @@
 #include <Eigen/Geometry>
 
 #include "estimator/core/so3.h"
+#include "estimator/core/state.h"
 #include "estimator/vision/camera_model.h"
 #include "estimator/vision/photometric.h"
 #include "estimator/vision/reference_patch.h"
+#include "estimator/vision/vio_update.h"
 #include "estimator/vision/visual_point.h"
 #include "tests/vision/photometric/photometric_test_util.h"
 
@@ -104,14 +107,54 @@ inline std::vector<VisualPoint> makePoints(const Room& room, const CameraModel& 
 }
 
 inline Eigen::Isometry3d pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = t;
-  return T;
+  return photometric_test::smallMotion(R, t);
 }
 
 inline Eigen::Matrix3d rotZ(double a) {
   return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix();
+}
+
+/// The cameras of TestRig unless told otherwise: 160x120, 90 deg, vignetting beta_0 = 0.2.
+inline CameraCalib rigCalib() {
+  return smallCalib(CameraModelType::kPinholeRadtan, 90.0, {0, 0, 0, 0}, {0.2, 0, 0});
+}
+
+/// Up to four 90-deg cameras with the same calib: front (+x_b), left (+y_b), back, right, each
+/// 5 cm from the body origin along its optical axis.
+struct TestRig {
+  std::vector<std::unique_ptr<CameraModel>> models;
+  std::vector<const CameraModel*> ptrs;
+  std::vector<Eigen::Isometry3d> T_b_c;
+  explicit TestRig(int n, const CameraCalib& calib = rigCalib()) {
+    const Eigen::Vector3d dirs[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                     -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
+    for (int c = 0; c < n; ++c) {
+      models.push_back(makeCameraModel(calib));
+      ptrs.push_back(models.back().get());
+      T_b_c.push_back(cameraExtrinsic(dirs[c], 0.05 * dirs[c]));
+    }
+  }
+  Eigen::Isometry3d T_w_c(const Eigen::Isometry3d& T_w_b, int c) const { return T_w_b * T_b_c[c]; }
+};
+
+/// The state at pose T_w_b with every camera's tau 1 (other fields default).
+inline NavState stateAt(const Eigen::Isometry3d& T_w_b, int n_cams) {
+  return photometric_test::makeState(T_w_b, std::vector<double>(static_cast<size_t>(n_cams), 1.0));
+}
+
+/// One intra-camera track per point: point i tracked now by camera point_cam[i] against its
+/// first observation.
+inline std::vector<VioTrack> intraTracks(const std::vector<VisualPoint>& points,
+                                         const std::vector<int>& point_cam) {
+  std::vector<VioTrack> tracks;
+  for (size_t i = 0; i < points.size(); ++i) {
+    VioTrack t;
+    t.point = &points[i];
+    t.cam_cur = point_cam[i];
+    t.ref_index = 0;
+    tracks.push_back(t);
+  }
+  return tracks;
 }
 
 }  // namespace omnilivo::vio_test
