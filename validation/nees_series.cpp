@@ -61,6 +61,19 @@ SimilarityTransform AlignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
   return S;
 }
 
+SimilarityTransform AlignPoseAtPose(const Eigen::Isometry3d& T_gt_b0,
+                                    const Eigen::Isometry3d& T_est_b0) {
+  SimilarityTransform S;
+  S.R = T_gt_b0.linear() * T_est_b0.linear().transpose();
+  S.t = T_gt_b0.translation() - S.R * T_est_b0.translation();
+  return S;
+}
+
+const char* describe(NeesAlignment alignment) {
+  return alignment == NeesAlignment::kPose ? "6-DoF at the first estimated pose"
+                                           : "4-DoF (yaw + position) at the first estimated pose";
+}
+
 std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& traj, int64_t t_ns,
                                                  int64_t max_gap_ns) {
   auto it = std::lower_bound(traj.begin(), traj.end(), t_ns,
@@ -98,7 +111,9 @@ Result<NeesSeries> ComputeNeesSeries(const Trajectory& gt, const Trajectory& est
       continue;
     }
     if (!aligned) {  // the alignment pose: zero yaw/position error by construction, left out
-      series.S_gt_est = AlignYawPositionAtPose(*T_gt, pose.T_w_b);
+      series.S_gt_est = options.alignment == NeesAlignment::kPose
+                            ? AlignPoseAtPose(*T_gt, pose.T_w_b)
+                            : AlignYawPositionAtPose(*T_gt, pose.T_w_b);
       series.aligned_at_t_ns = pose.t_ns;
       R_est_gt = series.S_gt_est.R.transpose();
       t_est_gt = -R_est_gt * series.S_gt_est.t;

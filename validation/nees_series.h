@@ -1,16 +1,20 @@
 #pragma once
 // NEES over time of one run, and its Monte Carlo average over runs (validation/nees.h has the
-// statistics). The estimator's world is its own initial gravity-aligned frame (yaw 0 and the
-// first position at start-up, roll/pitch from the measured gravity), so the ground truth is
-// brought into it by the 4-DoF transform (yaw about z + translation) that makes the truth
-// coincide with the estimate at the FIRST estimated pose (ov_eval's "posyaw" alignment with one
-// pose; OpenVINS's simulator initialises from the truth and needs none). Why not a fit over the
-// whole run: a least-squares SE3/4-DoF fit absorbs drift and the estimator's own yaw and position
-// uncertainty, which its covariance (growing from ~0 at the first pose) accounts for; why not
-// roll/pitch: they are observable from gravity, their initial error is in the covariance.
+// statistics). The estimator's world is its own initial frame: yaw 0 and the first position at
+// start-up, roll/pitch levelled by the measured specific force. Where the tilt uncertainty of
+// that levelling lives decides the alignment (estimator/core/imu_init.h, TiltGauge):
+// - kGravity (default): the world is taken as gravity aligned and the tilt error is in P_rot, so
+//   the truth is brought into it by the 4-DoF transform (yaw about z + translation) that makes
+//   it coincide with the estimate at the FIRST estimated pose (NeesAlignment::kYawPosition;
+//   ov_eval's "posyaw" with one pose; OpenVINS's simulator initialises from the truth).
+// - kInitialFrame: the tilt is exact in the estimator's world and the unknown tilt against true
+//   gravity is carried by g_w, so the alignment is the 6-DoF one at the first pose (kPose).
+// Why not a fit over the whole run: a least-squares SE3/4-DoF fit absorbs drift and the
+// estimator's own yaw and position uncertainty, which its covariance (growing from ~0 at the
+// first pose) accounts for.
 // Errors follow estimator/core/state.h and nees.h: dθ = Log(R_est^T R_gt) (body frame),
 // dp = p_gt - p_est (estimator world, where P_pos lives). The alignment pose itself is left out
-// (its yaw and position errors are zero by construction).
+// (its errors are zero by construction).
 
 #include <cstdint>
 #include <optional>
@@ -31,6 +35,13 @@ namespace omnilivo {
 /// position: yaw is the z-rotation closest to R_gt_b0 R_est_b0^T.
 SimilarityTransform AlignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
                                            const Eigen::Isometry3d& T_est_b0);
+
+/// The 6-DoF S_gt_est with S * T_est_b0 = T_gt_b0 exactly.
+SimilarityTransform AlignPoseAtPose(const Eigen::Isometry3d& T_gt_b0,
+                                    const Eigen::Isometry3d& T_est_b0);
+
+enum class NeesAlignment { kPose, kYawPosition };
+const char* describe(NeesAlignment alignment);  // for the reports
 
 /// The pose of `traj` at t_ns: linear in position, slerp in rotation between the neighbours,
 /// when they are at most max_gap_ns apart (or a sample lies exactly at t_ns); nullopt outside.
@@ -54,6 +65,8 @@ struct NeesSeries {
 struct NeesOptions {
   int64_t gt_max_gap_ns = 50'000'000;  // ground-truth neighbours used for interpolation
   int64_t cov_max_dt_ns = 1'000'000;   // covariance row matched to a pose within this
+  // kYawPosition for the default TiltGauge::kGravity; kPose for TiltGauge::kInitialFrame.
+  NeesAlignment alignment = NeesAlignment::kYawPosition;
 };
 
 /// NEES of every estimated pose after the alignment pose. Errors: empty inputs, no estimated

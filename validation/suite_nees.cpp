@@ -68,8 +68,8 @@ std::vector<SuiteNeesCell> SuiteNees(const SuiteResult& result) {
 
 std::string SuiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells) {
   std::ostringstream md;
-  md << "## NEES (Monte Carlo ANEES over seeds, 3 dof each; truth aligned to the estimate by "
-        "4-DoF yaw + position at the first estimated pose)\n\n"
+  md << "## NEES (Monte Carlo ANEES over seeds, 3 dof each; truth aligned to the estimate "
+     << describe(NeesOptions{}.alignment) << ")\n\n"
      << "At each time step the NEES averaged over the N runs; a consistent filter gives "
         "chi2(3N)/N, mean 3, inside the 95% band at 95% of the steps.\n\n";
   for (const SuiteNeesCell& c : cells) {
@@ -93,7 +93,7 @@ nlohmann::json SuiteNeesJson(const std::vector<SuiteNeesCell>& cells) {
                  {"runs_total", c.runs_total},
                  {"left_out", c.left_out},
                  {"confidence", c.mc.position.confidence},
-                 {"alignment", "4-DoF (yaw + position) at the first estimated pose"},
+                 {"alignment", describe(NeesOptions{}.alignment)},
                  {"position", SummaryJson(c.mc.position, c.mc.position_t_s)},
                  {"orientation", SummaryJson(c.mc.orientation, c.mc.orientation_t_s)}});
   }

@@ -114,7 +114,7 @@ Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
                         const SuiteRunResult& r) {
   nlohmann::json j = ev;
   j["nees"] = {{"steps", r.nees.size()},
-               {"alignment", "4-DoF (yaw + position) at the first estimated pose"},
+               {"alignment", describe(NeesOptions{}.alignment)},
                {"position_mean", Number(r.nees_position_mean)},
                {"orientation_mean", Number(r.nees_orientation_mean)},
                {"error", r.nees_error}};

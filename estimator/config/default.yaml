@@ -16,6 +16,7 @@ imu_init:
   fallback: wait_for_static     # fail | assume_level | wait_for_static
   wait_timeout_s: 10.0
   assume_level_after_timeout: false
+  prior: {tilt_gauge: gravity}  # initial_frame: tilt error in g_w (imu_init.h, TiltGauge)
 
 propagation:
   max_step_ms: 10
@@ -68,7 +69,7 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h); li
   max_iterations: 10            # Alg. 1: l_max
   rot_threshold_deg: 0.001      # Alg. 1 stop: |d theta| < 0.001 deg ...
   pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
-  outlier_mean_sq: 1000         # gain-compensated patch mean squared error above: dropped
+  outlier_mean_sq: 100          # gain-compensated patch mean sq. error above: dropped (10 RMS)
   model_map_error: true         # the LiDAR update's map error is kept through this update
   patch_shift_sigma_px: 0.0     # > 0: each patch's rows share a shift error of this std
                                 # (R = sigma I + s^2 G G^T; more consistent, higher ATE)

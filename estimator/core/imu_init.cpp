@@ -21,7 +21,10 @@ NavState ImuInitResult::toState(int num_cameras, double tau0) const {
 Eigen::MatrixXd ImuInitResult::covariance(const StateLayout& layout,
                                           const ImuInitPrior& prior) const {
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(layout.dim(), layout.dim());
-  const double rp = used_fallback ? prior.fallback_roll_pitch_std_rad : prior.roll_pitch_std_rad;
+  const bool initial_frame = !used_fallback && prior.tilt_gauge == TiltGauge::kInitialFrame;
+  const double rp = used_fallback   ? prior.fallback_roll_pitch_std_rad
+                    : initial_frame ? prior.yaw_std_rad
+                                    : prior.roll_pitch_std_rad;
   const Eigen::Vector3d var_w(rp * rp, rp * rp, prior.yaw_std_rad * prior.yaw_std_rad);
   P.block<3, 3>(layout.rot().offset, layout.rot().offset) =
       R_w_b.transpose() * var_w.asDiagonal() * R_w_b;
@@ -33,6 +36,15 @@ Eigen::MatrixXd ImuInitResult::covariance(const StateLayout& layout,
   diag(layout.bg(), prior.gyro_bias_std);
   diag(layout.ba(), prior.accel_bias_std);
   diag(layout.grav(), prior.gravity_std);
+  if (initial_frame) {
+    // dg = R_w_b db_a (TiltGauge::kInitialFrame): the window's tilt uncertainty, in g_w.
+    const Eigen::Matrix3d S_ba =
+        Eigen::Matrix3d::Identity() * (prior.accel_bias_std * prior.accel_bias_std);
+    const int g = layout.grav().offset, a = layout.ba().offset;
+    P.block<3, 3>(g, g) += R_w_b * S_ba * R_w_b.transpose();
+    P.block<3, 3>(g, a) = R_w_b * S_ba;
+    P.block<3, 3>(a, g) = P.block<3, 3>(g, a).transpose();
+  }
   for (int c = 0; c < layout.numCameras(); ++c) diag(layout.tau(c), prior.tau_std);
   return P;
 }

@@ -30,11 +30,32 @@ enum class ImuInitFallback {
   kWaitForStatic,  // slide the window until one is static, up to wait_timeout_s
 };
 
+/// Which frame the estimator's world is, i.e. where the static window's tilt uncertainty goes.
+/// The accelerometer at rest measures a_m = -R_w_b^T g_w + b_a, so the window fixes g_w - R b_a
+/// but not the tilt of the world against true gravity (b_a is not observable while static).
+enum class TiltGauge {
+  // The world is the initial body frame levelled by the measured specific force: R_w_b's tilt is
+  // exact there (std yaw_std_rad, a gauge like yaw) and the unknown tilt lives in g_w, which is
+  // correlated with b_a: g_w = -R_w_b (a_mean - b_a), so dg = R_w_b db_a (FAST-LIO's choice of
+  // world, with g_w in the state). The LiDAR map is built in this frame, so registering against
+  // it does not pretend to measure the tilt against true gravity.
+  kInitialFrame,
+  // The world is gravity aligned (g_w ~ (0, 0, -|g|)); the tilt of R_w_b has std
+  // roll_pitch_std_rad, uncorrelated with b_a. The map built in the first frame then anchors the
+  // tilt, and the covariance shrinks below the true error (session 4's orientation ANEES ~674).
+  kGravity,
+};
+
 /// The initial covariance (standard deviations) around the initialised state.
 struct ImuInitPrior {
-  double roll_pitch_std_rad = 0.01;  // about the world x/y axes
-  double yaw_std_rad = 1e-3;         // yaw is a gauge (fixed to 0)
-  double pos_std_m = 1e-3;           // position is a gauge (starts at 0)
+  // kGravity by default: with kInitialFrame the Monte Carlo handheld ANEES falls from 61.7 /
+  // 673.7 to 14.1 / 12.2 (6-DoF alignment), but LioLongRun (160 m corridor, along-track
+  // degenerate) drifts to 12 m ATE instead of 0.1 m: the honest b_a / g_w uncertainty lets the
+  // overconfident LiDAR update pull b_a, and the corridor's x is then dead reckoning.
+  TiltGauge tilt_gauge = TiltGauge::kGravity;  // the level fallback always uses kGravity
+  double roll_pitch_std_rad = 0.01;            // about the world x/y axes (kGravity)
+  double yaw_std_rad = 1e-3;                   // yaw is a gauge (fixed to 0)
+  double pos_std_m = 1e-3;                     // position is a gauge (starts at 0)
   double vel_std_m_s = 0.05;
   double gyro_bias_std = 0.01;               // rad/s
   double accel_bias_std = 0.1;               // m/s^2 (unobservable while static)
@@ -85,7 +106,8 @@ struct ImuInitResult {
   /// The initial NavState (p = v = 0) with `num_cameras` inverse exposures set to tau0.
   NavState toState(int num_cameras, double tau0 = 1.0) const;
   /// The initial covariance from the prior (rotation stds about world axes, mapped to the body
-  /// frame of the right perturbation: P_rot = R^T diag(rp^2, rp^2, yaw^2) R).
+  /// frame of the right perturbation: P_rot = R^T diag(rp^2, rp^2, yaw^2) R). kInitialFrame:
+  /// rp = yaw_std_rad, P_gg = R S R^T + gravity_std^2 I and P_g,ba = R S with S = P_ba.
   Eigen::MatrixXd covariance(const StateLayout& layout, const ImuInitPrior& prior) const;
 };
 

@@ -191,6 +191,9 @@ void ReadImuInit(YamlMap* top, YamlErrors* errors, ImuInitConfig* c) {
   s.Bool("assume_level_after_timeout", &c->assume_level_after_timeout);
   Section p(&s, "prior", errors);
   ImuInitPrior& q = c->prior;
+  p.Enum<TiltGauge>(
+      "tilt_gauge", &q.tilt_gauge,
+      {{"initial_frame", TiltGauge::kInitialFrame}, {"gravity", TiltGauge::kGravity}});
   p.Double("roll_pitch_std_rad", &q.roll_pitch_std_rad, kPositive);
   p.Double("yaw_std_rad", &q.yaw_std_rad, kPositive);
   p.Double("pos_std_m", &q.pos_std_m, kPositive);

@@ -12,7 +12,8 @@
 //               nominal_gravity, max_gravity_deviation,
 //               fallback (fail | assume_level | wait_for_static), wait_timeout_s,
 //               assume_level_after_timeout,
-//               prior: {roll_pitch_std_rad, yaw_std_rad, pos_std_m, vel_std_m_s, gyro_bias_std,
+//               prior: {tilt_gauge (initial_frame | gravity), roll_pitch_std_rad,
+//                       yaw_std_rad, pos_std_m, vel_std_m_s, gyro_bias_std,
 //                       accel_bias_std, gravity_std, tau_std, fallback_roll_pitch_std_rad}
 //   propagation: max_step_ms, gap_threshold_ms, tau_random_walk
 //   undistort:  max_extrapolation_ms

@@ -66,7 +66,11 @@ struct VioUpdateConfig {
   CrossReferenceTau cross_reference_tau = CrossReferenceTau::kState;
   // The per-camera map scale (exposure_scale.h), used by VioModule with kStored intra rows.
   ExposureScaleConfig exposure_scale;
-  double outlier_mean_sq = 1000.0;  // gain-compensated mean r^2 (intensity^2) above: dropped
+  // Gain-compensated mean r^2 (intensity^2) above which a patch is dropped. The paper notes that
+  // several cameras allow stricter photometric thresholds. 100 (10 intensity RMS), not 1000:
+  // patches between the two are mostly wrong content (depth edges, occlusions, stale references)
+  // and biased the pose along the motion (handheld, 12 seeds: ATE 3.2 -> 0.6 mm).
+  double outlier_mean_sq = 100.0;
   double border_px = 1.0;           // level-L pixels the current patch keeps from the edge
   // The patch-wide shift error (patch_noise.h), level-0 pixels: each patch's rows get
   // R = sigma I + sigma_s^2 G G^T instead of sigma I (0: independent rows, the paper's R).

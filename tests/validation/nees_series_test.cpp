@@ -156,6 +156,19 @@ RC_GTEST_PROP(NeesAlignment, RecoversAKnownYawAndTranslation, ()) {
   RC_ASSERT(S.scale == 1.0);
 }
 
+RC_GTEST_PROP(NeesAlignment, PoseAlignmentRecoversAKnownRigidTransform, ()) {
+  Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();
+  T_est.linear() = test::GenRotation();
+  T_est.translation() = test::GenTranslation(20.0);
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
+  A.linear() = test::GenRotation();
+  A.translation() = test::GenTranslation(50.0);
+  const SimilarityTransform S = AlignPoseAtPose(A * T_est, T_est);
+  RC_ASSERT((S.R - A.linear()).norm() < 1e-9);
+  RC_ASSERT((S.t - A.translation()).norm() < 1e-8);
+  RC_ASSERT(S.scale == 1.0);
+}
+
 TEST(NeesAlignment, KeepsTheTiltAtTheFirstPose) {
   // The truth differs from the estimate by a yaw and a 2-deg roll: only the yaw is aligned, the
   // roll stays in the orientation error (it is observable from gravity, and in the covariance).
@@ -217,17 +230,29 @@ Designed MakeDesigned(uint64_t seed, const Eigen::Isometry3d& A_gt_est, double t
 }
 
 TEST(NeesSeries, GivesTheDesignedNeesInTheEstimatorsWorld) {
-  const Eigen::Isometry3d A = YawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
-  for (double offset : {0.0, 7e6}) {
-    const Designed d = MakeDesigned(5, A, offset);
-    auto series = ComputeNeesSeries(d.gt, d.est, d.cov);
-    ASSERT_TRUE(series.ok()) << series.error();
-    EXPECT_EQ(series->aligned_at_t_ns, d.est.front().t_ns);
-    EXPECT_LT((series->S_gt_est.R - A.linear()).norm(), 1e-9);
-    ASSERT_EQ(series->samples.size(), d.nees_pos.size());
-    for (size_t k = 0; k < d.nees_pos.size(); ++k) {
-      EXPECT_NEAR(series->samples[k].position, d.nees_pos[k], 1e-6 * (1 + d.nees_pos[k])) << k;
-      EXPECT_NEAR(series->samples[k].orientation, d.nees_rot[k], 1e-5 * (1 + d.nees_rot[k])) << k;
+  // The estimator's world differs from the truth's by a yaw and, for the 6-DoF alignment (the
+  // estimator's initial-frame gauge), a 2-deg tilt as well.
+  Eigen::Isometry3d A = YawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
+  for (const NeesAlignment alignment : {NeesAlignment::kPose, NeesAlignment::kYawPosition}) {
+    if (alignment == NeesAlignment::kPose) {
+      A.linear() = A.linear() * Eigen::AngleAxisd(0.035, Eigen::Vector3d(1, 1, 0).normalized());
+    } else {
+      A = YawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
+    }
+    NeesOptions options;
+    options.alignment = alignment;
+    SCOPED_TRACE(describe(alignment));
+    for (double offset : {0.0, 7e6}) {
+      const Designed d = MakeDesigned(5, A, offset);
+      auto series = ComputeNeesSeries(d.gt, d.est, d.cov, options);
+      ASSERT_TRUE(series.ok()) << series.error();
+      EXPECT_EQ(series->aligned_at_t_ns, d.est.front().t_ns);
+      EXPECT_LT((series->S_gt_est.R - A.linear()).norm(), 1e-9);
+      ASSERT_EQ(series->samples.size(), d.nees_pos.size());
+      for (size_t k = 0; k < d.nees_pos.size(); ++k) {
+        EXPECT_NEAR(series->samples[k].position, d.nees_pos[k], 1e-6 * (1 + d.nees_pos[k])) << k;
+        EXPECT_NEAR(series->samples[k].orientation, d.nees_rot[k], 1e-5 * (1 + d.nees_rot[k])) << k;
+      }
     }
   }
 }

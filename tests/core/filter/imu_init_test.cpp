@@ -6,6 +6,8 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/Cholesky>
+
 #include "estimator/core/imu_init.h"
 #include "tests/core/filter/filter_test_util.h"
 
@@ -183,6 +185,54 @@ TEST(ImuInit, AssumeLevelFallbackUsesNominalGravity) {
   const StateLayout layout(0);
   const Eigen::MatrixXd P = r.covariance(layout, config.prior);
   EXPECT_NEAR(P(0, 0), std::pow(config.prior.fallback_roll_pitch_std_rad, 2), 1e-15);
+}
+
+// TiltGauge::kInitialFrame: the static window's tilt uncertainty is in g_w, correlated with b_a
+// as the accelerometer dictates. With a true accel bias b_a, the true gravity expressed in the
+// estimator's world (R_w_b from the window) is g_w + R_w_b b_a, i.e. the error the prior's
+// correlation describes (dg = R_w_b db_a); the tilt of R_w_b itself is a gauge (yaw_std_rad).
+RC_GTEST_PROP(ImuInit, InitialFrameGaugePutsTheTiltIntoGravity, ()) {
+  const Eigen::Matrix3d R_true = so3::exp(
+      Eigen::Vector3d(*genUniform(-0.3, 0.3), *genUniform(-0.3, 0.3), *genUniform(-3.0, 3.0)));
+  const Eigen::Vector3d ba(*genUniform(-0.2, 0.2), *genUniform(-0.2, 0.2), *genUniform(-0.2, 0.2));
+  std::vector<ImuData> samples =
+      staticSamples(R_true, Eigen::Vector3d::Zero(), 0, 240, Noise{0.0, 0.0}, 1);
+  for (ImuData& d : samples) d.accel_b += ba;
+  const Result<ImuInitResult> r = initializeFromStaticWindow(samples, ImuInitConfig{});
+  RC_ASSERT(r.ok());
+  const Eigen::Matrix3d& R = r->R_w_b;
+  // The truth in the estimator's world: W' = the levelled first body frame.
+  const Eigen::Vector3d g_true = R * R_true.transpose() * Eigen::Vector3d(0, 0, -kGravity);
+  RC_ASSERT((g_true - (r->g_w + R * ba)).norm() < 1e-9);
+
+  ImuInitPrior prior;
+  prior.tilt_gauge = TiltGauge::kInitialFrame;
+  const StateLayout layout(2);
+  const Eigen::MatrixXd P = r->covariance(layout, prior);
+  RC_ASSERT((P - P.transpose()).norm() < 1e-15);
+  RC_ASSERT(Eigen::LLT<Eigen::MatrixXd>(P).info() == Eigen::Success);
+  const int rot = layout.rot().offset, g = layout.grav().offset, a = layout.ba().offset;
+  const double y2 = prior.yaw_std_rad * prior.yaw_std_rad;
+  RC_ASSERT((P.block<3, 3>(rot, rot) - y2 * Eigen::Matrix3d::Identity()).norm() < 1e-15);
+  // Var(dg - R db_a): what the window measures is known up to gravity_std.
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(3, layout.dim());
+  C.block<3, 3>(0, g) = Eigen::Matrix3d::Identity();
+  C.block<3, 3>(0, a) = -R;
+  const Eigen::Matrix3d V = C * P * C.transpose();
+  const double s2 = prior.gravity_std * prior.gravity_std;
+  RC_ASSERT((V - s2 * Eigen::Matrix3d::Identity()).norm() < 1e-12);
+  // ... while g_w alone is as uncertain as the bias (the tilt against gravity).
+  const double b2 = prior.accel_bias_std * prior.accel_bias_std;
+  RC_ASSERT(std::abs(P.block<3, 3>(g, g).trace() - 3 * (b2 + s2)) < 1e-12);
+
+  // The gravity gauge (the default) keeps the old prior: tilt in R_w_b, no correlation.
+  ImuInitPrior gravity = prior;
+  gravity.tilt_gauge = TiltGauge::kGravity;
+  RC_ASSERT(ImuInitPrior{}.tilt_gauge == TiltGauge::kGravity);
+  const Eigen::MatrixXd Q = r->covariance(layout, gravity);
+  RC_ASSERT((Q.block<3, 3>(g, a).norm() == 0.0));
+  const double rp2 = gravity.roll_pitch_std_rad * gravity.roll_pitch_std_rad;
+  RC_ASSERT(std::abs(Q.block<3, 3>(rot, rot).trace() - (2 * rp2 + y2)) < 1e-15);
 }
 
 TEST(ImuInit, WaitsForAStaticWindowAfterAMovingStart) {
