@@ -52,6 +52,14 @@ foreach(_dir ${_test_dirs})
     OMNILIVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     OMNILIVO_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(OMNILIVO_TEST_PCH)
+    # One precompiled header per test executable (their flags differ with the layer's
+    # libraries): GoogleTest, RapidCheck and Eigen are parsed once per target instead of once
+    # per file (~2.5 s of CPU each at -O3 on this machine, ~100 files).
+    target_precompile_headers(${_name} PRIVATE <gtest/gtest.h> <rapidcheck.h>
+                              <rapidcheck/gtest.h> <Eigen/Core> <Eigen/Geometry> <vector>
+                              <string>)
+  endif()
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${_rel}")
 endforeach()
 

@@ -243,7 +243,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
             }
           }
         }
-        EvaluateSuiteRun(scenario->thresholds, &r);
+        EvaluateSuiteRun(scenario->thresholdsFor(r.id.variant), &r);
         std::string line = r.id.label() + "  " + (r.passed ? "ok" : "FAILED: " + r.verdict);
         if (!std::isnan(r.ate_rmse_m)) line += "  ATE " + Format("%.4f m", r.ate_rmse_m);
         line += "  " + Format("%.1f s", r.wall_s);

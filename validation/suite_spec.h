@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,17 @@ struct SuiteScenario {
   std::string scene;
   std::vector<std::string> variants;  // the variants run on it (names from SuiteSpec)
   SuiteThresholds thresholds;
+  // ate_rmse_m_by_variant: a bound of its own for some variants (e.g. `full` tighter than the
+  // scenario's, so that CI gates on what the cameras add); the others use thresholds.ate_rmse_m.
+  std::map<std::string, double> ate_rmse_m_by_variant;
+
+  /// The thresholds of one variant's runs.
+  SuiteThresholds thresholdsFor(const std::string& variant) const {
+    SuiteThresholds t = thresholds;
+    auto it = ate_rmse_m_by_variant.find(variant);
+    if (it != ate_rmse_m_by_variant.end()) t.ate_rmse_m = it->second;
+    return t;
+  }
 };
 
 struct SuiteVariant {

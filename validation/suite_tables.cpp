@@ -220,10 +220,13 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
   j["nees"] = result.spec.nees;
   for (const SuiteVariant& v : result.spec.variants) j["variants"].push_back(v.name);
   for (const SuiteScenario& s : result.spec.scenarios) {
+    nlohmann::json by_variant = nlohmann::json::object();
+    for (const auto& [variant, bound] : s.ate_rmse_m_by_variant) by_variant[variant] = num(bound);
     j["scenarios"].push_back({{"name", s.name},
                               {"scene", s.scene},
                               {"path", s.path},
                               {"ate_rmse_m_bound", num(s.thresholds.ate_rmse_m)},
+                              {"ate_rmse_m_bound_by_variant", by_variant},
                               {"max_failures", s.thresholds.max_failures}});
   }
   j["runs"] = nlohmann::json::array();

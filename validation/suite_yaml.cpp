@@ -1,5 +1,6 @@
 // Suite YAML (validation/suite_spec.h) with errors that name file, key and value.
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -159,6 +160,28 @@ void ReadScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_di
       }
     } else {
       for (const SuiteVariant& v : spec->variants) scenario.variants.push_back(v.name);
+    }
+    if (s.Has("ate_rmse_m_by_variant") && !errors->failed()) {
+      YamlMap by(s.Child("ate_rmse_m_by_variant"), s.Path("ate_rmse_m_by_variant"), errors,
+                 s.Mark("ate_rmse_m_by_variant"));
+      const YAML::Node node = s.Child("ate_rmse_m_by_variant");
+      if (by.valid()) {
+        for (const auto& kv : node) {
+          const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";
+          if (std::find(scenario.variants.begin(), scenario.variants.end(), name) ==
+              scenario.variants.end()) {
+            by.Fail(name, "not a variant run on this scenario");
+            break;
+          }
+          const double bound = by.Double(name);
+          if (errors->failed()) break;
+          if (!(bound > 0.0)) {
+            by.Fail(name, "must be > 0");
+            break;
+          }
+          scenario.ate_rmse_m_by_variant[name] = bound;
+        }
+      }
     }
     s.RejectUnknownKeys();
     if (errors->failed()) break;

@@ -37,12 +37,18 @@ Eigen::MatrixXd ImuInitResult::covariance(const StateLayout& layout,
   diag(layout.ba(), prior.accel_bias_std);
   diag(layout.grav(), prior.gravity_std);
   if (initial_frame) {
-    // dg = R_w_b db_a (TiltGauge::kInitialFrame): the window's tilt uncertainty, in g_w.
-    const Eigen::Matrix3d S_ba =
-        Eigen::Matrix3d::Identity() * (prior.accel_bias_std * prior.accel_bias_std);
+    // TiltGauge::kInitialFrame. In the world, b_w = R_w_b b_a has a free horizontal part (the
+    // tilt against true gravity, std accel_bias_std) and a vertical part fixed by |g| (std
+    // gravity_std); g_w moves with it, dg = R_w_b db_a, plus gravity_std per axis.
+    const Eigen::Vector3d u = Eigen::Vector3d::UnitZ();
+    const double sb2 = prior.accel_bias_std * prior.accel_bias_std;
+    const double sg2 = prior.gravity_std * prior.gravity_std;
+    const Eigen::Matrix3d S_bw =
+        sb2 * (Eigen::Matrix3d::Identity() - u * u.transpose()) + sg2 * u * u.transpose();
     const int g = layout.grav().offset, a = layout.ba().offset;
-    P.block<3, 3>(g, g) += R_w_b * S_ba * R_w_b.transpose();
-    P.block<3, 3>(g, a) = R_w_b * S_ba;
+    P.block<3, 3>(a, a) = R_w_b.transpose() * S_bw * R_w_b;
+    P.block<3, 3>(g, g) += S_bw;
+    P.block<3, 3>(g, a) = S_bw * R_w_b;
     P.block<3, 3>(a, g) = P.block<3, 3>(g, a).transpose();
   }
   for (int c = 0; c < layout.numCameras(); ++c) diag(layout.tau(c), prior.tau_std);
@@ -162,6 +168,12 @@ Result<ImuInitResult> initializeFromStaticWindow(const std::vector<ImuData>& win
   r.g_w = Eigen::Vector3d(0.0, 0.0, -s.accel_mean.norm());
   r.bg = s.gyro_mean;
   r.ba.setZero();
+  if (config.prior.tilt_gauge == TiltGauge::kInitialFrame) {
+    // |g| is the nominal one; the rest of |a_mean| is accelerometer bias along the measured
+    // force (OpenVINS's static initialiser): a_mean = -R^T g_w + b_a.
+    r.g_w = Eigen::Vector3d(0.0, 0.0, -config.nominal_gravity);
+    r.ba = s.accel_mean * (1.0 - config.nominal_gravity / s.accel_mean.norm());
+  }
   r.stillness = s;
   std::ostringstream os;
   os << std::setprecision(4) << "IMU initialised from a static window of " << s.samples

@@ -38,7 +38,8 @@ enum class TiltGauge {
   // exact there (std yaw_std_rad, a gauge like yaw) and the unknown tilt lives in g_w, which is
   // correlated with b_a: g_w = -R_w_b (a_mean - b_a), so dg = R_w_b db_a (FAST-LIO's choice of
   // world, with g_w in the state). The LiDAR map is built in this frame, so registering against
-  // it does not pretend to measure the tilt against true gravity.
+  // it does not pretend to measure the tilt against true gravity. g_w starts at the nominal
+  // |g| and b_a at the rest of the measured force (OpenVINS's static initialiser).
   kInitialFrame,
   // The world is gravity aligned (g_w ~ (0, 0, -|g|)); the tilt of R_w_b has std
   // roll_pitch_std_rad, uncorrelated with b_a. The map built in the first frame then anchors the
@@ -107,7 +108,9 @@ struct ImuInitResult {
   NavState toState(int num_cameras, double tau0 = 1.0) const;
   /// The initial covariance from the prior (rotation stds about world axes, mapped to the body
   /// frame of the right perturbation: P_rot = R^T diag(rp^2, rp^2, yaw^2) R). kInitialFrame:
-  /// rp = yaw_std_rad, P_gg = R S R^T + gravity_std^2 I and P_g,ba = R S with S = P_ba.
+  /// rp = yaw_std_rad; with S_w = accel_bias_std^2 (I - z z^T) + gravity_std^2 z z^T (the
+  /// world-frame bias: horizontal free, vertical fixed by the nominal |g|), P_ba = R^T S_w R,
+  /// P_gg = S_w + gravity_std^2 I, P_g,ba = S_w R (dg = R db_a).
   Eigen::MatrixXd covariance(const StateLayout& layout, const ImuInitPrior& prior) const;
 };
 

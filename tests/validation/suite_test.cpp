@@ -95,6 +95,31 @@ TEST(SuiteYaml, BadValuesNameTheKey) {
   ExpectSuiteError("name: [unclosed\n", "suite.yaml");
 }
 
+TEST(SuiteYaml, PerVariantAteBoundsOverrideTheScenarios) {
+  ScratchDir dir;
+  WriteText(dir.File("a.yaml"), "name: alpha\n");
+  auto spec = ParseSuiteYaml(
+      "name: s\nvariants:\n  - name: full\n  - name: lio\nscenarios:\n"
+      "  - scenario: a.yaml\n    ate_rmse_m: 0.1\n    max_failures: 2\n"
+      "    ate_rmse_m_by_variant: {full: 0.0025}\n",
+      "suite.yaml", dir.File(""));
+  ASSERT_TRUE(spec.ok()) << spec.error();
+  const SuiteScenario& sc = spec->scenarios[0];
+  EXPECT_DOUBLE_EQ(sc.thresholdsFor("full").ate_rmse_m, 0.0025);
+  EXPECT_DOUBLE_EQ(sc.thresholdsFor("lio").ate_rmse_m, 0.1);
+  EXPECT_EQ(sc.thresholdsFor("full").max_failures, 2);
+  const std::string head = "name: s\nvariants:\n  - name: full\n  - name: lio\nscenarios:\n";
+  ExpectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: {nope: 0.1}\n", "nope");
+  ExpectSuiteError(head +
+                       "  - scenario: a.yaml\n    variants: [lio]\n"
+                       "    ate_rmse_m_by_variant: {full: 0.1}\n",
+                   "not a variant run on this scenario");
+  ExpectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: {full: -1}\n",
+                   "must be > 0");
+  ExpectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: [full]\n",
+                   "ate_rmse_m_by_variant");
+}
+
 TEST(SuiteYaml, SimulateOverridesBecomeArgumentsAndChangeTheCacheKey) {
   ScratchDir dir;
   auto spec = LoadSuiteYaml(
@@ -210,6 +235,18 @@ TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
   const SuiteRunResult tight = EvaluateIn(dir, bound);
   EXPECT_FALSE(tight.passed);
   EXPECT_NE(tight.verdict.find("ATE RMSE"), std::string::npos) << tight.verdict;
+}
+
+TEST(SuiteRun, PerVariantBoundJudgesOnlyThatVariant) {
+  ScratchDir dir;
+  WriteRun(dir, 0.01, 0);  // ATE ~1.7 cm
+  SuiteScenario sc;
+  sc.thresholds.ate_rmse_m = 0.05;
+  sc.ate_rmse_m_by_variant["full"] = 0.005;
+  const SuiteRunResult full = EvaluateIn(dir, sc.thresholdsFor("full"));
+  EXPECT_FALSE(full.passed);
+  EXPECT_NE(full.verdict.find("0.005"), std::string::npos) << full.verdict;
+  EXPECT_TRUE(EvaluateIn(dir, sc.thresholdsFor("lio")).passed);
 }
 
 TEST(SuiteRun, CountsFailedFramesAndReportsMissingFiles) {

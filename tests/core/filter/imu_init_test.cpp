@@ -198,15 +198,21 @@ RC_GTEST_PROP(ImuInit, InitialFrameGaugePutsTheTiltIntoGravity, ()) {
   std::vector<ImuData> samples =
       staticSamples(R_true, Eigen::Vector3d::Zero(), 0, 240, Noise{0.0, 0.0}, 1);
   for (ImuData& d : samples) d.accel_b += ba;
-  const Result<ImuInitResult> r = initializeFromStaticWindow(samples, ImuInitConfig{});
+  ImuInitConfig config;
+  config.nominal_gravity = kGravity;
+  config.prior.tilt_gauge = TiltGauge::kInitialFrame;
+  const Result<ImuInitResult> r = initializeFromStaticWindow(samples, config);
   RC_ASSERT(r.ok());
   const Eigen::Matrix3d& R = r->R_w_b;
-  // The truth in the estimator's world: W' = the levelled first body frame.
+  RC_ASSERT(std::abs(r->g_w.norm() - kGravity) < 1e-12);
+  // The truth in the estimator's world: W' = the levelled first body frame. Its error is
+  // dg = R db_a, and the bias error has no first-order part along gravity (|g| is nominal).
   const Eigen::Vector3d g_true = R * R_true.transpose() * Eigen::Vector3d(0, 0, -kGravity);
-  RC_ASSERT((g_true - (r->g_w + R * ba)).norm() < 1e-9);
+  const Eigen::Vector3d dba = ba - r->ba;
+  RC_ASSERT((g_true - (r->g_w + R * dba)).norm() < 1e-9);
+  RC_ASSERT(std::abs((R * dba).z()) <= dba.squaredNorm() / kGravity + 1e-12);  // 2nd order
 
-  ImuInitPrior prior;
-  prior.tilt_gauge = TiltGauge::kInitialFrame;
+  const ImuInitPrior& prior = config.prior;
   const StateLayout layout(2);
   const Eigen::MatrixXd P = r->covariance(layout, prior);
   RC_ASSERT((P - P.transpose()).norm() < 1e-15);
@@ -221,11 +227,15 @@ RC_GTEST_PROP(ImuInit, InitialFrameGaugePutsTheTiltIntoGravity, ()) {
   const Eigen::Matrix3d V = C * P * C.transpose();
   const double s2 = prior.gravity_std * prior.gravity_std;
   RC_ASSERT((V - s2 * Eigen::Matrix3d::Identity()).norm() < 1e-12);
-  // ... while g_w alone is as uncertain as the bias (the tilt against gravity).
+  // ... while g_w alone is as uncertain as the horizontal bias (the tilt against gravity), and
+  // the world-vertical bias is fixed by |g|.
   const double b2 = prior.accel_bias_std * prior.accel_bias_std;
-  RC_ASSERT(std::abs(P.block<3, 3>(g, g).trace() - 3 * (b2 + s2)) < 1e-12);
+  RC_ASSERT(std::abs(P.block<3, 3>(g, g).trace() - (2 * b2 + 4 * s2)) < 1e-12);
+  const Eigen::Matrix3d P_bw = R * P.block<3, 3>(a, a) * R.transpose();
+  RC_ASSERT(std::abs(P_bw(2, 2) - s2) < 1e-12);
+  RC_ASSERT(std::abs(P_bw(0, 0) - b2) < 1e-12);
 
-  // The gravity gauge (the default) keeps the old prior: tilt in R_w_b, no correlation.
+  // The gravity gauge keeps the old prior: tilt in R_w_b, no correlation.
   ImuInitPrior gravity = prior;
   gravity.tilt_gauge = TiltGauge::kGravity;
   RC_ASSERT(ImuInitPrior{}.tilt_gauge == TiltGauge::kGravity);

@@ -231,7 +231,9 @@ TEST(FaultStream, JitteredStampsAreBoundedOrderedAndValuesAreAtTheTrueTime) {
     EXPECT_EQ(b[i]->gyro_b, a[i]->gyro_b);  // measured at the true time
     EXPECT_EQ(b[i]->accel_b, a[i]->accel_b);
     EXPECT_EQ(faulted.imu_truth[i].t_ns, a[i]->t_ns);  // the truth keeps the true time
-    if (i > 0) ASSERT_LT(b[i - 1]->t_ns, b[i]->t_ns) << i;
+    if (i > 0) {
+      ASSERT_LT(b[i - 1]->t_ns, b[i]->t_ns) << i;
+    }
   }
   EXPECT_LE(max_abs, 2'250'000);  // min(3 sigma, 0.45 period)
   const double rms_ms = std::sqrt(sum_sq / a.size()) * 1e-6;
