@@ -57,6 +57,7 @@ std::vector<SuiteNeesCell> SuiteNees(const SuiteResult& result) {
           cell.left_out.push_back(r.id.label() + ": " + why);
         } else {
           runs.push_back(r.nees);
+          cell.alignment = r.nees_alignment;
         }
       }
       cell.mc = AggregateNees(runs);
@@ -68,13 +69,14 @@ std::vector<SuiteNeesCell> SuiteNees(const SuiteResult& result) {
 
 std::string SuiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells) {
   std::ostringstream md;
-  md << "## NEES (Monte Carlo ANEES over seeds, 3 dof each; truth aligned to the estimate "
-     << describe(NeesOptions{}.alignment) << ")\n\n"
+  md << "## NEES (Monte Carlo ANEES over seeds, 3 dof each; truth aligned to the estimate at "
+        "the first estimated pose: 4-DoF yaw + position for the default tilt gauge, 6-DoF for "
+        "imu_init.prior.tilt_gauge initial_frame)\n\n"
      << "At each time step the NEES averaged over the N runs; a consistent filter gives "
         "chi2(3N)/N, mean 3, inside the 95% band at 95% of the steps.\n\n";
   for (const SuiteNeesCell& c : cells) {
     md << "### " << c.scenario << " / " << c.variant << " (" << c.mc.runs << " of " << c.runs_total
-       << " runs, " << c.mc.position.steps << " steps)\n\n";
+       << " runs, " << c.mc.position.steps << " steps, " << describe(c.alignment) << ")\n\n";
     md << "| NEES | ANEES mean | median | 95% band per step | steps in band |\n"
        << "|:---|---:|---:|---:|---:|\n";
     md << Row("position", c.mc.position) << Row("orientation", c.mc.orientation) << "\n";
@@ -93,7 +95,7 @@ nlohmann::json SuiteNeesJson(const std::vector<SuiteNeesCell>& cells) {
                  {"runs_total", c.runs_total},
                  {"left_out", c.left_out},
                  {"confidence", c.mc.position.confidence},
-                 {"alignment", describe(NeesOptions{}.alignment)},
+                 {"alignment", describe(c.alignment)},
                  {"position", SummaryJson(c.mc.position, c.mc.position_t_s)},
                  {"orientation", SummaryJson(c.mc.orientation, c.mc.orientation_t_s)}});
   }

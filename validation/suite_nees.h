@@ -19,6 +19,8 @@ struct SuiteNeesCell {
   int runs_total = 0;                 // runs of the cell
   std::vector<std::string> left_out;  // "label: why" of runs without NEES
   MonteCarloNees mc;                  // over the runs with NEES
+  // The runs' alignment (suite_run.h, from each run's tilt gauge; one variant shares a config).
+  NeesAlignment alignment = NeesAlignment::kYawPosition;
 };
 
 /// One cell per (scenario, variant) in the spec's order.

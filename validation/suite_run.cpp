@@ -11,6 +11,7 @@
 
 #include "estimator/estimator_runner.h"
 #include "estimator/io/csv.h"
+#include "estimator/io/estimator_config_yaml.h"
 #include "estimator/io/tum.h"
 #include "validation/covariance_csv.h"
 #include "validation/evaluate.h"
@@ -20,6 +21,14 @@ namespace omnilivo {
 
 std::string SuiteRunId::label() const {
   return scenario + "/" + variant + "/seed" + std::to_string(seed);
+}
+
+Result<NeesAlignment> NeesAlignmentFor(const std::string& config_yaml_path) {
+  auto config = LoadEstimatorConfig(config_yaml_path);
+  if (!config) return Error{config.error()};
+  return config->imu_init.prior.tilt_gauge == TiltGauge::kInitialFrame
+             ? NeesAlignment::kPose
+             : NeesAlignment::kYawPosition;
 }
 
 bool IsFailedOutcome(const std::string& outcome) {
@@ -92,7 +101,18 @@ void EvaluateNees(const Trajectory& gt, const Trajectory& est, SuiteRunResult* r
     r->nees_error = cov.error();
     return;
   }
-  auto series = ComputeNeesSeries(gt, est, *cov);
+  NeesOptions options;
+  const std::string config_path = r->run_dir + "/config.yaml";
+  if (std::filesystem::exists(config_path)) {
+    auto alignment = NeesAlignmentFor(config_path);
+    if (!alignment) {
+      r->nees_error = alignment.error();
+      return;
+    }
+    options.alignment = *alignment;
+  }
+  r->nees_alignment = options.alignment;
+  auto series = ComputeNeesSeries(gt, est, *cov, options);
   if (!series) {
     r->nees_error = path + ": " + series.error();
     return;
@@ -114,7 +134,7 @@ Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
                         const SuiteRunResult& r) {
   nlohmann::json j = ev;
   j["nees"] = {{"steps", r.nees.size()},
-               {"alignment", describe(NeesOptions{}.alignment)},
+               {"alignment", describe(r.nees_alignment)},
                {"position_mean", Number(r.nees_position_mean)},
                {"orientation_mean", Number(r.nees_orientation_mean)},
                {"error", r.nees_error}};

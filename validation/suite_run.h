@@ -17,6 +17,11 @@
 
 namespace omnilivo {
 
+/// The NEES alignment that matches the estimator config of a run (its config.yaml, as given to
+/// `omnilivo run`): kPose when imu_init.prior.tilt_gauge is initial_frame, else kYawPosition;
+/// an unreadable config gives the error.
+Result<NeesAlignment> NeesAlignmentFor(const std::string& config_yaml_path);
+
 struct SuiteRunId {
   std::string scenario;
   std::string variant;
@@ -48,6 +53,9 @@ struct SuiteRunResult {
   double nees_position_mean = std::numeric_limits<double>::quiet_NaN();  // over the run's steps
   double nees_orientation_mean = std::numeric_limits<double>::quiet_NaN();
   std::string nees_error;  // why there is no NEES ("" when computed)
+  // The run's imu_init.prior.tilt_gauge decides it (NeesAlignmentFor): 4-DoF for the default
+  // gravity gauge, 6-DoF for initial_frame.
+  NeesAlignment nees_alignment = NeesAlignment::kYawPosition;
   // Timing. Real-time factor = wall time / sequence duration (< 1: faster than real time);
   // the chain is simulate + run + evaluate (simulate_wall_s is the recorded time of the cached
   // simulation when the sequence was reused, NaN when unknown).

@@ -128,7 +128,9 @@ TEST(SuiteTablesNees, ScenesRtfAndMonteCarloAnees) {
   EXPECT_NE(md.find("Real-time factor"), std::string::npos) << md;
   EXPECT_NE(md.find("0.75 (1.00)"), std::string::npos) << md;  // RTF run mean (max)
   EXPECT_NE(md.find("2.80 (3.05)"), std::string::npos) << md;  // chain (20 + 5|10 + 0.5) / 10
-  EXPECT_NE(md.find("### turning_construction / lio (2 of 2 runs, 10 steps)"), std::string::npos)
+  EXPECT_NE(md.find("### turning_construction / lio (2 of 2 runs, 10 steps, 4-DoF (yaw + "
+                    "position) at the first estimated pose)"),
+            std::string::npos)
       << md;
   EXPECT_NE(md.find("| position | 3.000 | 3.000 |"), std::string::npos) << md;
   const NeesBand band = AverageNeesBand(2, 3);

@@ -237,6 +237,23 @@ TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
   EXPECT_NE(tight.verdict.find("ATE RMSE"), std::string::npos) << tight.verdict;
 }
 
+TEST(SuiteRun, NeesAlignmentFollowsTheRunsTiltGauge) {
+  ScratchDir dir;
+  WriteText(dir.File("initial.yaml"), "imu_init:\n  prior: {tilt_gauge: initial_frame}\n");
+  WriteText(dir.File("gravity.yaml"), "imu_init:\n  prior: {tilt_gauge: gravity}\n");
+  WriteText(dir.File("default.yaml"), "vision:\n  enabled: true\n");
+  WriteText(dir.File("bad.yaml"), "imu_init:\n  prior: {tilt_gauge: sideways}\n");
+  auto a = NeesAlignmentFor(dir.File("initial.yaml"));
+  ASSERT_TRUE(a.ok()) << a.error();
+  EXPECT_EQ(*a, NeesAlignment::kPose);
+  EXPECT_EQ(*NeesAlignmentFor(dir.File("gravity.yaml")), NeesAlignment::kYawPosition);
+  EXPECT_EQ(*NeesAlignmentFor(dir.File("default.yaml")), NeesAlignment::kYawPosition);
+  auto bad = NeesAlignmentFor(dir.File("bad.yaml"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find("tilt_gauge"), std::string::npos) << bad.error();
+  EXPECT_NE(bad.error().find("bad.yaml"), std::string::npos) << bad.error();
+}
+
 TEST(SuiteRun, PerVariantBoundJudgesOnlyThatVariant) {
   ScratchDir dir;
   WriteRun(dir, 0.01, 0);  // ATE ~1.7 cm
