@@ -17,7 +17,7 @@ option(OMNILIVO_BUILD_SIM "Build the MuJoCo/Embree/OSMesa simulator" ON)
 option(OMNILIVO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(OMNILIVO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(OMNILIVO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(OMNILIVO_TEST_PCH "Precompile the GoogleTest/RapidCheck/Eigen headers of each test" ON)
+option(OMNILIVO_TEST_PCH "Precompile the GoogleTest/RapidCheck/Eigen headers of each test" OFF)
 
 if(OMNILIVO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

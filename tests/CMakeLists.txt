@@ -55,7 +55,9 @@ foreach(_dir ${_test_dirs})
   if(OMNILIVO_TEST_PCH)
     # One precompiled header per test executable (their flags differ with the layer's
     # libraries): GoogleTest, RapidCheck and Eigen are parsed once per target instead of once
-    # per file (~2.5 s of CPU each at -O3 on this machine, ~100 files).
+    # per file (~2.5 s of CPU each at -O3 on this machine, ~100 files). Off by default: a clean
+    # ci/test.sh build took 1096 s with it against 947 s without (each target's files wait for
+    # its 145 MB header, 16 times).
     target_precompile_headers(${_name} PRIVATE <gtest/gtest.h> <rapidcheck.h>
                               <rapidcheck/gtest.h> <Eigen/Core> <Eigen/Geometry> <vector>
                               <string>)
