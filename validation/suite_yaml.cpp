@@ -162,9 +162,8 @@ void ReadScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_di
       for (const SuiteVariant& v : spec->variants) scenario.variants.push_back(v.name);
     }
     if (s.Has("ate_rmse_m_by_variant") && !errors->failed()) {
-      YamlMap by(s.Child("ate_rmse_m_by_variant"), s.Path("ate_rmse_m_by_variant"), errors,
-                 s.Mark("ate_rmse_m_by_variant"));
       const YAML::Node node = s.Child("ate_rmse_m_by_variant");
+      YamlMap by(node, s.Path("ate_rmse_m_by_variant"), errors, s.Mark("ate_rmse_m_by_variant"));
       if (by.valid()) {
         for (const auto& kv : node) {
           const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";

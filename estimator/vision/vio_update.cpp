@@ -5,6 +5,8 @@
 #include <limits>
 #include <string>
 
+#include "estimator/vision/patch_noise.h"
+
 namespace omnilivo {
 
 ResidualKind VioTrack::kind() const {

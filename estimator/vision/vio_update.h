@@ -27,7 +27,6 @@
 #include "estimator/core/status.h"
 #include "estimator/vision/camera_model.h"
 #include "estimator/vision/exposure_scale.h"
-#include "estimator/vision/patch_noise.h"
 #include "estimator/vision/photometric_residual.h"
 #include "estimator/vision/reference_patch.h"
 #include "estimator/vision/visual_point.h"

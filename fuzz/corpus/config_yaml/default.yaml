@@ -61,7 +61,7 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h); li
   max_iterations: 10            # Alg. 1: l_max
   rot_threshold_deg: 0.001      # Alg. 1 stop: |d theta| < 0.001 deg ...
   pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
-  outlier_mean_sq: 1000         # gain-compensated patch mean squared error above: dropped
+  outlier_mean_sq: 100          # gain-compensated patch mean squared error above: dropped
   estimate_exposure: true       # tau_c in the state (the first camera in use fixes the gauge)
   adaptive_covariance: true     # Eq. (19-20); false: fixed_sigma
   sigma_min: 100
