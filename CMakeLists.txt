@@ -18,6 +18,8 @@ option(OMNILIVO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(OMNILIVO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(OMNILIVO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(OMNILIVO_TEST_PCH "Precompile the GoogleTest/RapidCheck/Eigen headers of each test" OFF)
+set(OMNILIVO_TEST_OPT "-O1" CACHE STRING
+    "Optimisation flag for the test executables in Release builds (empty: the release flags)")
 
 if(OMNILIVO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -52,6 +52,13 @@ foreach(_dir ${_test_dirs})
     OMNILIVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     OMNILIVO_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # Test code at -O1 in Release (the libraries under test stay at -O3): most of a test file's
+  # compile time is Eigen and RapidCheck template instantiation, and gcc's -O3 adds ~20 % to it
+  # (tests/core/filter/esikf_test.cpp: 66 s at -O3, 54 s at -O1, 30 s of it parsing and
+  # instantiating). The benchmarks keep the release flags: they time code in their own files.
+  if(OMNILIVO_TEST_OPT AND NOT _rel MATCHES "bench")
+    target_compile_options(${_name} PRIVATE $<$<CONFIG:Release>:${OMNILIVO_TEST_OPT}>)
+  endif()
   if(OMNILIVO_TEST_PCH)
     # One precompiled header per test executable (their flags differ with the layer's
     # libraries): GoogleTest, RapidCheck and Eigen are parsed once per target instead of once
