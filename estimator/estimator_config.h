@@ -72,13 +72,36 @@ struct RobustnessConfig {
 
 /// The multi-camera vision update (paper Alg. 1 lines 3-16, vio_module.h). Every switch the paper
 /// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
+/// The photometric update as the estimator runs it by default (and default.yaml, livo_sim.yaml
+/// say): the paper's exposure model. Every tau is estimated, the first frame's references fix
+/// the scale, Eq. (9)'s tau_ref and Eq. (10)'s reference tau are the stored exposures (times the
+/// camera's map scale, exposure_scale.h), and a patch with a sample at or above 190 (clipped)
+/// gives no rows. VioUpdateConfig's own defaults (kFixedCamera, kState) stay for its unit tests.
+inline VioUpdateConfig PaperExposureUpdate() {
+  VioUpdateConfig c;
+  c.gauge = VioUpdateConfig::Gauge::kFirstFrame;
+  c.intra_reference_tau = VioUpdateConfig::IntraReferenceTau::kStored;
+  c.cross_reference_tau = VioUpdateConfig::CrossReferenceTau::kStored;
+  c.exposure_scale.enabled = true;
+  c.max_intensity = 190.0;
+  return c;
+}
+
+/// IMU propagation as the estimator runs it by default: with the paper's exposure model each
+/// tau follows a random walk of 0.2 / sqrt(s) (exposure steps, auto-exposure, the lights).
+inline PropagationConfig DefaultEstimatorPropagation() {
+  PropagationConfig c;
+  c.noise.tau_random_walk = 0.2;
+  return c;
+}
+
 /// (migration.enabled: off = only intra-camera references), the cameras used.
 struct VisionConfig {
   bool enabled = false;
   std::vector<int> cameras;               // rig camera indices used; empty = all
   std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
   VisualPointConfig point;                // patch_size, pyramid_levels, observation rules
-  VioUpdateConfig update;                 // levels, ESIKF (l_max, thresholds), outlier gate
+  VioUpdateConfig update = PaperExposureUpdate();  // levels, ESIKF, outlier gate, exposure
   AdaptiveCovarianceConfig covariance;    // Eq. (19-20); enabled = false: fixed_sigma
   MigrationConfig migration;              // Eq. (4); enabled = false: no Cross-View rows
   ReferenceSelectionConfig reference;     // Eq. (4b)
@@ -105,7 +128,8 @@ struct EstimatorConfig {
   // the trigger source are set from the rig and vision.enabled (LIO only: LiDAR scan ends).
   PacketBuilderConfig packets;
   ImuInitConfig imu_init;
-  PropagationConfig propagation;  // noise densities are overwritten from the rig's ImuCalib
+  // Noise densities are overwritten from the rig's ImuCalib (tau_random_walk is not).
+  PropagationConfig propagation = DefaultEstimatorPropagation();
   UndistortConfig undistort;
   ScanPreprocessConfig preprocess;
   LidarUpdateConfig lidar;

@@ -20,6 +20,7 @@ imu_init:
 
 propagation:
   max_step_ms: 10
+  tau_random_walk: 0.2          # per camera inverse exposure, 1/sqrt(s): steps, auto-exposure
 
 undistort:
   max_extrapolation_ms: 100
@@ -73,7 +74,16 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h); li
   model_map_error: true         # the LiDAR update's map error is kept through this update
   patch_shift_sigma_px: 0.0     # > 0: each patch's rows share a shift error of this std
                                 # (R = sigma I + s^2 G G^T; more consistent, higher ATE)
-  estimate_exposure: true       # tau_c in the state (the first camera in use fixes the gauge)
+  estimate_exposure: true       # tau_c in the state (exposure_gauge: how the scale is fixed)
+  # The paper's exposure model (vio_update.h, exposure_scale.h): every tau estimated, the scale
+  # fixed by the first frame's references, Eq. (9)'s tau_ref the stored one, clipped samples
+  # give no rows. CI ablation, 12 scenarios (session 6): tau ratio error on `illumination` cam 1
+  # 29% -> 2%, cam 2 19% -> 8%; ATE 3.3 -> 1.9 mm there, 31.6 -> 26.3 mm summed over the 12.
+  exposure_gauge: first_frame
+  intra_reference_tau: stored
+  cross_reference_tau: stored
+  exposure_scale: true
+  max_patch_intensity: 190
   adaptive_covariance: true     # Eq. (19-20); false: fixed_sigma
   sigma_min: 100
   sigma_max: 1000

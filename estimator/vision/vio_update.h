@@ -51,7 +51,11 @@ struct VioUpdateConfig {
   // Eq. (9)'s tau_ref. kStored (the paper's letter): the observation's stored tau; intra rows
   // then follow exposure changes over time, but they also hold each camera's tau at the value it
   // had when its observations were made (initially the guess 1), which keeps the ratios between
-  // cameras from converging (measured: 1.03 for a true 2.0). kState (default): the camera's
+  // cameras from converging (measured: 1.03 for a true 2.0; exposure_scale.h corrects that).
+  // The presets (default.yaml, livo_sim.yaml) select kStored with kFirstFrame, kStored Cross-View
+  // references, the map scale and max_intensity 190: with the outlier gate at 100 that model has
+  // the lower ATE and tau ratios within a few % (tests/integration/vio_integration_test.cpp,
+  // IlluminationTauRatios...); these struct defaults stay for the unit tests. kState: the camera's
   // exposure is taken as constant between its reference and now, as Eq. (10) already does for
   // the reference camera: r = tau_c (I_c - W) with no tau column, so intra rows constrain the
   // pose only and the Cross-View rows (Eq. 10b's d r / d tau_i, tau_j) fix the ratios.

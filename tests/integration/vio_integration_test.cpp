@@ -262,6 +262,12 @@ TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
 // 2's map is in the scale of its first guess (-23.5% while its auto-exposure sits at 0.75);
 // exposure_scale.h corrects it then (to +5% at 3.2 s). With tau_random_walk 1.0 or 3.0 instead
 // of 0.2 the figures are the same (cam 1 22.6%, cam 2 44.8%): not a process-noise limit.
+// Session 6, with the outlier gate at 100 the paper-letter model above became the preset
+// (livo_sim.yaml, default.yaml): here cam 1 5.5% mean / 19.4% worst / 35 of 66 within 5%, cam 2
+// 15.0% / 23.9% / 3 of 47; ATE 3.8 mm. At CI size (640x480, 15 s, `omnilivo suite`, frames.csv
+// against exposure.csv): cam 1 2.0% mean (98% of frames within 5%), cam 2 8.2% (60%), ATE 1.9
+// mm (3.3 mm with the old model); with the lights kept constant cam 1 1.1%, cam 2 4.0%. Camera
+// 2's auto-exposure is what is left.
 // Run with --gtest_also_run_disabled_tests to print the per-frame table.
 TEST(VioIntegration, DISABLED_IlluminationTauRatiosMatchExposureRatios) {
   const SimLivoSequence* seq = LivoCache::Get().sequence("illumination");

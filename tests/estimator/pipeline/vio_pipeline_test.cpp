@@ -104,7 +104,9 @@ TEST(VioPipeline, VisionOnIsNotWorseThanLioOnly) {
   ASSERT_TRUE(colored != nullptr);
   EXPECT_GT(colored->size(), 1000u);
   ASSERT_EQ(totals.tau.size(), 3u);
-  EXPECT_EQ(totals.tau[0], 1.0);  // the gauge camera
+  // The first frame's references fix the exposure scale (tau = 1 then); with no exposure
+  // change in this sequence every tau stays near 1, estimated like the others.
+  for (double tau : totals.tau) EXPECT_NEAR(tau, 1.0, 0.05);
 }
 
 /// Mean over the frames with a pose of sqrt(trace) of the position covariance.
@@ -154,11 +156,14 @@ TEST(VioPipeline, ExposureRatioAndAblations) {
   SyntheticLivoOptions o = ShortSequence(2);
   o.exposure = {1.0, 0.5};
   const SyntheticLivo seq(o);
-  VisionTotals stored, on, no_cross, no_ac, subset;
+  VisionTotals pinned, on, no_cross, no_ac, subset;
+  // The default: the paper's exposure model (estimator_config.h, PaperExposureUpdate).
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(true), on.callback());
+  // The earlier default: tau_0 pinned, Eq. (9)'s and Eq. (10)'s reference tau from the state.
   EstimatorConfig c = Config(true);
-  c.vision.update.intra_reference_tau = VioUpdateConfig::IntraReferenceTau::kStored;
-  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, stored.callback());
+  c.vision.update = VioUpdateConfig();
+  c.propagation.noise.tau_random_walk = 0.0;
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, pinned.callback());
   c = Config(true);
   c.vision.migration.enabled = false;
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_cross.callback());
@@ -172,19 +177,24 @@ TEST(VioPipeline, ExposureRatioAndAblations) {
       runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, subset.callback());
   ASSERT_EQ(on.tau.size(), 2u);
   std::printf(
-      "[ vio pipeline ] tau_1 / tau_0 (true 2.0): %.3f (intra tau_ref from the state), "
-      "%.3f stored (paper); cross-view rows on %d / off %d; fixed sigma [%.0f, %.0f]\n",
-      on.tau[1] / on.tau[0], stored.tau[1] / stored.tau[0], on.cross_view, no_cross.cross_view,
+      "[ vio pipeline ] tau_1 / tau_0 (true 2.0): %.3f (paper's model, default), "
+      "%.3f (tau_0 pinned, reference tau from the state); cross-view rows on %d / off %d; "
+      "fixed sigma [%.0f, %.0f]\n",
+      on.tau[1] / on.tau[0], pinned.tau[1] / pinned.tau[0], on.cross_view, no_cross.cross_view,
       no_ac.sigma_min, no_ac.sigma_max);
   EXPECT_NEAR(on.tau[1] / on.tau[0], 2.0, 0.1);  // within 5 %
+  EXPECT_NEAR(pinned.tau[1] / pinned.tau[0], 2.0, 0.1);
+  ASSERT_EQ(pinned.tau.size(), 2u);
+  EXPECT_EQ(pinned.tau[0], 1.0);  // the pinned gauge camera
   EXPECT_EQ(no_cross.cross_view, 0);
   EXPECT_EQ(no_cross.migrations, 0);
   EXPECT_DOUBLE_EQ(no_ac.sigma_min, 250.0);
   EXPECT_DOUBLE_EQ(no_ac.sigma_max, 250.0);
-  // Only camera 1 in use: it is the gauge, camera 0's tau is never touched.
+  // Only camera 1 in use: camera 0's tau is never touched; camera 1's exposure is constant, so
+  // its tau stays near the first frame's 1.
   ASSERT_EQ(subset.tau.size(), 2u);
   EXPECT_EQ(subset.tau[0], 1.0);
-  EXPECT_EQ(subset.tau[1], 1.0);
+  EXPECT_NEAR(subset.tau[1], 1.0, 0.05);
   EXPECT_GT(subset.points, 0);
   EXPECT_TRUE(s.config_warning.empty()) << s.config_warning;
 }

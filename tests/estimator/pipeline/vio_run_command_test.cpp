@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -54,7 +55,10 @@ TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
   ASSERT_TRUE(csv.ok()) << csv.error();
   auto tau = csv->Strings("tau_per_cam");
   ASSERT_TRUE(tau.ok()) << tau.error();
-  EXPECT_EQ(tau->back().substr(0, 2), "1;");  // three cameras, the gauge first
+  // Three cameras; the first frame fixes the exposure scale and nothing changes the exposure.
+  const std::string& last = tau->back();
+  EXPECT_EQ(std::count(last.begin(), last.end(), ';'), 2) << last;
+  EXPECT_NEAR(std::stod(last.substr(0, last.find(';'))), 1.0, 0.05) << last;
   auto points = csv->Doubles("vis_points");
   ASSERT_TRUE(points.ok());
   double total = 0;
