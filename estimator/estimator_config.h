@@ -76,9 +76,12 @@ struct RobustnessConfig {
 /// say): the paper's exposure model. Every tau is estimated, the first frame's references fix
 /// the scale, Eq. (9)'s tau_ref and Eq. (10)'s reference tau are the stored exposures (times the
 /// camera's map scale, exposure_scale.h), and a patch with a sample at or above 190 (clipped)
-/// gives no rows. VioUpdateConfig's own defaults (kFixedCamera, kState) stay for its unit tests.
-inline VioUpdateConfig PaperExposureUpdate() {
+/// gives no rows; and a patch whose reference warp stretches or shrinks it by more than 1.4
+/// gives no rows (photometric_residual.h, max_warp_scale). VioUpdateConfig's own defaults
+/// (kFixedCamera, kState, no warp-scale gate) stay for its unit tests.
+inline VioUpdateConfig DefaultEstimatorVioUpdate() {
   VioUpdateConfig c;
+  c.max_warp_scale = 1.4;
   c.gauge = VioUpdateConfig::Gauge::kFirstFrame;
   c.intra_reference_tau = VioUpdateConfig::IntraReferenceTau::kStored;
   c.cross_reference_tau = VioUpdateConfig::CrossReferenceTau::kStored;
@@ -101,7 +104,7 @@ struct VisionConfig {
   std::vector<int> cameras;               // rig camera indices used; empty = all
   std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
   VisualPointConfig point;                // patch_size, pyramid_levels, observation rules
-  VioUpdateConfig update = PaperExposureUpdate();  // levels, ESIKF, outlier gate, exposure
+  VioUpdateConfig update = DefaultEstimatorVioUpdate();  // ESIKF, gates, exposure model
   AdaptiveCovarianceConfig covariance;    // Eq. (19-20); enabled = false: fixed_sigma
   MigrationConfig migration;              // Eq. (4); enabled = false: no Cross-View rows
   ReferenceSelectionConfig reference;     // Eq. (4b)

@@ -72,6 +72,8 @@ vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h)
   rot_threshold_deg: 0.001      # Alg. 1 stop: |d theta| < 0.001 deg ...
   pos_threshold_mm: 0.01        # ... and |d t| < 0.01 mm
   outlier_mean_sq: 100          # gain-compensated patch mean sq. error above: dropped (10 RMS)
+  max_warp_scale: 1.4           # a patch the reference warp stretches/shrinks more: dropped
+                                # (walls seen at grazing angles by another camera; 0: off)
   model_map_error: true         # the LiDAR update's map error is kept through this update
   patch_shift_sigma_px: 0.0     # > 0: each patch's rows share a shift error of this std
                                 # (R = sigma I + s^2 G G^T; more consistent, higher ATE)

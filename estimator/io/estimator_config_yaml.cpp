@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -298,6 +299,7 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Double("pos_threshold_mm", &c->update.esikf.pos_threshold_mm, kPositive);
   s.Double("outlier_mean_sq", &c->update.outlier_mean_sq, kPositive);
   s.Double("patch_shift_sigma_px", &c->update.patch_shift_sigma_px, kNonNegative);
+  s.Double("max_warp_scale", &c->update.max_warp_scale, kNonNegative);
   s.Bool("estimate_exposure", &c->update.estimate_tau);
   s.Enum<VioUpdateConfig::IntraReferenceTau>(
       "intra_reference_tau", &c->update.intra_reference_tau,
@@ -327,6 +329,10 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Double("occlusion_tol_abs_m", &c->occlusion_tol_abs_m, kNonNegative);
   s.Double("occlusion_tol_rel", &c->occlusion_tol_rel, kNonNegative);
   s.Bool("model_map_error", &c->model_map_error);
+  if (!errors->failed() && c->update.max_warp_scale != 0.0 && !(c->update.max_warp_scale > 1.0)) {
+    s.Fail("max_warp_scale",
+           "must be 0 (off) or > 1, is " + std::to_string(c->update.max_warp_scale));
+  }
   if (!errors->failed() && c->covariance.sigma_max < c->covariance.sigma_min) {
     s.Fail(s.has("sigma_max") ? "sigma_max" : "sigma_min", "sigma_max must be >= sigma_min");
   }

@@ -24,8 +24,17 @@ const char* toString(ResidualStatus status) {
       return "degenerate warp";
     case ResidualStatus::kReferenceOutside:
       return "warped patch outside the reference image";
+    case ResidualStatus::kWarpScale:
+      return "warp scale beyond max_warp_scale";
   }
   return "?";
+}
+
+Eigen::Vector2d singularValues2x2(const Eigen::Matrix2d& M) {
+  // sigma^2 are the eigenvalues of M^T M: (f +- sqrt(f^2 - 4 det^2)) / 2, f = |M|_F^2.
+  const double f = M.squaredNorm(), det = M.determinant();
+  const double root = std::sqrt(std::max(0.0, f * f - 4.0 * det * det));
+  return Eigen::Vector2d(std::sqrt(0.5 * (f + root)), std::sqrt(std::max(0.0, 0.5 * (f - root))));
 }
 
 ReferenceView makeReferenceView(const VisualObservation& obs, const CameraModel& camera) {
@@ -148,6 +157,12 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
       computeReferenceWarp(p_w, n_w.normalized(), ref, *cur.camera, pose, uv_j, J_uv_pc, L,
                            options.reference_jacobian, &warp);
   if (warp_status != ResidualStatus::kOk) return warp_status;
+  if (options.max_warp_scale > 1.0) {
+    const Eigen::Vector2d sv = singularValues2x2(warp.B);
+    if (!(sv(0) <= options.max_warp_scale) || !(sv(1) >= 1.0 / options.max_warp_scale)) {
+      return ResidualStatus::kWarpScale;
+    }
+  }
   const cv::Mat& img_i = ref.image->levels[L];
   const Eigen::Vector2d origin_i = ref.origin != nullptr
                                        ? Eigen::Vector2d(ref.origin[L].cast<double>())

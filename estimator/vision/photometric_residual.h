@@ -64,6 +64,7 @@ enum class ResidualStatus {
   kReferenceInvalid,  // p does not project into the reference camera
   kDegenerateWarp,    // no plane homography (plane through a camera centre, grazing view)
   kReferenceOutside,  // a warped reference sample falls outside the reference image
+  kWarpScale,         // the warp stretches or shrinks the patch beyond max_warp_scale
 };
 const char* toString(ResidualStatus status);
 
@@ -103,7 +104,15 @@ struct ResidualOptions {
   };
   ReferenceTau reference_tau = ReferenceTau::kByKind;
   double border = 0.0;  // level-L pixels the current patch keeps from the image edge
+  // > 1: no rows when a singular value of the warp B (current -> reference offsets, the same
+  // level) is outside [1 / max_warp_scale, max_warp_scale]: the reference then holds the patch
+  // at a very different resolution (a wall seen at a grazing angle by another camera), and its
+  // warped samples are a blurred or aliased copy of what the current camera sees. 0: off.
+  double max_warp_scale = 0.0;
 };
+
+/// The singular values (largest first) of a 2x2 matrix, in closed form.
+Eigen::Vector2d singularValues2x2(const Eigen::Matrix2d& M);
 
 /// Largest patch side photometricResidual takes (larger: kInvalidInput); vio_update.h allows 32.
 constexpr int kMaxPatchSize = 32;

@@ -27,6 +27,9 @@ Status validate(const VioUpdateConfig& c) {
   if (c.esikf.max_iterations < 1) return bad("max_iterations", c.esikf.max_iterations);
   if (!(c.outlier_mean_sq > 0.0)) return bad("outlier_mean_sq", c.outlier_mean_sq);
   if (!(c.border_px >= 0.0)) return bad("border_px", c.border_px);
+  if (!(c.max_warp_scale == 0.0 || c.max_warp_scale > 1.0) || !std::isfinite(c.max_warp_scale)) {
+    return bad("max_warp_scale", c.max_warp_scale);
+  }
   if (!(c.patch_shift_sigma_px >= 0.0) || !std::isfinite(c.patch_shift_sigma_px)) {
     return bad("patch_shift_sigma_px", c.patch_shift_sigma_px);
   }
@@ -99,6 +102,7 @@ class Linearizer {
     options.patch_size = config_.patch_size;
     options.reference_jacobian = config_.reference_jacobian && jacobian;
     options.border = config_.border_px;
+    options.max_warp_scale = config_.max_warp_scale;
     if (t.kind() == ResidualKind::kIntraCamera) {
       options.reference_tau =
           config_.intra_reference_tau == VioUpdateConfig::IntraReferenceTau::kState

@@ -75,6 +75,7 @@ struct VioUpdateConfig {
   // and biased the pose along the motion (handheld, 12 seeds: ATE 3.2 -> 0.6 mm).
   double outlier_mean_sq = 100.0;
   double border_px = 1.0;           // level-L pixels the current patch keeps from the edge
+  double max_warp_scale = 0.0;      // photometric_residual.h ResidualOptions (0: off)
   // The patch-wide shift error (patch_noise.h), level-0 pixels: each patch's rows get
   // R = sigma I + sigma_s^2 G G^T instead of sigma I (0: independent rows, the paper's R).
   double patch_shift_sigma_px = 0.0;

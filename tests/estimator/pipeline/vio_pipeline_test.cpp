@@ -157,11 +157,12 @@ TEST(VioPipeline, ExposureRatioAndAblations) {
   o.exposure = {1.0, 0.5};
   const SyntheticLivo seq(o);
   VisionTotals pinned, on, no_cross, no_ac, subset;
-  // The default: the paper's exposure model (estimator_config.h, PaperExposureUpdate).
+  // The default: the paper's exposure model (estimator_config.h, DefaultEstimatorVioUpdate).
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(true), on.callback());
   // The earlier default: tau_0 pinned, Eq. (9)'s and Eq. (10)'s reference tau from the state.
   EstimatorConfig c = Config(true);
   c.vision.update = VioUpdateConfig();
+  c.vision.update.max_warp_scale = DefaultEstimatorVioUpdate().max_warp_scale;
   c.propagation.noise.tau_random_walk = 0.0;
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, pinned.callback());
   c = Config(true);
@@ -205,7 +206,7 @@ TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
       "  pyramid_levels: 2\n  grid_cell_px: 24\n  adaptive_covariance: false\n"
       "  fixed_sigma: 300\n  cross_view: false\n  outlier_mean_sq: 500\n"
       "  colored_map: {voxel_m: 0.05}\n  model_map_error: false\n"
-      "  patch_shift_sigma_px: 0.5\n",
+      "  patch_shift_sigma_px: 0.5\n  max_warp_scale: 2.5\n",
       "v.yaml");
   ASSERT_TRUE(c.ok()) << c.error();
   EXPECT_TRUE(c->vision.enabled);
@@ -221,10 +222,12 @@ TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
   EXPECT_DOUBLE_EQ(c->vision.colored_map.voxel_m, 0.05);
   EXPECT_FALSE(c->vision.model_map_error);
   EXPECT_DOUBLE_EQ(c->vision.update.patch_shift_sigma_px, 0.5);
+  EXPECT_DOUBLE_EQ(c->vision.update.max_warp_scale, 2.5);
   for (const char* bad :
        {"vision: {patch_size: 1}\n", "vision: {cameras: 3}\n",
         "vision: {sigma_min: 500, sigma_max: 200}\n", "vision: {lambda: 0}\n",
-        "vision: {colored_map: {voxel: 1}}\n", "vision: {patch_shift_sigma_px: -1}\n"}) {
+        "vision: {colored_map: {voxel: 1}}\n", "vision: {patch_shift_sigma_px: -1}\n",
+        "vision: {max_warp_scale: 0.5}\n", "vision: {max_warp_scale: -2}\n"}) {
     const auto r = ParseEstimatorConfig(bad, "bad.yaml");
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.error().find("bad.yaml"), std::string::npos) << r.error();
