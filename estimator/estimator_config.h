@@ -70,14 +70,12 @@ struct RobustnessConfig {
   double gap_velocity_std_m_s = 1.0;  // added (in quadrature) to the velocity std after a gap
 };
 
-/// The multi-camera vision update (paper Alg. 1 lines 3-16, vio_module.h). Every switch the paper
-/// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
 /// The photometric update as the estimator runs it by default (and default.yaml, livo_sim.yaml
 /// say): the paper's exposure model. Every tau is estimated, the first frame's references fix
 /// the scale, Eq. (9)'s tau_ref and Eq. (10)'s reference tau are the stored exposures (times the
 /// camera's map scale, exposure_scale.h), and a patch with a sample at or above 190 (clipped)
-/// gives no rows; and a patch whose reference warp stretches or shrinks it by more than 1.4
-/// gives no rows (photometric_residual.h, max_warp_scale). VioUpdateConfig's own defaults
+/// gives no rows, nor does one whose reference warp stretches or shrinks it by more than 1.4
+/// (photometric_residual.h, max_warp_scale). VioUpdateConfig's own defaults
 /// (kFixedCamera, kState, no warp-scale gate) stay for its unit tests.
 inline VioUpdateConfig DefaultEstimatorVioUpdate() {
   VioUpdateConfig c;
@@ -98,6 +96,8 @@ inline PropagationConfig DefaultEstimatorPropagation() {
   return c;
 }
 
+/// The multi-camera vision update (paper Alg. 1 lines 3-16, vio_module.h). Every switch the paper
+/// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
 /// (migration.enabled: off = only intra-camera references), the cameras used.
 struct VisionConfig {
   bool enabled = false;
