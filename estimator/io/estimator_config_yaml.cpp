@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "estimator/io/yaml_helpers.h"
+#include "estimator/vision/photometric_residual.h"
 
 namespace omnilivo {
 namespace {
@@ -329,7 +330,7 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Double("occlusion_tol_abs_m", &c->occlusion_tol_abs_m, kNonNegative);
   s.Double("occlusion_tol_rel", &c->occlusion_tol_rel, kNonNegative);
   s.Bool("model_map_error", &c->model_map_error);
-  if (!errors->failed() && c->update.max_warp_scale != 0.0 && !(c->update.max_warp_scale > 1.0)) {
+  if (!errors->failed() && !validMaxWarpScale(c->update.max_warp_scale)) {
     s.Fail("max_warp_scale",
            "must be 0 (off) or > 1, is " + std::to_string(c->update.max_warp_scale));
   }

@@ -152,16 +152,21 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
 
   // Reference side: W_k = I'_i(q_k), q_k = uv_i / 2^L + B o_k (frame pixels; minus the window
   // origin when the reference holds windows).
+  // B first, its Jacobian (projection Hessian, dB_dx) only for a patch the gate keeps.
   ReferenceWarp warp;
-  const ResidualStatus warp_status =
-      computeReferenceWarp(p_w, n_w.normalized(), ref, *cur.camera, pose, uv_j, J_uv_pc, L,
-                           options.reference_jacobian, &warp);
+  const ResidualStatus warp_status = computeReferenceWarp(
+      p_w, n_w.normalized(), ref, *cur.camera, pose, uv_j, J_uv_pc, L, false, &warp);
   if (warp_status != ResidualStatus::kOk) return warp_status;
   if (options.max_warp_scale > 1.0) {
     const Eigen::Vector2d sv = singularValues2x2(warp.B);
     if (!(sv(0) <= options.max_warp_scale) || !(sv(1) >= 1.0 / options.max_warp_scale)) {
       return ResidualStatus::kWarpScale;
     }
+  }
+  if (options.reference_jacobian) {
+    const ResidualStatus jac_status =
+        addReferenceWarpJacobian(*cur.camera, pose, J_uv_pc, &warp);
+    if (jac_status != ResidualStatus::kOk) return jac_status;
   }
   const cv::Mat& img_i = ref.image->levels[L];
   const Eigen::Vector2d origin_i = ref.origin != nullptr

@@ -37,6 +37,7 @@
 // All or nothing per point: a point behind or outside the current camera, whose reference
 // sample leaves the reference image, or whose warp is degenerate gives no rows and a status.
 
+#include <cmath>
 #include <vector>
 
 #include <Eigen/Core>
@@ -110,6 +111,10 @@ struct ResidualOptions {
   // warped samples are a blurred or aliased copy of what the current camera sees. 0: off.
   double max_warp_scale = 0.0;
 };
+
+/// The one rule for max_warp_scale (vio_update.cpp's validate, the YAML reader): 0 (off) or a
+/// finite value > 1.
+inline bool validMaxWarpScale(double s) { return s == 0.0 || (s > 1.0 && std::isfinite(s)); }
 
 /// The singular values (largest first) of a 2x2 matrix, in closed form.
 Eigen::Vector2d singularValues2x2(const Eigen::Matrix2d& M);

@@ -71,11 +71,20 @@ ResidualStatus computeReferenceWarp(const Eigen::Vector3d& p_w, const Eigen::Vec
     return std::isfinite(det) && std::abs(det) > 1e-12 * D.squaredNorm();
   };
   if (!regular(D_i) || !regular(D_j)) return ResidualStatus::kDegenerateWarp;
-  const Eigen::Matrix2d D_j_inv = D_j.inverse();
+  warp->E_w = E;
+  warp->D_j_inv = D_j.inverse();
   warp->A_j_i = D_j * D_i.inverse() * std::ldexp(1.0, level);
-  warp->B = D_i * D_j_inv;
+  warp->B = D_i * warp->D_j_inv;
   if (!with_jacobian) return ResidualStatus::kOk;
+  return addReferenceWarpJacobian(cam_j, pose, J_uvj_p, warp);
+}
 
+ResidualStatus addReferenceWarpJacobian(const CameraModel& cam_j, const CurrentCameraPose& pose,
+                                        const Eigen::Matrix<double, 2, 3>& J_uvj_p,
+                                        ReferenceWarp* warp) {
+  const Eigen::Matrix<double, 3, 2>& E = warp->E_w;
+  const Eigen::Matrix<double, 3, 2> Ej = pose.T_c_w.linear() * E;
+  const Eigen::Matrix2d& D_j_inv = warp->D_j_inv;
   std::array<Eigen::Matrix<double, 2, 3>, 3> dJ_dp;
   if (!projectionHessian(cam_j, pose.p_c, &dJ_dp)) return ResidualStatus::kDegenerateWarp;
   // d D_j / d x_m from the moving point (all m) and the moving rotation (m < 3):

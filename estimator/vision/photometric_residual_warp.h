@@ -45,6 +45,9 @@ struct ReferenceWarp {
   Eigen::Matrix2d A_j_i = Eigen::Matrix2d::Identity();  // affineWarp(..., level L)
   Eigen::Matrix2d B = Eigen::Matrix2d::Identity();      // A_j_i^-1 2^L: level-L offsets j -> i
   std::array<Eigen::Matrix2d, 6> dB_dx;                 // d B / d [dθ, dp] (if asked)
+  // Kept for addReferenceWarpJacobian: the plane's tangent basis E (world) and D_j^-1.
+  Eigen::Matrix<double, 3, 2> E_w = Eigen::Matrix<double, 3, 2>::Zero();
+  Eigen::Matrix2d D_j_inv = Eigen::Matrix2d::Identity();
 };
 
 /// Eq. (7)-(8) and affineWarp (homography.h) from camera i at ref.T_c_w to camera j at
@@ -62,5 +65,11 @@ ResidualStatus computeReferenceWarp(const Eigen::Vector3d& p_w, const Eigen::Vec
                                     const CurrentCameraPose& pose, const Eigen::Vector2d& uv_j,
                                     const Eigen::Matrix<double, 2, 3>& J_uvj_p, int level,
                                     bool with_jacobian, ReferenceWarp* warp);
+
+/// dB_dx of a warp computeReferenceWarp filled without its Jacobian (same pose, camera j and
+/// J_uvj_p), so a caller can reject on B first. kDegenerateWarp when camera j has no Hessian.
+ResidualStatus addReferenceWarpJacobian(const CameraModel& cam_j, const CurrentCameraPose& pose,
+                                        const Eigen::Matrix<double, 2, 3>& J_uvj_p,
+                                        ReferenceWarp* warp);
 
 }  // namespace omnilivo

@@ -27,9 +27,7 @@ Status validate(const VioUpdateConfig& c) {
   if (c.esikf.max_iterations < 1) return bad("max_iterations", c.esikf.max_iterations);
   if (!(c.outlier_mean_sq > 0.0)) return bad("outlier_mean_sq", c.outlier_mean_sq);
   if (!(c.border_px >= 0.0)) return bad("border_px", c.border_px);
-  if (!(c.max_warp_scale == 0.0 || c.max_warp_scale > 1.0) || !std::isfinite(c.max_warp_scale)) {
-    return bad("max_warp_scale", c.max_warp_scale);
-  }
+  if (!validMaxWarpScale(c.max_warp_scale)) return bad("max_warp_scale", c.max_warp_scale);
   if (!(c.patch_shift_sigma_px >= 0.0) || !std::isfinite(c.patch_shift_sigma_px)) {
     return bad("patch_shift_sigma_px", c.patch_shift_sigma_px);
   }

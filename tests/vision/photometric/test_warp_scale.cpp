@@ -12,6 +12,7 @@
 
 #include "estimator/vision/photometric_residual.h"
 #include "estimator/vision/photometric_residual_warp.h"
+#include "estimator/vision/vio_update.h"
 #include "tests/vision/photometric/photometric_test_util.h"
 
 namespace omnilivo {
@@ -85,15 +86,26 @@ RC_GTEST_PROP(WarpScale, NoRowsExactlyWhenASingularValueLeavesTheRange, ()) {
     RC_ASSERT(status_on == ResidualStatus::kOk);
     RC_ASSERT(rows_on.rows() == rows_off.rows());
     RC_ASSERT((rows_on.r - rows_off.r).cwiseAbs().maxCoeff() == 0.0);
+    // The gate computes B first and the warp Jacobian after: the same Jacobian rows.
+    RC_ASSERT((rows_on.J_rot - rows_off.J_rot).cwiseAbs().maxCoeff() == 0.0);
+    RC_ASSERT((rows_on.J_pos - rows_off.J_pos).cwiseAbs().maxCoeff() == 0.0);
   } else {
     RC_ASSERT(status_on == ResidualStatus::kWarpScale);
     RC_ASSERT(rows_on.rows() == 0);
   }
 }
 
-TEST(WarpScale, GateOffByDefaultAndNamed) {
-  EXPECT_EQ(ResidualOptions().max_warp_scale, 0.0);
-  EXPECT_STREQ(toString(ResidualStatus::kWarpScale), "warp scale beyond max_warp_scale");
+// One rule for the configured bound (validMaxWarpScale), used by validate() and the YAML reader:
+// 0 (off) or a finite value above 1; a bound <= 1 would drop every patch.
+RC_GTEST_PROP(WarpScale, ConfigAcceptsOffOrAFiniteBoundAboveOne, ()) {
+  const double specials[] = {0.0, 1.0, -0.0, std::nan(""), INFINITY, -INFINITY, 1.0 + 1e-12};
+  const int pick = *rc::gen::inRange(0, 10);
+  const double s = pick < 7 ? specials[pick] : *rc::gen::inRange(-3000, 3000) / 1000.0;
+  VioUpdateConfig c;
+  c.max_warp_scale = s;
+  const bool expected = s == 0.0 || (s > 1.0 && std::isfinite(s));
+  RC_ASSERT(validate(c).ok() == expected);
+  RC_ASSERT(validMaxWarpScale(s) == expected);
 }
 
 }  // namespace
