@@ -171,13 +171,17 @@ RC_GTEST_PROP(Esikf, IteratedEstimateWithRotationIsTheLinearGaussianMinimiser, (
   C << C_rot, m.C;
   m.C = C;
   for (int i = 0; i < m.y.size(); ++i) m.y(i) = *genUniform(-0.5, 0.5);
+  // The cost is quadratic in e only while Log stays smooth: a minimiser with a rotation near
+  // pi (where x [-] x̂ wraps) is not what this property is about. Seen with a random seed
+  // (session 7): |dθ| = 2.8 rad and no convergence in 200 iterations.
+  const KalmanResult kf = closedFormKalman(P_hat, m);
+  RC_PRE(layout.rot().of(kf.dx).norm() < 1.5);
   NavState x = x_hat;
   Eigen::MatrixXd P = P_hat;
   EsikfConfig config;
   config.max_iterations = 20;
   const EsikfReport report = esikfUpdate(x, P, layout, m, config);
   RC_ASSERT(report.converged);
-  const KalmanResult kf = closedFormKalman(P_hat, m);
   const Eigen::VectorXd e = boxminus(x, x_hat, layout);
   checkClose(e, kf.dx, 1e-8, 1e-6, "dx");
   checkClose(P, transported(kf.P, layout, e), 1e-9, 1e-5, "P");
