@@ -267,7 +267,10 @@ TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
 // 15.0% / 23.9% / 3 of 47; ATE 3.8 mm. At CI size (640x480, 15 s, `omnilivo suite`, frames.csv
 // against exposure.csv): cam 1 2.0% mean (98% of frames within 5%), cam 2 8.2% (60%), ATE 1.9
 // mm (3.3 mm with the old model); with the lights kept constant cam 1 1.1%, cam 2 4.0%. Camera
-// 2's auto-exposure is what is left.
+// 2's auto-exposure is what is left. (Those figures: commit feebded, before the warp-scale gate.)
+// With vision.max_warp_scale 1.4 (db410f7, measured again on bf476cc in session 7): here cam 1
+// 10.8% / 30.0% / 24 of 66, cam 2 17.9% / 29.4% / 3 of 47, ATE 3.4 mm; at CI size cam 1 2.2%,
+// cam 2 9.1% (README). Worse at 320x240 with the gate; not yet diagnosed.
 // Run with --gtest_also_run_disabled_tests to print the per-frame table.
 TEST(VioIntegration, DISABLED_IlluminationTauRatiosMatchExposureRatios) {
   const SimLivoSequence* seq = LivoCache::Get().sequence("illumination");
