@@ -1,8 +1,9 @@
 // Timing of the LIO estimator per frame (issue 4, "Measured"): MID360-like scans of ~20k points
 // cast by the Embree LiDAR simulator (scenario `turning`, cupola scene, cameras off), run through
 // Estimator::processPacket on one thread. Prints, per frame, the CPU and wall time of the whole
-// processPacket (mean, p95), its stages (wall, from FrameStats), and the undistortion of a
-// 20k-point scan on its own (CPU, repeated). Asserts behaviour only, never time.
+// processPacket (mean, p95) and its stages (wall, from FrameStats) in a pass that runs nothing
+// else; then each stage's CPU time in a second pass, and the undistortion of a 20k-point scan on
+// its own (CPU, repeated). Asserts behaviour only, never time.
 //   ./tests/test_bench --gtest_filter='LioFrameBench.*'
 // CPU time (CLOCK_THREAD_CPUTIME_ID) is the one-core cost; on a shared machine the wall time
 // also holds the time the thread waited for a core.
@@ -98,9 +99,32 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
 
   EstimatorConfig config;  // the defaults (estimator/config/default.yaml says the same)
   config.imu_init.window_s = 0.5;
-  Estimator estimator(config, seq->rig);
   std::vector<double> cpu, wall, update, undistort, downsample, insert, propagate, points_in;
   std::vector<double> used;
+  // Pass 1, processPacket alone: nothing else runs between frames, so the map is as cold or
+  // warm in the caches as in `omnilivo run` (the stage re-runs of pass 2 would warm it for the
+  // call after them: 2 ms less per frame).
+  {
+    Estimator alone(config, seq->rig);
+    for (const MeasurementPacket& p : packets) {
+      const double c0 = threadCpuMs(), w0 = wallMs();
+      const FrameResult f = alone.processPacket(p);
+      const double c1 = threadCpuMs(), w1 = wallMs();
+      if (f.stats.outcome != FrameOutcome::kUpdated) continue;
+      cpu.push_back(c1 - c0);
+      wall.push_back(w1 - w0);
+      const StageTimings& t = f.stats.timings;
+      update.push_back(t.update_ms);
+      undistort.push_back(t.undistort_ms);
+      downsample.push_back(t.downsample_ms);
+      insert.push_back(t.map_insert_ms + t.prune_ms);
+      propagate.push_back(t.propagate_ms);
+      points_in.push_back(f.stats.points_in);
+      used.push_back(f.stats.points_used);
+    }
+  }
+  // Pass 2, the same frames again with each stage timed on its own.
+  Estimator estimator(config, seq->rig);
   // One-core cost of each stage: before the estimator processes a packet, the same stages are
   // re-run on copies of its state (the functions and settings estimator.cpp uses) under the
   // thread CPU clock; the map is only read.
@@ -161,7 +185,6 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       lidarUpdate(x, P, estimator.layout(), estimator.map(), scan, T_b_l, config.lidar);
       cpu_update.push_back(threadCpuMs() - c);
     }
-    const double c0 = threadCpuMs(), w0 = wallMs();
     const FrameResult f = estimator.processPacket(p);
     if (f.stats.outcome == FrameOutcome::kUpdated) ++updated_before;
     if (f.stats.outcome == FrameOutcome::kUpdated && !prepared.empty()) {
@@ -174,18 +197,6 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       cpu_insert.push_back(threadCpuMs() - c);
     }
     prepared.clear();
-    const double c1 = threadCpuMs(), w1 = wallMs();
-    if (f.stats.outcome != FrameOutcome::kUpdated) continue;
-    cpu.push_back(c1 - c0);
-    wall.push_back(w1 - w0);
-    const StageTimings& t = f.stats.timings;
-    update.push_back(t.update_ms);
-    undistort.push_back(t.undistort_ms);
-    downsample.push_back(t.downsample_ms);
-    insert.push_back(t.map_insert_ms + t.prune_ms);
-    propagate.push_back(t.propagate_ms);
-    points_in.push_back(f.stats.points_in);
-    used.push_back(f.stats.points_used);
   }
   ASSERT_GT(cpu.size(), 40u);
   std::printf(
