@@ -142,10 +142,12 @@ Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
                  {"simulate_wall_s", Number(r.simulate_wall_s)},
                  {"simulate_cached", r.simulate_cached},
                  {"run_wall_s", r.wall_s},
+                 {"peak_rss_mb", Number(r.peak_rss_mb)},
                  {"evaluate_wall_s", r.evaluate_wall_s},
                  {"rtf_run", Number(r.rtf_run)},
                  {"rtf_chain", Number(r.rtf_chain)},
                  {"rtf_definition", "wall time / sequence duration (< 1: faster than real time)"}};
+  j["build"] = r.build.empty() ? "unknown" : r.build;
   std::ofstream json(dir + "/metrics.json");
   json << j.dump(2) << "\n";
   if (!json) return Error{dir + "/metrics.json: cannot write"};
@@ -153,6 +155,25 @@ Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
 }
 
 }  // namespace
+
+Status ReadRecordedRun(SuiteRunResult* r) {
+  const std::string path = r->run_dir + "/metrics.json";
+  std::ifstream in(path);
+  if (!in) return Error{path + ": no metrics.json of an earlier run (--evaluate-only runs nothing)"};
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json& t = j.at("timing");
+    r->wall_s = t.at("run_wall_s").get<double>();
+    r->peak_rss_mb = t.contains("peak_rss_mb") && t["peak_rss_mb"].is_number()
+                         ? t["peak_rss_mb"].get<double>()
+                         : std::numeric_limits<double>::quiet_NaN();
+    r->build = j.contains("build") && j["build"].is_string() ? j["build"].get<std::string>()
+                                                              : "unknown";
+  } catch (const nlohmann::json::exception& e) {
+    return Error{path + ": " + e.what()};
+  }
+  return Status::Ok();
+}
 
 void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* r) {
   const auto start = std::chrono::steady_clock::now();

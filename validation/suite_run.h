@@ -36,7 +36,8 @@ struct SuiteRunResult {
   std::string sequence_dir;
   std::string error;  // why the run or its evaluation failed ("" when it produced a result)
   double wall_s = 0.0;
-  double peak_rss_mb = 0.0;
+  double peak_rss_mb = 0.0;  // NaN when unknown (an evaluate-only pass of an older run)
+  std::string build;         // BuildId of the omnilivo that ran it ("unknown" when not recorded)
   // Accuracy (NaN when not evaluated).
   double ate_rmse_m = 0.0;
   double ate_max_m = 0.0;
@@ -77,5 +78,9 @@ bool IsFailedOutcome(const std::string& outcome);
 /// result->sequence_dir, writes the evaluation files into the run directory, and sets the
 /// verdict. Problems (missing or unreadable files, no matched poses) go to result->error.
 void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* result);
+
+/// The run time, peak memory and build recorded in run_dir/metrics.json by an earlier
+/// EvaluateSuiteRun (for an evaluate-only pass); an error when there is none.
+Status ReadRecordedRun(SuiteRunResult* result);
 
 }  // namespace omnilivo

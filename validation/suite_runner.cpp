@@ -127,11 +127,20 @@ Result<std::string> SequenceCacheName(const SuiteScenario& scenario, const std::
          std::string(key).substr(0, 12);
 }
 
+std::string BuildId(const std::string& path) {
+  auto bytes = ReadText(path);
+  if (!bytes) return "unknown";
+  char key[32];
+  std::snprintf(key, sizeof(key), "%016" PRIx64, Fnv1a(*bytes));
+  return std::string(key).substr(0, 12);
+}
+
 Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (!fs::exists(options.omnilivo_exe)) {
+  if (!options.evaluate_only && !fs::exists(options.omnilivo_exe)) {
     return Error{options.omnilivo_exe + ": the omnilivo executable does not exist"};
   }
+  const std::string build = options.evaluate_only ? "" : BuildId(options.omnilivo_exe);
   const std::string cache_dir =
       options.cache_dir.empty() ? options.out_dir + "/cache" : options.cache_dir;
   std::error_code ec;
@@ -142,6 +151,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
   }
   SuiteResult result;
   result.spec = spec;
+  result.evaluate_only = options.evaluate_only;
   result.jobs = options.jobs > 0 ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
 
   // 1. Sequences: one per (scenario, seed), simulated unless cached and complete.
@@ -165,6 +175,10 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
           job.cached = true;
           std::ifstream(job.dir + "/" + kSimulateTimeFile) >> job.wall_s;
           return label + "  cached  " + job.dir;
+        }
+        if (options.evaluate_only) {
+          job.error = job.dir + ": not in the cache (--evaluate-only simulates nothing)";
+          return label + "  MISSING  " + job.error;
         }
         fs::remove_all(job.dir, ec);
         fs::create_directories(job.dir, ec);
@@ -219,9 +233,17 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         for (const SuiteScenario& s : spec.scenarios) {
           if (s.name == r.id.scenario) scenario = &s;
         }
-        fs::remove_all(r.run_dir, ec);
-        fs::create_directories(r.run_dir, ec);
-        if (r.error.empty()) {
+        if (options.evaluate_only) {
+          if (r.error.empty()) {
+            const Status recorded = ReadRecordedRun(&r);
+            if (!recorded.ok()) r.error = recorded.error();
+          }
+        } else {
+          fs::remove_all(r.run_dir, ec);
+          fs::create_directories(r.run_dir, ec);
+          r.build = build;
+        }
+        if (r.error.empty() && !options.evaluate_only) {
           auto config =
               MergeVariantConfig(spec.base_config, spec.variant(r.id.variant)->config_overlay_yaml);
           if (!config) {

@@ -18,6 +18,10 @@
 //       ate_rmse_m: 0.10          # a run fails above this SE3-aligned ATE RMSE
 //       max_failures: 0           # and with more failed frames than this
 //   nees: false                   # also compute NEES over time (Monte Carlo suites)
+//   relations:                    # expected orderings of the ATE, reported (never a failure)
+//     - {on: turning, order: [full, w/o cvtm]}   # on every `turning` row: full <= w/o cvtm
+//     - {on: all, order: [full, 2-cam, 1-cam]}   # `all`: every row; a chain of <=
+//                                 # (`on` is a scenario's motion: its name without "_<scene>")
 //   simulate:                     # optional `omnilivo simulate` overrides (part of the cache key)
 //     max_width: 320              #   cameras scaled down to this width
 //     image_scale: 0.5            #   or by this factor
@@ -51,6 +55,17 @@ struct SuiteScenario {
   // scenario's, so that CI gates on what the cameras add); the others use thresholds.ate_rmse_m.
   std::map<std::string, double> ate_rmse_m_by_variant;
 
+  /// The motion of the scenario: its name without the "_<scene>" suffix ("turning" of
+  /// "turning_construction"), the first column of the suite's tables.
+  std::string motion() const {
+    const std::string suffix = "_" + scene;
+    if (!scene.empty() && name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      return name.substr(0, name.size() - suffix.size());
+    }
+    return name;
+  }
+
   /// The thresholds of one variant's runs.
   SuiteThresholds thresholdsFor(const std::string& variant) const {
     SuiteThresholds t = thresholds;
@@ -65,6 +80,15 @@ struct SuiteVariant {
   std::string config_overlay_yaml;  // YAML map merged over the base preset ("" = none)
 };
 
+/// An ordering the paper expects of the ATE: on every row whose motion is `on` ("all": every
+/// row), mean ATE over seeds of order[0] <= order[1] <= ... (validation/suite_relations.h).
+struct SuiteRelation {
+  std::string on;
+  std::vector<std::string> order;  // variant names, at least two
+  /// "full <= w/o cvtm on turning"
+  std::string label() const;
+};
+
 struct SuiteSpec {
   std::string source;  // the suite file
   std::string name;
@@ -75,6 +99,7 @@ struct SuiteSpec {
   std::vector<SuiteScenario> scenarios;
   bool nees = false;
   std::vector<std::string> simulate_args;  // extra `omnilivo simulate` arguments, from `simulate`
+  std::vector<SuiteRelation> relations;
 
   const SuiteVariant* variant(const std::string& name) const;
 };

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "validation/suite_nees.h"
+#include "validation/suite_relations.h"
 
 namespace omnilivo {
 namespace {
@@ -59,13 +60,7 @@ std::string MarkdownRow(const std::vector<std::string>& cells) {
 
 // The row label of a scenario: its motion ("turning" of "turning_construction") and its scene.
 std::vector<std::string> ScenarioCells(const SuiteScenario& sc) {
-  std::string motion = sc.name;
-  const std::string suffix = "_" + sc.scene;
-  if (!sc.scene.empty() && motion.size() > suffix.size() &&
-      motion.compare(motion.size() - suffix.size(), suffix.size(), suffix) == 0) {
-    motion.resize(motion.size() - suffix.size());
-  }
-  return {motion, sc.scene.empty() ? "–" : sc.scene};
+  return {sc.motion(), sc.scene.empty() ? "–" : sc.scene};
 }
 
 double MeanOf(const std::vector<double>& v) {
@@ -83,6 +78,23 @@ double MaxOf(const std::vector<double>& v) {
 std::string FmtOrDash(const char* fmt, double v) { return std::isfinite(v) ? Fmt(fmt, v) : "–"; }
 
 std::string Separator(size_t n, size_t left_columns = 1);
+
+// Which omnilivo builds made the runs (BuildId of the executable): one when a suite ran in one
+// go; several when an evaluate-only pass gathered runs of different invocations.
+std::string BuildsLine(const SuiteResult& result) {
+  std::map<std::string, int> builds;
+  for (const SuiteRunResult& r : result.runs) ++builds[r.build.empty() ? "unknown" : r.build];
+  if (builds.empty()) return "";
+  if (builds.size() == 1) {
+    return builds.begin()->first == "unknown"
+               ? "\nThe runs do not record which omnilivo build made them (made before builds "
+                 "were recorded).\n"
+               : "\nRuns made by omnilivo build " + builds.begin()->first + ".\n";
+  }
+  std::string s = "\n**Runs from " + std::to_string(builds.size()) + " different omnilivo builds**:";
+  for (const auto& [id, n] : builds) s += " " + id + " (" + std::to_string(n) + " runs)";
+  return s + "; compare their figures with care.\n";
+}
 
 // Real-time factor per variant: wall time / sequence duration (< 1: faster than real time).
 std::string RtfMarkdown(const SuiteResult& result) {
@@ -132,7 +144,10 @@ std::string SuiteMarkdown(const SuiteResult& result) {
   md << (result.passed() ? "All " + std::to_string(result.runs.size()) + " runs passed"
                          : std::to_string(result.failed.size()) + " of " +
                                std::to_string(result.runs.size()) + " runs FAILED")
-     << "; wall time " << Fmt("%.1f", result.wall_s) << " s with " << result.jobs << " jobs.\n\n";
+     << "; wall time " << Fmt("%.1f", result.wall_s) << " s with " << result.jobs << " jobs"
+     << (result.evaluate_only ? " (an evaluate-only pass: nothing was simulated or run)" : "")
+     << ".\n";
+  md << BuildsLine(result) << "\n";
 
   std::vector<std::string> header{"scenario", "scene"};
   for (const SuiteVariant& v : spec.variants) header.push_back(v.name);
@@ -167,18 +182,19 @@ std::string SuiteMarkdown(const SuiteResult& result) {
   md << MarkdownRow({"variant", "frame ms (mean)", "frame ms (p95)", "peak MB", "runs"})
      << Separator(5);
   for (const SuiteVariant& v : spec.variants) {
-    double mean = 0.0, p95 = 0.0, peak = 0.0;
+    double mean = 0.0, p95 = 0.0;
+    double peak = std::numeric_limits<double>::quiet_NaN();  // NaN: no run recorded it
     int n = 0;
     for (const SuiteRunResult& r : result.runs) {
       if (r.id.variant != v.name || r.frames == 0) continue;
       mean += r.frame_ms_mean;
       p95 = std::max(p95, r.frame_ms_p95);
-      peak = std::max(peak, r.peak_rss_mb);
+      if (std::isfinite(r.peak_rss_mb)) peak = std::isnan(peak) ? r.peak_rss_mb : std::max(peak, r.peak_rss_mb);
       ++n;
     }
     if (n == 0) continue;
-    md << MarkdownRow(
-        {v.name, Fmt("%.2f", mean / n), Fmt("%.2f", p95), Fmt("%.1f", peak), std::to_string(n)});
+    md << MarkdownRow({v.name, Fmt("%.2f", mean / n), Fmt("%.2f", p95), FmtOrDash("%.1f", peak),
+                       std::to_string(n)});
   }
 
   md << "\n## Colored map points (mean over seeds)\n\n";
@@ -196,6 +212,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
     md << MarkdownRow(cells);
   }
 
+  md << RelationsMarkdown(CheckRelations(result));
   md << RtfMarkdown(result);
   if (spec.nees) md << "\n" << SuiteNeesMarkdown(SuiteNees(result));
 
@@ -215,6 +232,7 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
   j["seeds"] = result.spec.seeds;
   j["wall_s"] = result.wall_s;
   j["jobs"] = result.jobs;
+  j["evaluate_only"] = result.evaluate_only;
   j["passed"] = result.passed();
   j["failed"] = result.failed;
   j["nees"] = result.spec.nees;
@@ -250,6 +268,7 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"frame_ms_p95", num(r.frame_ms_p95)},
                          {"peak_rss_mb", num(r.peak_rss_mb)},
                          {"wall_s", r.wall_s},
+                         {"build", r.build.empty() ? "unknown" : r.build},
                          {"colored_points", r.colored_points},
                          {"duration_s", num(r.duration_s)},
                          {"simulate_wall_s", num(r.simulate_wall_s)},
@@ -262,6 +281,7 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"nees_orientation_mean", num(r.nees_orientation_mean)},
                          {"nees_error", r.nees_error}});
   }
+  j["relations"] = RelationsJson(CheckRelations(result));
   if (result.spec.nees) j["nees_montecarlo"] = SuiteNeesJson(SuiteNees(result));
   return j;
 }

@@ -198,7 +198,52 @@ void ReadScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_di
   }
 }
 
+void ReadRelations(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
+  const YAML::Node list = root.Child("relations");
+  if (!list.IsSequence()) {
+    root.Fail("relations", "expected a list of {on, order}");
+    return;
+  }
+  for (size_t i = 0; i < list.size() && !errors->failed(); ++i) {
+    YamlMap m(list[i], "relations[" + std::to_string(i) + "]", errors, root.Mark("relations"));
+    if (!m.valid()) break;
+    SuiteRelation rel;
+    rel.on = m.String("on");
+    const YAML::Node order = m.Child("order");
+    if (!order.IsSequence() || order.size() < 2) {
+      m.Fail("order", "expected a list of at least two variant names");
+    } else {
+      for (const YAML::Node& n : order) {
+        const std::string name = n.IsScalar() ? n.Scalar() : yaml_io::NodeText(n);
+        if (spec->variant(name) == nullptr) {
+          m.Fail("order", "unknown variant (not in the suite's variants)", name);
+          break;
+        }
+        if (std::find(rel.order.begin(), rel.order.end(), name) != rel.order.end()) {
+          m.Fail("order", "variant listed twice", name);
+          break;
+        }
+        rel.order.push_back(name);
+      }
+    }
+    if (!errors->failed() && rel.on != "all" &&
+        std::none_of(spec->scenarios.begin(), spec->scenarios.end(),
+                     [&](const SuiteScenario& sc) { return sc.motion() == rel.on; })) {
+      m.Fail("on", "no scenario has this motion (use a motion of the tables' first column, or all)",
+             rel.on);
+    }
+    m.RejectUnknownKeys();
+    spec->relations.push_back(rel);
+  }
+}
+
 }  // namespace
+
+std::string SuiteRelation::label() const {
+  std::string s;
+  for (size_t i = 0; i < order.size(); ++i) s += (i > 0 ? " <= " : "") + order[i];
+  return s + " on " + on;
+}
 
 const SuiteVariant* SuiteSpec::variant(const std::string& variant_name) const {
   for (const SuiteVariant& v : variants) {
@@ -251,6 +296,7 @@ Result<SuiteSpec> ParseSuiteYaml(const std::string& yaml_text, const std::string
     if (root.Has("simulate")) ReadSimulate(root, &errors, &spec);
     if (!errors.failed()) ReadVariants(root, &errors, &spec);
     if (!errors.failed()) ReadScenarios(root, &errors, base_dir, &spec);
+    if (!errors.failed() && root.Has("relations")) ReadRelations(root, &errors, &spec);
     if (!errors.failed()) root.RejectUnknownKeys();
   }
   if (errors.failed()) return Error{errors.message()};

@@ -55,13 +55,18 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   const test::ScratchDir dir;
   if (!HaveSimulator(dir)) GTEST_SKIP() << "omnilivo was built without the simulator";
   const std::string cache = dir.File("cache");
+  // `omnilivo suite` on the tiny suite with this ATE bound, output directory and flags.
+  auto suite = [&](const std::string& bound, const std::string& out_dir, const std::string& flags,
+                   const std::string& log_path) {
+    return RunOmnilivo("suite " + Quote(TinySuite(dir, bound)) + " -o " + Quote(out_dir) +
+                           " --cache " + Quote(cache) + " " + flags,
+                       log_path);
+  };
 
   // 1. Generous bound: every run passes, tables and report are written.
   const std::string out = dir.File("out");
   const std::string log = dir.File("suite.log");
-  ASSERT_EQ(RunOmnilivo("suite " + Quote(TinySuite(dir, "0.2")) + " -o " + Quote(out) +
-                            " --cache " + Quote(cache) + " --jobs 2",
-                        log),
+  ASSERT_EQ(suite("0.2", out, "--jobs 2", log),
             0)
       << ReadAll(log);
   const nlohmann::json j = nlohmann::json::parse(ReadAll(out + "/results.json"));
@@ -85,9 +90,7 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   // 2. The same sequence again from the cache, with a bound no run can meet: exit 2, named.
   const std::string out2 = dir.File("out2");
   const std::string log2 = dir.File("suite2.log");
-  EXPECT_EQ(RunOmnilivo("suite " + Quote(TinySuite(dir, "1e-9")) + " -o " + Quote(out2) +
-                            " --cache " + Quote(cache) + " --no-report",
-                        log2),
+  EXPECT_EQ(suite("1e-9", out2, "--no-report", log2),
             2)
       << ReadAll(log2);
   const std::string text = ReadAll(log2);
@@ -96,7 +99,30 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   EXPECT_NE(text.find("handheld/lio/seed5: ATE RMSE"), std::string::npos) << text;
   EXPECT_FALSE(std::filesystem::exists(out2 + "/report.html"));
 
-  // 3. A broken suite file: exit 1 with the file and key.
+  // 3. Evaluate only: the runs of step 1 tabulated again without running anything; their ATE,
+  //    run time and build are kept. Where no run was made, each run fails and says why.
+  const std::string log_eval = dir.File("suite_eval.log");
+  ASSERT_EQ(suite("0.2", out, "--evaluate-only --no-report", log_eval),
+            0)
+      << ReadAll(log_eval);
+  const nlohmann::json again = nlohmann::json::parse(ReadAll(out + "/results.json"));
+  ASSERT_EQ(again["runs"].size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(again["runs"][i]["ate_rmse_m"].get<double>(), j["runs"][i]["ate_rmse_m"].get<double>());
+    EXPECT_EQ(again["runs"][i]["wall_s"].get<double>(), j["runs"][i]["wall_s"].get<double>());
+    EXPECT_EQ(again["runs"][i]["peak_rss_mb"], j["runs"][i]["peak_rss_mb"]);
+    EXPECT_EQ(again["runs"][i]["build"], j["runs"][i]["build"]);
+    EXPECT_EQ(again["runs"][i]["build"].get<std::string>().size(), 12u);
+  }
+  EXPECT_NE(ReadAll(out + "/results.md").find("Runs made by omnilivo build "), std::string::npos);
+  const std::string log_none = dir.File("suite_none.log");
+  EXPECT_EQ(suite("0.2", dir.File("empty"), "--evaluate-only --no-report", log_none), 2)
+      << ReadAll(log_none);
+  EXPECT_NE(ReadAll(log_none).find("no metrics.json of an earlier run"), std::string::npos)
+      << ReadAll(log_none);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("empty/runs/handheld/full/seed5/trajectory.tum")));
+
+  // 4. A broken suite file: exit 1 with the file and key.
   test::WriteText(dir.File("bad.yaml"), "name: bad\nsize: enormous\n");
   EXPECT_EQ(RunOmnilivo("suite " + Quote(dir.File("bad.yaml")) + " -o " + Quote(dir.File("o3")),
                         dir.File("bad.log")),

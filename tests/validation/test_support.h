@@ -39,6 +39,7 @@ class ScratchDir {
   ScratchDir& operator=(const ScratchDir&) = delete;
 
   std::string File(const std::string& name) const { return dir_ + "/" + name; }
+  const std::string& path() const { return dir_; }
 
  private:
   std::string dir_;

@@ -31,6 +31,7 @@ struct SuiteArgs {
   std::vector<uint64_t> seeds;
   int jobs = 0;
   bool no_report = false;
+  bool evaluate_only = false;
   std::string python = "/usr/bin/python3";
   std::string report_script =
       std::string(OMNILIVO_SOURCE_DIR) + "/validation/report/make_report.py";
@@ -54,15 +55,16 @@ int RunSuiteCommand(const SuiteArgs& args) {
   options.cache_dir = args.cache_dir;
   options.omnilivo_exe = *self;
   options.jobs = args.jobs;
+  options.evaluate_only = args.evaluate_only;
   options.log = [](const std::string& line) {
     std::printf("  %s\n", line.c_str());
     std::fflush(stdout);
   };
   size_t runs = 0;
   for (const SuiteScenario& s : spec->scenarios) runs += s.variants.size() * spec->seeds.size();
-  std::printf("omnilivo suite %s: %zu scenarios x variants x %zu seeds = %zu runs (%s size)\n",
+  std::printf("omnilivo suite %s: %zu scenarios x variants x %zu seeds = %zu runs (%s size)%s\n",
               spec->name.c_str(), spec->scenarios.size(), spec->seeds.size(), runs,
-              spec->size.c_str());
+              spec->size.c_str(), args.evaluate_only ? ", evaluate only" : "");
   std::fflush(stdout);
 
   auto result = RunSuite(*spec, options);
@@ -113,6 +115,9 @@ Command AddSuiteCommand(CLI::App& parent) {
   app->add_option("--size", args->size, "override the suite's size")
       ->check(CLI::IsMember({"ci", "full"}));
   app->add_option("--seeds", args->seeds, "override the suite's seeds")->delimiter(',');
+  app->add_flag("--evaluate-only", args->evaluate_only,
+                "simulate and run nothing: evaluate and tabulate the runs already in DIR/runs "
+                "(after newer table code, or to gather seeds of several invocations)");
   app->add_flag("--no-report", args->no_report, "do not draw the HTML report");
   app->add_option("--python", args->python, "Python with matplotlib for the report")
       ->capture_default_str();

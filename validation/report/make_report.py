@@ -22,6 +22,7 @@ import io
 import json
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -308,7 +309,7 @@ def markdown_tables_to_html(md):
         elif line.startswith("- "):
             out.append("<p class='fail'>%s</p>" % html.escape(line[2:]))
         elif line.strip():
-            out.append("<p>%s</p>" % html.escape(line))
+            out.append("<p>%s</p>" % re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(line)))
     flush()
     return "\n".join(out)
 

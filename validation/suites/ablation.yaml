@@ -3,8 +3,11 @@
 # cupola). Shaped like the paper's ATE table (rows scenario / scene, columns variant). Takes
 # hours on 2 cores.
 # The relations the paper reports (full <= w/o cvtm on turning, full <= w/o ac on illumination,
-# ATE falling from 1 to 2 to 3 cameras, vision helping on corridor) are read off results.md.
+# ATE falling from 1 to 2 to 3 cameras, vision helping on corridor) are checked at the end
+# (`relations`) and reported in results.md.
 # Run: build/bin/omnilivo suite validation/suites/ablation.yaml -o out/ablation
+# Seeds in several invocations (--seeds 1, then --seeds 2 3, same -o and cache), then one table:
+#      build/bin/omnilivo suite validation/suites/ablation.yaml -o out/ablation --evaluate-only
 name: ablation
 size: full
 seeds: [1, 2, 3]
@@ -63,3 +66,11 @@ scenarios:
   - scenario: ../../scenes/scenarios/handheld_cupola.yaml
     ate_rmse_m: 0.20
     max_failures: 10
+# The paper's expected relations, checked on the ATE table (mean over seeds) and reported in
+# results.md / results.json; one that does not hold is a finding, not a failed suite.
+relations:
+  - {on: turning, order: [full, w/o cvtm]}       # Cross-View migration helps when turning
+  - {on: illumination, order: [full, w/o ac]}    # adaptive covariance helps under lighting changes
+  - {on: all, order: [full, 2-cam, 1-cam]}       # ATE falls from 1 to 2 to 3 cameras
+  - {on: corridor, order: [full, lio]}           # vision helps in the degenerate corridor
+  - {on: all, order: [full, lio]}
