@@ -63,10 +63,8 @@ Eigen::Isometry3d corridorWalk(double t) {
   return T;
 }
 
-TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
-  constexpr double kPruneRadius = 20.0;
-  constexpr double kVoxel = 0.5;
-  constexpr double kLength = 160.0, kWidth = 4.0, kHeight = 3.0;
+/// 65 s at 2000 points per scan, range noise 1 cm, IMU noise as the rig says.
+SyntheticSceneOptions longRunOptions() {
   SyntheticSceneOptions o;
   o.duration_s = 65.0;
   o.points_per_scan = 2000;
@@ -74,6 +72,14 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
   o.range_noise_m = 0.01;
   o.gyro_noise_std = 2e-3;
   o.accel_noise_std = 2e-2;
+  return o;
+}
+
+TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
+  constexpr double kPruneRadius = 20.0;
+  constexpr double kVoxel = 0.5;
+  constexpr double kLength = 160.0, kWidth = 4.0, kHeight = 3.0;
+  const SyntheticSceneOptions o = longRunOptions();
   const SyntheticScene seq(testing_lio::corridorScene(kLength, kWidth, kHeight), corridorWalk, o);
 
   EstimatorConfig config;
@@ -155,6 +161,41 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
           .norm());
   EXPECT_LT(eval->ate.translation_m.rmse, 0.5);
   EXPECT_EQ(s.estimator.count(FrameOutcome::kTooFewResiduals), 0);
+}
+
+// The map-error clamp and the drift on the corridor (session 7). With map.model_map_error the
+// update sees the prior's pose covariance minus the map's error Σ_m (lidar/map_error.h), and
+// map_error_max_fraction bounds Σ_m to that fraction of the prior. At the default 0.9 the relative
+// covariance can drop to a tenth of the prior: the filter then under-corrects every scan, lags
+// the true motion (velocity ~1 % low along the corridor) and the map follows it: ATE 0.105 m
+// (above). At 0.5 the same run holds to a centimetre, and the initial_frame tilt gauge, which
+// drifts 13 m at 0.9 (the lag grows until the pillars' points leave the 3-sigma gate), does too.
+// Not the default yet: on 12 `handheld` seeds ANEES rises (gravity gauge LIO 62 / 674 -> 272 /
+// 1690, initial_frame 14 / 12 -> 44 / 36; `omnilivo suite`, see the session-7 note).
+TEST(LioLongRun, HalfMapErrorFractionHoldsTheCorridorInBothTiltGauges) {
+  const SyntheticSceneOptions o = longRunOptions();
+  const SyntheticScene seq(testing_lio::corridorScene(160.0, 4.0, 3.0), corridorWalk, o);
+  for (const TiltGauge gauge : {TiltGauge::kGravity, TiltGauge::kInitialFrame}) {
+    EstimatorConfig config;
+    config.imu_init.window_s = 0.5;
+    config.imu_init.min_samples = 50;
+    config.imu_init.prior.tilt_gauge = gauge;
+    config.lidar.noise.sigma_range_m = 0.01;
+    config.map.prune_radius_m = 20.0;
+    config.map.map_error_max_fraction = 0.5;
+    const RunSummary s = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config);
+    auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
+    ASSERT_TRUE(eval.ok()) << eval.error();
+    const double final_error =
+        (s.trajectory.back().T_w_b.translation() - seq.poseAt(s.trajectory.back().t_ns).translation())
+            .norm();
+    std::printf("[ long run ] map_error_max_fraction 0.5, tilt gauge %s: ATE rmse %.3f m, final "
+                "position error %.3f m\n",
+                gauge == TiltGauge::kGravity ? "gravity" : "initial_frame",
+                eval->ate.translation_m.rmse, final_error);
+    EXPECT_LT(eval->ate.translation_m.rmse, 0.05);
+    EXPECT_LT(final_error, 0.3);
+  }
 }
 
 }  // namespace
