@@ -5,22 +5,10 @@
 #include <limits>
 #include <sstream>
 
+#include "validation/suite_cells.h"
+
 namespace omnilivo {
 namespace {
-
-// Mean of the finite ATE figures of one (scenario, variant) over seeds; NaN when none.
-double MeanAte(const SuiteResult& result, const std::string& scenario, const std::string& variant) {
-  double sum = 0.0;
-  int n = 0;
-  for (const SuiteRunResult& r : result.runs) {
-    if (r.id.scenario != scenario || r.id.variant != variant || !std::isfinite(r.ate_rmse_m)) {
-      continue;
-    }
-    sum += r.ate_rmse_m;
-    ++n;
-  }
-  return n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
-}
 
 std::string Mm(double ate_m) {
   if (!std::isfinite(ate_m)) return "–";
@@ -45,6 +33,15 @@ int RelationCheck::holding() const {
 
 std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
   std::vector<RelationCheck> checks;
+  // The table's cells (suite_cells.h): the relation compares the means the ATE table prints.
+  const SuiteCells ate =
+      CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+  const auto meanAte = [&](const std::string& scenario, const std::string& variant) {
+    const auto s = ate.find(scenario);
+    if (s == ate.end()) return std::numeric_limits<double>::quiet_NaN();
+    const auto v = s->second.find(variant);
+    return v == s->second.end() ? std::numeric_limits<double>::quiet_NaN() : v->second.mean();
+  };
   for (const SuiteRelation& rel : result.spec.relations) {
     RelationCheck check;
     check.relation = rel;
@@ -56,7 +53,7 @@ std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
       row.scene = sc.scene;
       row.evaluated = true;
       for (const std::string& v : rel.order) {
-        row.ate.push_back(MeanAte(result, sc.name, v));
+        row.ate.push_back(meanAte(sc.name, v));
         row.evaluated = row.evaluated && std::isfinite(row.ate.back());
       }
       row.holds = row.evaluated;
@@ -75,8 +72,8 @@ std::string RelationsMarkdown(const std::vector<RelationCheck>& checks) {
   std::ostringstream md;
   md << "\n## Expected relations (mean ATE over seeds, mm; reported, never a failure)\n";
   for (const RelationCheck& c : checks) {
-    md << "\n**" << c.relation.label() << "**: holds on " << c.holding() << " of "
-       << c.evaluated() << " rows";
+    md << "\n**" << c.relation.label() << "**: holds on " << c.holding() << " of " << c.evaluated()
+       << " rows";
     if (c.evaluated() < static_cast<int>(c.rows.size())) {
       md << " (" << c.rows.size() - c.evaluated() << " without a figure)";
     }

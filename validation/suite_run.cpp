@@ -147,7 +147,7 @@ Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
                  {"rtf_run", Number(r.rtf_run)},
                  {"rtf_chain", Number(r.rtf_chain)},
                  {"rtf_definition", "wall time / sequence duration (< 1: faster than real time)"}};
-  j["build"] = r.build.empty() ? "unknown" : r.build;
+  j["build"] = r.build;
   std::ofstream json(dir + "/metrics.json");
   json << j.dump(2) << "\n";
   if (!json) return Error{dir + "/metrics.json: cannot write"};

@@ -36,8 +36,8 @@ struct SuiteRunResult {
   std::string sequence_dir;
   std::string error;  // why the run or its evaluation failed ("" when it produced a result)
   double wall_s = 0.0;
-  double peak_rss_mb = 0.0;  // NaN when unknown (an evaluate-only pass of an older run)
-  std::string build;         // BuildId of the omnilivo that ran it ("unknown" when not recorded)
+  double peak_rss_mb = 0.0;       // NaN when unknown (an evaluate-only pass of an older run)
+  std::string build = "unknown";  // BuildId of the omnilivo that ran it (kept when not recorded)
   // Accuracy (NaN when not evaluated).
   double ate_rmse_m = 0.0;
   double ate_max_m = 0.0;

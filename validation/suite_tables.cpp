@@ -8,48 +8,17 @@
 #include <map>
 #include <sstream>
 
+#include "validation/suite_cells.h"
 #include "validation/suite_nees.h"
 #include "validation/suite_relations.h"
 
 namespace omnilivo {
 namespace {
 
-struct Cell {
-  std::vector<double> values;  // one per seed that produced a figure
-  int runs = 0;
-  int failed = 0;
-  double mean() const {
-    double s = 0.0;
-    for (double v : values) s += v;
-    return values.empty() ? std::numeric_limits<double>::quiet_NaN() : s / values.size();
-  }
-  double spread() const {  // population std over seeds
-    if (values.size() < 2) return 0.0;
-    const double m = mean();
-    double s = 0.0;
-    for (double v : values) s += (v - m) * (v - m);
-    return std::sqrt(s / values.size());
-  }
-};
-
 std::string Fmt(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), fmt, v);
   return buf;
-}
-
-// cells[scenario][variant] of one figure of the runs (NaN figures are left out).
-template <typename Fn>
-std::map<std::string, std::map<std::string, Cell>> Collect(const SuiteResult& r, Fn figure) {
-  std::map<std::string, std::map<std::string, Cell>> cells;
-  for (const SuiteRunResult& run : r.runs) {
-    Cell& c = cells[run.id.scenario][run.id.variant];
-    ++c.runs;
-    if (!run.passed) ++c.failed;
-    const double v = figure(run);
-    if (std::isfinite(v)) c.values.push_back(v);
-  }
-  return cells;
 }
 
 std::string MarkdownRow(const std::vector<std::string>& cells) {
@@ -83,7 +52,7 @@ std::string Separator(size_t n, size_t left_columns = 1);
 // go; several when an evaluate-only pass gathered runs of different invocations.
 std::string BuildsLine(const SuiteResult& result) {
   std::map<std::string, int> builds;
-  for (const SuiteRunResult& r : result.runs) ++builds[r.build.empty() ? "unknown" : r.build];
+  for (const SuiteRunResult& r : result.runs) ++builds[r.build];
   if (builds.empty()) return "";
   if (builds.size() == 1) {
     return builds.begin()->first == "unknown"
@@ -91,7 +60,8 @@ std::string BuildsLine(const SuiteResult& result) {
                  "were recorded).\n"
                : "\nRuns made by omnilivo build " + builds.begin()->first + ".\n";
   }
-  std::string s = "\n**Runs from " + std::to_string(builds.size()) + " different omnilivo builds**:";
+  std::string s =
+      "\n**Runs from " + std::to_string(builds.size()) + " different omnilivo builds**:";
   for (const auto& [id, n] : builds) s += " " + id + " (" + std::to_string(n) + " runs)";
   return s + "; compare their figures with care.\n";
 }
@@ -154,7 +124,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
 
   md << "## ATE RMSE (m, SE3-aligned; mean ± std over seeds; best per row in bold)\n\n";
   md << MarkdownRow(header) << Separator(header.size(), 2);
-  const auto ate = Collect(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+  const auto ate = CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
   for (const SuiteScenario& sc : spec.scenarios) {
     const auto& row = ate.at(sc.name);
     double best = std::numeric_limits<double>::infinity();
@@ -168,7 +138,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
         cells.push_back("–");
         continue;
       }
-      const Cell& c = it->second;
+      const SuiteCell& c = it->second;
       std::string text = c.values.empty() ? "fail" : Fmt("%.4f", c.mean());
       if (c.values.size() > 1) text += " ± " + Fmt("%.4f", c.spread());
       if (c.failed > 0 && !c.values.empty()) text += " (" + std::to_string(c.failed) + " fail)";
@@ -189,7 +159,8 @@ std::string SuiteMarkdown(const SuiteResult& result) {
       if (r.id.variant != v.name || r.frames == 0) continue;
       mean += r.frame_ms_mean;
       p95 = std::max(p95, r.frame_ms_p95);
-      if (std::isfinite(r.peak_rss_mb)) peak = std::isnan(peak) ? r.peak_rss_mb : std::max(peak, r.peak_rss_mb);
+      if (std::isfinite(r.peak_rss_mb))
+        peak = std::isnan(peak) ? r.peak_rss_mb : std::max(peak, r.peak_rss_mb);
       ++n;
     }
     if (n == 0) continue;
@@ -199,7 +170,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
 
   md << "\n## Colored map points (mean over seeds)\n\n";
   md << MarkdownRow(header) << Separator(header.size(), 2);
-  const auto colored = Collect(
+  const auto colored = CollectSuiteCells(
       result, [](const SuiteRunResult& r) { return static_cast<double>(r.colored_points); });
   for (const SuiteScenario& sc : spec.scenarios) {
     std::vector<std::string> cells = ScenarioCells(sc);
@@ -268,7 +239,7 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"frame_ms_p95", num(r.frame_ms_p95)},
                          {"peak_rss_mb", num(r.peak_rss_mb)},
                          {"wall_s", r.wall_s},
-                         {"build", r.build.empty() ? "unknown" : r.build},
+                         {"build", r.build},
                          {"colored_points", r.colored_points},
                          {"duration_s", num(r.duration_s)},
                          {"simulate_wall_s", num(r.simulate_wall_s)},

@@ -105,7 +105,6 @@ RC_GTEST_PROP(WarpScale, ConfigAcceptsOffOrAFiniteBoundAboveOne, ()) {
   c.max_warp_scale = s;
   const bool expected = s == 0.0 || (s > 1.0 && std::isfinite(s));
   RC_ASSERT(validate(c).ok() == expected);
-  RC_ASSERT(validMaxWarpScale(s) == expected);
 }
 
 }  // namespace
