@@ -21,6 +21,24 @@ std::string Fmt(const char* fmt, double v) {
   return buf;
 }
 
+// Mean over the suite's scenarios of a variant's per-scenario mean; NaN when a scenario has no
+// figure for it (a column with a gap is not comparable to a full one).
+double MeanOverScenarios(const SuiteSpec& spec, const SuiteCells& cells,
+                         const std::string& variant) {
+  double sum = 0.0;
+  for (const SuiteScenario& sc : spec.scenarios) {
+    const auto row = cells.find(sc.name);
+    if (row == cells.end()) return std::numeric_limits<double>::quiet_NaN();
+    const auto cell = row->second.find(variant);
+    if (cell == row->second.end() || cell->second.values.empty()) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    sum += cell->second.mean();
+  }
+  return spec.scenarios.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                : sum / static_cast<double>(spec.scenarios.size());
+}
+
 std::string MarkdownRow(const std::vector<std::string>& cells) {
   std::string s = "|";
   for (const std::string& c : cells) s += " " + c + " |";
@@ -147,6 +165,15 @@ std::string SuiteMarkdown(const SuiteResult& result) {
     }
     md << MarkdownRow(cells);
   }
+  if (spec.scenarios.size() > 1) {
+    // One figure per variant to compare columns by (the mean of the row means above).
+    std::vector<std::string> cells{"mean over scenarios", ""};
+    for (const SuiteVariant& v : spec.variants) {
+      const double m = MeanOverScenarios(spec, ate, v.name);
+      cells.push_back(std::isfinite(m) ? Fmt("%.4f", m) : "–");
+    }
+    md << MarkdownRow(cells);
+  }
 
   md << "\n## Time and memory per variant (frames with a pose)\n\n";
   md << MarkdownRow({"variant", "frame ms (mean)", "frame ms (p95)", "peak MB", "runs"})
@@ -251,6 +278,12 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"nees_position_mean", num(r.nees_position_mean)},
                          {"nees_orientation_mean", num(r.nees_orientation_mean)},
                          {"nees_error", r.nees_error}});
+  }
+  const SuiteCells ate =
+      CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+  j["ate_rmse_m_mean_over_scenarios"] = nlohmann::json::object();
+  for (const SuiteVariant& v : result.spec.variants) {
+    j["ate_rmse_m_mean_over_scenarios"][v.name] = num(MeanOverScenarios(result.spec, ate, v.name));
   }
   j["relations"] = RelationsJson(CheckRelations(result));
   if (result.spec.nees) j["nees_montecarlo"] = SuiteNeesJson(SuiteNees(result));

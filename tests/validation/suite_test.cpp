@@ -314,6 +314,37 @@ TEST(SuiteTables, BestPerRowInBoldAndFailuresListed) {
   const nlohmann::json j = SuiteJson(result);
   EXPECT_FALSE(j["passed"].get<bool>());
   EXPECT_EQ(j["runs"].size(), 2u);
+  // One scenario: no mean-over-scenarios row (it would repeat the row).
+  EXPECT_EQ(md.find("mean over scenarios"), std::string::npos) << md;
+}
+
+TEST(SuiteTables, MeanOverScenariosPerVariantOnlyWhereEveryScenarioHasAFigure) {
+  SuiteResult result;
+  result.spec.name = "t";
+  result.spec.seeds = {1, 2};
+  result.spec.variants = {{"full", ""}, {"lio", ""}};
+  SuiteScenario turning, corridor;
+  turning.name = "turning";
+  corridor.name = "corridor";
+  turning.variants = corridor.variants = {"full", "lio"};
+  result.spec.scenarios = {turning, corridor};
+  auto run = [](const char* scenario, const char* variant, uint64_t seed, double ate) {
+    SuiteRunResult r;
+    r.id = {scenario, variant, seed};
+    r.ate_rmse_m = ate;
+    r.passed = std::isfinite(ate);
+    return r;
+  };
+  // full: turning (0.001 + 0.003) / 2, corridor 0.004 -> (0.002 + 0.004) / 2 = 0.003.
+  // lio: corridor has no figure -> no mean.
+  result.runs = {run("turning", "full", 1, 0.001), run("turning", "full", 2, 0.003),
+                 run("corridor", "full", 1, 0.004), run("turning", "lio", 1, 0.010),
+                 run("corridor", "lio", 1, NAN)};
+  const std::string md = SuiteMarkdown(result);
+  EXPECT_NE(md.find("| mean over scenarios |  | 0.0030 | – |"), std::string::npos) << md;
+  const nlohmann::json j = SuiteJson(result);
+  EXPECT_NEAR(j["ate_rmse_m_mean_over_scenarios"]["full"].get<double>(), 0.003, 1e-15);
+  EXPECT_TRUE(j["ate_rmse_m_mean_over_scenarios"]["lio"].is_null());
 }
 
 TEST(Subprocess, ReportsExitCodesSignalsAndStartFailures) {
