@@ -8,6 +8,7 @@
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/imu_undistort.h"
 #include "estimator/lidar/map_error.h"
+#include "estimator/lidar/map_error_update.h"
 #include "estimator/lidar/point_covariance.h"
 #include "estimator/lio_preprocess.h"
 #include "estimator/lio_update.h"
@@ -317,17 +318,20 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
 
 void Estimator::runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
                           bool update, FrameResult& frame) {
-  // The LiDAR posterior is P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T: the VIO update refines the
-  // map-relative part (P - E Σ_m E^T, positive definite by construction; clamped for rounding)
-  // and the map's error is added back (estimator_config.h VisionConfig::model_map_error).
-  Eigen::Matrix<double, 6, 6> sigma_m = Eigen::Matrix<double, 6, 6>::Zero();
-  if (update && config_.vision.model_map_error && config_.map.model_map_error) {
-    sigma_m = clampToPrior(map_pose_covariance_, P_, layout_, kVioMapErrorMaxFraction);
-    addPoseCovariance(sigma_m, -1.0, layout_, &P_);
+  // The photometric residuals, on visual points of the LiDAR map, see the pose relative to the
+  // map too: the VIO update runs on the map-relative prior of the LiDAR update's Σ_m (clamped
+  // again, for rounding) and its result becomes the state's update by the same rule
+  // (lidar/map_error_update.h; estimator_config.h VisionConfig::model_map_error).
+  const bool relative = update && config_.vision.model_map_error && config_.map.model_map_error;
+  MapRelativeUpdate map_relative;
+  if (relative) {
+    map_relative = enterMapRelative(
+        clampToPrior(map_pose_covariance_, P_, layout_, kVioMapErrorMaxFraction),
+        config_.map.map_error_correlation, config_.map.map_error_whole_state, layout_, x_, &P_);
   }
   vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
                      frame.stats);
-  if (!sigma_m.isZero(0.0)) addPoseCovariance(sigma_m, 1.0, layout_, &P_);
+  if (relative) leaveMapRelative(map_relative, layout_, &x_, &P_);
 }
 
 void Estimator::skip(FrameResult& frame, FrameOutcome outcome, std::string warning) {

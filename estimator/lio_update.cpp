@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "estimator/lidar/map_error.h"
+#include "estimator/lidar/map_error_update.h"
 #include "estimator/lidar/point_covariance.h"
 
 namespace omnilivo {
@@ -82,18 +83,21 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     return result;
   }
 
-  // The map's own error (map_error.h): the part Σ_m of the prior's pose covariance that is the
-  // error of the map (the prior, registered to this map before, carries it already) is held
-  // out of the update, which then sees only the pose relative to the map, and is added back to
-  // the posterior: P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T.
+  // The map's own error (map_error.h, map_error_update.h): the update sees the pose relative to
+  // the map, y = δx - E m, with prior Cov(y), and its result becomes the state's update by the
+  // Schmidt (consider) rule. The default (ρ = 1, pose rows) is the hold-out: the part Σ_m of
+  // the prior's pose covariance that is the map's error is left out of the update and added
+  // back, P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T.
   const VoxelMapConfig& map_config = map.config();
   Matrix6d sigma_m = Matrix6d::Zero();
+  MapRelativeUpdate relative;
   if (map_config.model_map_error) {
     accumulate(terms, &planes, &weights);
     sigma_m = clampToPrior(
         mapPoseCovariance(terms, weights, x.R_w_b, x.p_w, map_config.map_error_plane_fit), P,
         layout, map_config.map_error_max_fraction);
-    addPoseCovariance(sigma_m, -1.0, layout, &P);
+    relative = enterMapRelative(sigma_m, map_config.map_error_correlation,
+                                map_config.map_error_whole_state, layout, x, &P);
     // Where a point falls relative to the map's planes depends on the pose relative to the
     // map: the later associations gate with that part only (the full pose covariance, which
     // holds the map's error, would widen the gate on a long run until wrong planes match).
@@ -122,7 +126,7 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     return n.rows > 0;
   };
   result.esikf = esikfUpdate(x, P, layout, measure, config.esikf);
-  if (map_config.model_map_error) addPoseCovariance(sigma_m, 1.0, layout, &P);
+  if (map_config.model_map_error) leaveMapRelative(relative, layout, &x, &P);
   return result;
 }
 

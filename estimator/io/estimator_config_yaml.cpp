@@ -260,6 +260,8 @@ void ReadMap(YamlMap* top, YamlErrors* errors, VoxelMapConfig* c) {
   s.Bool("model_map_error", &c->model_map_error);
   s.Bool("map_error_plane_fit", &c->map_error_plane_fit);
   s.Double("map_error_max_fraction", &c->map_error_max_fraction, Range{0.0, 1.0, false, true});
+  s.Double("map_error_correlation", &c->map_error_correlation, Range{0.0, 1.0});
+  s.Bool("map_error_whole_state", &c->map_error_whole_state);
   if (!errors->failed() && c->max_points_per_node < c->min_points_to_fit) {
     s.Fail(s.has("max_points_per_node") ? "max_points_per_node" : "min_points_to_fit",
            "max_points_per_node must be >= min_points_to_fit (" +

@@ -42,6 +42,9 @@ std::optional<std::string> validate(const VoxelMapConfig& c) {
   if (!(c.map_error_max_fraction >= 0.0 && c.map_error_max_fraction < 1.0)) {
     return bad("map_error_max_fraction", c.map_error_max_fraction, "must be in [0, 1)");
   }
+  if (!(c.map_error_correlation >= 0.0 && c.map_error_correlation <= 1.0)) {
+    return bad("map_error_correlation", c.map_error_correlation, "must be in [0, 1]");
+  }
   return std::nullopt;
 }
 

@@ -25,6 +25,12 @@ struct VoxelMapConfig {
   bool model_map_error = true;
   bool map_error_plane_fit = true;      // Σ_m includes the plane-fit noise (Eq. 15-16 Σ_nq)
   double map_error_max_fraction = 0.9;  // Σ_m is clamped to <= this * the prior's pose part
+  // How the prior's error shares the map's error m (lidar/map_error_update.h, Schmidt update):
+  // Cov(δx, m) = ρ E Σ_m (pose rows only) or, with map_error_whole_state, ρ P E P_pp^-1 Σ_m
+  // (the velocity, biases, ... through their correlation with the pose). ρ = 1, pose rows: the
+  // hold-out P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T; ρ = 0: the map's error is independent noise.
+  double map_error_correlation = 1.0;
+  bool map_error_whole_state = false;
 };
 
 /// An error naming the offending field and its value, or nothing when the config is usable.

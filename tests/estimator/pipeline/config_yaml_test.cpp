@@ -43,7 +43,8 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
       "imu_init:\n  fallback: assume_level\n  prior: {vel_std_m_s: 0.2}\n"
       "lidar:\n  sigma_bearing_deg: 0.2\n  max_iterations: 7\n  gate_with_pose_covariance: false\n"
       "robustness: {max_imu_gap_ms: 30}\n"
-      "map: {voxel_size_m: 1.0, max_levels: 2}\n"
+      "map: {voxel_size_m: 1.0, max_levels: 2, map_error_correlation: 0.25,\n"
+      "      map_error_whole_state: true}\n"
       "map_cloud: {enabled: false}\n"
       "vision: {enabled: true}\n"
       "undistort:\n",
@@ -59,6 +60,8 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
   EXPECT_EQ(c->robustness.max_imu_gap_ns, 30'000'000);
   EXPECT_DOUBLE_EQ(c->map.voxel_size_m, 1.0);
   EXPECT_EQ(c->map.max_levels, 2);
+  EXPECT_DOUBLE_EQ(c->map.map_error_correlation, 0.25);
+  EXPECT_TRUE(c->map.map_error_whole_state);
   EXPECT_FALSE(c->map_cloud.enabled);
   EXPECT_TRUE(c->vision.enabled);
 }
@@ -85,6 +88,8 @@ TEST(EstimatorConfigYaml, ErrorsNameFileLineKeyAndValue) {
       {"robustness: {max_imu_gap_ms: 0}\n", {"bad.yaml", "robustness.max_imu_gap_ms", "0"}},
       {"lidar: [1, 2\n", {"bad.yaml:", "syntax", ""}},
       {"map: {voxel_size_m: 1}\nmap: {voxel_size_m: 2}\n", {"bad.yaml", "map", "twice"}},
+      {"map:\n  map_error_correlation: 1.5\n",
+       {"bad.yaml:2", "map.map_error_correlation", "1.5"}},
   };
   for (const BadCase& c : cases) {
     const auto r = ParseEstimatorConfig(c.text, "bad.yaml");

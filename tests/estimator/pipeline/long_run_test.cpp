@@ -163,16 +163,23 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
   EXPECT_EQ(s.estimator.count(FrameOutcome::kTooFewResiduals), 0);
 }
 
-// The map-error clamp and the drift on the corridor (session 7). With map.model_map_error the
-// update sees the prior's pose covariance minus the map's error Σ_m (lidar/map_error.h), and
-// map_error_max_fraction bounds Σ_m to that fraction of the prior. At the default 0.9 the relative
-// covariance can drop to a tenth of the prior: the filter then under-corrects every scan, lags
-// the true motion (velocity ~1 % low along the corridor) and the map follows it: ATE 0.105 m
-// (above). At 0.5 the same run holds to a centimetre, and the initial_frame tilt gauge, which
-// drifts 13 m at 0.9 (the lag grows until the pillars' points leave the 3-sigma gate), does too.
-// Not the default yet: on 12 `handheld` seeds ANEES rises (gravity gauge LIO 62 / 674 -> 272 /
-// 1690, initial_frame 14 / 12 -> 44 / 36; `omnilivo suite`, see the session-7 note).
-TEST(LioLongRun, HalfMapErrorFractionHoldsTheCorridorInBothTiltGauges) {
+// Why the corridor drifts with the default map-error model, and the whole-state form that holds
+// it (sessions 7-8). With map.model_map_error the update sees the pose relative to the map
+// (lidar/map_error_update.h). The default takes the map's error m as shared by the pose rows of
+// the prior only (the hold-out, Cov(δx, m) = E Σ_m): the velocity keeps its full correlation
+// with the pose while the pose's variance relative to the map is small, so each scan reads as a
+// precise velocity measurement and the velocity is believed to ~1.3 mm/s while it is 0.02 m/s
+// low (15 sigma at t = 15-45 s); the filter lags the motion (x error -0.30 m at 55 s, sd 1.8 mm)
+// and the map follows it: ATE 0.105 m above; in the initial_frame tilt gauge the lag grows until
+// the pillars' points leave the 3-sigma gate (v_x 0.69 m/s at 55 s, ATE 12.97 m). With
+// map_error_whole_state the other states share m through their correlation with the pose
+// (Cov(δx, m) = P E P_pp^-1 Σ_m): v_x within 4 mm/s of the truth (about 2 sigma) and ATE 0.009 m
+// in both gauges (session 8; map_error_max_fraction 0.5 gave 0.007 / 0.014 m, session 7). The
+// presets (estimator/config/*.yaml) use it with the initial_frame gauge; the built-in default
+// stays the hold-out, as the handheld Monte Carlo ANEES rises with it in each gauge (12 seeds,
+// LIO, position / orientation: gravity 61.7 / 673.7 -> 165.2 / 903.2, initial_frame 14.0 / 12.2
+// -> 28.8 / 16.5).
+TEST(LioLongRun, WholeStateMapErrorHoldsTheCorridorInBothTiltGauges) {
   const SyntheticSceneOptions o = longRunOptions();
   const SyntheticScene seq(testing_lio::corridorScene(160.0, 4.0, 3.0), corridorWalk, o);
   for (const TiltGauge gauge : {TiltGauge::kGravity, TiltGauge::kInitialFrame}) {
@@ -182,17 +189,18 @@ TEST(LioLongRun, HalfMapErrorFractionHoldsTheCorridorInBothTiltGauges) {
     config.imu_init.prior.tilt_gauge = gauge;
     config.lidar.noise.sigma_range_m = 0.01;
     config.map.prune_radius_m = 20.0;
-    config.map.map_error_max_fraction = 0.5;
+    config.map.map_error_whole_state = true;
     const RunSummary s = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config);
     auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
     ASSERT_TRUE(eval.ok()) << eval.error();
-    const double final_error =
-        (s.trajectory.back().T_w_b.translation() - seq.poseAt(s.trajectory.back().t_ns).translation())
-            .norm();
-    std::printf("[ long run ] map_error_max_fraction 0.5, tilt gauge %s: ATE rmse %.3f m, final "
-                "position error %.3f m\n",
-                gauge == TiltGauge::kGravity ? "gravity" : "initial_frame",
-                eval->ate.translation_m.rmse, final_error);
+    const double final_error = (s.trajectory.back().T_w_b.translation() -
+                                seq.poseAt(s.trajectory.back().t_ns).translation())
+                                   .norm();
+    std::printf(
+        "[ long run ] map_error_whole_state, tilt gauge %s: ATE rmse %.4f m, final "
+        "position error %.3f m\n",
+        gauge == TiltGauge::kGravity ? "gravity" : "initial_frame", eval->ate.translation_m.rmse,
+        final_error);
     EXPECT_LT(eval->ate.translation_m.rmse, 0.05);
     EXPECT_LT(final_error, 0.3);
   }
