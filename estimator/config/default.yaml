@@ -16,7 +16,7 @@ imu_init:
   fallback: wait_for_static     # fail | assume_level | wait_for_static
   wait_timeout_s: 10.0
   assume_level_after_timeout: false
-  prior: {tilt_gauge: gravity}  # initial_frame: tilt error in g_w (imu_init.h, TiltGauge)
+  prior: {tilt_gauge: initial_frame}  # the tilt error in g_w (imu_init.h, TiltGauge); or gravity
 
 propagation:
   max_step_ms: 10
@@ -51,6 +51,14 @@ map:
   model_map_error: true
   map_error_plane_fit: true
   map_error_max_fraction: 0.9
+  # How the prior's error shares the map's (lidar/map_error_update.h, Schmidt update): the pose
+  # rows with correlation map_error_correlation (1: the hold-out); map_error_whole_state: the
+  # velocity and biases too, through their correlation with the pose. With the initial_frame
+  # tilt gauge (imu_init.prior) it holds the 160 m corridor of LioLongRun (13 m -> 0.009 m ATE;
+  # gravity gauge + hold-out, the built-in default: 0.105 m) and the handheld Monte Carlo ANEES
+  # is 28.8 / 16.5 (built-in default 61.7 / 673.7).
+  map_error_correlation: 1.0
+  map_error_whole_state: true
 
 map_cloud:                      # map.pcd / map.ply
   enabled: true

@@ -49,10 +49,12 @@ enum class TiltGauge {
 
 /// The initial covariance (standard deviations) around the initialised state.
 struct ImuInitPrior {
-  // kGravity by default: with kInitialFrame the Monte Carlo handheld ANEES falls from 61.7 /
-  // 673.7 to 14.1 / 12.2 (6-DoF alignment), but LioLongRun (160 m corridor, along-track
-  // degenerate) drifts to 12 m ATE instead of 0.1 m: the honest b_a / g_w uncertainty lets the
-  // overconfident LiDAR update pull b_a, and the corridor's x is then dead reckoning.
+  // kGravity when not configured; the presets (estimator/config/*.yaml) choose kInitialFrame
+  // with map.map_error_whole_state since session 8. kInitialFrame alone lowers the Monte Carlo
+  // handheld ANEES (LIO, 12 seeds) from 61.7 / 673.7 to 14.0 / 12.2 (6-DoF alignment) but lets
+  // LioLongRun (160 m corridor) drift to 13 m ATE: the map-error hold-out keeps the velocity's
+  // full correlation with the pose, and the lagging velocity is believed. With the whole-state
+  // map error: 0.009 m on LioLongRun, ANEES 28.8 / 16.5 (lidar/map_error_update.h).
   TiltGauge tilt_gauge = TiltGauge::kGravity;  // the level fallback always uses kGravity
   double roll_pitch_std_rad = 0.01;            // about the world x/y axes (kGravity)
   double yaw_std_rad = 1e-3;                   // yaw is a gauge (fixed to 0)
