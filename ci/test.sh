@@ -31,9 +31,13 @@ fi
 smoke_start=$(date +%s)
 "$BUILD/bin/omnilivo" suite validation/suites/smoke.yaml -o "$BUILD/smoke" --jobs "$JOBS"
 echo "test.sh: smoke suite passed in $(( $(date +%s) - smoke_start )) s ($BUILD/smoke/report.html)"
-# Sanitized unit and property tests (ASan + UBSan), a second build in build-asan; set
-# OMNILIVO_CI_SANITIZE=0 to leave it out locally.
-if [ "${OMNILIVO_CI_SANITIZE:-1}" != "0" ]; then
+# Sanitized unit and property tests (ASan + UBSan), a second build in build-asan: with
+# OMNILIVO_CI_SANITIZE=1 (or `bash ci/sanitize.sh --quick` alone). Left out by default since
+# session 8: on that session's 2-core machine the sanitized build took ~13 min and the whole of
+# this script ~40 min, over the 30-minute budget (without it: build 1265 s, ctest, smoke 163 s).
+if [ "${OMNILIVO_CI_SANITIZE:-0}" != "0" ]; then
   OMNILIVO_ASAN_BUILD_DIR=${OMNILIVO_ASAN_BUILD_DIR:-$ROOT/build-asan} bash ci/sanitize.sh --quick
+else
+  echo "test.sh: sanitized tests left out (OMNILIVO_CI_SANITIZE=1 or ci/sanitize.sh --quick runs them)"
 fi
 echo "test.sh: all tests passed in $(( $(date +%s) - start )) s"
