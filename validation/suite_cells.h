@@ -50,4 +50,13 @@ SuiteCells CollectSuiteCells(const SuiteResult& result, Fn figure) {
   return cells;
 }
 
+/// The mean of cells[scenario][variant]; NaN when that cell is missing or has no figure.
+inline double CellMean(const SuiteCells& cells, const std::string& scenario,
+                       const std::string& variant) {
+  const auto row = cells.find(scenario);
+  if (row == cells.end()) return std::numeric_limits<double>::quiet_NaN();
+  const auto cell = row->second.find(variant);
+  return cell == row->second.end() ? std::numeric_limits<double>::quiet_NaN() : cell->second.mean();
+}
+
 }  // namespace omnilivo

@@ -36,12 +36,6 @@ std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
   // The table's cells (suite_cells.h): the relation compares the means the ATE table prints.
   const SuiteCells ate =
       CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
-  const auto meanAte = [&](const std::string& scenario, const std::string& variant) {
-    const auto s = ate.find(scenario);
-    if (s == ate.end()) return std::numeric_limits<double>::quiet_NaN();
-    const auto v = s->second.find(variant);
-    return v == s->second.end() ? std::numeric_limits<double>::quiet_NaN() : v->second.mean();
-  };
   for (const SuiteRelation& rel : result.spec.relations) {
     RelationCheck check;
     check.relation = rel;
@@ -53,7 +47,7 @@ std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
       row.scene = sc.scene;
       row.evaluated = true;
       for (const std::string& v : rel.order) {
-        row.ate.push_back(meanAte(sc.name, v));
+        row.ate.push_back(CellMean(ate, sc.name, v));
         row.evaluated = row.evaluated && std::isfinite(row.ate.back());
       }
       row.holds = row.evaluated;

@@ -27,13 +27,9 @@ double MeanOverScenarios(const SuiteSpec& spec, const SuiteCells& cells,
                          const std::string& variant) {
   double sum = 0.0;
   for (const SuiteScenario& sc : spec.scenarios) {
-    const auto row = cells.find(sc.name);
-    if (row == cells.end()) return std::numeric_limits<double>::quiet_NaN();
-    const auto cell = row->second.find(variant);
-    if (cell == row->second.end() || cell->second.values.empty()) {
-      return std::numeric_limits<double>::quiet_NaN();
-    }
-    sum += cell->second.mean();
+    const double m = CellMean(cells, sc.name, variant);
+    if (!std::isfinite(m)) return m;
+    sum += m;
   }
   return spec.scenarios.empty() ? std::numeric_limits<double>::quiet_NaN()
                                 : sum / static_cast<double>(spec.scenarios.size());

@@ -10,15 +10,12 @@
 #include <Eigen/StdVector>
 
 namespace omnilivo {
-namespace {
 
 std::array<int, 6> poseIndices(const StateLayout& layout) {
   const int r = layout.rot().offset;
   const int p = layout.pos().offset;
   return {r, r + 1, r + 2, p, p + 1, p + 2};
 }
-
-}  // namespace
 
 Matrix6d mapPoseCovariance(const std::vector<PointToPlaneTerm>& terms,
                            const std::vector<double>& weights, const Eigen::Matrix3d& R_w_b,

@@ -14,6 +14,7 @@
 //       other, the points of one plane as fully correlated through it.
 // Pose blocks are 6x6 in the order [dθ; dp] (poseCovariance()).
 
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +36,9 @@ Matrix6d mapPoseCovariance(const std::vector<PointToPlaneTerm>& terms,
 /// Zero when P is not positive definite or Σ_m is not finite.
 Matrix6d clampToPrior(const Matrix6d& sigma_m, const Eigen::MatrixXd& P, const StateLayout& layout,
                       double max_fraction);
+
+/// The state indices of [dθ; dp] (the pose columns E), in poseCovariance()'s order.
+std::array<int, 6> poseIndices(const StateLayout& layout);
 
 /// P += sign * E Σ E^T at the rot/pos blocks.
 void addPoseCovariance(const Matrix6d& sigma, double sign, const StateLayout& layout,

@@ -9,14 +9,9 @@
 namespace omnilivo {
 namespace {
 
-std::array<int, 6> poseIndex(const StateLayout& layout) {
-  const int r = layout.rot().offset, p = layout.pos().offset;
-  return {r, r + 1, r + 2, p, p + 1, p + 2};
-}
-
 /// M E (n x 6): the pose columns of M.
 Eigen::MatrixXd poseColumns(const Eigen::MatrixXd& M, const StateLayout& layout) {
-  const std::array<int, 6> idx = poseIndex(layout);
+  const std::array<int, 6> idx = poseIndices(layout);
   Eigen::MatrixXd out(M.rows(), 6);
   for (int j = 0; j < 6; ++j) out.col(j) = M.col(idx[j]);
   return out;
@@ -29,13 +24,13 @@ Eigen::MatrixXd mapErrorCrossCovariance(const Eigen::MatrixXd& P, const Matrix6d
   const int n = layout.dim();
   if (!whole_state) {
     Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n, 6);
-    const std::array<int, 6> idx = poseIndex(layout);
+    const std::array<int, 6> idx = poseIndices(layout);
     for (int i = 0; i < 6; ++i) C.row(idx[i]) = rho * sigma_m.row(i);
     return C;
   }
   const Eigen::MatrixXd PE = poseColumns(P, layout);  // P E
   Matrix6d P_pp;
-  const std::array<int, 6> idx = poseIndex(layout);
+  const std::array<int, 6> idx = poseIndices(layout);
   for (int i = 0; i < 6; ++i) P_pp.row(i) = PE.row(idx[i]);
   // C = ρ P E P_pp^-1 Σ_m; P_pp^-1 Σ_m through a solve (P_pp is positive definite when P is).
   const Matrix6d B = P_pp.ldlt().solve(sigma_m);
@@ -45,7 +40,7 @@ Eigen::MatrixXd mapErrorCrossCovariance(const Eigen::MatrixXd& P, const Matrix6d
 Eigen::MatrixXd mapRelativePrior(const Eigen::MatrixXd& P, const Eigen::MatrixXd& C,
                                  const Matrix6d& sigma_m, const StateLayout& layout) {
   Eigen::MatrixXd P_rel = P;
-  const std::array<int, 6> idx = poseIndex(layout);
+  const std::array<int, 6> idx = poseIndices(layout);
   for (int j = 0; j < 6; ++j) {
     P_rel.col(idx[j]) -= C.col(j);              // - C E^T
     P_rel.row(idx[j]) -= C.col(j).transpose();  // - E C^T
@@ -59,7 +54,7 @@ void applyMapErrorCorrelation(const NavState& x_prior, const Eigen::MatrixXd& P_
                               const StateLayout& layout, NavState* x, Eigen::MatrixXd* P) {
   // Cov(δx, y) = P - C E^T; A = Cov(δx, y) Cov(y)^-1 = (Cov(y)^-1 Cov(δx, y)^T)^T.
   Eigen::MatrixXd cov_x_y = P_prior;
-  const std::array<int, 6> idx = poseIndex(layout);
+  const std::array<int, 6> idx = poseIndices(layout);
   for (int j = 0; j < 6; ++j) cov_x_y.col(idx[j]) -= C.col(j);
   const Eigen::MatrixXd A = P_rel.ldlt().solve(cov_x_y.transpose()).transpose();
   const Eigen::VectorXd dy = boxminus(*x, x_prior, layout);
@@ -75,12 +70,12 @@ MapRelativeUpdate enterMapRelative(const Matrix6d& sigma_m, double rho, bool who
   MapRelativeUpdate u;
   u.hold_out = rho == 1.0 && !whole_state;
   u.sigma_m = sigma_m;
-  u.x_prior = x;
-  u.P_prior = *P;
-  if (u.hold_out) {
+  if (u.hold_out) {  // nothing kept but Σ_m: it is added back
     addPoseCovariance(sigma_m, -1.0, layout, P);
     return u;
   }
+  u.x_prior = x;
+  u.P_prior = *P;
   u.C = mapErrorCrossCovariance(*P, sigma_m, rho, whole_state, layout);
   u.P_rel = mapRelativePrior(*P, u.C, sigma_m, layout);
   *P = u.P_rel;

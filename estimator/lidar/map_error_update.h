@@ -44,7 +44,7 @@ void applyMapErrorCorrelation(const NavState& x_prior, const Eigen::MatrixXd& P_
 struct MapRelativeUpdate {
   bool hold_out = true;  // ρ = 1, pose rows: P^- - E Σ_m E^T and back, as before the Schmidt form
   Matrix6d sigma_m = Matrix6d::Zero();
-  NavState x_prior;
+  NavState x_prior;  // the rest only when !hold_out
   Eigen::MatrixXd P_prior, P_rel, C;
 };
 

@@ -168,10 +168,10 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
 // (lidar/map_error_update.h). The default takes the map's error m as shared by the pose rows of
 // the prior only (the hold-out, Cov(δx, m) = E Σ_m): the velocity keeps its full correlation
 // with the pose while the pose's variance relative to the map is small, so each scan reads as a
-// precise velocity measurement and the velocity is believed to ~1.3 mm/s while it is 0.02 m/s
-// low (15 sigma at t = 15-45 s); the filter lags the motion (x error -0.30 m at 55 s, sd 1.8 mm)
-// and the map follows it: ATE 0.105 m above; in the initial_frame tilt gauge the lag grows until
-// the pillars' points leave the 3-sigma gate (v_x 0.69 m/s at 55 s, ATE 12.97 m). With
+// precise velocity measurement and the velocity is believed to ~1.3 mm/s while it is 0.017-0.038
+// m/s low (13-27 sigma at t = 15-55 s); the filter lags the motion (x error -0.30 m at 55 s, sd 1.8
+// mm) and the map follows it: ATE 0.105 m above; in the initial_frame tilt gauge the lag grows
+// until the pillars' points leave the 3-sigma gate (v_x 0.69 m/s at 55 s, ATE 12.97 m). With
 // map_error_whole_state the other states share m through their correlation with the pose
 // (Cov(δx, m) = P E P_pp^-1 Σ_m): v_x within 4 mm/s of the truth (about 2 sigma) and ATE 0.009 m
 // in both gauges (session 8; map_error_max_fraction 0.5 gave 0.007 / 0.014 m, session 7). The
