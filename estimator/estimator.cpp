@@ -189,7 +189,8 @@ bool Estimator::propagate(const std::vector<ImuSample>& imu, int64_t t_sync_ns, 
                           ImuTrajectory* trajectory) {
   const Clock::time_point t0 = Clock::now();
   const PropagationReport r =
-      propagateTo(x_, P_, imu, t_sync_ns, layout_, config_.propagation, trajectory);
+      propagateTo(x_, P_, imu, t_sync_ns, layout_, config_.propagation, trajectory,
+                  mapEpochsOn() ? map_epochs_.mutableCrossCovariance() : nullptr);
   frame.stats.timings.propagate_ms = msSince(t0);
   report_.imu_samples_non_finite += r.samples_non_finite;
   report_.imu_samples_unordered += r.samples_unordered;
@@ -265,9 +266,12 @@ bool Estimator::prepareScan(const MeasurementPacket& packet, const ImuTrajectory
 bool Estimator::updateWithScan(const std::vector<ScanPoint>& scan, FrameResult& frame) {
   FrameStats& stats = frame.stats;
   const Clock::time_point t0 = Clock::now();
-  const LidarUpdateResult u = lidarUpdate(x_, P_, layout_, map_, scan, T_b_l_, config_.lidar);
+  const LidarUpdateResult u = lidarUpdate(x_, P_, layout_, map_, scan, T_b_l_, config_.lidar,
+                                          mapEpochsOn() ? &map_epochs_ : nullptr);
   stats.timings.update_ms = msSince(t0);
   map_pose_covariance_ = u.map_pose_covariance;
+  map_error_model_ = u.map_error_model;
+  map_epochs_used_ = u.map_epochs_used;
   stats.residuals = u.residuals;
   stats.residual_mean_m = u.residual_mean_m;
   stats.residual_mean_sigma = u.residual_mean_sigma;
@@ -299,12 +303,14 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
   // The pose's error is the anchor of the voxels this scan creates (lidar/map_error.h).
   const Eigen::Matrix<double, 6, 6> cov_anchor_w =
       worldAnchorCovariance(x_.R_w_b, x_.p_w, cov_pose);
-  report_.map_points_skipped += map_.insertScan(points_w, &cov_anchor_w);
+  const int epoch = mapEpochsOn() ? anchorEpochForInsert() : -1;
+  report_.map_points_skipped += map_.insertScan(points_w, &cov_anchor_w, epoch);
   frame.stats.timings.map_insert_ms = msSince(t0);
 
   t0 = Clock::now();
   const PruneResult pruned = map_.prune(x_.p_w);
   if (vio_) vio_->dropPoints(pruned.dropped_visual_point_ids);  // Eq. (17): W_k goes with V_k
+  if (mapEpochsOn()) boundMapEpochs();
   frame.stats.timings.prune_ms = msSince(t0);
 
   if (config_.map_cloud.enabled) {
@@ -316,6 +322,27 @@ void Estimator::insertScan(const std::vector<ScanPoint>& scan, const std::vector
   }
 }
 
+int Estimator::anchorEpochForInsert() {
+  const double period_ns = 1e9 * config_.map.map_error_epoch_s;
+  if (map_epochs_.currentEpoch() < 0 ||
+      static_cast<double>(x_.t_ns - map_epochs_.currentEpochStartNs()) >= period_ns) {
+    return map_epochs_.addEpoch(x_, P_, layout_, x_.t_ns);
+  }
+  return map_epochs_.currentEpoch();
+}
+
+void Estimator::boundMapEpochs() {
+  // Epochs without voxels (all pruned, or the scan created none) are dropped; above the cap
+  // the closest neighbours in time are merged, in the map and in the tracker.
+  map_epochs_.retain(map_.anchorEpochVoxels());
+  for (;;) {
+    const auto [from, into] = map_epochs_.mergeCandidate(config_.map.map_error_max_epochs);
+    if (from < 0) break;
+    map_.relabelAnchorEpoch(from, into);
+    map_epochs_.merge(from, into);
+  }
+}
+
 void Estimator::runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
                           bool update, FrameResult& frame) {
   // The photometric residuals, on visual points of the LiDAR map, see the pose relative to the
@@ -323,6 +350,15 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
   // again, for rounding) and its result becomes the state's update by the same rule
   // (lidar/map_error_update.h; estimator_config.h VisionConfig::model_map_error).
   const bool relative = update && config_.vision.model_map_error && config_.map.model_map_error;
+  if (relative && mapEpochsOn()) {
+    // The tracked map error with the mixing of this frame's LiDAR matches (lidar/map_epochs.h).
+    const EpochRelativeUpdate epoch_relative =
+        map_epochs_.enter(map_error_model_, layout_, x_, &P_);
+    vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
+                       frame.stats);
+    map_epochs_.leave(epoch_relative, layout_, &x_, &P_);
+    return;
+  }
   MapRelativeUpdate map_relative;
   if (relative) {
     map_relative = enterMapRelative(

@@ -23,6 +23,7 @@
 #include "estimator/core/state.h"
 #include "estimator/estimator_config.h"
 #include "estimator/estimator_stats.h"
+#include "estimator/lidar/map_epochs.h"
 #include "estimator/lidar/point_to_plane.h"
 #include "estimator/lidar/voxel_map.h"
 #include "estimator/measurement.h"
@@ -85,6 +86,12 @@ class Estimator {
   void runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan, bool update,
                  FrameResult& frame);
   void skip(FrameResult& frame, FrameOutcome outcome, std::string warning);
+  bool mapEpochsOn() const {
+    return config_.map.model_map_error && config_.map.map_error_epochs;
+  }
+  // The voxels this scan creates join the open epoch, or a new one (lidar/map_epochs.h).
+  int anchorEpochForInsert();
+  void boundMapEpochs();
 
   EstimatorConfig config_;
   RigCalib rig_;
@@ -102,6 +109,10 @@ class Estimator {
   EstimatorReport report_;
   // This frame's LiDAR update's Σ_m (lidar/map_error.h), held out of the VIO update as well.
   Eigen::Matrix<double, 6, 6> map_pose_covariance_ = Eigen::Matrix<double, 6, 6>::Zero();
+  // The tracked map error (map.map_error_epochs) and this frame's LiDAR mixing for the VIO.
+  MapEpochs map_epochs_;
+  MapErrorModel map_error_model_;
+  bool map_epochs_used_ = false;
   int64_t next_frame_ = 0;
   std::unique_ptr<VioModule> vio_;
 };

@@ -61,7 +61,8 @@ Normal accumulate(const std::vector<PointToPlaneTerm>& terms, std::vector<const 
 
 LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
                               const VoxelMap& map, const std::vector<ScanPoint>& scan,
-                              const Eigen::Isometry3d& T_b_l, const LidarUpdateConfig& config) {
+                              const Eigen::Isometry3d& T_b_l, const LidarUpdateConfig& config,
+                              MapEpochs* epochs) {
   LidarUpdateResult result;
   // Gating uses the prior's pose uncertainty (FAST-LIVO2); P itself changes only at the end.
   Eigen::Matrix<double, 6, 6> cov_pose = poseCovariance(P, layout);
@@ -91,7 +92,18 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
   const VoxelMapConfig& map_config = map.config();
   Matrix6d sigma_m = Matrix6d::Zero();
   MapRelativeUpdate relative;
-  if (map_config.model_map_error) {
+  EpochRelativeUpdate epoch_relative;
+  const bool tracked = map_config.model_map_error && map_config.map_error_epochs && epochs;
+  if (tracked) {
+    // The tracked anchors (map_epochs.h): Cov(y) from Cov(δx, a), Cov(a) and the mixing M_e.
+    accumulate(terms, &planes, &weights);
+    result.map_error_model = mapErrorModel(terms, weights, x.R_w_b, x.p_w,
+                                           map_config.map_error_plane_fit);
+    epoch_relative = epochs->enter(result.map_error_model, layout, x, &P);
+    result.map_epochs_used = epoch_relative.active;
+    sigma_m = epoch_relative.sigma_m;
+    cov_pose = poseCovariance(P, layout);
+  } else if (map_config.model_map_error) {
     accumulate(terms, &planes, &weights);
     sigma_m = clampToPrior(
         mapPoseCovariance(terms, weights, x.R_w_b, x.p_w, map_config.map_error_plane_fit), P,
@@ -126,7 +138,11 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     return n.rows > 0;
   };
   result.esikf = esikfUpdate(x, P, layout, measure, config.esikf);
-  if (map_config.model_map_error) leaveMapRelative(relative, layout, &x, &P);
+  if (tracked) {
+    epochs->leave(epoch_relative, layout, &x, &P);
+  } else if (map_config.model_map_error) {
+    leaveMapRelative(relative, layout, &x, &P);
+  }
   return result;
 }
 

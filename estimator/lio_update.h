@@ -22,6 +22,7 @@
 #include "estimator/core/esikf.h"
 #include "estimator/core/state.h"
 #include "estimator/estimator_config.h"
+#include "estimator/lidar/map_epochs.h"
 #include "estimator/lidar/point_to_plane.h"
 #include "estimator/lidar/voxel_map.h"
 
@@ -35,11 +36,16 @@ struct LidarUpdateResult {
   bool too_few_residuals = false;    // map lock-out: < min_residuals matched, x and P untouched
   Eigen::Matrix<double, 6, 6> map_pose_covariance =
       Eigen::Matrix<double, 6, 6>::Zero();  // Σ_m held out ([dθ, dp]; 0 when not modelled)
+  MapErrorModel map_error_model;  // with tracked epochs: m = Σ_e M_e a_e + f of the first matches
+  bool map_epochs_used = false;   // the update ran on the epochs' map-relative prior
 };
 
-/// Updates (x, P) in place with the scan (points in L, undistorted to the state's time).
+/// Updates (x, P) in place with the scan (points in L, undistorted to the state's time). With
+/// map.config().map_error_epochs and `epochs` the map's error is the tracked one
+/// (lidar/map_epochs.h; its Cov(δx, a) is updated too), else Σ_m of map_error.h.
 LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
                               const VoxelMap& map, const std::vector<ScanPoint>& scan,
-                              const Eigen::Isometry3d& T_b_l, const LidarUpdateConfig& config);
+                              const Eigen::Isometry3d& T_b_l, const LidarUpdateConfig& config,
+                              MapEpochs* epochs = nullptr);
 
 }  // namespace omnilivo

@@ -50,7 +50,8 @@ enum class TiltGauge {
 /// The initial covariance (standard deviations) around the initialised state.
 struct ImuInitPrior {
   // kGravity when not configured; the presets (estimator/config/*.yaml) choose kInitialFrame
-  // with map.map_error_whole_state since session 8. kInitialFrame alone lowers the Monte Carlo
+  // with map.map_error_whole_state in session 8, with map.map_error_epochs (tracked map error,
+  // lidar/map_epochs.h) since session 9. kInitialFrame alone lowers the Monte Carlo
   // handheld ANEES (LIO, 12 seeds) from 61.7 / 673.7 to 14.0 / 12.2 (6-DoF alignment) but lets
   // LioLongRun (160 m corridor) drift to 13 m ATE: the map-error hold-out keeps the velocity's
   // full correlation with the pose, and the lagging velocity is believed. With the whole-state

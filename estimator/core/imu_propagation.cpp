@@ -111,7 +111,7 @@ Eigen::MatrixXd processNoise(const NavState& x, const Eigen::Vector3d& gyro_b,
 
 void propagateStep(NavState& x, Eigen::MatrixXd& P, const Eigen::Vector3d& gyro_b,
                    const Eigen::Vector3d& accel_b, int64_t dt_ns, const StateLayout& layout,
-                   const ImuNoise& noise) {
+                   const ImuNoise& noise, Eigen::MatrixXd* cross) {
   if (dt_ns <= 0) return;
   const double dt = 1e-9 * static_cast<double>(dt_ns);
   const StepJacobians J = stepJacobians(x, gyro_b, accel_b, dt, layout);
@@ -127,6 +127,10 @@ void propagateStep(NavState& x, Eigen::MatrixXd& P, const Eigen::Vector3d& gyro_
   }
   addProcessNoise(J, dt, layout, noise, P);
   symmetrize(P);
+  if (cross != nullptr && cross->cols() > 0) {
+    const Eigen::MatrixXd cross_i = J.F * cross->topRows(n);
+    cross->topRows(n) = cross_i;
+  }
   const int64_t t = x.t_ns;
   x = propagateNominal(x, gyro_b, accel_b, dt);
   x.t_ns = t + dt_ns;
@@ -154,10 +158,12 @@ bool finiteSample(const ImuData& s) { return s.gyro_b.allFinite() && s.accel_b.a
 
 PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector<ImuData>& imu,
                               int64_t t_target_ns, const StateLayout& layout,
-                              const PropagationConfig& config, ImuTrajectory* trajectory) {
+                              const PropagationConfig& config, ImuTrajectory* trajectory,
+                              Eigen::MatrixXd* cross) {
   PropagationReport report;
   if (P.rows() != layout.dim() || P.cols() != layout.dim() ||
-      static_cast<int>(x.tau.size()) != layout.numCameras()) {
+      static_cast<int>(x.tau.size()) != layout.numCameras() ||
+      (cross != nullptr && cross->rows() != layout.dim() && cross->cols() > 0)) {
     report.message = "imu propagation: state or covariance size does not match the layout";
     return report;
   }
@@ -228,7 +234,7 @@ PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector
       const int64_t t_end = t_begin + span / pieces * i + span % pieces * i / pieces;
       const int64_t dt_ns = t_end - x.t_ns;
       recordPose(x, gyro, accel, trajectory);
-      propagateStep(x, P, gyro, accel, dt_ns, layout, config.noise);
+      propagateStep(x, P, gyro, accel, dt_ns, layout, config.noise, cross);
       ++report.steps;
     }
     if (k + 1 < n && samples[k + 1].t_ns == t_next) ++k;

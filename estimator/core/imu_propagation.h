@@ -72,30 +72,35 @@ Eigen::MatrixXd processNoise(const NavState& x, const Eigen::Vector3d& gyro_b,
                              const Eigen::Vector3d& accel_b, double dt, const StateLayout& layout,
                              const ImuNoise& noise);
 
-/// One step: x <- propagateNominal, P <- F P F^T + Q (symmetrised), x.t_ns += dt_ns.
+/// One step: x <- propagateNominal, P <- F P F^T + Q (symmetrised), x.t_ns += dt_ns. `cross`
+/// (layout.dim() rows, any columns), when given, is the covariance of the error state with
+/// constant parameters (lidar/map_epochs.h's anchors): cross <- F cross.
 void propagateStep(NavState& x, Eigen::MatrixXd& P, const Eigen::Vector3d& gyro_b,
                    const Eigen::Vector3d& accel_b, int64_t dt_ns, const StateLayout& layout,
-                   const ImuNoise& noise);
+                   const ImuNoise& noise, Eigen::MatrixXd* cross = nullptr);
 
 /// Propagates (x, P) from x.t_ns to t_target_ns (e.g. the packet's trigger time) through the
 /// samples (any order of stamps is tolerated: non-increasing and non-finite ones are skipped
 /// and counted). The interval holding t_target_ns is split there; the next call, given the same
 /// bracketing samples (as MeasurementPacket carries them), continues with the same held input.
 /// If `trajectory` is given it receives the pose at x.t_ns, at every step boundary and at
-/// t_target_ns, each with the input held after it (for undistortion). Fails without touching
-/// x, P when t_target_ns < x.t_ns, sizes do not match the layout, or no sample is usable.
+/// t_target_ns, each with the input held after it (for undistortion). `cross` as in
+/// propagateStep. Fails without touching x, P (and cross) when t_target_ns < x.t_ns, sizes do
+/// not match the layout, or no sample is usable.
 PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector<ImuData>& imu,
                               int64_t t_target_ns, const StateLayout& layout,
                               const PropagationConfig& config = {},
-                              ImuTrajectory* trajectory = nullptr);
+                              ImuTrajectory* trajectory = nullptr,
+                              Eigen::MatrixXd* cross = nullptr);
 
 /// The same for ImuSample (estimator/measurement.h) or any type with t_ns, gyro_b, accel_b.
 template <typename Sample, typename = std::enable_if_t<!std::is_same_v<Sample, ImuData>>>
 PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector<Sample>& imu,
                               int64_t t_target_ns, const StateLayout& layout,
                               const PropagationConfig& config = {},
-                              ImuTrajectory* trajectory = nullptr) {
-  return propagateTo(x, P, toImuData(imu), t_target_ns, layout, config, trajectory);
+                              ImuTrajectory* trajectory = nullptr,
+                              Eigen::MatrixXd* cross = nullptr) {
+  return propagateTo(x, P, toImuData(imu), t_target_ns, layout, config, trajectory, cross);
 }
 
 }  // namespace omnilivo

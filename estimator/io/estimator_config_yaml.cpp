@@ -262,6 +262,12 @@ void ReadMap(YamlMap* top, YamlErrors* errors, VoxelMapConfig* c) {
   s.Double("map_error_max_fraction", &c->map_error_max_fraction, Range{0.0, 1.0, false, true});
   s.Double("map_error_correlation", &c->map_error_correlation, Range{0.0, 1.0});
   s.Bool("map_error_whole_state", &c->map_error_whole_state);
+  s.Bool("map_error_epochs", &c->map_error_epochs);
+  s.Double("map_error_epoch_s", &c->map_error_epoch_s, kPositive);
+  s.Int("map_error_max_epochs", &c->map_error_max_epochs, Range{1, 1000});
+  if (!errors->failed() && c->map_error_epochs && c->map_error_whole_state) {
+    s.Fail("map_error_epochs", "map_error_epochs and map_error_whole_state exclude each other");
+  }
   if (!errors->failed() && c->max_points_per_node < c->min_points_to_fit) {
     s.Fail(s.has("max_points_per_node") ? "max_points_per_node" : "min_points_to_fit",
            "max_points_per_node must be >= min_points_to_fit (" +

@@ -23,7 +23,8 @@
 //   map:        voxel_size_m, max_levels, min_points_to_fit, planarity_threshold,
 //               max_points_per_node, refit_every, prune_radius_m, sigma_gate,
 //               plane_radius_factor, model_map_error, map_error_plane_fit,
-//               map_error_max_fraction, map_error_correlation, map_error_whole_state
+//               map_error_max_fraction, map_error_correlation, map_error_whole_state,
+//               map_error_epochs, map_error_epoch_s, map_error_max_epochs
 //   map_cloud:  enabled, voxel_m, max_points
 //   robustness: max_imu_gap_ms, gap_velocity_std_m_s
 //   vision:     enabled, cameras (list of rig indices and/or camera names; default all),

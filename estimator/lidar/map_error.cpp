@@ -9,6 +9,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/StdVector>
 
+#include "estimator/lidar/point_covariance.h"
+
 namespace omnilivo {
 
 std::array<int, 6> poseIndices(const StateLayout& layout) {
@@ -16,6 +18,83 @@ std::array<int, 6> poseIndices(const StateLayout& layout) {
   const int p = layout.pos().offset;
   return {r, r + 1, r + 2, p, p + 1, p + 2};
 }
+
+namespace {
+
+/// A = Σ_i w_i h_i h_i^T and, with `with_plane_fit`, B = Σ_planes G_j Σ_nq,j G_j^T (map_error.h);
+/// per epoch A_e (epochs in order of first appearance).
+struct NormalParts {
+  Matrix6d A = Matrix6d::Zero();
+  Matrix6d B = Matrix6d::Zero();
+  std::vector<int> epochs;
+  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> A_e;
+};
+
+NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
+                        const std::vector<double>& weights, bool with_plane_fit,
+                        bool per_epoch) {
+  NormalParts out;
+  // The plane fits: one G_j per plane, planes numbered in order of first appearance (sums run
+  // in term order, so the result does not depend on where the planes live in memory).
+  std::unordered_map<const Plane*, int> group_of;
+  std::vector<const Plane*> group_plane;
+  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G;
+  std::unordered_map<int, int> slot_of;
+  Eigen::Matrix<double, 6, 1> h;
+  Eigen::Matrix<double, 1, 6> J_nq;
+  for (size_t i = 0; i < terms.size(); ++i) {
+    const PointToPlaneTerm& t = terms[i];
+    const double w = weights[i];
+    h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
+    if (!(w > 0.0) || !h.allFinite()) continue;
+    const Matrix6d whh = (w * h) * h.transpose();
+    out.A += whh;
+    if (per_epoch && t.anchor_shares != nullptr) {
+      // The voxel moves with Σ_k (points_k / total) a_k: each share takes its part of whh.
+      double total = 0.0;
+      for (const AnchorShare& share : *t.anchor_shares) total += std::max(0, share.points);
+      for (const AnchorShare& share : *t.anchor_shares) {
+        if (share.epoch < 0 || share.points <= 0) continue;
+        const auto [slot, added] = slot_of.emplace(share.epoch, static_cast<int>(out.epochs.size()));
+        if (added) {
+          out.epochs.push_back(share.epoch);
+          out.A_e.push_back(Matrix6d::Zero());
+        }
+        out.A_e[static_cast<size_t>(slot->second)] += (share.points / total) * whh;
+      }
+    }
+    if (!with_plane_fit || t.plane == nullptr) continue;
+    const auto [it, added] = group_of.emplace(t.plane, static_cast<int>(G.size()));
+    if (added) {
+      G.push_back(Matrix6d::Zero());
+      group_plane.push_back(t.plane);
+    }
+    J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
+    G[static_cast<size_t>(it->second)].noalias() += (w * h) * J_nq;
+  }
+  for (size_t j = 0; j < G.size(); ++j) {
+    out.B.noalias() += G[j] * group_plane[j]->cov_nq * G[j].transpose();
+  }
+  return out;
+}
+
+/// A^+ through its eigen-decomposition (directions without information get none); false when
+/// the decomposition fails.
+bool pseudoInverse(const Matrix6d& A, Matrix6d* A_pinv) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (A + A.transpose()));
+  if (es.info() != Eigen::Success) return false;
+  const double floor = 1e-12 * std::max(1e-300, es.eigenvalues().maxCoeff());
+  Eigen::Matrix<double, 6, 1> inv = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int i = 0; i < 6; ++i) {
+    if (es.eigenvalues()(i) > floor) inv(i) = 1.0 / es.eigenvalues()(i);
+  }
+  *A_pinv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  return true;
+}
+
+Matrix6d symmetric(const Matrix6d& M) { return 0.5 * (M + M.transpose()); }
+
+}  // namespace
 
 Matrix6d mapPoseCovariance(const std::vector<PointToPlaneTerm>& terms,
                            const std::vector<double>& weights, const Eigen::Matrix3d& R_w_b,
@@ -30,45 +109,28 @@ Matrix6d mapPoseCovariance(const std::vector<PointToPlaneTerm>& terms,
   anchor /= static_cast<double>(terms.size());
   sigma = anchorPoseCovariance(R_w_b, p_w_b, anchor);
   if (!with_plane_fit) return sigma;
-  // (b) The plane fits: one G_j per plane, planes numbered in order of first appearance (sums
-  // run in term order, so the result does not depend on where the planes live in memory).
-  std::unordered_map<const Plane*, int> group_of;
-  std::vector<const Plane*> group_plane;
-  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G;
-  Matrix6d A = Matrix6d::Zero();
-  Eigen::Matrix<double, 6, 1> h;
-  Eigen::Matrix<double, 1, 6> J_nq;
-  for (size_t i = 0; i < terms.size(); ++i) {
-    const PointToPlaneTerm& t = terms[i];
-    const double w = weights[i];
-    h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
-    if (!(w > 0.0) || !h.allFinite()) continue;
-    A.noalias() += (w * h) * h.transpose();
-    if (t.plane == nullptr) continue;
-    const auto [it, added] = group_of.emplace(t.plane, static_cast<int>(G.size()));
-    if (added) {
-      G.push_back(Matrix6d::Zero());
-      group_plane.push_back(t.plane);
-    }
-    J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
-    G[static_cast<size_t>(it->second)].noalias() += (w * h) * J_nq;
-  }
-  Matrix6d B = Matrix6d::Zero();
-  for (size_t j = 0; j < G.size(); ++j) {
-    B.noalias() += G[j] * group_plane[j]->cov_nq * G[j].transpose();
-  }
-  // A^+ through its eigen-decomposition (directions without information get none).
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (A + A.transpose()));
-  if (es.info() != Eigen::Success) return sigma;
-  const double floor = 1e-12 * std::max(1e-300, es.eigenvalues().maxCoeff());
-  Eigen::Matrix<double, 6, 1> inv = Eigen::Matrix<double, 6, 1>::Zero();
-  for (int i = 0; i < 6; ++i) {
-    if (es.eigenvalues()(i) > floor) inv(i) = 1.0 / es.eigenvalues()(i);
-  }
-  const Matrix6d A_pinv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
-  const Matrix6d fit = A_pinv * B * A_pinv;
-  sigma += 0.5 * (fit + fit.transpose());
+  // (b) The plane fits.
+  const NormalParts parts = normalParts(terms, weights, true, false);
+  Matrix6d A_pinv;
+  if (!pseudoInverse(parts.A, &A_pinv)) return sigma;
+  sigma += symmetric(A_pinv * parts.B * A_pinv);
   return sigma;
+}
+
+MapErrorModel mapErrorModel(const std::vector<PointToPlaneTerm>& terms,
+                            const std::vector<double>& weights, const Eigen::Matrix3d& R_w_b,
+                            const Eigen::Vector3d& p_w_b, bool with_plane_fit) {
+  MapErrorModel model;
+  if (terms.empty() || weights.size() != terms.size()) return model;
+  const NormalParts parts = normalParts(terms, weights, with_plane_fit, true);
+  Matrix6d A_pinv;
+  if (!pseudoInverse(parts.A, &A_pinv)) return model;
+  const Matrix6d G = anchorPoseJacobian(R_w_b, p_w_b);
+  for (size_t e = 0; e < parts.epochs.size(); ++e) {
+    model.mixing.push_back(EpochMixing{parts.epochs[e], A_pinv * parts.A_e[e] * G});
+  }
+  if (with_plane_fit) model.sigma_fit = symmetric(A_pinv * parts.B * A_pinv);
+  return model;
 }
 
 Matrix6d clampToPrior(const Matrix6d& sigma_m, const Eigen::MatrixXd& P, const StateLayout& layout,

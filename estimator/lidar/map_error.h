@@ -30,6 +30,25 @@ Matrix6d mapPoseCovariance(const std::vector<PointToPlaneTerm>& terms,
                            const std::vector<double>& weights, const Eigen::Matrix3d& R_w_b,
                            const Eigen::Vector3d& p_w_b, bool with_plane_fit);
 
+/// The same map error split by anchor epoch (map_epochs.h): m = Σ_e M_e a_e + f, a_e the
+/// world twist of epoch e's anchor, f ~ N(0, sigma_fit) the plane-fit part (b). The least-squares
+/// pose error a displacement of epoch e's voxels produces is M_e = A^+ A_e G, A_e = Σ_{i in e}
+/// α_{i,e} w_i h_i h_i^T (G, A, h_i, w_i as above; α_{i,e} the share of epoch e in term i's
+/// voxel, voxel_map.h AnchorShare; Σ_e M_e = G where A has full rank and every voxel has
+/// shares). Terms without shares add to A only (their map is exact). Epochs in order of first
+/// appearance in `terms`.
+struct EpochMixing {
+  int epoch = -1;
+  Matrix6d M = Matrix6d::Zero();
+};
+struct MapErrorModel {
+  std::vector<EpochMixing> mixing;
+  Matrix6d sigma_fit = Matrix6d::Zero();
+};
+MapErrorModel mapErrorModel(const std::vector<PointToPlaneTerm>& terms,
+                            const std::vector<double>& weights, const Eigen::Matrix3d& R_w_b,
+                            const Eigen::Vector3d& p_w_b, bool with_plane_fit);
+
 /// Σ_m limited so that P - E Σ E^T (E: the rot/pos columns) keeps at least (1 - max_fraction)
 /// of the Schur complement S of P's pose block: with S = L L^T, the eigenvalues of
 /// L^-1 Σ_m L^-T are clamped to [0, max_fraction]. Then P - E Σ E^T stays positive definite.

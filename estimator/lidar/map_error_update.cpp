@@ -51,15 +51,22 @@ Eigen::MatrixXd mapRelativePrior(const Eigen::MatrixXd& P, const Eigen::MatrixXd
 
 void applyMapErrorCorrelation(const NavState& x_prior, const Eigen::MatrixXd& P_prior,
                               const Eigen::MatrixXd& P_rel, const Eigen::MatrixXd& C,
-                              const StateLayout& layout, NavState* x, Eigen::MatrixXd* P) {
+                              const StateLayout& layout, NavState* x, Eigen::MatrixXd* P,
+                              const Eigen::MatrixXd* cov_y_a, Eigen::MatrixXd* cov_x_a) {
   // Cov(δx, y) = P - C E^T; A = Cov(δx, y) Cov(y)^-1 = (Cov(y)^-1 Cov(δx, y)^T)^T.
   Eigen::MatrixXd cov_x_y = P_prior;
   const std::array<int, 6> idx = poseIndices(layout);
   for (int j = 0; j < 6; ++j) cov_x_y.col(idx[j]) -= C.col(j);
-  const Eigen::MatrixXd A = P_rel.ldlt().solve(cov_x_y.transpose()).transpose();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(P_rel);
+  const Eigen::MatrixXd A = ldlt.solve(cov_x_y.transpose()).transpose();
   const Eigen::VectorXd dy = boxminus(*x, x_prior, layout);
   *x = boxplus(x_prior, A * dy, layout);
   const Eigen::MatrixXd reduction = P_rel - *P;  // K_y S K_y^T, positive semidefinite
+  if (cov_y_a != nullptr && cov_x_a != nullptr && cov_x_a->cols() > 0) {
+    // Cov(δx^+, a) = Cov(δx, a) - A K_y Cov(r, a), Cov(r, a) = H Cov(y, a).
+    const Eigen::MatrixXd KH_cov_y_a = reduction * ldlt.solve(*cov_y_a);
+    cov_x_a->noalias() -= A * KH_cov_y_a;
+  }
   const Eigen::MatrixXd P_post = P_prior - A * reduction * A.transpose();
   *P = 0.5 * (P_post + P_post.transpose());  // (no aliasing: P_post is its own matrix)
 }

@@ -8,6 +8,9 @@
 // the Schmidt (consider) update of the state is (applyMapErrorCorrelation)
 //   x = x̂ ⊞ A Δy,   P = P^- - A (Cov(y) - Cov(y)^+) A^T,
 // the x-marginal of the joint Kalman update of [δx; m] (the map itself is not corrected).
+// Iterated: the ESIKF relinearises at the relative iterates x̂ ⊞ Δy_k while the state ends at
+// x̂ ⊞ A Δy; the residuals' linearisation point and the result agree while A Δy ≈ Δy (A = I for
+// the hold-out; the other rows of A Δy are the correlated states' share of the correction).
 // C (mapErrorCrossCovariance), with correlation ρ:
 //   pose only:   C = ρ E Σ_m               (ρ = 1: the hold-out P = (P^- - E Σ_m E^T)^+ +
 //                                           E Σ_m E^T, A = I; ρ = 0: independent noise)
@@ -34,10 +37,14 @@ Eigen::MatrixXd mapRelativePrior(const Eigen::MatrixXd& P, const Eigen::MatrixXd
 
 /// Turns the ESIKF result on the relative prior (*x: x̂ ⊞ Δy, *P: Cov(y)^+) into the state's
 /// update, given the prior (x_prior, P_prior), C and P_rel = mapRelativePrior(P_prior, C, Σ_m).
-/// *P comes back symmetric.
+/// *P comes back symmetric. With consider parameters a (map_epochs.h): given Cov(y, a)
+/// (`cov_y_a`), *cov_x_a = Cov(δx, a) becomes the posterior's, Cov(δx, a) - A K_y H Cov(y, a)
+/// with K_y H = (Cov(y) - Cov(y)^+) Cov(y)^-1 (a itself is not updated).
 void applyMapErrorCorrelation(const NavState& x_prior, const Eigen::MatrixXd& P_prior,
                               const Eigen::MatrixXd& P_rel, const Eigen::MatrixXd& C,
-                              const StateLayout& layout, NavState* x, Eigen::MatrixXd* P);
+                              const StateLayout& layout, NavState* x, Eigen::MatrixXd* P,
+                              const Eigen::MatrixXd* cov_y_a = nullptr,
+                              Eigen::MatrixXd* cov_x_a = nullptr);
 
 /// The prior kept while an update runs on the map-relative prior (enterMapRelative ..
 /// leaveMapRelative around the ESIKF, the LiDAR's or the cameras').

@@ -54,24 +54,36 @@ Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::
   return 0.5 * (cov_w + cov_w.transpose());
 }
 
-Eigen::Matrix<double, 6, 6> worldAnchorCovariance(const Eigen::Matrix3d& R_w_b,
-                                                  const Eigen::Vector3d& p_w_b,
-                                                  const Eigen::Matrix<double, 6, 6>& cov_pose) {
+Eigen::Matrix<double, 6, 6> worldAnchorJacobian(const Eigen::Matrix3d& R_w_b,
+                                                const Eigen::Vector3d& p_w_b) {
   Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
   J.topLeftCorner<3, 3>() = R_w_b;
   J.bottomLeftCorner<3, 3>() = so3::hat(p_w_b) * R_w_b;
   J.bottomRightCorner<3, 3>().setIdentity();
+  return J;
+}
+
+Eigen::Matrix<double, 6, 6> worldAnchorCovariance(const Eigen::Matrix3d& R_w_b,
+                                                  const Eigen::Vector3d& p_w_b,
+                                                  const Eigen::Matrix<double, 6, 6>& cov_pose) {
+  const Eigen::Matrix<double, 6, 6> J = worldAnchorJacobian(R_w_b, p_w_b);
   const Eigen::Matrix<double, 6, 6> C = J * cov_pose * J.transpose();
   return 0.5 * (C + C.transpose());
+}
+
+Eigen::Matrix<double, 6, 6> anchorPoseJacobian(const Eigen::Matrix3d& R_w_b,
+                                               const Eigen::Vector3d& p_w_b) {
+  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
+  G.topLeftCorner<3, 3>() = R_w_b.transpose();
+  G.bottomLeftCorner<3, 3>() = -so3::hat(p_w_b);
+  G.bottomRightCorner<3, 3>().setIdentity();
+  return G;
 }
 
 Eigen::Matrix<double, 6, 6> anchorPoseCovariance(const Eigen::Matrix3d& R_w_b,
                                                  const Eigen::Vector3d& p_w_b,
                                                  const Eigen::Matrix<double, 6, 6>& cov_anchor_w) {
-  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
-  G.topLeftCorner<3, 3>() = R_w_b.transpose();
-  G.bottomLeftCorner<3, 3>() = -so3::hat(p_w_b);
-  G.bottomRightCorner<3, 3>().setIdentity();
+  const Eigen::Matrix<double, 6, 6> G = anchorPoseJacobian(R_w_b, p_w_b);
   const Eigen::Matrix<double, 6, 6> C = G * cov_anchor_w * G.transpose();
   return 0.5 * (C + C.transpose());
 }

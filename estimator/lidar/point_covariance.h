@@ -50,6 +50,9 @@ Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::
 Eigen::Matrix<double, 6, 6> worldAnchorCovariance(const Eigen::Matrix3d& R_w_b,
                                                   const Eigen::Vector3d& p_w_b,
                                                   const Eigen::Matrix<double, 6, 6>& cov_pose);
+/// J_ins above: [φ; t] = J_ins [dθ; dp].
+Eigen::Matrix<double, 6, 6> worldAnchorJacobian(const Eigen::Matrix3d& R_w_b,
+                                                const Eigen::Vector3d& p_w_b);
 
 /// The pose error [dθ; dp] at (R_w_b, p_w_b) that registering to a map displaced by the twist
 /// [φ; t] produces: dθ = R_w_b^T φ, dp = t + φ x p_w_b, i.e. G = [R_w_b^T, 0; -hat(p_w_b), I];
@@ -57,5 +60,8 @@ Eigen::Matrix<double, 6, 6> worldAnchorCovariance(const Eigen::Matrix3d& R_w_b,
 Eigen::Matrix<double, 6, 6> anchorPoseCovariance(const Eigen::Matrix3d& R_w_b,
                                                  const Eigen::Vector3d& p_w_b,
                                                  const Eigen::Matrix<double, 6, 6>& cov_anchor_w);
+/// G above: [dθ; dp] = G [φ; t].
+Eigen::Matrix<double, 6, 6> anchorPoseJacobian(const Eigen::Matrix3d& R_w_b,
+                                               const Eigen::Vector3d& p_w_b);
 
 }  // namespace omnilivo

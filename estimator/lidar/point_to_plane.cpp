@@ -64,6 +64,7 @@ void buildPointToPlaneTerms(const VoxelMap& map, const std::vector<ScanPoint>& s
     t.plane_variance = std::max(0.0, match->sigma2 - n.dot(cov_gate_w * n));
     t.p_w = p_w;
     t.cov_anchor_w = match->cov_anchor_w;
+    t.anchor_shares = match->anchor_shares;
   }
 }
 

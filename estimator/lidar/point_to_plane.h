@@ -33,6 +33,7 @@ struct PointToPlaneTerm {
   double plane_variance = 0.0;
   Eigen::Vector3d p_w = Eigen::Vector3d::Zero();  // the point in W at the linearisation
   const Matrix6d* cov_anchor_w = nullptr;         // the plane's voxel anchor (voxel_map.h)
+  const std::vector<AnchorShare>* anchor_shares = nullptr;  // its voxel's (voxel_map.h)
 };
 
 /// r, its Jacobians and variance for a point p_l (LiDAR frame) against `plane`.

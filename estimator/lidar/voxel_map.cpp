@@ -1,5 +1,7 @@
 #include "estimator/lidar/voxel_map.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace omnilivo {
@@ -68,7 +70,8 @@ RootVoxel* VoxelMap::findOrCreate(const Eigen::Vector3d& p_w) {
   return it->second.get();
 }
 
-int VoxelMap::insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w) {
+int VoxelMap::insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w,
+                         int anchor_epoch) {
   int skipped = 0;
   std::vector<OctreeNode*> touched;  // nodes are heap- or map-owned: stable during the scan
   for (const PointWithCov& p : points) {
@@ -85,8 +88,10 @@ int VoxelMap::insertScan(const std::vector<PointWithCov>& points, const Matrix6d
     if (cov_anchor_w != nullptr && voxels_.size() > count_before) {
       voxel->cov_anchor_w = *cov_anchor_w;  // created by this scan: its pose error is the anchor
     }
-    OctreeNode* node = voxel->octree.add(p, config_);
+    bool stored = false;
+    OctreeNode* node = voxel->octree.add(p, config_, &stored);
     if (node != nullptr) touched.push_back(node);
+    if (stored && anchor_epoch >= 0) addAnchorPoint(voxel, anchor_epoch);
   }
   for (OctreeNode* node : touched) node->update(config_);
   return skipped;
@@ -107,7 +112,8 @@ void VoxelMap::matchInTree(const RootVoxel& voxel, const Eigen::Vector3d& p_w,
     if (r * r >= gate2 * sigma2) return;  // k-sigma gate
     // Most likely plane: the highest density N(r; 0, sigma2).
     if (best->better(r, sigma2)) {
-      best->match = PlaneMatch{&plane, r, sigma2, node.level(), &voxel.cov_anchor_w};
+      best->match =
+          PlaneMatch{&plane, r, sigma2, node.level(), &voxel.cov_anchor_w, &voxel.anchor_shares};
       best->found = true;
     }
   });
@@ -148,12 +154,59 @@ PruneResult VoxelMap::prune(const Eigen::Vector3d& p_w) {
       result.dropped_visual_point_ids.insert(result.dropped_visual_point_ids.end(), ids.begin(),
                                              ids.end());
       ++result.dropped_voxels;
+      for (const AnchorShare& share : it->second->anchor_shares) releaseEpoch(share.epoch);
       it = voxels_.erase(it);
     } else {
       ++it;
     }
   }
   return result;
+}
+
+void VoxelMap::releaseEpoch(int epoch) {
+  const auto count = epoch_voxels_.find(epoch);
+  if (count != epoch_voxels_.end() && --count->second <= 0) epoch_voxels_.erase(count);
+}
+
+void VoxelMap::addAnchorPoint(RootVoxel* voxel, int epoch) {
+  std::vector<AnchorShare>& shares = voxel->anchor_shares;
+  if (!shares.empty() && shares.back().epoch == epoch) {  // the common case: this scan's epoch
+    ++shares.back().points;
+    return;
+  }
+  for (AnchorShare& share : shares) {
+    if (share.epoch == epoch) {
+      ++share.points;
+      return;
+    }
+  }
+  shares.push_back(AnchorShare{epoch, 1});
+  ++epoch_voxels_[epoch];
+  if (shares.size() > kMaxAnchorShares) {  // the two oldest become one (neighbours in time)
+    shares[1].points += shares[0].points;
+    releaseEpoch(shares[0].epoch);
+    shares.erase(shares.begin());
+  }
+}
+
+void VoxelMap::relabelAnchorEpoch(int from, int to) {
+  if (from == to || from < 0 || to < 0 || epoch_voxels_.count(from) == 0) return;
+  for (auto& [key, voxel] : voxels_) {
+    std::vector<AnchorShare>& shares = voxel->anchor_shares;
+    auto source = std::find_if(shares.begin(), shares.end(),
+                               [from](const AnchorShare& s) { return s.epoch == from; });
+    if (source == shares.end()) continue;
+    auto target = std::find_if(shares.begin(), shares.end(),
+                               [to](const AnchorShare& s) { return s.epoch == to; });
+    releaseEpoch(from);
+    if (target != shares.end()) {
+      target->points += source->points;
+      shares.erase(source);
+    } else {
+      source->epoch = to;
+      ++epoch_voxels_[to];
+    }
+  }
 }
 
 int VoxelMap::numPlanes() const {

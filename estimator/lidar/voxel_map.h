@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <unordered_map>
@@ -42,13 +43,23 @@ struct VoxelKeyHash {
 /// [φ; t] (p -> p + φ x p + t) by which the voxel's content is displaced because the pose it was
 /// inserted at was uncertain (worldAnchorCovariance of the first scan that created the voxel;
 /// zero when the scans came without one). The whole voxel shares it (one pose error for all its
-/// points, not averaged over them).
+/// points, not averaged over them). `anchor_shares` splits the voxel's points by the tracked
+/// anchor epoch (map_epochs.h) of the scans that stored them, in order of arrival: the voxel is
+/// displaced by Σ_k (points_k / Σ points) a_k. At most kMaxAnchorShares (the two oldest are
+/// folded together beyond that).
+struct AnchorShare {
+  int epoch = -1;
+  int points = 0;
+};
+constexpr size_t kMaxAnchorShares = 4;
+
 struct RootVoxel {
   explicit RootVoxel(const Eigen::Vector3d& center_w, double size)
       : octree(center_w, 0.5 * size, 0) {}
   OctreeNode octree;
   std::vector<int> visual_point_ids;
   Matrix6d cov_anchor_w = Matrix6d::Zero();
+  std::vector<AnchorShare> anchor_shares;
 };
 
 /// The plane a point was associated with, and the residual of Eq. (16) at the query point.
@@ -59,6 +70,7 @@ struct PlaneMatch {
   double sigma2 = 0.0;                     // J_nq Σ_nq J_nq^T + n^T Σ_p n  (Yuan et al., Eq. 12)
   int level = 0;                           // octree level of the plane (0 = root voxel)
   const Matrix6d* cov_anchor_w = nullptr;  // RootVoxel::cov_anchor_w of the plane's voxel
+  const std::vector<AnchorShare>* anchor_shares = nullptr;  // RootVoxel::anchor_shares
 };
 
 struct PruneResult {
@@ -78,8 +90,10 @@ class VoxelMap {
   /// Adds world points with covariances; non-finite or out-of-range points are skipped and
   /// counted. Every touched node is fit / refit / split / frozen once, after all points are in.
   /// Returns the number of points skipped. `cov_anchor_w` (worldAnchorCovariance of the pose
-  /// the scan was registered at), when given, becomes the anchor of the voxels this scan creates.
-  int insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w = nullptr);
+  /// the scan was registered at), when given, becomes the anchor of the voxels this scan creates,
+  /// and every point it stores counts for `anchor_epoch` (>= 0) in its voxel's anchor_shares.
+  int insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w = nullptr,
+                 int anchor_epoch = -1);
 
   /// The most likely plane for p_w (with world covariance cov_p_w): the highest density of
   /// N(r; 0, sigma_r^2) among the planes (any octree level) of p's root voxel that pass the
@@ -106,10 +120,19 @@ class VoxelMap {
   size_t approxMemoryBytes() const;
   /// Calls f(const VoxelKey&, const RootVoxel&) for every root voxel (unspecified order).
   void forEachVoxel(const std::function<void(const VoxelKey&, const RootVoxel&)>& f) const;
-  void clear() { voxels_.clear(); }
+  void clear() {
+    voxels_.clear();
+    epoch_voxels_.clear();
+  }
+  /// Root voxels whose anchor_shares name each epoch (epochs with at least one voxel).
+  const std::map<int, int>& anchorEpochVoxels() const { return epoch_voxels_; }
+  /// Epoch `from`'s shares become epoch `to`'s (MapEpochs::merge).
+  void relabelAnchorEpoch(int from, int to);
 
  private:
   bool validPoint(const Eigen::Vector3d& p_w) const;
+  void addAnchorPoint(RootVoxel* voxel, int epoch);
+  void releaseEpoch(int epoch);
   struct Candidate;
   void matchInTree(const RootVoxel& voxel, const Eigen::Vector3d& p_w,
                    const Eigen::Matrix3d& cov_p_w, Candidate* best) const;
@@ -118,6 +141,7 @@ class VoxelMap {
   std::optional<std::string> config_error_;
   // Values behind pointers: the hash nodes stay small (fast lookups), RootVoxels never move.
   std::unordered_map<VoxelKey, std::unique_ptr<RootVoxel>, VoxelKeyHash> voxels_;
+  std::map<int, int> epoch_voxels_;
 };
 
 /// The plane's share of the variance of r = n^T (p - q): J_nq Σ_nq J_nq^T, J_nq = [(p - q)^T,

@@ -45,6 +45,15 @@ std::optional<std::string> validate(const VoxelMapConfig& c) {
   if (!(c.map_error_correlation >= 0.0 && c.map_error_correlation <= 1.0)) {
     return bad("map_error_correlation", c.map_error_correlation, "must be in [0, 1]");
   }
+  if (!positiveFinite(c.map_error_epoch_s)) {
+    return bad("map_error_epoch_s", c.map_error_epoch_s, "must be > 0");
+  }
+  if (c.map_error_max_epochs < 1 || c.map_error_max_epochs > 1000) {
+    return bad("map_error_max_epochs", c.map_error_max_epochs, "must be in [1, 1000]");
+  }
+  if (c.map_error_epochs && c.map_error_whole_state) {
+    return bad("map_error_epochs", 1, "excludes map_error_whole_state (both are set)");
+  }
   return std::nullopt;
 }
 

@@ -31,6 +31,15 @@ struct VoxelMapConfig {
   // hold-out P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T; ρ = 0: the map's error is independent noise.
   double map_error_correlation = 1.0;
   bool map_error_whole_state = false;
+  // Tracked map error (lidar/map_epochs.h): the voxels created within map_error_epoch_s of an
+  // epoch's first scan share that scan's pose error as their anchor a_e; Cov(δx, a_e) is
+  // propagated with the state and updated by the Schmidt rule, Cov(a_e, a_f) kept from creation,
+  // so m = Σ_e M_e a_e has its exact correlation with every state (ρ and the two modes above
+  // are not used). At most map_error_max_epochs are tracked (the closest pair in time is merged).
+  // Exclusive with map_error_whole_state. Needs the estimator (lidarUpdate's MapEpochs).
+  bool map_error_epochs = false;
+  double map_error_epoch_s = 1.0;
+  int map_error_max_epochs = 32;
 };
 
 /// An error naming the offending field and its value, or nothing when the config is usable.

@@ -22,8 +22,8 @@ OctreeNode& OctreeNode::childFor(const Eigen::Vector3d& p_w) {
   return *children_[i];
 }
 
-OctreeNode* OctreeNode::add(const PointWithCov& p, const VoxelMapConfig& config) {
-  if (split_) return childFor(p.p_w).add(p, config);
+OctreeNode* OctreeNode::add(const PointWithCov& p, const VoxelMapConfig& config, bool* stored) {
+  if (split_) return childFor(p.p_w).add(p, config, stored);
   if (frozen_) return nullptr;
   // Between scans a live node holds < max_points_per_node points (update() freezes or splits it
   // at that count); within one scan it takes up to kBatchFactor times that before deciding, so
@@ -31,9 +31,10 @@ OctreeNode* OctreeNode::add(const PointWithCov& p, const VoxelMapConfig& config)
   // decides at once (it is then split or frozen) and the point goes on from there.
   if (static_cast<int>(points_.size()) >= kBatchFactor * config.max_points_per_node) {
     update(config);
-    return split_ ? childFor(p.p_w).add(p, config) : nullptr;
+    return split_ ? childFor(p.p_w).add(p, config, stored) : nullptr;
   }
   points_.push_back(p);
+  if (stored != nullptr) *stored = true;
   ++new_since_fit_;
   if (pending_) return nullptr;
   pending_ = true;

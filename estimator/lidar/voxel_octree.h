@@ -24,8 +24,9 @@ class OctreeNode {
 
   /// Stage 1 of an insertion: routes p down through split nodes (creating children) and appends
   /// it to the node that collects it. Returns that node when it needs update() (first point
-  /// since the last update), nullptr otherwise (already pending, frozen or full).
-  OctreeNode* add(const PointWithCov& p, const VoxelMapConfig& config);
+  /// since the last update), nullptr otherwise (already pending, frozen or full). *stored, when
+  /// given, is set true if some node kept the point (left alone otherwise).
+  OctreeNode* add(const PointWithCov& p, const VoxelMapConfig& config, bool* stored = nullptr);
 
   /// Stage 2: fits / refits / splits / freezes after a batch of add() calls.
   void update(const VoxelMapConfig& config);

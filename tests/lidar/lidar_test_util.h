@@ -28,6 +28,14 @@ inline Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
   return v.normalized();
 }
 
+/// A random n x n symmetric positive definite matrix with stds around `scale`.
+inline Eigen::MatrixXd randomSpd(std::mt19937_64& rng, int n, double scale) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd A(n, n);
+  for (int i = 0; i < A.size(); ++i) A.data()[i] = g(rng);
+  return scale * scale * (A * A.transpose() / n + 0.05 * Eigen::MatrixXd::Identity(n, n));
+}
+
 /// A draw from N(0, cov) (cov symmetric positive definite).
 inline Eigen::Vector3d sampleGaussian(const Eigen::Matrix3d& cov, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);

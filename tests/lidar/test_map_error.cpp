@@ -42,6 +42,36 @@ Eigen::Matrix3d randomRotation(std::mt19937_64& rng) {
   return so3::exp(2.0 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
 }
 
+/// Planes with random normals around the origin, each with a random Σ_nq.
+std::vector<Plane> randomPlanes(std::mt19937_64& rng, int count) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Plane> planes(static_cast<size_t>(count));
+  for (Plane& pl : planes) {
+    pl.n_w = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    pl.q_w = Eigen::Vector3d(5 * g(rng), 5 * g(rng), g(rng));
+    pl.cov_nq = randomCovariance(rng, 2e-3);
+  }
+  return planes;
+}
+
+/// 1-4 matched points near `pl`'s centre with their Jacobians at (R_w_b, p_w_b) and weights.
+void addTermsOn(const Plane& pl, const Eigen::Matrix3d& R_w_b, const Eigen::Vector3d& p_w_b,
+                const std::vector<AnchorShare>* shares, std::mt19937_64& rng,
+                std::vector<PointToPlaneTerm>* terms, std::vector<double>* weights) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int i = 0, k = *rc::gen::inRange(1, 5); i < k; ++i) {
+    PointToPlaneTerm t;
+    t.plane = &pl;
+    t.anchor_shares = shares;
+    t.p_w = pl.q_w + 0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    const Eigen::Vector3d p_b = R_w_b.transpose() * (t.p_w - p_w_b);
+    t.J_r_rot = -pl.n_w.transpose() * R_w_b * so3::hat(p_b);
+    t.J_r_pos = pl.n_w.transpose();
+    terms->push_back(t);
+    weights->push_back(1.0 / (1e-4 * (1.0 + std::abs(g(rng)))));
+  }
+}
+
 // The average of `draws` chi2(dof) draws leaves mean +- 5 sd with probability < 1e-6.
 template <int kDof>
 bool averageIsChiSquare(double sum, int draws) {
@@ -111,30 +141,12 @@ RC_GTEST_PROP(MapError, AnchorTransportMatchesMonteCarloPoseError, ()) {
 RC_GTEST_PROP(MapError, PlaneFitPartMatchesMonteCarloPoseError, ()) {
   std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
   std::normal_distribution<double> g(0.0, 1.0);
-  const int num_planes = *rc::gen::inRange(6, 12);
-  std::vector<Plane> planes(static_cast<size_t>(num_planes));
-  for (Plane& pl : planes) {
-    pl.n_w = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-    pl.q_w = Eigen::Vector3d(5 * g(rng), 5 * g(rng), g(rng));
-    pl.cov_nq = randomCovariance(rng, 2e-3);
-  }
+  const std::vector<Plane> planes = randomPlanes(rng, *rc::gen::inRange(6, 12));
   const Eigen::Matrix3d R_w_b = randomRotation(rng);
   const Eigen::Vector3d p_w_b(g(rng), g(rng), 0.0);
   std::vector<PointToPlaneTerm> terms;
   std::vector<double> weights;
-  for (const Plane& pl : planes) {
-    const int k = *rc::gen::inRange(1, 5);
-    for (int i = 0; i < k; ++i) {
-      PointToPlaneTerm t;
-      t.plane = &pl;
-      t.p_w = pl.q_w + 0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
-      const Eigen::Vector3d p_b = R_w_b.transpose() * (t.p_w - p_w_b);
-      t.J_r_rot = -pl.n_w.transpose() * R_w_b * so3::hat(p_b);
-      t.J_r_pos = pl.n_w.transpose();
-      terms.push_back(t);
-      weights.push_back(1.0 / (1e-4 * (1.0 + std::abs(g(rng)))));
-    }
-  }
+  for (const Plane& pl : planes) addTermsOn(pl, R_w_b, p_w_b, nullptr, rng, &terms, &weights);
   const Matrix6d sigma = mapPoseCovariance(terms, weights, R_w_b, p_w_b, true);
   Matrix6d A = Matrix6d::Zero();
   Vector6d h;
@@ -162,6 +174,70 @@ RC_GTEST_PROP(MapError, PlaneFitPartMatchesMonteCarloPoseError, ()) {
     sum += e.dot(ldlt_s.solve(e));
   }
   RC_ASSERT(averageIsChiSquare<6>(sum, kDraws));
+}
+
+/// The split by epoch (mapErrorModel): displacing each voxel by the share-weighted mix of its
+/// epochs' world twists Σ_k α_k a_k moves the least-squares pose by Σ_e M_e a_e (first order,
+/// from the plane geometry); Σ_e M_e = G when every voxel has shares; the plane-fit part is
+/// mapPoseCovariance's.
+RC_GTEST_PROP(MapError, EpochMixingIsTheLeastSquaresPoseShiftOfDisplacedPlanes, ()) {
+  std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int num_epochs = *rc::gen::inRange(1, 4);
+  const bool all_tracked = *rc::gen::arbitrary<bool>();
+  const std::vector<Plane> planes = randomPlanes(rng, *rc::gen::inRange(6, 12));
+  const Eigen::Matrix3d R_w_b = randomRotation(rng);
+  const Eigen::Vector3d p_w_b(g(rng), g(rng), 0.0);
+  std::vector<Vector6d> twist(static_cast<size_t>(num_epochs));
+  for (Vector6d& a : twist) a = 1e-3 * Vector6d::NullaryExpr([&] { return g(rng); });
+  // Per plane (voxel): no shares (untracked) or 1-3 shares of distinct epochs.
+  std::vector<std::vector<AnchorShare>> shares(planes.size());
+  for (std::vector<AnchorShare>& s : shares) {
+    if (!all_tracked && *rc::gen::inRange(0, 3) == 0) continue;
+    for (int e = 0; e < num_epochs; ++e) {
+      if (s.empty() || *rc::gen::arbitrary<bool>()) s.push_back({e, *rc::gen::inRange(1, 40)});
+    }
+  }
+  std::vector<PointToPlaneTerm> terms;
+  std::vector<double> weights;
+  for (size_t j = 0; j < planes.size(); ++j) {
+    addTermsOn(planes[j], R_w_b, p_w_b, shares[j].empty() ? nullptr : &shares[j], rng, &terms,
+               &weights);
+  }
+  const MapErrorModel model = mapErrorModel(terms, weights, R_w_b, p_w_b, true);
+  // The pose that zeroes the displaced residuals in least squares: δ = -A^-1 Σ w h δr, with
+  // δr_i = -n^T (φ_e x p_i + t_e) the residual against plane i displaced by its epoch's twist.
+  Matrix6d A = Matrix6d::Zero();
+  Vector6d b = Vector6d::Zero(), h;
+  for (size_t i = 0; i < terms.size(); ++i) {
+    const PointToPlaneTerm& t = terms[i];
+    h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
+    A += weights[i] * h * h.transpose();
+    if (t.anchor_shares == nullptr) continue;
+    Vector6d a = Vector6d::Zero();
+    double total = 0.0;
+    for (const AnchorShare& s : *t.anchor_shares) total += s.points;
+    for (const AnchorShare& s : *t.anchor_shares) {
+      a += (s.points / total) * twist[static_cast<size_t>(s.epoch)];
+    }
+    const double dr = -t.plane->n_w.dot(a.head<3>().cross(t.p_w) + a.tail<3>());
+    b -= weights[i] * h * dr;
+  }
+  const Vector6d shift = A.ldlt().solve(b);
+  Vector6d mixed = Vector6d::Zero();
+  Matrix6d sum_M = Matrix6d::Zero();
+  for (const EpochMixing& mix : model.mixing) {
+    RC_ASSERT(mix.epoch >= 0 && mix.epoch < num_epochs);
+    mixed += mix.M * twist[static_cast<size_t>(mix.epoch)];
+    sum_M += mix.M;
+  }
+  RC_ASSERT((mixed - shift).norm() <= 1e-6 * std::max(1e-9, shift.norm()));
+  if (all_tracked) {
+    RC_ASSERT((sum_M - anchorPoseJacobian(R_w_b, p_w_b)).norm() < 1e-6);
+  }
+  const Matrix6d fit = mapPoseCovariance(terms, weights, R_w_b, p_w_b, true) -
+                       mapPoseCovariance(terms, weights, R_w_b, p_w_b, false);
+  RC_ASSERT((model.sigma_fit - fit).norm() <= 1e-9 * std::max(1e-30, fit.norm()));
 }
 
 /// The clamp keeps P - E Σ E^T positive definite, never exceeds Σ_m, and leaves a Σ_m that is

@@ -12,16 +12,12 @@
 #include "estimator/core/so3.h"
 #include "estimator/lidar/map_error.h"
 #include "estimator/lidar/map_error_update.h"
+#include "tests/lidar/lidar_test_util.h"
 
 namespace omnilivo {
 namespace {
 
-Eigen::MatrixXd randomSpd(std::mt19937_64& rng, int n, double scale) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::MatrixXd A(n, n);
-  for (int i = 0; i < A.size(); ++i) A.data()[i] = g(rng);
-  return scale * scale * (A * A.transpose() / n + 0.05 * Eigen::MatrixXd::Identity(n, n));
-}
+using test::randomSpd;
 
 struct Case {
   StateLayout layout{0};

@@ -217,6 +217,63 @@ TEST(VoxelMap, PruneReturnsVisualPointIdsOfDroppedVoxels) {
   EXPECT_EQ(map.find(Eigen::Vector3d(0.2, 0.2, 0.2))->visual_point_ids.size(), 2u);
 }
 
+// Anchor shares (map_epochs.h): every point a scan stores counts for its epoch in its voxel;
+// the per-epoch voxel counts follow insertion, the fold beyond kMaxAnchorShares, pruning and
+// relabelling, and the association hands out the matched voxel's shares.
+std::vector<AnchorShare> sharesAt(const VoxelMap& map, const Eigen::Vector3d& p) {
+  const RootVoxel* v = map.find(p);
+  return v == nullptr ? std::vector<AnchorShare>{} : v->anchor_shares;
+}
+
+TEST(VoxelMap, AnchorSharesFollowInsertFoldPruneAndRelabel) {
+  VoxelMapConfig config;
+  config.prune_radius_m = 5.0;
+  config.max_points_per_node = 1000;  // nothing freezes: every point is stored
+  VoxelMap map(config);
+  const auto plane = [](double x0) {
+    return axisPlane(2, 0.2, Eigen::Vector3d(x0 + 0.02, 0.02, 0),
+                     Eigen::Vector3d(x0 + 0.47, 0.47, 0), 0.05);  // 10 x 10 points, one voxel
+  };
+  const Eigen::Vector3d near(0.25, 0.25, 0.2), far(10.25, 0.25, 0.2);
+  map.insertScan(plane(0.0), nullptr, 3);
+  ASSERT_EQ(sharesAt(map, near).size(), 1u);
+  EXPECT_EQ(sharesAt(map, near)[0].epoch, 3);
+  EXPECT_EQ(sharesAt(map, near)[0].points, 100);
+  std::vector<PointWithCov> both = plane(0.0);
+  append(&both, plane(10.0));
+  map.insertScan(both, nullptr, 5);
+  ASSERT_EQ(sharesAt(map, near).size(), 2u);
+  EXPECT_EQ(sharesAt(map, near)[1].epoch, 5);
+  EXPECT_EQ(sharesAt(map, near)[1].points, 100);
+  EXPECT_EQ(map.anchorEpochVoxels().at(3), 1);
+  EXPECT_EQ(map.anchorEpochVoxels().at(5), 2);
+  const std::optional<PlaneMatch> m = map.associate(near, kQueryCov);
+  ASSERT_TRUE(m.has_value());
+  ASSERT_NE(m->anchor_shares, nullptr);
+  EXPECT_EQ(m->anchor_shares->size(), 2u);
+  // Three more epochs in the near voxel: beyond four shares the two oldest are folded.
+  for (int e : {6, 7, 8}) map.insertScan(plane(0.0), nullptr, e);
+  const std::vector<AnchorShare> folded = sharesAt(map, near);
+  ASSERT_EQ(folded.size(), kMaxAnchorShares);
+  EXPECT_EQ(folded[0].epoch, 5);
+  EXPECT_EQ(folded[0].points, 200);
+  EXPECT_EQ(map.anchorEpochVoxels().count(3), 0u);
+  // Relabel 5 -> 7: merged into the existing share in the near voxel, renamed in the far one.
+  map.relabelAnchorEpoch(5, 7);
+  EXPECT_EQ(map.anchorEpochVoxels().count(5), 0u);
+  EXPECT_EQ(map.anchorEpochVoxels().at(7), 2);
+  ASSERT_EQ(sharesAt(map, near).size(), 3u);
+  EXPECT_EQ(sharesAt(map, near)[0].epoch, 6);
+  EXPECT_EQ(sharesAt(map, near)[1].epoch, 7);
+  EXPECT_EQ(sharesAt(map, near)[1].points, 300);
+  ASSERT_EQ(sharesAt(map, far).size(), 1u);
+  EXPECT_EQ(sharesAt(map, far)[0].epoch, 7);
+  map.prune(Eigen::Vector3d::Zero());  // drops the far voxel
+  EXPECT_EQ(map.anchorEpochVoxels().at(7), 1);
+  map.prune(Eigen::Vector3d(100.0, 0.0, 0.0));
+  EXPECT_TRUE(map.anchorEpochVoxels().empty());
+}
+
 // Re-inserting the same points: n and q stay (a duplicated cluster has the same centroid and
 // C); Σ_nq halves, because the map counts every insertion as an independent measurement (as
 // Yuan et al. / FAST-LIVO2 do). A frozen plane ignores them entirely.

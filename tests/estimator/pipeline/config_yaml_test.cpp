@@ -44,7 +44,7 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
       "lidar:\n  sigma_bearing_deg: 0.2\n  max_iterations: 7\n  gate_with_pose_covariance: false\n"
       "robustness: {max_imu_gap_ms: 30}\n"
       "map: {voxel_size_m: 1.0, max_levels: 2, map_error_correlation: 0.25,\n"
-      "      map_error_whole_state: true}\n"
+      "      map_error_whole_state: true, map_error_epoch_s: 2.5, map_error_max_epochs: 9}\n"
       "map_cloud: {enabled: false}\n"
       "vision: {enabled: true}\n"
       "undistort:\n",
@@ -62,6 +62,9 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
   EXPECT_EQ(c->map.max_levels, 2);
   EXPECT_DOUBLE_EQ(c->map.map_error_correlation, 0.25);
   EXPECT_TRUE(c->map.map_error_whole_state);
+  EXPECT_FALSE(c->map.map_error_epochs);
+  EXPECT_DOUBLE_EQ(c->map.map_error_epoch_s, 2.5);
+  EXPECT_EQ(c->map.map_error_max_epochs, 9);
   EXPECT_FALSE(c->map_cloud.enabled);
   EXPECT_TRUE(c->vision.enabled);
 }
@@ -90,6 +93,10 @@ TEST(EstimatorConfigYaml, ErrorsNameFileLineKeyAndValue) {
       {"map: {voxel_size_m: 1}\nmap: {voxel_size_m: 2}\n", {"bad.yaml", "map", "twice"}},
       {"map:\n  map_error_correlation: 1.5\n",
        {"bad.yaml:2", "map.map_error_correlation", "1.5"}},
+      {"map:\n  map_error_max_epochs: 0\n", {"bad.yaml:2", "map.map_error_max_epochs", "0"}},
+      {"map:\n  map_error_epoch_s: -1\n", {"bad.yaml:2", "map.map_error_epoch_s", "-1"}},
+      {"map: {map_error_epochs: true, map_error_whole_state: true}\n",
+       {"bad.yaml:1", "map.map_error_epochs", "map_error_whole_state"}},
   };
   for (const BadCase& c : cases) {
     const auto r = ParseEstimatorConfig(c.text, "bad.yaml");

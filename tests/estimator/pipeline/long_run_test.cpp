@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -179,7 +180,10 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
 // stays the hold-out, as the handheld Monte Carlo ANEES rises with it in each gauge (12 seeds,
 // LIO, position / orientation: gravity 61.7 / 673.7 -> 165.2 / 903.2, initial_frame 14.0 / 12.2
 // -> 28.8 / 16.5).
-TEST(LioLongRun, WholeStateMapErrorHoldsTheCorridorInBothTiltGauges) {
+/// The 160 m corridor in both tilt gauges with `configure`'s map-error model: ATE < 0.05 m and
+/// final position error < 0.3 m each.
+void corridorInBothTiltGauges(const char* label,
+                              const std::function<void(EstimatorConfig*)>& configure) {
   const SyntheticSceneOptions o = longRunOptions();
   const SyntheticScene seq(testing_lio::corridorScene(160.0, 4.0, 3.0), corridorWalk, o);
   for (const TiltGauge gauge : {TiltGauge::kGravity, TiltGauge::kInitialFrame}) {
@@ -189,21 +193,36 @@ TEST(LioLongRun, WholeStateMapErrorHoldsTheCorridorInBothTiltGauges) {
     config.imu_init.prior.tilt_gauge = gauge;
     config.lidar.noise.sigma_range_m = 0.01;
     config.map.prune_radius_m = 20.0;
-    config.map.map_error_whole_state = true;
+    configure(&config);
     const RunSummary s = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config);
     auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
     ASSERT_TRUE(eval.ok()) << eval.error();
     const double final_error = (s.trajectory.back().T_w_b.translation() -
                                 seq.poseAt(s.trajectory.back().t_ns).translation())
                                    .norm();
-    std::printf(
-        "[ long run ] map_error_whole_state, tilt gauge %s: ATE rmse %.4f m, final "
-        "position error %.3f m\n",
-        gauge == TiltGauge::kGravity ? "gravity" : "initial_frame", eval->ate.translation_m.rmse,
-        final_error);
+    std::printf("[ long run ] %s, tilt gauge %s: ATE rmse %.4f m, final position error %.3f m\n",
+                label, gauge == TiltGauge::kGravity ? "gravity" : "initial_frame",
+                eval->ate.translation_m.rmse, final_error);
     EXPECT_LT(eval->ate.translation_m.rmse, 0.05);
     EXPECT_LT(final_error, 0.3);
   }
+}
+
+TEST(LioLongRun, WholeStateMapErrorHoldsTheCorridorInBothTiltGauges) {
+  corridorInBothTiltGauges("map_error_whole_state",
+                           [](EstimatorConfig* c) { c->map.map_error_whole_state = true; });
+}
+
+// The tracked map error (map.map_error_epochs, lidar/map_epochs.h, the presets' model since
+// session 9): Cov(δx, a_e) of every map epoch's anchor propagated and updated with the state, so
+// the velocity's share of the map's error is the one it has, not the whole-state guess. Measured
+// (session 9): ATE 0.0152 m gravity / 0.0132 m initial_frame, final error 0.15 / 0.20 m (epochs
+// of 0.2 s: 0.019 / 0.007 m); whole state 0.0091 / 0.0093 m, final 0.07 / 0.08 m. Whole state
+// over-states the correlation of old voxels (right for this corridor, where the matched voxels
+// are young; wrong in the box room, nees_test.cpp: ANEES 203 / 69 vs 33 / 2.4).
+TEST(LioLongRun, TrackedMapEpochsHoldTheCorridorInBothTiltGauges) {
+  corridorInBothTiltGauges("map_error_epochs",
+                           [](EstimatorConfig* c) { c->map.map_error_epochs = true; });
 }
 
 }  // namespace

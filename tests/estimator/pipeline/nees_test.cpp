@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -150,13 +151,27 @@ struct RunNees {
   std::vector<int64_t> t_ns;
 };
 
-/// NEES of every frame with a pose; the truth is the analytic motion in the estimator's world.
+/// NEES of every frame with a pose; the truth is the analytic motion in the estimator's world
+/// (gravity tilt gauge), or, in the initial_frame gauge (the first pose is the origin of the
+/// error, imu_init.h), that motion aligned 6-DoF to the estimate at the first pose, as the
+/// suites do (validation/nees_series.h).
 RunNees RunOneSeed(const SyntheticLio& seq, const EstimatorConfig& config) {
   RunNees out;
   const StateLayout layout(static_cast<int>(seq.rig().cameras.size()));
+  const bool align = config.imu_init.prior.tilt_gauge == TiltGauge::kInitialFrame;
+  std::optional<Eigen::Isometry3d> T_est_gt;  // estimate world <- truth world
   const FrameCallback cb = [&](const FrameResult& f) {
     if (!f.hasPose()) return true;
-    const Eigen::Isometry3d T_gt = seq.poseAt(f.state.t_ns);
+    Eigen::Isometry3d T_gt = seq.poseAt(f.state.t_ns);
+    if (align) {
+      if (!T_est_gt) {
+        Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();
+        T_est.linear() = f.state.R_w_b;
+        T_est.translation() = f.state.p_w;
+        T_est_gt = T_est * T_gt.inverse();
+      }
+      T_gt = *T_est_gt * T_gt;
+    }
     const PoseNees n =
         ComputePoseNees(f.state, f.covariance, layout, T_gt.linear(), T_gt.translation());
     out.position.push_back(n.position);
@@ -168,15 +183,19 @@ RunNees RunOneSeed(const SyntheticLio& seq, const EstimatorConfig& config) {
   return out;
 }
 
-TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
+struct NeesOverSeeds {
+  NeesSummary position, orientation;
+};
+
+/// The box room (synthetic_lio.h, 3.5 s) over 10 seeds with `config`'s map-error model.
+NeesOverSeeds RunNeesOverSeeds(const EstimatorConfig& base, const char* label) {
   constexpr int kSeeds = 10;
-  EstimatorConfig config;
+  EstimatorConfig config = base;
   config.imu_init.window_s = 0.5;
   config.imu_init.min_samples = 50;
   // The generator adds range noise only: the model says the same.
   config.lidar.noise.sigma_range_m = 0.01;
   config.lidar.noise.sigma_bearing_rad = 1e-5;
-
   std::vector<std::vector<double>> pos, rot;
   std::vector<int64_t> stamps;
   for (int seed = 1; seed <= kSeeds; ++seed) {
@@ -188,36 +207,60 @@ TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
     o.seed = static_cast<uint64_t>(seed);
     const SyntheticLio seq(o);
     RunNees r = RunOneSeed(seq, config);
-    ASSERT_GE(r.position.size(), 20u) << "seed " << seed;
+    EXPECT_GE(r.position.size(), 20u) << "seed " << seed;
     if (stamps.empty()) stamps = r.t_ns;
     // Same frames in every run (the generator's timing does not depend on the seed).
     EXPECT_EQ(r.t_ns, stamps) << "seed " << seed;
     pos.push_back(std::move(r.position));
     rot.push_back(std::move(r.orientation));
   }
-  const NeesSummary sp = SummarizeNees(pos, 3);
-  const NeesSummary sr = SummarizeNees(rot, 3);
-  std::printf("[ NEES ] %s\n", FormatNeesSummary("position (3 dof, world)", sp).c_str());
-  std::printf("[ NEES ] %s\n", FormatNeesSummary("orientation (3 dof, body)", sr).c_str());
-  for (size_t k = 0; k < sp.average_by_step.size(); k += 5) {
-    std::printf("[ NEES ] step %2zu  t %.1f s  position %.2f  orientation %.2f\n", k,
-                (stamps[k] - stamps.front()) * 1e-9, sp.average_by_step[k], sr.average_by_step[k]);
+  NeesOverSeeds out{SummarizeNees(pos, 3), SummarizeNees(rot, 3)};
+  std::printf("[ NEES ] %s: %s\n", label,
+              FormatNeesSummary("position (3 dof, world)", out.position).c_str());
+  std::printf("[ NEES ] %s: %s\n", label,
+              FormatNeesSummary("orientation (3 dof, body)", out.orientation).c_str());
+  for (size_t k = 0; k < out.position.average_by_step.size() && !stamps.empty(); k += 5) {
+    std::printf("[ NEES ] %s: step %2zu  t %.1f s  position %.2f  orientation %.2f\n", label, k,
+                (stamps[k] - stamps.front()) * 1e-9, out.position.average_by_step[k],
+                out.orientation.average_by_step[k]);
   }
-  ASSERT_EQ(sp.steps, static_cast<int>(stamps.size()));
-  ASSERT_EQ(sr.steps, static_cast<int>(stamps.size()));
+  EXPECT_EQ(out.position.steps, static_cast<int>(stamps.size()));
+  EXPECT_EQ(out.orientation.steps, static_cast<int>(stamps.size()));
+  return out;
+}
+
+TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
+  const NeesOverSeeds s = RunNeesOverSeeds(EstimatorConfig{}, "built-in default");
   // Measured (issue 4): with the map treated as exact the filter was overconfident by two orders
   // of magnitude (ANEES 172.9 position, 191.3 orientation): a pose error made while the map was
   // young was written into the map and locked in, while the pose covariance kept shrinking
   // against it. With the map's own error modelled (VoxelMapConfig::model_map_error,
   // lidar/map_error.h: voxel anchors + plane-fit noise held out of the update) the same run gives
-  // ANEES 17.3 position, 10.0 orientation. Still above the consistent band (per-step 95% band
+  // ANEES 17.2 position, 10.1 orientation. Still above the consistent band (per-step 95% band
   // for 10 runs [1.68, 4.70]): the ~3 mm position error made in the first second of motion is
   // larger than the ~1 mm the filter reports. The assertion guards the fixed figures with ~3x
   // margin: not underconfident (ANEES > dof / 3), and ANEES < 50.
-  EXPECT_GT(sp.mean, 1.0);
-  EXPECT_LT(sp.mean, 50.0);
-  EXPECT_GT(sr.mean, 1.0);
-  EXPECT_LT(sr.mean, 50.0);
+  EXPECT_GT(s.position.mean, 1.0);
+  EXPECT_LT(s.position.mean, 50.0);
+  EXPECT_GT(s.orientation.mean, 1.0);
+  EXPECT_LT(s.orientation.mean, 50.0);
+}
+
+// The presets' map-error model (estimator/config/default.yaml): the initial_frame tilt gauge
+// (truth aligned 6-DoF at the first pose) and the tracked map epochs (lidar/map_epochs.h).
+// Measured (session 9): ANEES 33.1 position, 2.4 orientation (80% of the steps in the band);
+// the same gauge with the hold-out 69.2 / 8.5, with the whole-state map error 203.4 / 68.6. The
+// position is overconfident still: the map is the first scan's, and its plane-fit error enters
+// every scan as independent noise (map_epochs.h). Bounds with ~2-3x margin.
+TEST(LioConsistency, TrackedMapEpochsInTheInitialFrameGauge) {
+  EstimatorConfig config;
+  config.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
+  config.map.map_error_epochs = true;
+  const NeesOverSeeds s = RunNeesOverSeeds(config, "initial_frame + map epochs");
+  EXPECT_GT(s.position.mean, 1.0);
+  EXPECT_LT(s.position.mean, 70.0);
+  EXPECT_GT(s.orientation.mean, 1.0);
+  EXPECT_LT(s.orientation.mean, 8.0);
 }
 
 // Diagnostic (OMNILIVO_NEES_TRACE=1): error and 1-sigma per frame of one seed.
