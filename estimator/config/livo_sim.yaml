@@ -54,12 +54,18 @@ map:
   map_error_max_fraction: 0.9
   # How the prior's error shares the map's (lidar/map_error_update.h, Schmidt update): the pose
   # rows with correlation map_error_correlation (1: the hold-out); map_error_whole_state: the
-  # velocity and biases too, through their correlation with the pose. With the initial_frame
-  # tilt gauge (imu_init.prior) it holds the 160 m corridor of LioLongRun (13 m -> 0.009 m ATE;
-  # gravity gauge + hold-out, the built-in default: 0.105 m) and the handheld Monte Carlo ANEES
-  # is 28.8 / 16.5 (built-in default 61.7 / 673.7).
+  # velocity and biases too, through their correlation with the pose; map_error_epochs: tracked
+  # (lidar/map_epochs.h), Cov(state, anchor) kept per map epoch of map_error_epoch_s, at most
+  # map_error_max_epochs. With the initial_frame tilt gauge (imu_init.prior), session 9: box room
+  # ANEES position / orientation 33.1 / 2.4 (whole state 203.4 / 68.6), handheld Monte Carlo LIO
+  # 4.2 / 0.9 (whole 28.8 / 16.5; with the 1 mm / 1 mrad gauge prior, which the 6-DoF
+  # alignment of the truth removes from the error: with 1e-6 it is 23.4 / 27.7 vs 34.3 / 25.9),
+  # LioLongRun 0.013 m ATE (whole 0.009 m, hold-out 13 m).
   map_error_correlation: 1.0
-  map_error_whole_state: true
+  map_error_whole_state: false
+  map_error_epochs: true
+  map_error_epoch_s: 1.0
+  map_error_max_epochs: 32
 
 map_cloud:                      # map.pcd / map.ply
   enabled: true
