@@ -123,6 +123,20 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       used.push_back(f.stats.points_used);
     }
   }
+  // Pass 1 again with the presets' map-error model (estimator/config/default.yaml: the
+  // initial_frame tilt gauge and the tracked map epochs, lidar/map_epochs.h).
+  std::vector<double> cpu_epochs;
+  {
+    EstimatorConfig presets = config;
+    presets.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
+    presets.map.map_error_epochs = true;
+    Estimator alone(presets, seq->rig);
+    for (const MeasurementPacket& p : packets) {
+      const double c0 = threadCpuMs();
+      const FrameResult f = alone.processPacket(p);
+      if (f.stats.outcome == FrameOutcome::kUpdated) cpu_epochs.push_back(threadCpuMs() - c0);
+    }
+  }
   // Pass 2, the same frames again with each stage timed on its own.
   Estimator estimator(config, seq->rig);
   // One-core cost of each stage: before the estimator processes a packet, the same stages are
@@ -205,6 +219,7 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       cpu.size(), summarize(points_in).mean, summarize(used).mean, estimator.map().numVoxels());
   print("processPacket, CPU", cpu);
   print("processPacket, wall", wall);
+  print("processPacket with the presets' tracked map epochs, CPU", cpu_epochs);
   print("  propagate (wall)", propagate);
   print("  undistort, kept points (wall)", undistort);
   print("  range gate + downsample (wall)", downsample);
