@@ -271,7 +271,6 @@ bool Estimator::updateWithScan(const std::vector<ScanPoint>& scan, FrameResult& 
   stats.timings.update_ms = msSince(t0);
   map_pose_covariance_ = u.map_pose_covariance;
   map_error_model_ = u.map_error_model;
-  map_epochs_used_ = u.map_epochs_used;
   stats.residuals = u.residuals;
   stats.residual_mean_m = u.residual_mean_m;
   stats.residual_mean_sigma = u.residual_mean_sigma;

@@ -112,7 +112,6 @@ class Estimator {
   // The tracked map error (map.map_error_epochs) and this frame's LiDAR mixing for the VIO.
   MapEpochs map_epochs_;
   MapErrorModel map_error_model_;
-  bool map_epochs_used_ = false;
   int64_t next_frame_ = 0;
   std::unique_ptr<VioModule> vio_;
 };
