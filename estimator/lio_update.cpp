@@ -101,7 +101,7 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
                                            map_config.map_error_plane_fit);
     epoch_relative = epochs->enter(result.map_error_model, layout, x, &P);
     result.map_epochs_used = epoch_relative.active;
-    sigma_m = epoch_relative.sigma_m;
+    sigma_m = epoch_relative.relative.sigma_m;  // Σ_m: anchors' part + plane-fit part
     cov_pose = poseCovariance(P, layout);
   } else if (map_config.model_map_error) {
     accumulate(terms, &planes, &weights);

@@ -46,7 +46,6 @@ int MapEpochs::addEpoch(const NavState& x, const Eigen::MatrixXd& P, const State
   S_.block(0, k6, k6, 6) = cov_new_old.transpose();
   S_.block<6, 6>(k6, k6) = symmetric(J * P_pp * J.transpose());
   ids_.push_back(next_id_);
-  start_ns_.push_back(t_ns);
   current_ = next_id_;
   current_start_ns_ = t_ns;
   return next_id_++;
@@ -57,7 +56,6 @@ void MapEpochs::keepSlots(const std::vector<int>& slots) {
   Eigen::MatrixXd C(C_.rows(), k6);
   Eigen::MatrixXd S(k6, k6);
   std::vector<int> ids;
-  std::vector<int64_t> start_ns;
   for (size_t a = 0; a < slots.size(); ++a) {
     const Eigen::Index ia = 6 * static_cast<Eigen::Index>(a);
     const Eigen::Index sa = 6 * static_cast<Eigen::Index>(slots[a]);
@@ -67,12 +65,10 @@ void MapEpochs::keepSlots(const std::vector<int>& slots) {
           S_.block<6, 6>(sa, 6 * static_cast<Eigen::Index>(slots[b]));
     }
     ids.push_back(ids_[static_cast<size_t>(slots[a])]);
-    start_ns.push_back(start_ns_[static_cast<size_t>(slots[a])]);
   }
   C_ = std::move(C);
   S_ = std::move(S);
   ids_ = std::move(ids);
-  start_ns_ = std::move(start_ns);
 }
 
 void MapEpochs::retain(const std::map<int, int>& voxels_per_epoch) {
@@ -117,7 +113,6 @@ void MapEpochs::merge(int from, int into) {
 
 void MapEpochs::clear() {
   ids_.clear();
-  start_ns_.clear();
   current_ = -1;
   current_start_ns_ = 0;
   C_.resize(C_.rows(), 0);
@@ -149,7 +144,6 @@ EpochRelativeUpdate MapEpochs::enter(const MapErrorModel& model, const StateLayo
   const Eigen::MatrixXd P_rel = mapRelativePrior(*P, C_xm, sigma_m, layout);
   if (!P_rel.allFinite() || Eigen::LLT<Eigen::MatrixXd>(P_rel).info() != Eigen::Success) return u;
   u.active = true;
-  u.sigma_m = sigma_m;
   u.relative.hold_out = false;
   u.relative.sigma_m = sigma_m;
   u.relative.x_prior = x;

@@ -40,7 +40,6 @@ struct EpochRelativeUpdate {
   bool active = false;  // false: no tracked epoch seen (the update ran on P itself)
   MapRelativeUpdate relative;  // relative.P_prior always (inactive: for Cov(δx, a)'s update)
   Eigen::MatrixXd cov_y_a;  // Cov(y, a), n x 6K
-  Matrix6d sigma_m = Matrix6d::Zero();  // Σ_m, anchors' part + plane-fit part
 };
 
 class MapEpochs {
@@ -84,7 +83,6 @@ class MapEpochs {
   void keepSlots(const std::vector<int>& slots);
 
   std::vector<int> ids_;               // creation order
-  std::vector<int64_t> start_ns_;      // per epoch
   int next_id_ = 0;
   int current_ = -1;
   int64_t current_start_ns_ = 0;
