@@ -89,10 +89,12 @@ inline VioUpdateConfig DefaultEstimatorVioUpdate() {
 }
 
 /// IMU propagation as the estimator runs it by default: with the paper's exposure model each
-/// tau follows a random walk of 0.2 / sqrt(s) (exposure steps, auto-exposure, the lights).
+/// tau follows a random walk of log tau of 0.6 / sqrt(s) (exposure steps, auto-exposure, the
+/// lights: all change tau by factors, so a dimming to a quarter needs 4x the absolute step).
 inline PropagationConfig DefaultEstimatorPropagation() {
   PropagationConfig c;
-  c.noise.tau_random_walk = 0.2;
+  c.noise.tau_random_walk = 0.6;
+  c.noise.tau_random_walk_relative = true;
   return c;
 }
 

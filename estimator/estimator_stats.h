@@ -70,6 +70,7 @@ struct VisionFrameStats {
   std::vector<int> points_per_cam;                   // by cam_id
   std::vector<double> sigma_per_cam;                 // Eq. (20)'s sigma~ used
   std::vector<double> tau_per_cam;                   // posterior tau_c
+  std::vector<double> tau_ratio_log_std_per_cam;     // std of log(tau_c / tau_gauge), posterior
 };
 
 struct FrameStats {

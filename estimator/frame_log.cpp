@@ -75,6 +75,7 @@ const std::vector<std::string>& frameLogHeader() {
                                                    "vis_mse_after",
                                                    "sigma_per_cam",
                                                    "tau_per_cam",
+                                                   "tau_ratio_log_std_per_cam",
                                                    "colored_points",
                                                    "pos_std_m",
                                                    "rot_std_deg"};
@@ -126,6 +127,7 @@ std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayo
           v.mean_sq_after,
           joined(v.sigma_per_cam),
           joined(v.tau_per_cam),
+          joined(v.tau_ratio_log_std_per_cam),
           v.colored_points,
           pose ? worstStd(frame.covariance, layout.pos()) : nan,
           pose ? worstStd(frame.covariance, layout.rot()) * kRadToDeg : nan};

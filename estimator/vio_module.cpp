@@ -176,6 +176,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   std::vector<FrameCamera> cams = prepareCameras(packet, x, stats);
   if (cams.empty() || static_cast<int>(rig_.cameras.size()) != n_cams) {
     vs.tau_per_cam = x.tau;
+    vs.tau_ratio_log_std_per_cam = tauRatioLogStd(x.tau, P, layout, scale_, gauge_);
     vs.visual_map_points = points_.size();
     vs.colored_points = static_cast<int64_t>(colored_->size());
     stats.timings.vision_ms = msSince(t_start);
@@ -313,24 +314,13 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     vio_cams.push_back(vc);
   }
 
-  // The map scales first (exposure_scale.h), from the Cross-View gains at the prior: camera c's
-  // tau and its map's stored references are rescaled together, so that the update's intra and
-  // Cross-View rows agree on the scale.
-  if (update && use_scale_ && !tracks.empty()) {
-    const std::vector<ScaleMeasurement> gains =
-        crossViewLogGains(x, layout, vio_cams, tracks, model_ptrs_, config_.update);
-    const std::vector<double> factor = scale_.update(gains);
-    for (int c = 0; c < n_cams && c < scale_.numCameras(); ++c) {
-      const double f = factor[static_cast<size_t>(c)];
-      if (f == 1.0) continue;
-      x.tau[static_cast<size_t>(c)] *= f;  // the same tau, expressed in the corrected scale
-      const int k = layout.tau(c).offset;
-      P.row(k) *= f;
-      P.col(k) *= f;
+  // The map scales' random walk up to this frame (exposure_scale.h); they are corrected after
+  // the update below.
+  if (use_scale_) {
+    if (scale_t_ns_ >= 0 && packet.t_sync_ns > scale_t_ns_) {
+      scale_.propagate(1e-9 * static_cast<double>(packet.t_sync_ns - scale_t_ns_));
     }
-    for (VioTrack& t : tracks) {
-      t.ref_tau_scale = scale_.scale(t.point->observations()[t.ref_index].cam_id);
-    }
+    scale_t_ns_ = std::max(scale_t_ns_, packet.t_sync_ns);
   }
 
   // Alg. 1 lines 4-16.
@@ -349,6 +339,26 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     for (int c = 0; c < n_cams; ++c) {
       vs.points_per_cam[static_cast<size_t>(c)] = r.cameras[static_cast<size_t>(c)].points;
       previous_error_[static_cast<size_t>(c)] = r.cameras[static_cast<size_t>(c)].mean_sq;
+    }
+    // The map scales (exposure_scale.h) from the Cross-View gains at the posterior: camera c's
+    // tau and its map's stored references are rescaled together (the intra rows do not change),
+    // so the next frame's Cross-View rows see the corrected scale. At the posterior, not at the
+    // prior: the prior's tau_j lags camera j's exposure change since the last frame (auto
+    // exposure, a dimming), and gains taken there read that lag as a map scale error, which the
+    // filter (its scale constant, or nearly) keeps: camera 2's auto-exposure ratio in
+    // `illumination` was 5.0% off on average at the prior, 1.9% at the posterior.
+    if (use_scale_) {
+      const std::vector<ScaleMeasurement> gains =
+          crossViewLogGains(x, layout, vio_cams, tracks, model_ptrs_, config_.update);
+      const std::vector<double> factor = scale_.update(gains);
+      for (int c = 0; c < n_cams && c < scale_.numCameras(); ++c) {
+        const double f = factor[static_cast<size_t>(c)];
+        if (f == 1.0) continue;
+        x.tau[static_cast<size_t>(c)] *= f;  // the same tau, expressed in the corrected scale
+        const int k = layout.tau(c).offset;
+        P.row(k) *= f;
+        P.col(k) *= f;
+      }
     }
   }
 
@@ -433,6 +443,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   vs.colored_points = static_cast<int64_t>(colored_->size());
   vs.visual_map_points = points_.size();
   vs.tau_per_cam = x.tau;
+  vs.tau_ratio_log_std_per_cam = tauRatioLogStd(x.tau, P, layout, scale_, gauge_);
   stats.timings.vision_ms = msSince(t_start);
 }
 

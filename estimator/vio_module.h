@@ -14,6 +14,7 @@
 // (exposure_scale.h), learned from the Cross-View gains before each update; the first camera in
 // use has m = 1.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -85,6 +86,7 @@ class VioModule {
   AdaptiveCovariance covariance_;
   ExposureScale scale_;  // m_c per camera (all 1 unless intra rows use the stored tau_ref)
   bool use_scale_ = false;
+  int64_t scale_t_ns_ = -1;  // time the map scales were last propagated to (-1: never)
   std::vector<std::optional<double>> previous_error_;  // Eq. (19)'s e(t-1) per camera
   VisualMap points_;
   std::shared_ptr<ColoredMap> colored_;

@@ -20,7 +20,8 @@ imu_init:
 
 propagation:
   max_step_ms: 10
-  tau_random_walk: 0.2          # per camera inverse exposure, 1/sqrt(s): steps, auto-exposure
+  tau_random_walk: 0.6          # per camera inverse exposure, 1/sqrt(s): steps, auto-exposure,
+  tau_random_walk_relative: true  # ... of log tau (the lights and exposures change by factors)
 
 undistort:
   max_extrapolation_ms: 100

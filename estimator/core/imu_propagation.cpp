@@ -58,8 +58,8 @@ StepJacobians stepJacobians(const NavState& x, const Eigen::Vector3d& gyro_b,
 }
 
 /// Q over the IMU blocks and the tau diagonal, from the step's noise Jacobians.
-void addProcessNoise(const StepJacobians& J, double dt, const StateLayout& layout,
-                     const ImuNoise& noise, Eigen::MatrixXd& P) {
+void addProcessNoise(const StepJacobians& J, double dt, const NavState& x,
+                     const StateLayout& layout, const ImuNoise& noise, Eigen::MatrixXd& P) {
   if (!(dt > 0.0)) return;
   const int n = layout.imuDim();
   const double var_g = noise.gyroscope_noise_density * noise.gyroscope_noise_density / dt;
@@ -75,7 +75,10 @@ void addProcessNoise(const StepJacobians& J, double dt, const StateLayout& layou
   }
   for (int c = 0; c < layout.numCameras(); ++c) {
     const int k = layout.tau(c).offset;
-    P(k, k) += rw_tau;
+    // Relative: tau performs a random walk in log tau (exposure and illumination change by
+    // factors), Var(d tau) = (rw tau)^2 dt to first order.
+    const double tau = c < static_cast<int>(x.tau.size()) ? x.tau[static_cast<size_t>(c)] : 1.0;
+    P(k, k) += noise.tau_random_walk_relative ? rw_tau * tau * tau : rw_tau;
   }
 }
 
@@ -105,7 +108,7 @@ Eigen::MatrixXd processNoise(const NavState& x, const Eigen::Vector3d& gyro_b,
                              const Eigen::Vector3d& accel_b, double dt, const StateLayout& layout,
                              const ImuNoise& noise) {
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(layout.dim(), layout.dim());
-  addProcessNoise(stepJacobians(x, gyro_b, accel_b, dt, layout), dt, layout, noise, Q);
+  addProcessNoise(stepJacobians(x, gyro_b, accel_b, dt, layout), dt, x, layout, noise, Q);
   return Q;
 }
 
@@ -125,7 +128,7 @@ void propagateStep(NavState& x, Eigen::MatrixXd& P, const Eigen::Vector3d& gyro_
     P.topRightCorner(n, m) = P_it;
     P.bottomLeftCorner(m, n) = P_it.transpose();
   }
-  addProcessNoise(J, dt, layout, noise, P);
+  addProcessNoise(J, dt, x, layout, noise, P);
   symmetrize(P);
   if (cross != nullptr && cross->cols() > 0) {
     const Eigen::MatrixXd cross_i = J.F * cross->topRows(n);

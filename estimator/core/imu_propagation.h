@@ -12,7 +12,7 @@
 // step uses R). The error state is x = x̂ [+] dx (state.h, right perturbation of R), and
 // dx' = F dx + G n with the blocks of transitionMatrix() (exposure blocks identity). Noise from
 // Kalibr continuous-time densities: discrete white noise on the held reading with variance
-// density^2 / dt (gyro, accel), random walks density^2 * dt (b_g, b_a, optionally tau_c).
+// density^2 / dt (gyro, accel), random walks density^2 * dt (b_g, b_a, optionally tau_c, absolute or relative to tau_c).
 // P <- F P F^T + Q, kept exactly symmetric.
 
 #include <cstdint>
@@ -35,6 +35,9 @@ struct ImuNoise {
   double gyroscope_random_walk = 2.0e-5;        // rad/s^2/sqrt(Hz)
   double accelerometer_random_walk = 3.0e-3;    // m/s^3/sqrt(Hz)
   double tau_random_walk = 0.0;  // per camera inverse exposure, 1/sqrt(s); 0: tau constant
+  // true: tau_random_walk is relative (a random walk of log tau: Var(d tau) = (rw tau)^2 dt, at
+  // the tau before the step); false: absolute (Var(d tau) = rw^2 dt).
+  bool tau_random_walk_relative = false;
 };
 
 struct PropagationConfig {

@@ -212,6 +212,7 @@ void ReadPropagation(YamlMap* top, YamlErrors* errors, PropagationConfig* c) {
   s.DurationNs("max_step_ms", &c->max_step_ns, kPositive, kMs);
   s.DurationNs("gap_threshold_ms", &c->gap_threshold_ns, kPositive, kMs);
   s.Double("tau_random_walk", &c->noise.tau_random_walk, kNonNegative);
+  s.Bool("tau_random_walk_relative", &c->noise.tau_random_walk_relative);
 }
 
 void ReadUndistort(YamlMap* top, YamlErrors* errors, UndistortConfig* c) {
@@ -325,6 +326,7 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Bool("exposure_scale", &c->update.exposure_scale.enabled);
   s.Double("exposure_scale_prior_log_std", &c->update.exposure_scale.prior_log_std, kPositive);
   s.Double("exposure_scale_gain_log_std", &c->update.exposure_scale.gain_log_std, kPositive);
+  s.Double("exposure_scale_random_walk", &c->update.exposure_scale.random_walk, kNonNegative);
   s.Bool("adaptive_covariance", &c->covariance.enabled);
   s.Double("fixed_sigma", &c->covariance.fixed_sigma, kPositive);
   s.Double("sigma_min", &c->covariance.sigma_min, kPositive);

@@ -15,7 +15,7 @@
 //               prior: {tilt_gauge (initial_frame | gravity), roll_pitch_std_rad,
 //                       yaw_std_rad, pos_std_m, vel_std_m_s, gyro_bias_std,
 //                       accel_bias_std, gravity_std, tau_std, fallback_roll_pitch_std_rad}
-//   propagation: max_step_ms, gap_threshold_ms, tau_random_walk
+//   propagation: max_step_ms, gap_threshold_ms, tau_random_walk, tau_random_walk_relative
 //   undistort:  max_extrapolation_ms
 //   preprocess: downsample_voxel_m, max_points, point_stride, min_range_m, max_range_m
 //   lidar:      sigma_range_m, sigma_bearing_deg, max_iterations, rot_threshold_deg,
@@ -35,7 +35,7 @@
 //               intra_reference_tau (stored | state), cross_reference_tau (stored | state),
 //               exposure_gauge (fixed_camera | first_frame), exposure_scale (bool),
 //               exposure_scale_prior_log_std, exposure_scale_gain_log_std,
-//               max_patch_intensity, adaptive_covariance
+//               exposure_scale_random_walk, max_patch_intensity, adaptive_covariance
 //               (false: fixed_sigma), fixed_sigma, sigma_min, sigma_max, e_max, lambda,
 //               cross_view (false: intra-camera references only), migration_max_frame_gap,
 //               cross_view_max_angle_deg,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace omnilivo {
@@ -18,6 +19,9 @@ Status validate(const ExposureScaleConfig& c) {
   }
   if (!(c.max_abs_log_gain > 0.0)) return bad("max_abs_log_gain", c.max_abs_log_gain);
   if (!(c.gate_sigma > 0.0)) return bad("gate_sigma", c.gate_sigma);
+  if (!(c.random_walk >= 0.0) || !std::isfinite(c.random_walk)) {
+    return bad("random_walk", c.random_walk);
+  }
   return Status::Ok();
 }
 
@@ -36,6 +40,20 @@ double ExposureScale::scale(int cam) const {
 
 double ExposureScale::logVariance(int cam) const {
   return cam >= 0 && cam < numCameras() ? cov_(cam, cam) : 0.0;
+}
+
+void ExposureScale::propagate(double dt_s) {
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s) || !(config_.random_walk > 0.0)) return;
+  const double q = config_.random_walk * config_.random_walk * dt_s;
+  for (int c = 0; c < numCameras(); ++c) {
+    if (c != gauge_) cov_(c, c) += q;
+  }
+}
+
+double ExposureScale::logDifferenceVariance(int i, int j) const {
+  const int n = numCameras();
+  if (!config_.enabled || i < 0 || j < 0 || i >= n || j >= n || i == j) return 0.0;
+  return cov_(i, i) + cov_(j, j) - 2.0 * cov_(i, j);
 }
 
 std::vector<double> ExposureScale::update(const std::vector<ScaleMeasurement>& measurements) {
@@ -70,6 +88,33 @@ std::vector<double> ExposureScale::update(const std::vector<ScaleMeasurement>& m
     scale_[static_cast<size_t>(c)] *= factor[static_cast<size_t>(c)];
   }
   return factor;
+}
+
+std::vector<double> tauRatioLogStd(const std::vector<double>& tau, const Eigen::MatrixXd& P,
+                                   const StateLayout& layout, const ExposureScale& scale,
+                                   int gauge) {
+  const int n = std::min(layout.numCameras(), static_cast<int>(tau.size()));
+  std::vector<double> out(static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
+  if (gauge < 0 || gauge >= n || P.rows() != layout.dim() || P.cols() != layout.dim()) return out;
+  for (int c = 0; c < n; ++c) {
+    if (!(tau[static_cast<size_t>(c)] > 0.0)) return out;
+  }
+  const int g = layout.tau(gauge).offset;
+  const double tau_g = tau[static_cast<size_t>(gauge)];
+  for (int c = 0; c < n; ++c) {
+    if (c == gauge) {
+      out[static_cast<size_t>(c)] = 0.0;
+      continue;
+    }
+    const int k = layout.tau(c).offset;
+    const double tau_c = tau[static_cast<size_t>(c)];
+    // log(tau_c / tau_g): gradient (1 / tau_c, -1 / tau_g) on (tau_c, tau_g).
+    const double var_state = P(k, k) / (tau_c * tau_c) + P(g, g) / (tau_g * tau_g) -
+                             2.0 * P(k, g) / (tau_c * tau_g);
+    const double var_scale = scale.logDifferenceVariance(c, gauge);
+    out[static_cast<size_t>(c)] = std::sqrt(std::max(0.0, var_state + std::max(0.0, var_scale)));
+  }
+  return out;
 }
 
 }  // namespace omnilivo

@@ -10,8 +10,9 @@
 // whole map of camera c at once, as it must (one unknown per camera, not one per observation).
 //
 // The correction is an error-state Kalman filter over delta_c = log(m_c^true / m_c), constant in
-// time, with delta_gauge = 0 (its map defines the scale). Each Cross-View inlier i -> j gives the
-// log of the best gain g between the two exposure-compensated patches, g tau_j I'_j ~= tau_i W:
+// time or a random walk (random_walk), with delta_gauge = 0 (its map defines the scale). Each
+// Cross-View inlier i -> j gives the log of the best gain g between the two exposure-compensated
+// patches, g tau_j I'_j ~= tau_i W, taken at the VIO update's posterior (vio_module.cpp):
 // z = log g = delta_j - delta_i + noise. After an update the mean is applied (m_c *= exp(mu_c),
 // and the caller scales tau_c by the same factor) and reset to 0.
 
@@ -19,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "estimator/core/state.h"
 #include "estimator/core/status.h"
 
 namespace omnilivo {
@@ -29,6 +31,10 @@ struct ExposureScaleConfig {
   double gain_log_std = 0.15;     // std of one Cross-View track's log g
   double max_abs_log_gain = 1.0;  // |log g| above (a factor e): the track is not used
   double gate_sigma = 4.0;        // innovation gate (in innovation sigmas)
+  // Random walk of log m_c, 1/sqrt(s) (0: m_c constant). The stored references carry the
+  // exposure estimate's errors of the time they were stored, so a camera's map scale drifts
+  // (exposure odometry); a random walk lets the Cross-View gains keep correcting it.
+  double random_walk = 0.0;
 };
 
 /// Names the first field out of range.
@@ -53,6 +59,11 @@ class ExposureScale {
   const std::vector<double>& scales() const { return scale_; }
   /// Var(log m_c).
   double logVariance(int cam) const;
+  /// Var(log m_i - log m_j) (0 when disabled, for an unknown camera or i == j).
+  double logDifferenceVariance(int i, int j) const;
+
+  /// Adds random_walk^2 dt_s to Var(log m_c) of every camera but the gauge (dt_s <= 0: nothing).
+  void propagate(double dt_s);
 
   /// Sequential scalar updates with the measurements (those out of range or gated are skipped),
   /// then applies the mean: returns per camera the factor exp(mu_c) by which m_c was multiplied
@@ -68,5 +79,14 @@ class ExposureScale {
   Eigen::MatrixXd cov_;  // of delta = log(m_true / m)
   int used_ = 0;
 };
+
+/// How well each camera's exposure is known relative to the gauge camera's: the std of
+/// log(tau_c / tau_gauge), from the filter's tau block to first order (d log tau = d tau / tau,
+/// with the tau_c-tau_gauge covariance) plus Var(log m_c - log m_gauge) of the map scale above. 0 for the gauge
+/// camera; NaN for every camera when gauge is out of range or a tau is not positive. Large until
+/// a chain of Cross-View rows ties camera c to the gauge (before it the ratio is unobservable).
+std::vector<double> tauRatioLogStd(const std::vector<double>& tau, const Eigen::MatrixXd& P,
+                                   const StateLayout& layout, const ExposureScale& scale,
+                                   int gauge);
 
 }  // namespace omnilivo

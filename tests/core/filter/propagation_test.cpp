@@ -55,6 +55,7 @@ RC_GTEST_PROP(ImuPropagation, ProcessNoiseMatchesNumericNoiseJacobians, ()) {
   noise.gyroscope_random_walk = *genUniform(1e-6, 1e-3);
   noise.accelerometer_random_walk = *genUniform(1e-5, 1e-2);
   noise.tau_random_walk = *genUniform(0, 0.1);
+  noise.tau_random_walk_relative = *rc::gen::arbitrary<bool>();
   const NavState y = propagateNominal(x, gyro, accel, dt);
   const auto by_gyro = [&](const Eigen::VectorXd& d) {
     return boxminus(propagateNominal(x, gyro + d, accel, dt), y, layout);
@@ -74,8 +75,10 @@ RC_GTEST_PROP(ImuPropagation, ProcessNoiseMatchesNumericNoiseJacobians, ()) {
         std::pow(noise.accelerometer_random_walk, 2) * dt;
   }
   for (int c = 0; c < num_cameras; ++c) {
+    // Relative: the random walk of log tau, d tau = tau d log tau.
+    const double scale = noise.tau_random_walk_relative ? x.tau[static_cast<size_t>(c)] : 1.0;
     Q_expected(layout.tau(c).offset, layout.tau(c).offset) +=
-        std::pow(noise.tau_random_walk, 2) * dt;
+        std::pow(noise.tau_random_walk * scale, 2) * dt;
   }
   // The numeric G carries ~1e-10 absolute rounding error (Log and boxminus at h = 1e-5), so
   // each entry is compared relative to the scale of its row and column: sqrt(Q_ii Q_jj).

@@ -46,7 +46,8 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
       "map: {voxel_size_m: 1.0, max_levels: 2, map_error_correlation: 0.25,\n"
       "      map_error_whole_state: true, map_error_epoch_s: 2.5, map_error_max_epochs: 9}\n"
       "map_cloud: {enabled: false}\n"
-      "vision: {enabled: true}\n"
+      "vision: {enabled: true, exposure_scale_random_walk: 0.05}\n"
+      "propagation: {tau_random_walk: 0.6, tau_random_walk_relative: true}\n"
       "undistort:\n",
       "x.yaml");
   ASSERT_TRUE(c.ok()) << c.error();
@@ -67,6 +68,9 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
   EXPECT_EQ(c->map.map_error_max_epochs, 9);
   EXPECT_FALSE(c->map_cloud.enabled);
   EXPECT_TRUE(c->vision.enabled);
+  EXPECT_DOUBLE_EQ(c->vision.update.exposure_scale.random_walk, 0.05);
+  EXPECT_DOUBLE_EQ(c->propagation.noise.tau_random_walk, 0.6);
+  EXPECT_TRUE(c->propagation.noise.tau_random_walk_relative);
 }
 
 struct BadCase {
@@ -95,6 +99,10 @@ TEST(EstimatorConfigYaml, ErrorsNameFileLineKeyAndValue) {
        {"bad.yaml:2", "map.map_error_correlation", "1.5"}},
       {"map:\n  map_error_max_epochs: 0\n", {"bad.yaml:2", "map.map_error_max_epochs", "0"}},
       {"map:\n  map_error_epoch_s: -1\n", {"bad.yaml:2", "map.map_error_epoch_s", "-1"}},
+      {"vision:\n  exposure_scale_random_walk: -0.1\n",
+       {"bad.yaml:2", "vision.exposure_scale_random_walk", "-0.1"}},
+      {"propagation: {tau_random_walk_relative: 2}\n",
+       {"bad.yaml:1", "propagation.tau_random_walk_relative", "2"}},
       {"map: {map_error_epochs: true, map_error_whole_state: true}\n",
        {"bad.yaml:1", "map.map_error_epochs", "map_error_whole_state"}},
   };

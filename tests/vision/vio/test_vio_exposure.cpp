@@ -208,5 +208,94 @@ RC_GTEST_PROP(ExposureScaleProperty, UnusableMeasurementsAreIgnored, ()) {
   RC_ASSERT(d.scale(1) == 1.0);
 }
 
+// tauRatioLogStd is the delta method of log(tau_c / tau_gauge): the numeric gradient of the log
+// ratio with respect to the error state (tau additive), through the filter's covariance, plus
+// the map scale's Var(log m_c - log m_gauge). The gauge camera gets 0; before any Cross-View
+// gain a camera's ratio is as unknown as its map scale's prior (unobservable).
+RC_GTEST_PROP(ExposureScaleProperty, RatioStdIsTheDeltaMethodOfTheLogRatio, ()) {
+  const int n = *rc::gen::inRange(2, 5);
+  const int gauge = *rc::gen::inRange(0, n);
+  const StateLayout L(n);
+  std::vector<double> tau;
+  for (int c = 0; c < n; ++c) tau.push_back(*rc::gen::inRange(20, 500) * 0.01);
+  Eigen::MatrixXd A(L.dim(), L.dim());
+  for (int i = 0; i < A.rows(); ++i) {
+    for (int j = 0; j < A.cols(); ++j) A(i, j) = *rc::gen::inRange(-100, 101) * 1e-3;
+  }
+  const Eigen::MatrixXd P = A * A.transpose() + 1e-6 * Eigen::MatrixXd::Identity(L.dim(), L.dim());
+  ExposureScale scale(n, gauge, ExposureScaleConfig{});
+  const std::vector<double> before = tauRatioLogStd(tau, P, L, scale, gauge);
+  const int links = *rc::gen::inRange(0, 6);
+  for (int k = 0; k < links; ++k) {
+    const int i = *rc::gen::inRange(0, n);
+    const int j = (i + *rc::gen::inRange(1, n)) % n;
+    scale.update({{i, j, *rc::gen::inRange(-30, 31) * 0.01}});
+  }
+  const std::vector<double> got = tauRatioLogStd(tau, P, L, scale, gauge);
+  RC_ASSERT(static_cast<int>(got.size()) == n);
+  RC_ASSERT(got[static_cast<size_t>(gauge)] == 0.0);
+  for (int c = 0; c < n; ++c) {
+    if (c == gauge) continue;
+    RC_ASSERT(before[static_cast<size_t>(c)] >= ExposureScaleConfig{}.prior_log_std);
+    const auto log_ratio = [&](const Eigen::VectorXd& dx) {
+      const double t_c = tau[static_cast<size_t>(c)] + dx(L.tau(c).offset);
+      const double t_g = tau[static_cast<size_t>(gauge)] + dx(L.tau(gauge).offset);
+      return std::log(t_c) - std::log(t_g);
+    };
+    Eigen::VectorXd grad(L.dim());
+    const double h = 1e-6;
+    for (int i = 0; i < L.dim(); ++i) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(L.dim());
+      e(i) = h;
+      grad(i) = (log_ratio(e) - log_ratio(-e)) / (2.0 * h);
+    }
+    const double expected =
+        std::sqrt(grad.dot(P * grad) + scale.logDifferenceVariance(c, gauge));
+    RC_ASSERT(std::abs(got[static_cast<size_t>(c)] - expected) <= 1e-6 * expected + 1e-12);
+  }
+  // No gauge, or a tau that is not positive: NaN, not a number that looks valid.
+  RC_ASSERT(std::isnan(tauRatioLogStd(tau, P, L, scale, n)[0]));
+  std::vector<double> bad = tau;
+  bad[static_cast<size_t>(*rc::gen::inRange(0, n))] = 0.0;
+  RC_ASSERT(std::isnan(tauRatioLogStd(bad, P, L, scale, gauge)[0]));
+}
+
+// The map scale's random walk: propagate(dt) adds random_walk^2 dt to every camera's
+// Var(log m_c) but the gauge's (which stays 0); with random_walk 0 or dt <= 0 nothing changes.
+// After a random walk, the same Cross-View gain moves the scale further (more gain).
+RC_GTEST_PROP(ExposureScaleProperty, RandomWalkGrowsVarianceAndKeepsTheGauge, ()) {
+  const int n = *rc::gen::inRange(2, 5);
+  const int gauge = *rc::gen::inRange(0, n);
+  ExposureScaleConfig config;
+  config.random_walk = *rc::gen::inRange(1, 100) * 0.01;
+  const double dt = *rc::gen::inRange(1, 1000) * 1e-3;
+  ExposureScale walked(n, gauge, config), still(n, gauge, config);
+  const int i = gauge, j = (gauge + *rc::gen::inRange(1, n)) % n;
+  const double z = *rc::gen::inRange(5, 50) * 0.01;
+  for (int k = 0; k < 20; ++k) {  // both converge first
+    walked.update({{i, j, 0.0}});
+    still.update({{i, j, 0.0}});
+  }
+  const double var_before = walked.logVariance(j);
+  walked.propagate(dt);
+  RC_ASSERT(std::abs(walked.logVariance(j) - var_before -
+                     config.random_walk * config.random_walk * dt) < 1e-15);
+  RC_ASSERT(walked.logVariance(gauge) == 0.0);
+  walked.propagate(0.0);
+  walked.propagate(-1.0);
+  RC_ASSERT(std::abs(walked.logVariance(j) - var_before -
+                     config.random_walk * config.random_walk * dt) < 1e-15);
+  ExposureScaleConfig zero = config;
+  zero.random_walk = 0.0;
+  ExposureScale fixed(n, gauge, zero);
+  const double var_fixed = fixed.logVariance(j);
+  fixed.propagate(dt);
+  RC_ASSERT(fixed.logVariance(j) == var_fixed);
+  walked.update({{i, j, z}});
+  still.update({{i, j, z}});
+  RC_ASSERT(std::abs(std::log(walked.scale(j))) > std::abs(std::log(still.scale(j))));
+  RC_ASSERT(walked.scale(gauge) == 1.0);
+}
+
 }  // namespace
 }  // namespace omnilivo
