@@ -16,6 +16,7 @@
 #include "validation/covariance_csv.h"
 #include "validation/evaluate.h"
 #include "validation/metrics_json.h"
+#include "validation/suite_exposure.h"
 
 namespace omnilivo {
 
@@ -89,6 +90,26 @@ Status WriteEvaluationFiles(const std::string& dir, const Trajectory& gt, const 
 
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// tau_c / tau_0 against the simulator's exposure ratios, when both files have them.
+void EvaluateExposure(SuiteRunResult* r) {
+  r->exposure_ratio.clear();
+  r->exposure_error.clear();
+  const std::string truth_path = r->sequence_dir + "/exposure.csv";
+  if (!std::filesystem::exists(truth_path)) return;  // not a simulated sequence with cameras
+  auto truth = ReadExposureTruth(truth_path);
+  if (!truth) {
+    r->exposure_error = truth.error();
+    return;
+  }
+  auto frames = ReadExposureFrames(r->run_dir + "/frames.csv");
+  if (!frames) {
+    r->exposure_error = frames.error();
+    return;
+  }
+  if (frames->empty()) return;  // vision off
+  r->exposure_ratio = EvaluateExposureRatios(*frames, *truth).cameras;
+}
+
 // NEES over time against the truth from the run's covariance.csv (nees.csv written beside it).
 void EvaluateNees(const Trajectory& gt, const Trajectory& est, SuiteRunResult* r) {
   const std::string path = r->run_dir + "/covariance.csv";
@@ -138,6 +159,7 @@ Status WriteMetricsJson(const std::string& dir, const EvaluationResult& ev,
                {"position_mean", Number(r.nees_position_mean)},
                {"orientation_mean", Number(r.nees_orientation_mean)},
                {"error", r.nees_error}};
+  j["exposure_ratio"] = {{"cameras", ExposureRunJson(r)}, {"error", r.exposure_error}};
   j["timing"] = {{"duration_s", Number(r.duration_s)},
                  {"simulate_wall_s", Number(r.simulate_wall_s)},
                  {"simulate_cached", r.simulate_cached},
@@ -207,6 +229,7 @@ void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* r) {
   const Status written = WriteEvaluationFiles(r->run_dir, *gt, *est, *ev);
   if (!written.ok()) return fail(written.error());
   EvaluateNees(*gt, *est, r);
+  EvaluateExposure(r);
   r->duration_s = ev->gt_duration_s;
 
   std::ostringstream why;

@@ -2,7 +2,8 @@
 // One run of a suite (scenario x variant x seed) and how its outputs are judged: the run's
 // trajectory.tum against the sequence's groundtruth.tum (SE3-aligned ATE, evo's APE), the
 // per-frame times and outcomes of frames.csv, the colored map's point count, the NEES over time
-// when the run wrote covariance.csv (validation/nees_series.h), and the real-time factors. Writes
+// when the run wrote covariance.csv (validation/nees_series.h), the exposure ratios against
+// exposure.csv (validation/exposure_ratio.h), and the real-time factors. Writes
 // the run's metrics.json, errors.csv (t, translation and rotation error after alignment),
 // trajectory_aligned.tum and nees.csv next to its outputs for the report.
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "estimator/core/status.h"
+#include "validation/exposure_ratio.h"
 #include "validation/nees_series.h"
 #include "validation/suite_spec.h"
 
@@ -57,6 +59,10 @@ struct SuiteRunResult {
   // The run's imu_init.prior.tilt_gauge decides it (NeesAlignmentFor): 4-DoF for the default
   // gravity gauge, 6-DoF for initial_frame.
   NeesAlignment nees_alignment = NeesAlignment::kYawPosition;
+  // Exposure: tau_c / tau_0 against t_0 / t_c (validation/exposure_ratio.h), cameras 1..n-1;
+  // empty when the sequence has no exposure.csv or the run no taus (vision off).
+  std::vector<CameraRatioError> exposure_ratio;
+  std::string exposure_error;  // why there is none ("" when computed or not applicable)
   // Timing. Real-time factor = wall time / sequence duration (< 1: faster than real time);
   // the chain is simulate + run + evaluate (simulate_wall_s is the recorded time of the cached
   // simulation when the sequence was reused, NaN when unknown).

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "validation/suite_cells.h"
+#include "validation/suite_exposure.h"
 #include "validation/suite_nees.h"
 #include "validation/suite_relations.h"
 
@@ -206,6 +207,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
     md << MarkdownRow(cells);
   }
 
+  md << ExposureMarkdown(result);
   md << RelationsMarkdown(CheckRelations(result));
   md << RtfMarkdown(result);
   if (spec.nees) md << "\n" << SuiteNeesMarkdown(SuiteNees(result));
@@ -273,7 +275,9 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"nees_steps", r.nees.size()},
                          {"nees_position_mean", num(r.nees_position_mean)},
                          {"nees_orientation_mean", num(r.nees_orientation_mean)},
-                         {"nees_error", r.nees_error}});
+                         {"nees_error", r.nees_error},
+                         {"exposure_ratio", ExposureRunJson(r)},
+                         {"exposure_error", r.exposure_error}});
   }
   const SuiteCells ate =
       CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });

@@ -29,6 +29,7 @@
 #include "estimator/io/estimator_config_yaml.h"
 #include "sim_livo_sequence.h"
 #include "validation/evaluate.h"
+#include "validation/exposure_ratio.h"
 
 namespace omnilivo {
 namespace {
@@ -253,8 +254,8 @@ TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
 // 10 s, camera 2 runs auto-exposure (ratio 0.75 after 0.5 s, following the lights), the lights
 // dim to a quarter between 3 and 5 s and come back between 9 and 11 s. Criterion (issue 5,
 // "within 5%"): on the checked frames, those whose true ratio has been steady (within 1%) for
-// the previous kSettleFrames frames (the filter has had time to follow a step) and whose ratio
-// the estimator can know (its std of log(tau_c / tau_0) at most kObservableLogStd: before
+// the previous 5 frames (the filter has had time to follow a step) and whose ratio the
+// estimator can know (its std of log(tau_c / tau_0) at most 0.1: before
 // Cross-View gains tie camera c to camera 0 the ratio is unobservable, std 0.7), the mean |error|
 // per camera is at most 5% and at least 90% of them are within 5%.
 //
@@ -277,62 +278,39 @@ TEST(VioIntegration, IlluminationTauRatiosMatchExposureRatios) {
   const int num_cams = static_cast<int>(seq->rig().cameras.size());
   ASSERT_EQ(num_cams, 3);
   ASSERT_FALSE(seq->exposures().empty());
-  std::map<std::pair<int, int64_t>, double> ratio;  // (cam, t_ns) -> t_c
-  for (const auto& e : seq->exposures()) ratio[{e.cam_id, e.t_ns}] = e.exposure_ratio;
-  constexpr int kSettleFrames = 5;
-  constexpr double kObservableLogStd = 0.1;  // the estimator's std of log(tau_c / tau_0)
-  std::vector<std::vector<double>> history(num_cams);  // true tau_c / tau_0 per frame
-  std::vector<double> worst(num_cams, 0.0), sum_abs(num_cams, 0.0);
-  std::vector<int> within(num_cams, 0), count(num_cams, 0);
+  // The same evaluation as `omnilivo suite` (validation/exposure_ratio.h): settle 5 frames,
+  // steady within 1%, observable when the std of log(tau_c / tau_0) is at most 0.1.
+  std::vector<ExposureTruthSample> truth;
+  for (const auto& e : seq->exposures()) truth.push_back({e.cam_id, e.t_ns, e.exposure_ratio});
+  std::vector<ExposureFrame> frames;
+  std::map<int64_t, const FrameStats*> stats_at;
   for (const FrameStats& f : run->frames) {
     if (!f.vision.ran || static_cast<int>(f.vision.tau_per_cam.size()) != num_cams) continue;
-    const auto r0 = ratio.find({0, f.t_ns});
-    if (r0 == ratio.end()) continue;
-    const double t_s = static_cast<double>(f.t_ns - seq->exposures().front().t_ns) * 1e-9;
-    std::printf(
-        "[ illumination ] t %5.2f s: tracked %3d, outliers %3d, cross-view rows %3d, migrations "
-        "%2d, inliers/cam",
-        t_s, f.vision.tracked, f.vision.outliers, f.vision.cross_view, f.vision.migrations);
-    for (int n : f.vision.points_per_cam) std::printf(" %3d", n);
-    std::printf("; tau_0 %.3f;", f.vision.tau_per_cam[0]);
-    for (int c = 1; c < num_cams; ++c) {
-      const auto rc = ratio.find({c, f.t_ns});
-      if (rc == ratio.end()) continue;
-      const double expected = r0->second / rc->second;
-      const double estimated = f.vision.tau_per_cam[c] / f.vision.tau_per_cam[0];
-      const double rel = estimated / expected - 1.0;
-      std::vector<double>& h = history[c];
-      h.push_back(expected);
-      bool settled = static_cast<int>(h.size()) > kSettleFrames;
-      for (int k = 1; settled && k <= kSettleFrames; ++k) {
-        settled = std::abs(h[h.size() - 1 - k] / expected - 1.0) < 0.01;
-      }
-      const double log_std = c < static_cast<int>(f.vision.tau_ratio_log_std_per_cam.size())
-                                 ? f.vision.tau_ratio_log_std_per_cam[c]
-                                 : std::nan("");
-      // Observable: before Cross-View rows tie camera c to camera 0 the ratio is not (its std
-      // is the map scale's prior, 0.7); NaN (no figure) counts as not observable.
-      settled = settled && log_std <= kObservableLogStd;
-      std::printf("  cam %d tau %.3f true %.4f est %.4f (%+.1f%%, std %.3f)%s", c,
-                  f.vision.tau_per_cam[c], expected, estimated, 100.0 * rel, log_std,
-                  settled ? "" : " [not checked]");
-      if (!settled) continue;
-      ++count[c];
-      sum_abs[c] += std::abs(rel);
-      worst[c] = std::max(worst[c], std::abs(rel));
-      if (std::abs(rel) <= 0.05) ++within[c];
-    }
-    std::printf("\n");
+    frames.push_back({f.t_ns, f.vision.tau_per_cam, f.vision.tau_ratio_log_std_per_cam});
+    stats_at[f.t_ns] = &f;
   }
-  for (int c = 1; c < num_cams; ++c) {
+  const ExposureRatioResult result = EvaluateExposureRatios(frames, truth);
+  const int64_t t0 = seq->exposures().front().t_ns;
+  for (const RatioCheck& k : result.checks) {
+    const FrameStats& f = *stats_at.at(k.t_ns);
+    std::printf(
+        "[ illumination ] t %5.2f s cam %d: inliers/cam %d %d %d, cross-view rows %3d, tau_0 "
+        "%.3f, tau_%d %.3f; true %.4f est %.4f (%+.1f%%, std %.3f)%s\n",
+        static_cast<double>(k.t_ns - t0) * 1e-9, k.cam_id, f.vision.points_per_cam[0],
+        f.vision.points_per_cam[1], f.vision.points_per_cam[2], f.vision.cross_view,
+        f.vision.tau_per_cam[0], k.cam_id, f.vision.tau_per_cam[static_cast<size_t>(k.cam_id)],
+        k.expected, k.estimated, 100.0 * k.relative_error, k.log_std,
+        k.checked ? "" : " [not checked]");
+  }
+  ASSERT_EQ(static_cast<int>(result.cameras.size()), num_cams - 1);
+  for (const CameraRatioError& e : result.cameras) {
     std::printf(
         "[ illumination ] tau_%d / tau_0 vs t_0 / t_%d: %d checked frames, mean |error| %.2f%%, "
         "worst %.2f%%, within 5%%: %d\n",
-        c, c, count[c], count[c] ? 100.0 * sum_abs[c] / count[c] : 0.0, 100.0 * worst[c],
-        within[c]);
-    EXPECT_GT(count[c], 20) << "camera " << c;
-    EXPECT_LE(sum_abs[c], 0.05 * count[c]) << "camera " << c << ": mean |error|";
-    EXPECT_GE(within[c], 0.9 * count[c]) << "camera " << c << ": frames within 5%";
+        e.cam_id, e.cam_id, e.checked, 100.0 * e.mean_abs, 100.0 * e.worst, e.within);
+    EXPECT_GT(e.checked, 20) << "camera " << e.cam_id;
+    EXPECT_LE(e.mean_abs, 0.05) << "camera " << e.cam_id << ": mean |error|";
+    EXPECT_GE(e.within, 0.9 * e.checked) << "camera " << e.cam_id << ": frames within 5%";
   }
 }
 

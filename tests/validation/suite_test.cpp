@@ -237,6 +237,80 @@ TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
   EXPECT_NE(tight.verdict.find("ATE RMSE"), std::string::npos) << tight.verdict;
 }
 
+// A sequence with exposure.csv and a run with taus: the exposure ratios are evaluated
+// (validation/exposure_ratio.h) and land in metrics.json; a broken exposure.csv is reported, not
+// fatal to the run's verdict.
+TEST(SuiteRun, EvaluatesExposureRatiosWhenTheSequenceHasThem) {
+  ScratchDir dir;
+  WriteRun(dir, 0.01, 0);
+  std::string frames = "frame,t_ns,outcome,total_ms,tau_per_cam,tau_ratio_log_std_per_cam\n";
+  std::string exposure = "t_ns,cam_id,exposure_ratio\n";
+  for (int i = 0; i < 10; ++i) {
+    const std::string t = std::to_string(i * 100);
+    // camera 1 at twice camera 0's exposure: tau_1 / tau_0 should be 0.5; estimated 0.51.
+    frames += std::to_string(i) + "," + t + ",updated,1,\"2;1.02\",\"0;0.02\"\n";
+    exposure += t + ",0,1\n" + t + ",1,2\n";
+  }
+  WriteText(dir.File("run/frames.csv"), frames);
+  WriteText(dir.File("seq/exposure.csv"), exposure);
+  SuiteThresholds bound;
+  bound.ate_rmse_m = 0.05;
+  const SuiteRunResult r = EvaluateIn(dir, bound);
+  EXPECT_TRUE(r.passed) << r.verdict;
+  EXPECT_TRUE(r.exposure_error.empty()) << r.exposure_error;
+  ASSERT_EQ(r.exposure_ratio.size(), 1u);
+  EXPECT_EQ(r.exposure_ratio[0].cam_id, 1);
+  EXPECT_EQ(r.exposure_ratio[0].checked, 10 - 5);
+  EXPECT_NEAR(r.exposure_ratio[0].mean_abs, 0.02, 1e-9);
+  std::ifstream in(dir.File("run/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_NEAR(j["exposure_ratio"]["cameras"][0]["mean_abs_error"].get<double>(), 0.02, 1e-9);
+
+  WriteText(dir.File("seq/exposure.csv"), "t_ns,cam_id,exposure_ratio\n0,0,zero\n");
+  const SuiteRunResult broken = EvaluateIn(dir, bound);
+  EXPECT_TRUE(broken.passed) << broken.verdict;
+  EXPECT_TRUE(broken.exposure_ratio.empty());
+  EXPECT_NE(broken.exposure_error.find("exposure.csv"), std::string::npos) << broken.exposure_error;
+}
+
+// The exposure table: per scenario and variant each camera's mean over seeds and the pooled
+// share within 5%; no section when no run has exposure figures (LIO suites).
+TEST(SuiteTables, ExposureTablePoolsSeedsAndIsLeftOutWithoutFigures) {
+  SuiteResult result;
+  result.spec.name = "t";
+  result.spec.seeds = {1, 2};
+  result.spec.variants = {{"full", ""}, {"lio", ""}};
+  SuiteScenario sc;
+  sc.name = "illumination";
+  sc.variants = {"full", "lio"};
+  result.spec.scenarios = {sc};
+  auto run = [](uint64_t seed, const char* variant, double mean, int checked, int within) {
+    SuiteRunResult r;
+    r.id = {"illumination", variant, seed};
+    r.ate_rmse_m = 0.001;
+    r.passed = true;
+    if (checked > 0) {
+      CameraRatioError e;
+      e.cam_id = 1;
+      e.checked = checked;
+      e.within = within;
+      e.mean_abs = mean;
+      r.exposure_ratio.push_back(e);
+    }
+    return r;
+  };
+  result.runs = {run(1, "lio", 0, 0, 0), run(2, "lio", 0, 0, 0)};
+  EXPECT_EQ(SuiteMarkdown(result).find("Exposure ratios"), std::string::npos);
+  // full: (0.01 + 0.03) / 2 = 2 %; within (10 + 5) / (10 + 10) = 75 %.
+  result.runs.push_back(run(1, "full", 0.01, 10, 10));
+  result.runs.push_back(run(2, "full", 0.03, 10, 5));
+  const std::string md = SuiteMarkdown(result);
+  EXPECT_NE(md.find("Exposure ratios"), std::string::npos) << md;
+  EXPECT_NE(md.find("| c1 2.00 % (75 %) | – |"), std::string::npos) << md;
+  const nlohmann::json j = SuiteJson(result);
+  EXPECT_EQ(j["runs"][2]["exposure_ratio"][0]["checked"].get<int>(), 10);
+}
+
 TEST(SuiteRun, NeesAlignmentFollowsTheRunsTiltGauge) {
   ScratchDir dir;
   WriteText(dir.File("initial.yaml"), "imu_init:\n  prior: {tilt_gauge: initial_frame}\n");

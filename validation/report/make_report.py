@@ -173,7 +173,7 @@ def true_exposure_ratios(seq_dir):
 
 
 def plot_tau(seq_dir, frames):
-    taus = columns_like(frames, "tau_per_cam[") or columns_like(frames, "tau")
+    taus = columns_like(frames, "tau_per_cam[")
     if not taus:
         return note("inverse exposure: not in frames.csv (vision off)")
     t = frame_times(frames)
@@ -182,11 +182,23 @@ def plot_tau(seq_dir, frames):
     for c in taus:
         v = floats(frames[c])
         ratio = [a / b if b and not math.isnan(b) else math.nan for a, b in zip(v, ref)]
-        ax.plot(t, ratio, lw=1.2, label="estimated, camera %s" % c[len("tau_per_cam"):])
+        line, = ax.plot(t, ratio, lw=1.2, label="estimated, camera %s" % c[len("tau_per_cam"):])
+        # The estimator's 1-sigma band of the ratio (std of log(tau_c / tau_0)), where known.
+        std_col = "tau_ratio_log_std_per_cam" + c[len("tau_per_cam"):]
+        if std_col in frames and c != taus[0]:
+            s = floats(frames[std_col])
+            lo = [r * math.exp(-d) if not math.isnan(d) else math.nan for r, d in zip(ratio, s)]
+            hi = [r * math.exp(d) if not math.isnan(d) else math.nan for r, d in zip(ratio, s)]
+            ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.15, lw=0)
     truth = true_exposure_ratios(seq_dir)
     if truth:
         for cam, (tt, r) in truth.items():
             ax.plot(tt, r, "--", lw=0.8, label="true t_0 / t_c, %s" % cam)
+    # The y range of the lines, not of the bands (std 0.7 before a camera is tied to camera 0).
+    ys = [y for ln in ax.get_lines() for y in ln.get_ydata() if not math.isnan(y)]
+    if ys:
+        pad = 0.1 * (max(ys) - min(ys)) + 0.02
+        ax.set_ylim(min(ys) - pad, max(ys) + pad)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tau_c / tau_0")
     ax.legend(fontsize=7, ncol=2)
