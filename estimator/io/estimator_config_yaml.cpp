@@ -309,6 +309,7 @@ void ReadVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
   s.Double("pos_threshold_mm", &c->update.esikf.pos_threshold_mm, kPositive);
   s.Double("outlier_mean_sq", &c->update.outlier_mean_sq, kPositive);
   s.Double("patch_shift_sigma_px", &c->update.patch_shift_sigma_px, kNonNegative);
+  s.Double("patch_gain_sigma", &c->update.patch_gain_sigma, kNonNegative);
   s.Double("max_warp_scale", &c->update.max_warp_scale, kNonNegative);
   s.Bool("estimate_exposure", &c->update.estimate_tau);
   s.Enum<VioUpdateConfig::IntraReferenceTau>(

@@ -8,29 +8,57 @@ namespace omnilivo {
 
 bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
                           const Eigen::Ref<const Eigen::VectorXd>& r,
-                          const Eigen::Ref<const Eigen::MatrixX2d>& G, double var,
-                          double sigma_shift_px, Eigen::MatrixXd* HtWH, Eigen::VectorXd* HtWr,
-                          double* chi2) {
-  if (!(var > 0.0) || !std::isfinite(var) || !(sigma_shift_px >= 0.0) ||
-      !std::isfinite(sigma_shift_px) || H.rows() != r.size() || G.rows() != r.size() ||
-      !H.allFinite() || !r.allFinite() || !G.allFinite()) {
+                          const Eigen::Ref<const Eigen::MatrixXd>& G, double var,
+                          const Eigen::Ref<const Eigen::VectorXd>& sigmas, Eigen::MatrixXd* HtWH,
+                          Eigen::VectorXd* HtWr, double* chi2) {
+  if (!(var > 0.0) || !std::isfinite(var) || H.rows() != r.size() || G.rows() != r.size() ||
+      G.cols() != sigmas.size() || !H.allFinite() || !r.allFinite() || !G.allFinite() ||
+      !sigmas.allFinite() || (sigmas.size() > 0 && !(sigmas.minCoeff() >= 0.0))) {
     return false;
   }
   const double w = 1.0 / var;
   *HtWH = w * (H.transpose() * H);
   *HtWr = w * (H.transpose() * r);
   *chi2 = w * r.squaredNorm();
-  if (sigma_shift_px == 0.0) return true;
-  // Woodbury: R^-1 = w I - w^2 G S^-1 G^T, S = Σ_s^-1 + w G^T G.
-  Eigen::Matrix2d S = w * (G.transpose() * G);
-  S.diagonal().array() += 1.0 / (sigma_shift_px * sigma_shift_px);
-  const Eigen::Matrix2d S_inv = S.inverse();
-  const Eigen::MatrixX2d HtG = w * (H.transpose() * G);  // m x 2
-  const Eigen::Vector2d Gtr = w * (G.transpose() * r);
+  // The columns with a noise of their own.
+  int k = 0;
+  for (int i = 0; i < sigmas.size(); ++i) k += sigmas(i) > 0.0 ? 1 : 0;
+  if (k == 0) return true;
+  Eigen::MatrixXd Gk(G.rows(), k);
+  Eigen::VectorXd inv_var(k);
+  for (int i = 0, c = 0; i < sigmas.size(); ++i) {
+    if (!(sigmas(i) > 0.0)) continue;
+    Gk.col(c) = G.col(i);
+    inv_var(c++) = 1.0 / (sigmas(i) * sigmas(i));
+  }
+  // Woodbury: R^-1 = w I - w^2 G S^-1 G^T, S = Σ^-1 + w G^T G.
+  Eigen::MatrixXd S = w * (Gk.transpose() * Gk);
+  S.diagonal() += inv_var;
+  const Eigen::MatrixXd S_inv = S.inverse();
+  const Eigen::MatrixXd HtG = w * (H.transpose() * Gk);  // m x k
+  const Eigen::VectorXd Gtr = w * (Gk.transpose() * r);
   *HtWH -= HtG * S_inv * HtG.transpose();
   *HtWr -= HtG * (S_inv * Gtr);
   *chi2 -= Gtr.dot(S_inv * Gtr);
   return HtWH->allFinite() && HtWr->allFinite() && std::isfinite(*chi2);
+}
+
+bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                          const Eigen::Ref<const Eigen::VectorXd>& r,
+                          const Eigen::Ref<const Eigen::MatrixX2d>& G, double var,
+                          double sigma_shift_px, Eigen::MatrixXd* HtWH, Eigen::VectorXd* HtWr,
+                          double* chi2) {
+  if (!(sigma_shift_px >= 0.0) || !std::isfinite(sigma_shift_px) || G.rows() != r.size() ||
+      !G.allFinite()) {
+    return false;
+  }
+  if (sigma_shift_px == 0.0) {  // independent rows; no copy of G
+    return patchNormalEquations(H, r, Eigen::MatrixXd(r.size(), 0), var, Eigen::VectorXd(0),
+                                HtWH, HtWr, chi2);
+  }
+  const Eigen::MatrixXd G_dyn = G;
+  return patchNormalEquations(H, r, G_dyn, var, Eigen::Vector2d::Constant(sigma_shift_px), HtWH,
+                              HtWr, chi2);
 }
 
 }  // namespace omnilivo

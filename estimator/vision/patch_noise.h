@@ -9,6 +9,10 @@
 // normal equations use R^-1 by Woodbury, with S = Σ_s^-1 + G^T G / var (2 x 2):
 //   R^-1 = I / var - (G / var) S^-1 (G / var)^T.
 // sigma_s = 0 gives back R = var I (the paper's rows, independent).
+// A patch's brightness can also differ from the exposure model by a factor of its own (shading
+// that changes with the view or with lights that do not dim alike, sky at the patch's edge): a
+// relative gain error e ~ N(0, sigma_g^2) of the current patch, d r / d e = tau_cur I'_cur, one
+// more column of G (the general form below), so that a patch tells tau to within ~sigma_g.
 
 #include <Eigen/Core>
 
@@ -22,5 +26,13 @@ bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
                           const Eigen::Ref<const Eigen::MatrixX2d>& G, double var,
                           double sigma_shift_px, Eigen::MatrixXd* HtWH, Eigen::VectorXd* HtWr,
                           double* chi2);
+
+/// The general form: R = var I + G diag(sigmas^2) G^T with G n x k and sigmas k (>= 0; a column
+/// with sigma 0 adds nothing). The shift form above is G = J_shift, sigmas = (s, s).
+bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                          const Eigen::Ref<const Eigen::VectorXd>& r,
+                          const Eigen::Ref<const Eigen::MatrixXd>& G, double var,
+                          const Eigen::Ref<const Eigen::VectorXd>& sigmas, Eigen::MatrixXd* HtWH,
+                          Eigen::VectorXd* HtWr, double* chi2);
 
 }  // namespace omnilivo

@@ -28,6 +28,9 @@ Status validate(const VioUpdateConfig& c) {
   if (!(c.outlier_mean_sq > 0.0)) return bad("outlier_mean_sq", c.outlier_mean_sq);
   if (!(c.border_px >= 0.0)) return bad("border_px", c.border_px);
   if (!validMaxWarpScale(c.max_warp_scale)) return bad("max_warp_scale", c.max_warp_scale);
+  if (!(c.patch_gain_sigma >= 0.0) || !std::isfinite(c.patch_gain_sigma)) {
+    return bad("patch_gain_sigma", c.patch_gain_sigma);
+  }
   if (!(c.patch_shift_sigma_px >= 0.0) || !std::isfinite(c.patch_shift_sigma_px)) {
     return bad("patch_shift_sigma_px", c.patch_shift_sigma_px);
   }
@@ -138,10 +141,18 @@ class Linearizer {
       if (j >= 0) H_.col(j) += rows.J_tau.col(static_cast<int>(col));
     }
     if (!(w > 0.0) || !std::isfinite(w)) return;
-    // R = sigma I + G Σ_s G^T per patch (patch_noise.h); sigma_s = 0: R = sigma I.
+    // R = sigma I + G Σ G^T per patch (patch_noise.h): the shift (J_shift, sigma_s) and the
+    // relative gain (tau_cur I'_cur, sigma_g); both 0: R = sigma I.
     double chi2 = 0.0;
-    if (!patchNormalEquations(H_, rows.r, rows.J_shift, 1.0 / w, config_.patch_shift_sigma_px,
-                              &HtWH_, &HtWr_, &chi2)) {
+    if (config_.patch_gain_sigma > 0.0) {
+      G_.resize(n, 3);
+      G_.leftCols<2>() = rows.J_shift;
+      G_.col(2) = rows.tau_cur * rows.current;
+      const Eigen::Vector3d sigmas(config_.patch_shift_sigma_px, config_.patch_shift_sigma_px,
+                                   config_.patch_gain_sigma);
+      if (!patchNormalEquations(H_, rows.r, G_, 1.0 / w, sigmas, &HtWH_, &HtWr_, &chi2)) return;
+    } else if (!patchNormalEquations(H_, rows.r, rows.J_shift, 1.0 / w,
+                                     config_.patch_shift_sigma_px, &HtWH_, &HtWr_, &chi2)) {
       return;
     }
     m->HtWH += HtWH_;
@@ -161,6 +172,7 @@ class Linearizer {
   std::vector<int> tau_col_;                 // column of tau(c) in H, -1: not estimated
   std::vector<const VioCamera*> camera_of_;  // by cam_id
   mutable Eigen::MatrixXd H_;                // scratch: one point's Jacobian rows
+  mutable Eigen::MatrixXd G_;                // scratch: one point's shared-error directions
   mutable Eigen::MatrixXd HtWH_;             // scratch: one point's normal equations
   mutable Eigen::VectorXd HtWr_;
 };

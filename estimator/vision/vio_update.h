@@ -79,6 +79,9 @@ struct VioUpdateConfig {
   // The patch-wide shift error (patch_noise.h), level-0 pixels: each patch's rows get
   // R = sigma I + sigma_s^2 G G^T instead of sigma I (0: independent rows, the paper's R).
   double patch_shift_sigma_px = 0.0;
+  // The patch-wide relative gain error (patch_noise.h): one more column tau_cur I'_cur of G with
+  // this std (0: none). A patch then tells tau to within ~patch_gain_sigma, however many rows.
+  double patch_gain_sigma = 0.0;
   // A patch with a current or reference sample I' at or above this gives no rows: a clipped
   // sample breaks Eq. (9-10)'s linear exposure model (tau I' = radiance) and biases tau.
   // I' = V I with V <= 1 off-centre, so a clipped 8-bit 255 is I' >= 255 V_min. Default: off.

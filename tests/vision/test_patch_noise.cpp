@@ -1,6 +1,7 @@
 // The per-patch shift noise of the VIO rows (estimator/vision/patch_noise.h): the Woodbury form
 // equals the dense R^-1 = (var I + sigma_s^2 G G^T)^-1, sigma_s = 0 gives the independent rows,
-// and a patch's information along its own shift directions never exceeds Σ_s^-1.
+// and a patch's information along its own shift directions never exceeds Σ_s^-1; the general form
+// (a relative gain column beside the shift, each with its own sigma) equals its dense inverse.
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
@@ -91,6 +92,38 @@ RC_GTEST_PROP(PatchNoise, ShiftInformationIsCappedBySigma, ()) {
   RC_ASSERT(
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(independent - HtWH).eigenvalues().minCoeff() >=
       -1e-9 * independent.norm());
+}
+
+// The general form (shift and gain columns, each with its own sigma, zeros dropped) equals the
+// dense R^-1 = (var I + G diag(sigmas^2) G^T)^-1; all sigmas 0 gives the independent rows.
+RC_GTEST_PROP(PatchNoise, GeneralFormEqualsTheDenseInverse, ()) {
+  const Patch p = genPatch();
+  const int n = static_cast<int>(p.r.size());
+  const int k = *rc::gen::inRange(1, 4);
+  std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd G(n, k);
+  for (int i = 0; i < G.size(); ++i) G.data()[i] = 30.0 * g(rng);
+  Eigen::VectorXd sigmas(k);
+  for (int i = 0; i < k; ++i) sigmas(i) = *rc::gen::element(0.0, 0.02, 0.3, 2.0);
+  Eigen::MatrixXd HtWH;
+  Eigen::VectorXd HtWr;
+  double chi2 = 0.0;
+  RC_ASSERT(patchNormalEquations(p.H, p.r, G, p.var, sigmas, &HtWH, &HtWr, &chi2));
+  const Eigen::MatrixXd R = p.var * Eigen::MatrixXd::Identity(n, n) +
+                            G * sigmas.array().square().matrix().asDiagonal() * G.transpose();
+  const Eigen::LLT<Eigen::MatrixXd> llt(R);
+  const Eigen::MatrixXd dense_HtWH = p.H.transpose() * llt.solve(p.H);
+  const Eigen::VectorXd dense_HtWr = p.H.transpose() * llt.solve(p.r);
+  const double dense_chi2 = p.r.dot(llt.solve(p.r));
+  RC_ASSERT((HtWH - dense_HtWH).norm() <= 1e-8 * dense_HtWH.norm());
+  RC_ASSERT((HtWr - dense_HtWr).norm() <= 1e-8 * dense_HtWr.norm() + 1e-12);
+  RC_ASSERT(std::abs(chi2 - dense_chi2) <= 1e-8 * dense_chi2);
+  // Bad sigmas or a G of the wrong size: refused.
+  Eigen::VectorXd negative = sigmas;
+  negative(0) = -0.1;
+  RC_ASSERT(!patchNormalEquations(p.H, p.r, G, p.var, negative, &HtWH, &HtWr, &chi2));
+  RC_ASSERT(!patchNormalEquations(p.H, p.r, G.topRows(n - 1), p.var, sigmas, &HtWH, &HtWr, &chi2));
 }
 
 TEST(PatchNoise, BadInputWritesNothing) {

@@ -46,7 +46,7 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
       "map: {voxel_size_m: 1.0, max_levels: 2, map_error_correlation: 0.25,\n"
       "      map_error_whole_state: true, map_error_epoch_s: 2.5, map_error_max_epochs: 9}\n"
       "map_cloud: {enabled: false}\n"
-      "vision: {enabled: true, exposure_scale_random_walk: 0.05}\n"
+      "vision: {enabled: true, exposure_scale_random_walk: 0.05, patch_gain_sigma: 0.03}\n"
       "propagation: {tau_random_walk: 0.6, tau_random_walk_relative: true}\n"
       "undistort:\n",
       "x.yaml");
@@ -69,6 +69,7 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
   EXPECT_FALSE(c->map_cloud.enabled);
   EXPECT_TRUE(c->vision.enabled);
   EXPECT_DOUBLE_EQ(c->vision.update.exposure_scale.random_walk, 0.05);
+  EXPECT_DOUBLE_EQ(c->vision.update.patch_gain_sigma, 0.03);
   EXPECT_DOUBLE_EQ(c->propagation.noise.tau_random_walk, 0.6);
   EXPECT_TRUE(c->propagation.noise.tau_random_walk_relative);
 }
