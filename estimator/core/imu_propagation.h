@@ -12,7 +12,8 @@
 // step uses R). The error state is x = x̂ [+] dx (state.h, right perturbation of R), and
 // dx' = F dx + G n with the blocks of transitionMatrix() (exposure blocks identity). Noise from
 // Kalibr continuous-time densities: discrete white noise on the held reading with variance
-// density^2 / dt (gyro, accel), random walks density^2 * dt (b_g, b_a, optionally tau_c, absolute or relative to tau_c).
+// density^2 / dt (gyro, accel), random walks density^2 * dt (b_g, b_a, optionally tau_c,
+// absolute or relative to tau_c).
 // P <- F P F^T + Q, kept exactly symmetric.
 
 #include <cstdint>

@@ -82,9 +82,10 @@ class ExposureScale {
 
 /// How well each camera's exposure is known relative to the gauge camera's: the std of
 /// log(tau_c / tau_gauge), from the filter's tau block to first order (d log tau = d tau / tau,
-/// with the tau_c-tau_gauge covariance) plus Var(log m_c - log m_gauge) of the map scale above. 0 for the gauge
-/// camera; NaN for every camera when gauge is out of range or a tau is not positive. Large until
-/// a chain of Cross-View rows ties camera c to the gauge (before it the ratio is unobservable).
+/// with the tau_c-tau_gauge covariance) plus Var(log m_c - log m_gauge) of the map scale above.
+/// 0 for the gauge camera; NaN for every camera when gauge is out of range or a tau is not
+/// positive. Large until a chain of Cross-View rows ties camera c to the gauge (before it the
+/// ratio is unobservable).
 std::vector<double> tauRatioLogStd(const std::vector<double>& tau, const Eigen::MatrixXd& P,
                                    const StateLayout& layout, const ExposureScale& scale,
                                    int gauge);

@@ -48,17 +48,10 @@ bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
                           const Eigen::Ref<const Eigen::MatrixX2d>& G, double var,
                           double sigma_shift_px, Eigen::MatrixXd* HtWH, Eigen::VectorXd* HtWr,
                           double* chi2) {
-  if (!(sigma_shift_px >= 0.0) || !std::isfinite(sigma_shift_px) || G.rows() != r.size() ||
-      !G.allFinite()) {
-    return false;
-  }
-  if (sigma_shift_px == 0.0) {  // independent rows; no copy of G
-    return patchNormalEquations(H, r, Eigen::MatrixXd(r.size(), 0), var, Eigen::VectorXd(0),
-                                HtWH, HtWr, chi2);
-  }
-  const Eigen::MatrixXd G_dyn = G;
-  return patchNormalEquations(H, r, G_dyn, var, Eigen::Vector2d::Constant(sigma_shift_px), HtWH,
-                              HtWr, chi2);
+  if (!(sigma_shift_px >= 0.0) || !std::isfinite(sigma_shift_px)) return false;
+  // G maps into the general form's Ref without a copy; sigma 0 drops both columns there.
+  return patchNormalEquations(H, r, G, var, Eigen::Vector2d::Constant(sigma_shift_px), HtWH, HtWr,
+                              chi2);
 }
 
 }  // namespace omnilivo
