@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <unordered_set>
+
+#include "estimator/core/flat_hash_map.h"
 
 namespace omnilivo {
 namespace {
@@ -49,7 +50,9 @@ std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double v
   std::vector<int> kept;
   kept.reserve(p.size());
   if (voxel_m > 0.0) {
-    std::unordered_set<CellKey, CellKeyHash> occupied;
+    // One flat table sized for the scan (a node-based set spent most of the downsampling in
+    // its per-insert allocation).
+    FlatHashMap<CellKey, char, CellKeyHash> occupied;
     occupied.reserve(p.size());
     const double inv = 1.0 / voxel_m;
     for (size_t i = 0; i < p.size(); ++i) {
@@ -58,7 +61,7 @@ std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double v
       const CellKey key{static_cast<int64_t>(std::floor(s.x())),
                         static_cast<int64_t>(std::floor(s.y())),
                         static_cast<int64_t>(std::floor(s.z()))};
-      if (occupied.insert(key).second) kept.push_back(static_cast<int>(i));
+      if (occupied.emplace(key, 1).second) kept.push_back(static_cast<int>(i));
     }
   } else {
     for (size_t i = 0; i < p.size(); ++i) {

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <vector>
 
+#include "estimator/core/flat_hash_map.h"
 #include "estimator/lidar/map_error.h"
 #include "estimator/lidar/map_error_update.h"
 #include "estimator/lidar/point_covariance.h"
@@ -21,17 +23,18 @@ struct Normal {
   int rows = 0;
 };
 
-Normal accumulate(const std::vector<PointToPlaneTerm>& terms, std::vector<const Plane*>* planes,
+/// Number of terms matched to each plane.
+using PlaneCounts = FlatHashMap<const Plane*, int>;
+
+Normal accumulate(const std::vector<PointToPlaneTerm>& terms, PlaneCounts* planes,
                   std::vector<double>* weights) {
   // The plane's own error is common to every point matched to it: counted once per plane,
   // not once per point, by giving each of its k points the variance sensor + k * plane.
   planes->clear();
-  for (const PointToPlaneTerm& t : terms) planes->push_back(t.plane);
-  std::sort(planes->begin(), planes->end(), std::less<const Plane*>());
+  planes->reserve(terms.size());
+  for (const PointToPlaneTerm& t : terms) ++*planes->emplace(t.plane, 0).first;
   const auto matchesOf = [&](const Plane* plane) {
-    const auto range =
-        std::equal_range(planes->begin(), planes->end(), plane, std::less<const Plane*>());
-    return static_cast<double>(range.second - range.first);
+    return static_cast<double>(*planes->find(plane));
   };
   weights->assign(terms.size(), 0.0);
   Normal n;
@@ -71,7 +74,7 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
 
   // Reused across the iterations (no per-iteration allocation).
   std::vector<PointToPlaneTerm> terms;
-  std::vector<const Plane*> planes;
+  PlaneCounts planes;
   std::vector<double> weights;
   // Eq. (16) at the prior x̂: r = n^T (R_w_b (R_b_l p_l + t_b_l) + p_w - q), H over [dθ, dp].
   buildPointToPlaneTerms(map, scan, T_b_l, x.R_w_b, x.p_w, gate_cov, &terms);
@@ -94,9 +97,12 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
   MapRelativeUpdate relative;
   EpochRelativeUpdate epoch_relative;
   const bool tracked = map_config.model_map_error && map_config.map_error_epochs && epochs;
+  // The normal equations of the terms at x̂, when already formed here (the first iteration
+  // measures at x̂ with the same terms: it reuses them).
+  std::optional<Normal> normal_at_prior;
   if (tracked) {
     // The tracked anchors (map_epochs.h): Cov(y) from Cov(δx, a), Cov(a) and the mixing M_e.
-    accumulate(terms, &planes, &weights);
+    normal_at_prior = accumulate(terms, &planes, &weights);
     result.map_error_model = mapErrorModel(terms, weights, x.R_w_b, x.p_w,
                                            map_config.map_error_plane_fit);
     epoch_relative = epochs->enter(result.map_error_model, layout, x, &P);
@@ -104,7 +110,7 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     sigma_m = epoch_relative.relative.sigma_m;  // Σ_m: anchors' part + plane-fit part
     cov_pose = poseCovariance(P, layout);
   } else if (map_config.model_map_error) {
-    accumulate(terms, &planes, &weights);
+    normal_at_prior = accumulate(terms, &planes, &weights);
     sigma_m = clampToPrior(
         mapPoseCovariance(terms, weights, x.R_w_b, x.p_w, map_config.map_error_plane_fit), P,
         layout, map_config.map_error_max_fraction);
@@ -125,7 +131,8 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     }
     // The normal equations in fixed size (esikf_measurement.h lets the fields be set directly),
     // with the row checks of LinearizedMeasurement::addRow.
-    const Normal n = accumulate(terms, &planes, &weights);
+    const Normal n = iteration == 1 && normal_at_prior ? *normal_at_prior
+                                                       : accumulate(terms, &planes, &weights);
     out = LinearizedMeasurement({layout.rot(), layout.pos()});
     out.HtWH = n.HtWH;
     out.HtWr = n.HtWr;

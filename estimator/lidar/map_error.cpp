@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <functional>
-#include <unordered_map>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/StdVector>
 
+#include "estimator/core/flat_hash_map.h"
 #include "estimator/lidar/point_covariance.h"
 
 namespace omnilivo {
@@ -36,10 +36,11 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
   NormalParts out;
   // The plane fits: one G_j per plane, planes numbered in order of first appearance (sums run
   // in term order, so the result does not depend on where the planes live in memory).
-  std::unordered_map<const Plane*, int> group_of;
+  FlatHashMap<const Plane*, int> group_of;
+  group_of.reserve(terms.size());
   std::vector<const Plane*> group_plane;
   std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G;
-  std::unordered_map<int, int> slot_of;
+  FlatHashMap<int, int> slot_of;
   Eigen::Matrix<double, 6, 1> h;
   Eigen::Matrix<double, 1, 6> J_nq;
   for (size_t i = 0; i < terms.size(); ++i) {
@@ -60,7 +61,7 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
           out.epochs.push_back(share.epoch);
           out.A_e.push_back(Matrix6d::Zero());
         }
-        out.A_e[static_cast<size_t>(slot->second)] += (share.points / total) * whh;
+        out.A_e[static_cast<size_t>(*slot)] += (share.points / total) * whh;
       }
     }
     if (!with_plane_fit || t.plane == nullptr) continue;
@@ -70,7 +71,7 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
       group_plane.push_back(t.plane);
     }
     J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
-    G[static_cast<size_t>(it->second)].noalias() += (w * h) * J_nq;
+    G[static_cast<size_t>(*it)].noalias() += (w * h) * J_nq;
   }
   for (size_t j = 0; j < G.size(); ++j) {
     out.B.noalias() += G[j] * group_plane[j]->cov_nq * G[j].transpose();

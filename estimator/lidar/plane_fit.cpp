@@ -60,11 +60,38 @@ Plane fitPlane(const std::vector<PointWithCov>& points, const ClusterMoments& mo
   plane.eigenvalues = moments.eigenvalues;
   plane.radius = std::sqrt(std::max(0.0, moments.eigenvalues(2)));
   plane.num_points = moments.num_points;
-  Matrix6d cov = Matrix6d::Zero();
+  // Σ_nq = Σ_i J_i Σ_i J_i^T with J_i = [U F_i; I / N] (planeJacobianWrtPoint), summed in
+  // factors: F_i's first row is zero, its rows m = 1, 2 are
+  //   f_m = ((p_i - q)·u_m n^T + (p_i - q)·n u_m^T) / (N (λ_min - λ_m)),
+  // so with F2_i = [f_1; f_2] (2x3) and U2 = [u_1, u_2],
+  //   Σ_nn = U2 (Σ_i F2_i Σ_i F2_i^T) U2^T,  Σ_nq = U2 (Σ_i F2_i Σ_i) / N,  Σ_qq = Σ_i Σ_i / N^2.
+  const Eigen::Matrix3d& U = moments.eigenvectors;
+  const Eigen::Vector3d n = U.col(0);
+  const double N = moments.num_points;
+  const Eigen::Vector2d inv_gap(1.0 / (N * (moments.eigenvalues(0) - moments.eigenvalues(1))),
+                                1.0 / (N * (moments.eigenvalues(0) - moments.eigenvalues(2))));
+  Eigen::Matrix2d sum_FSF = Eigen::Matrix2d::Zero();
+  Eigen::Matrix<double, 2, 3> sum_FS = Eigen::Matrix<double, 2, 3>::Zero();
+  Eigen::Matrix3d sum_S = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 2, 3> F;
   for (const PointWithCov& p : points) {
-    const Eigen::Matrix<double, 6, 3> J = planeJacobianWrtPoint(moments, p.p_w);
-    cov.noalias() += J * p.cov_w * J.transpose();
+    const Eigen::Vector3d d = p.p_w - moments.centroid;
+    const double d_n = d.dot(n);
+    for (int m = 0; m < 2; ++m) {
+      const Eigen::Vector3d u_m = U.col(m + 1);
+      F.row(m) = inv_gap(m) * (d.dot(u_m) * n + d_n * u_m).transpose();
+    }
+    const Eigen::Matrix<double, 2, 3> FS = F * p.cov_w;
+    sum_FS += FS;
+    sum_FSF.noalias() += FS * F.transpose();
+    sum_S += p.cov_w;
   }
+  const Eigen::Matrix<double, 3, 2> U2 = U.rightCols<2>();
+  Matrix6d cov;
+  cov.topLeftCorner<3, 3>() = U2 * (0.5 * (sum_FSF + sum_FSF.transpose())) * U2.transpose();
+  cov.topRightCorner<3, 3>() = U2 * sum_FS / N;
+  cov.bottomLeftCorner<3, 3>() = cov.topRightCorner<3, 3>().transpose();
+  cov.bottomRightCorner<3, 3>() = sum_S / (N * N);
   plane.cov_nq = 0.5 * (cov + cov.transpose());
   return plane;
 }

@@ -43,15 +43,33 @@ Eigen::Matrix<double, 6, 6> poseCovariance(const Eigen::MatrixXd& P, const State
 Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::Matrix3d& R_b_l,
                                      const Eigen::Vector3d& p_b, const Eigen::Matrix3d& R_w_b,
                                      const Eigen::Matrix<double, 6, 6>* cov_pose) {
-  const Eigen::Matrix3d R_w_l = R_w_b * R_b_l;
-  Eigen::Matrix3d cov_w = R_w_l * cov_l * R_w_l.transpose();
-  if (cov_pose != nullptr) {
-    Eigen::Matrix<double, 3, 6> J;
-    J.leftCols<3>() = -R_w_b * so3::hat(p_b);  // d p_w / d dθ for R_w_b Exp(dθ)
-    J.rightCols<3>().setIdentity();            // d p_w / d dp
-    cov_w += J * (*cov_pose) * J.transpose();
-  }
-  return 0.5 * (cov_w + cov_w.transpose());
+  return WorldPointCovariance(R_b_l, R_w_b, cov_pose)(cov_l, p_b);
+}
+
+WorldPointCovariance::WorldPointCovariance(const Eigen::Matrix3d& R_b_l,
+                                           const Eigen::Matrix3d& R_w_b,
+                                           const Eigen::Matrix<double, 6, 6>* cov_pose)
+    : R_w_b_(R_w_b), R_w_l_(R_w_b * R_b_l), with_pose_(cov_pose != nullptr) {
+  if (!with_pose_) return;
+  C_rr_w_ = R_w_b * cov_pose->topLeftCorner<3, 3>() * R_w_b.transpose();
+  C_rp_w_ = R_w_b * cov_pose->topRightCorner<3, 3>();
+  C_pp_ = cov_pose->bottomRightCorner<3, 3>();
+}
+
+Eigen::Matrix3d WorldPointCovariance::operator()(const Eigen::Matrix3d& cov_l,
+                                                 const Eigen::Vector3d& p_b,
+                                                 Eigen::Matrix3d* cov_sensor_w) const {
+  Eigen::Matrix3d cov_w = R_w_l_ * cov_l * R_w_l_.transpose();
+  cov_w = 0.5 * (cov_w + cov_w.transpose());
+  if (cov_sensor_w != nullptr) *cov_sensor_w = cov_w;
+  if (!with_pose_) return cov_w;
+  // d p_w / d dθ = -R_w_b hat(p_b) = -hat(q) R_w_b (right perturbation of R_w_b).
+  const Eigen::Matrix3d hat_q = so3::hat(R_w_b_ * p_b);
+  const Eigen::Matrix3d hat_q_C_rp = hat_q * C_rp_w_;
+  const Eigen::Matrix3d pose = hat_q * C_rr_w_ * hat_q.transpose() - hat_q_C_rp -
+                               hat_q_C_rp.transpose() + C_pp_;
+  cov_w += 0.5 * (pose + pose.transpose());
+  return cov_w;
 }
 
 Eigen::Matrix<double, 6, 6> worldAnchorJacobian(const Eigen::Matrix3d& R_w_b,

@@ -41,6 +41,24 @@ Eigen::Matrix3d worldPointCovariance(const Eigen::Matrix3d& cov_l, const Eigen::
                                      const Eigen::Vector3d& p_b, const Eigen::Matrix3d& R_w_b,
                                      const Eigen::Matrix<double, 6, 6>* cov_pose = nullptr);
 
+/// worldPointCovariance for many points at one pose, with the pose's part moved to W once:
+/// -R_w_b hat(p_b) = -hat(q) R_w_b with q = R_w_b p_b, so
+///   J cov_pose J^T = hat(q) C_rr,w hat(q)^T - hat(q) C_rp,w - (hat(q) C_rp,w)^T + C_pp,
+///   C_rr,w = R_w_b C_rr R_w_b^T,  C_rp,w = R_w_b C_rp.
+class WorldPointCovariance {
+ public:
+  WorldPointCovariance(const Eigen::Matrix3d& R_b_l, const Eigen::Matrix3d& R_w_b,
+                       const Eigen::Matrix<double, 6, 6>* cov_pose);
+  /// The covariance of the point p_b (body frame) with sensor covariance cov_l; the sensor's
+  /// part alone (R_w_l cov_l R_w_l^T) is written to *cov_sensor_w when given.
+  Eigen::Matrix3d operator()(const Eigen::Matrix3d& cov_l, const Eigen::Vector3d& p_b,
+                             Eigen::Matrix3d* cov_sensor_w = nullptr) const;
+
+ private:
+  Eigen::Matrix3d R_w_b_, R_w_l_, C_rr_w_, C_rp_w_, C_pp_;
+  bool with_pose_ = false;
+};
+
 /// Map-anchor covariance (the map's error that comes from the pose it was built at): a scan
 /// inserted at a pose with error [dθ; dp] (right perturbation, world position) is displaced in W
 /// by the world twist p_w -> p_w + φ x p_w + t with

@@ -36,18 +36,14 @@ void buildPointToPlaneTerms(const VoxelMap& map, const std::vector<ScanPoint>& s
                             std::vector<PointToPlaneTerm>* terms) {
   terms->clear();
   terms->reserve(scan.size());
-  const Eigen::Matrix3d R_b_l = T_b_l.linear();
-  const Eigen::Matrix3d R_w_l = R_w_b * R_b_l;
+  const WorldPointCovariance world_covariance(T_b_l.linear(), R_w_b, cov_pose);
   for (size_t i = 0; i < scan.size(); ++i) {
     const ScanPoint& s = scan[i];
     if (!s.p_l.allFinite() || !s.cov_l.allFinite()) continue;
     const Eigen::Vector3d p_b = T_b_l * s.p_l;
     const Eigen::Vector3d p_w = R_w_b * p_b + p_w_b;
-    const Eigen::Matrix3d cov_sensor_w = R_w_l * s.cov_l * R_w_l.transpose();
-    Eigen::Matrix3d cov_gate_w = cov_sensor_w;
-    if (cov_pose != nullptr) {
-      cov_gate_w = worldPointCovariance(s.cov_l, R_b_l, p_b, R_w_b, cov_pose);
-    }
+    Eigen::Matrix3d cov_sensor_w;
+    const Eigen::Matrix3d cov_gate_w = world_covariance(s.cov_l, p_b, &cov_sensor_w);
     const std::optional<PlaneMatch> match = map.associate(p_w, cov_gate_w);
     if (!match) continue;
     const Eigen::Vector3d& n = match->plane->n_w;
@@ -85,13 +81,13 @@ std::vector<PointWithCov> scanToWorld(const std::vector<ScanPoint>& scan,
                                       const Eigen::Matrix<double, 6, 6>* cov_pose) {
   std::vector<PointWithCov> out;
   out.reserve(scan.size());
-  const Eigen::Matrix3d R_b_l = T_b_l.linear();
+  const WorldPointCovariance world_covariance(T_b_l.linear(), R_w_b, cov_pose);
   for (const ScanPoint& s : scan) {
     if (!s.p_l.allFinite() || !s.cov_l.allFinite()) continue;
     const Eigen::Vector3d p_b = T_b_l * s.p_l;
     PointWithCov p;
     p.p_w = R_w_b * p_b + p_w_b;
-    p.cov_w = worldPointCovariance(s.cov_l, R_b_l, p_b, R_w_b, cov_pose);
+    p.cov_w = world_covariance(s.cov_l, p_b);
     out.push_back(p);
   }
   return out;

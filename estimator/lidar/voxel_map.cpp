@@ -51,8 +51,8 @@ Eigen::Vector3d VoxelMap::centerOf(const VoxelKey& key) const {
 
 const RootVoxel* VoxelMap::find(const Eigen::Vector3d& p_w) const {
   if (!validPoint(p_w)) return nullptr;
-  const auto it = voxels_.find(keyOf(p_w));
-  return it == voxels_.end() ? nullptr : it->second.get();
+  const std::unique_ptr<RootVoxel>* voxel = voxels_.find(keyOf(p_w));
+  return voxel == nullptr ? nullptr : voxel->get();
 }
 
 RootVoxel* VoxelMap::find(const Eigen::Vector3d& p_w) {
@@ -62,12 +62,9 @@ RootVoxel* VoxelMap::find(const Eigen::Vector3d& p_w) {
 RootVoxel* VoxelMap::findOrCreate(const Eigen::Vector3d& p_w) {
   if (!validPoint(p_w)) return nullptr;
   const VoxelKey key = keyOf(p_w);
-  auto it = voxels_.find(key);
-  if (it == voxels_.end()) {
-    it = voxels_.emplace(key, std::make_unique<RootVoxel>(centerOf(key), config_.voxel_size_m))
-             .first;
-  }
-  return it->second.get();
+  if (std::unique_ptr<RootVoxel>* voxel = voxels_.find(key)) return voxel->get();
+  return voxels_.emplace(key, std::make_unique<RootVoxel>(centerOf(key), config_.voxel_size_m))
+      .first->get();
 }
 
 int VoxelMap::insertScan(const std::vector<PointWithCov>& points, const Matrix6d* cov_anchor_w,
@@ -124,8 +121,9 @@ std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
   if (!validPoint(p_w) || !cov_p_w.allFinite()) return std::nullopt;
   const VoxelKey key = keyOf(p_w);
   Candidate best;
-  const auto it = voxels_.find(key);
-  if (it != voxels_.end()) matchInTree(*it->second, p_w, cov_p_w, &best);
+  if (const std::unique_ptr<RootVoxel>* voxel = voxels_.find(key)) {
+    matchInTree(**voxel, p_w, cov_p_w, &best);
+  }
   if (!best.found || config_.always_search_neighbours) {
     const Eigen::Vector3d offset = p_w - centerOf(key);
     const double quarter = 0.25 * config_.voxel_size_m;
@@ -136,8 +134,9 @@ std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
       if (step == 0) continue;
       VoxelKey near = key;
       (axis == 0 ? near.x : axis == 1 ? near.y : near.z) += step;
-      const auto jt = voxels_.find(near);
-      if (jt != voxels_.end()) matchInTree(*jt->second, p_w, cov_p_w, &best);
+      if (const std::unique_ptr<RootVoxel>* voxel = voxels_.find(near)) {
+        matchInTree(**voxel, p_w, cov_p_w, &best);
+      }
     }
   }
   if (!best.found) return std::nullopt;
@@ -148,18 +147,17 @@ PruneResult VoxelMap::prune(const Eigen::Vector3d& p_w) {
   PruneResult result;
   if (!p_w.allFinite()) return result;
   const double radius2 = config_.prune_radius_m * config_.prune_radius_m;
-  for (auto it = voxels_.begin(); it != voxels_.end();) {
-    if ((centerOf(it->first) - p_w).squaredNorm() > radius2) {
-      const std::vector<int>& ids = it->second->visual_point_ids;
-      result.dropped_visual_point_ids.insert(result.dropped_visual_point_ids.end(), ids.begin(),
-                                             ids.end());
-      ++result.dropped_voxels;
-      for (const AnchorShare& share : it->second->anchor_shares) releaseEpoch(share.epoch);
-      it = voxels_.erase(it);
-    } else {
-      ++it;
-    }
-  }
+  std::vector<VoxelKey> far;  // erased after the scan (erasing moves entries of the table)
+  voxels_.forEach([&](const VoxelKey& key, std::unique_ptr<RootVoxel>& voxel) {
+    if ((centerOf(key) - p_w).squaredNorm() <= radius2) return;
+    const std::vector<int>& ids = voxel->visual_point_ids;
+    result.dropped_visual_point_ids.insert(result.dropped_visual_point_ids.end(), ids.begin(),
+                                           ids.end());
+    ++result.dropped_voxels;
+    for (const AnchorShare& share : voxel->anchor_shares) releaseEpoch(share.epoch);
+    far.push_back(key);
+  });
+  for (const VoxelKey& key : far) voxels_.erase(key);
   return result;
 }
 
@@ -191,11 +189,11 @@ void VoxelMap::addAnchorPoint(RootVoxel* voxel, int epoch) {
 
 void VoxelMap::relabelAnchorEpoch(int from, int to) {
   if (from == to || from < 0 || to < 0 || epoch_voxels_.count(from) == 0) return;
-  for (auto& [key, voxel] : voxels_) {
+  voxels_.forEach([&](const VoxelKey&, std::unique_ptr<RootVoxel>& voxel) {
     std::vector<AnchorShare>& shares = voxel->anchor_shares;
     auto source = std::find_if(shares.begin(), shares.end(),
                                [from](const AnchorShare& s) { return s.epoch == from; });
-    if (source == shares.end()) continue;
+    if (source == shares.end()) return;
     auto target = std::find_if(shares.begin(), shares.end(),
                                [to](const AnchorShare& s) { return s.epoch == to; });
     releaseEpoch(from);
@@ -206,31 +204,33 @@ void VoxelMap::relabelAnchorEpoch(int from, int to) {
       source->epoch = to;
       ++epoch_voxels_[to];
     }
-  }
+  });
 }
 
 int VoxelMap::numPlanes() const {
   int count = 0;
-  for (const auto& [key, voxel] : voxels_) {
+  voxels_.forEach([&count](const VoxelKey&, const std::unique_ptr<RootVoxel>& voxel) {
     voxel->octree.forEachPlane([&count](const OctreeNode&) { ++count; });
-  }
+  });
   return count;
 }
 
 size_t VoxelMap::approxMemoryBytes() const {
   int nodes = 0;
   int points = 0;
-  for (const auto& [key, voxel] : voxels_) {
+  voxels_.forEach([&](const VoxelKey&, const std::unique_ptr<RootVoxel>& voxel) {
     voxel->octree.countSubtree(&nodes, &points);
     nodes -= 1;  // the root node is inside RootVoxel
-  }
-  return voxels_.size() * (sizeof(RootVoxel) + sizeof(VoxelKey) + 3 * sizeof(void*)) +
-         voxels_.bucket_count() * sizeof(void*) + static_cast<size_t>(nodes) * sizeof(OctreeNode) +
+  });
+  const size_t slot_bytes = sizeof(VoxelKey) + sizeof(void*) + sizeof(void*);  // key, ptr, flag
+  return voxels_.size() * sizeof(RootVoxel) + voxels_.capacity() * slot_bytes +
+         static_cast<size_t>(nodes) * sizeof(OctreeNode) +
          static_cast<size_t>(points) * sizeof(PointWithCov);
 }
 
 void VoxelMap::forEachVoxel(const std::function<void(const VoxelKey&, const RootVoxel&)>& f) const {
-  for (const auto& [key, voxel] : voxels_) f(key, *voxel);
+  voxels_.forEach(
+      [&f](const VoxelKey& key, const std::unique_ptr<RootVoxel>& voxel) { f(key, *voxel); });
 }
 
 }  // namespace omnilivo

@@ -10,9 +10,9 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <unordered_map>
 #include <vector>
 
+#include "estimator/core/flat_hash_map.h"
 #include "estimator/lidar/plane_fit.h"
 #include "estimator/lidar/voxel_map_config.h"
 #include "estimator/lidar/voxel_octree.h"
@@ -118,7 +118,8 @@ class VoxelMap {
   int numPlanes() const;
   /// Rough memory of the map in bytes: nodes, stored points and hash buckets.
   size_t approxMemoryBytes() const;
-  /// Calls f(const VoxelKey&, const RootVoxel&) for every root voxel (unspecified order).
+  /// Calls f(const VoxelKey&, const RootVoxel&) for every root voxel (in an order that is the
+  /// same for the same scans, not their insertion order).
   void forEachVoxel(const std::function<void(const VoxelKey&, const RootVoxel&)>& f) const;
   void clear() {
     voxels_.clear();
@@ -139,8 +140,9 @@ class VoxelMap {
 
   VoxelMapConfig config_;
   std::optional<std::string> config_error_;
-  // Values behind pointers: the hash nodes stay small (fast lookups), RootVoxels never move.
-  std::unordered_map<VoxelKey, std::unique_ptr<RootVoxel>, VoxelKeyHash> voxels_;
+  // One flat table of (key, pointer) slots: a lookup touches one or two cache lines (the
+  // per-point association's hot path); RootVoxels live behind the pointers and never move.
+  FlatHashMap<VoxelKey, std::unique_ptr<RootVoxel>, VoxelKeyHash> voxels_;
   std::map<int, int> epoch_voxels_;
 };
 

@@ -79,6 +79,27 @@ RC_GTEST_PROP(PlaneFit, CovarianceStructure, ()) {
   RC_ASSERT(std::abs(plane.n_w.norm() - 1.0) < 1e-12);
 }
 
+// fitPlane sums Σ_nq in factors; it equals Σ_i J_i Σ_i J_i^T with the per-point Jacobian
+// (planeJacobianWrtPoint), on clusters with random (anisotropic) point covariances.
+RC_GTEST_PROP(PlaneFit, FactoredCovarianceEqualsThePerPointSum, ()) {
+  std::vector<PointWithCov> pts =
+      noisyCluster(*rc::gen::arbitrary<uint64_t>(), *rc::gen::inRange(5, 80));
+  for (PointWithCov& p : pts) {
+    Eigen::Matrix3d A;
+    for (int i = 0; i < 9; ++i) A(i) = *genUniform(-0.01, 0.01);
+    p.cov_w = A * A.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
+  }
+  const ClusterMoments m = clusterMoments(pts);
+  RC_PRE(m.eigenvalues(1) - m.eigenvalues(0) > 1e-4);
+  Matrix6d expected = Matrix6d::Zero();
+  for (const PointWithCov& p : pts) {
+    const Eigen::Matrix<double, 6, 3> J = planeJacobianWrtPoint(m, p.p_w);
+    expected += J * p.cov_w * J.transpose();
+  }
+  const Matrix6d cov = fitPlane(pts, m).cov_nq;
+  RC_ASSERT((cov - expected).norm() <= 1e-10 * expected.norm());
+}
+
 /// Two-sided chi-square quantile by Wilson-Hilferty (accurate to < 0.1% for dof >= 100).
 double chi2Quantile(double dof, double z) {
   const double a = 2.0 / (9.0 * dof);
