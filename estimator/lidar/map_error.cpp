@@ -34,44 +34,66 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
                         const std::vector<double>& weights, bool with_plane_fit,
                         bool per_epoch) {
   NormalParts out;
-  // The plane fits: one G_j per plane, planes numbered in order of first appearance (sums run
-  // in term order, so the result does not depend on where the planes live in memory).
+  // Groups numbered in order of first appearance in the terms (so the result does not depend on
+  // where planes and voxels live in memory): the plane fits, one G_j per plane; the voxels, one
+  // A_v = Σ_{i in v} w_i h_i h_i^T each, split over the voxel's epochs after the loop.
   FlatHashMap<const Plane*, int> group_of;
-  group_of.reserve(terms.size());
   std::vector<const Plane*> group_plane;
-  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G;
-  FlatHashMap<int, int> slot_of;
+  FlatHashMap<const std::vector<AnchorShare>*, int> voxel_of;
+  std::vector<const std::vector<AnchorShare>*> voxel_shares;
+  group_of.reserve(terms.size());
+  if (per_epoch) voxel_of.reserve(terms.size());
+  const auto usable = [&](size_t i) {
+    const PointToPlaneTerm& t = terms[i];
+    return weights[i] > 0.0 && t.J_r_rot.allFinite() && t.J_r_pos.allFinite();
+  };
+  for (size_t i = 0; i < terms.size(); ++i) {  // the groups first: each array allocated once
+    if (!usable(i)) continue;
+    const PointToPlaneTerm& t = terms[i];
+    if (with_plane_fit && t.plane != nullptr &&
+        group_of.emplace(t.plane, static_cast<int>(group_plane.size())).second) {
+      group_plane.push_back(t.plane);
+    }
+    if (per_epoch && t.anchor_shares != nullptr &&
+        voxel_of.emplace(t.anchor_shares, static_cast<int>(voxel_shares.size())).second) {
+      voxel_shares.push_back(t.anchor_shares);
+    }
+  }
+  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G(group_plane.size(),
+                                                              Matrix6d::Zero());
+  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> A_v(voxel_shares.size(),
+                                                                Matrix6d::Zero());
   Eigen::Matrix<double, 6, 1> h;
   Eigen::Matrix<double, 1, 6> J_nq;
   for (size_t i = 0; i < terms.size(); ++i) {
+    if (!usable(i)) continue;
     const PointToPlaneTerm& t = terms[i];
     const double w = weights[i];
     h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
-    if (!(w > 0.0) || !h.allFinite()) continue;
     const Matrix6d whh = (w * h) * h.transpose();
     out.A += whh;
     if (per_epoch && t.anchor_shares != nullptr) {
-      // The voxel moves with Σ_k (points_k / total) a_k: each share takes its part of whh.
-      double total = 0.0;
-      for (const AnchorShare& share : *t.anchor_shares) total += std::max(0, share.points);
-      for (const AnchorShare& share : *t.anchor_shares) {
-        if (share.epoch < 0 || share.points <= 0) continue;
-        const auto [slot, added] = slot_of.emplace(share.epoch, static_cast<int>(out.epochs.size()));
-        if (added) {
-          out.epochs.push_back(share.epoch);
-          out.A_e.push_back(Matrix6d::Zero());
-        }
-        out.A_e[static_cast<size_t>(*slot)] += (share.points / total) * whh;
-      }
+      A_v[static_cast<size_t>(*voxel_of.find(t.anchor_shares))] += whh;
     }
     if (!with_plane_fit || t.plane == nullptr) continue;
-    const auto [it, added] = group_of.emplace(t.plane, static_cast<int>(G.size()));
-    if (added) {
-      G.push_back(Matrix6d::Zero());
-      group_plane.push_back(t.plane);
-    }
     J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
-    G[static_cast<size_t>(*it)].noalias() += (w * h) * J_nq;
+    G[static_cast<size_t>(*group_of.find(t.plane))].noalias() += (w * h) * J_nq;
+  }
+  // The voxel moves with Σ_k (points_k / total) a_k: each share takes its part of A_v.
+  FlatHashMap<int, int> slot_of;
+  for (size_t v = 0; v < voxel_shares.size(); ++v) {
+    const std::vector<AnchorShare>& shares = *voxel_shares[v];
+    double total = 0.0;
+    for (const AnchorShare& share : shares) total += std::max(0, share.points);
+    for (const AnchorShare& share : shares) {
+      if (share.epoch < 0 || share.points <= 0) continue;
+      const auto [slot, added] = slot_of.emplace(share.epoch, static_cast<int>(out.epochs.size()));
+      if (added) {
+        out.epochs.push_back(share.epoch);
+        out.A_e.push_back(Matrix6d::Zero());
+      }
+      out.A_e[static_cast<size_t>(*slot)] += (share.points / total) * A_v[v];
+    }
   }
   for (size_t j = 0; j < G.size(); ++j) {
     out.B.noalias() += G[j] * group_plane[j]->cov_nq * G[j].transpose();

@@ -17,8 +17,15 @@ bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
     return false;
   }
   const double w = 1.0 / var;
-  *HtWH = w * (H.transpose() * H);
-  *HtWr = w * (H.transpose() * r);
+  // Column dot products, one triangle: at these sizes (tens of rows, <= ~10 columns) the
+  // blocked GEMM path's packing costs more than the products.
+  const int m = static_cast<int>(H.cols());
+  HtWH->resize(m, m);
+  HtWr->resize(m);
+  for (int a = 0; a < m; ++a) {
+    for (int b = a; b < m; ++b) (*HtWH)(a, b) = (*HtWH)(b, a) = w * H.col(a).dot(H.col(b));
+    (*HtWr)(a) = w * H.col(a).dot(r);
+  }
   *chi2 = w * r.squaredNorm();
   // The columns with a noise of their own.
   int k = 0;

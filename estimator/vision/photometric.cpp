@@ -76,9 +76,20 @@ uint8_t formPixel(double radiance, double exposure_time_s, double vignetting, do
 cv::Mat normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map) {
   if (raw.size() != vignetting_map.size() || vignetting_map.type() != CV_32FC1) return cv::Mat();
   if (raw.type() != CV_8UC1 && raw.type() != CV_32FC1) return cv::Mat();
-  cv::Mat raw_f;
-  raw.convertTo(raw_f, CV_32FC1);
-  return raw_f.mul(vignetting_map);
+  // One pass, one buffer (convertTo then mul wrote and faulted in two full-size float images).
+  cv::Mat out(raw.size(), CV_32FC1);
+  for (int v = 0; v < raw.rows; ++v) {
+    const float* map = vignetting_map.ptr<float>(v);
+    float* row = out.ptr<float>(v);
+    if (raw.type() == CV_8UC1) {
+      const uint8_t* in = raw.ptr<uint8_t>(v);
+      for (int u = 0; u < raw.cols; ++u) row[u] = static_cast<float>(in[u]) * map[u];
+    } else {
+      const float* in = raw.ptr<float>(v);
+      for (int u = 0; u < raw.cols; ++u) row[u] = in[u] * map[u];
+    }
+  }
+  return out;
 }
 
 namespace {

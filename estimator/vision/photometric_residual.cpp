@@ -84,12 +84,13 @@ bool referenceTauFromState(ResidualKind kind, ResidualOptions::ReferenceTau rule
 
 // Inline storage (PhotometricRows) and vectors that keep their capacity: no allocation once the
 // vectors have held one patch.
-void resizeRows(int n, int tau_cols, PhotometricRows* rows) {
+void resizeRows(int n, int tau_cols, PhotometricRows* rows, bool jacobian = true) {
+  const int n_jacobian = jacobian ? n : 0;
   rows->r.resize(n);
-  rows->J_rot.resize(n, 3);
-  rows->J_pos.resize(n, 3);
-  rows->J_tau.setZero(n, tau_cols);
-  rows->J_shift.resize(n, 2);
+  rows->J_rot.resize(n_jacobian, 3);
+  rows->J_pos.resize(n_jacobian, 3);
+  rows->J_tau.setZero(n_jacobian, tau_cols);
+  rows->J_shift.resize(n_jacobian, 2);
   rows->current.resize(n);
   rows->reference.resize(n);
   rows->current_uv.resize(static_cast<size_t>(n));
@@ -163,7 +164,9 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
       return ResidualStatus::kWarpScale;
     }
   }
-  if (options.reference_jacobian) {
+  const bool with_jacobian = options.jacobian;
+  const bool with_ref_jacobian = options.reference_jacobian && with_jacobian;
+  if (with_ref_jacobian) {
     const ResidualStatus jac_status =
         addReferenceWarpJacobian(*cur.camera, pose, J_uv_pc, &warp);
     if (jac_status != ResidualStatus::kOk) return jac_status;
@@ -182,7 +185,7 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
   if (separate_ref_column) rows->tau_cams.push_back(ref.cam_id);
   const int ref_col = ref_tau_in_state ? (separate_ref_column ? 1 : 0) : -1;
   const int n = n_side * n_side;
-  resizeRows(n, static_cast<int>(rows->tau_cams.size()), rows);
+  resizeRows(n, static_cast<int>(rows->tau_cams.size()), rows, with_jacobian);
 
   // Signs: Eq. (9) r = tau_c I_c - tau_ref W; Eq. (10) r = tau_i W - tau_j I_j.
   const double s_cur = kind == ResidualKind::kIntraCamera ? 1.0 : -1.0;
@@ -192,7 +195,6 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
   // d c_k / dx = J_uv_x (level-L pixels) and d q_k / dx = [dB_m o]_m = M_u o_u + M_v o_v.
   const Eigen::Matrix<double, 2, 6> J_uv_x = (a_cur * scale) * J_uv_pc * pose.J_pc_x;
   Eigen::Matrix<double, 2, 6> M_u, M_v;
-  const bool with_ref_jacobian = options.reference_jacobian;
   if (with_ref_jacobian) {
     for (int m = 0; m < 6; ++m) {
       M_u.col(m) = a_ref * warp.dB_dx[m].col(0);
@@ -210,11 +212,11 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
       const Eigen::Vector2d q_k = q0 + warp.B.col(0) * o_u + warp.B.col(1) * o_v;
       double I_cur, I_ref;
       Eigen::RowVector2d g_cur, g_ref;
-      if (!sample(img_j, float_j, c_k, &I_cur, &g_cur)) {
+      if (!sample(img_j, float_j, c_k, &I_cur, with_jacobian ? &g_cur : nullptr)) {
         clearRows(rows);
         return ResidualStatus::kOutsideCurrent;
       }
-      if (!sample(img_i, float_i, q_k - origin_i, &I_ref, &g_ref)) {
+      if (!sample(img_i, float_i, q_k - origin_i, &I_ref, with_ref_jacobian ? &g_ref : nullptr)) {
         clearRows(rows);
         return ResidualStatus::kReferenceOutside;
       }
@@ -223,6 +225,7 @@ ResidualStatus photometricResidual(ResidualKind kind, const Eigen::Vector3d& p_w
       rows->current_uv[static_cast<size_t>(k)] = c_k;
       rows->reference_uv[static_cast<size_t>(k)] = q_k;
       rows->r(k) = a_cur * I_cur + a_ref * I_ref;
+      if (!with_jacobian) continue;
       Eigen::Matrix<double, 1, 6> J = g_cur * J_uv_x;
       if (with_ref_jacobian) J.noalias() += (g_ref * M_u) * o_u + (g_ref * M_v) * o_v;
       rows->J_rot.row(k) = J.leftCols<3>();

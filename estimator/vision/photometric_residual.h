@@ -110,6 +110,10 @@ struct ResidualOptions {
   // at a very different resolution (a wall seen at a grazing angle by another camera), and its
   // warped samples are a blurred or aliased copy of what the current camera sees. 0: off.
   double max_warp_scale = 0.0;
+  // false: the values only (r, current, reference, the uv and tau fields); the Jacobian blocks
+  // J_rot, J_pos, J_tau and J_shift are left with zero rows and no gradient is formed (the
+  // update's error evaluations). Implies no reference Jacobian.
+  bool jacobian = true;
 };
 
 /// The one rule for max_warp_scale (vio_update.cpp's validate, the YAML reader): 0 (off) or a

@@ -1,6 +1,7 @@
 #include "estimator/vision/vio_update.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -102,6 +103,7 @@ class Linearizer {
     options.level = level;
     options.patch_size = config_.patch_size;
     options.reference_jacobian = config_.reference_jacobian && jacobian;
+    options.jacobian = jacobian;
     options.border = config_.border_px;
     options.max_warp_scale = config_.max_warp_scale;
     if (t.kind() == ResidualKind::kIntraCamera) {
@@ -132,13 +134,24 @@ class Linearizer {
         rows.kind == ResidualKind::kCrossView ||
         config_.intra_reference_tau == VioUpdateConfig::IntraReferenceTau::kStored;
     const int n = rows.rows();
-    H_.setZero(n, m->cols());
+    // H in compact form: the pose columns and the point's own (at most two) tau columns, whose
+    // columns of m are in `target`; the other tau columns of m are zero for this point.
+    std::array<int, 6 + 2> target{0, 1, 2, 3, 4, 5, -1, -1};
+    int width = 6;
+    H_.resize(n, 6 + 2);
     H_.leftCols<3>() = rows.J_rot;
     H_.middleCols<3>(3) = rows.J_pos;
-    for (size_t col = 0; col < rows.tau_cams.size() && tau_rows; ++col) {
+    for (size_t col = 0; col < rows.tau_cams.size() && col < 2 && tau_rows; ++col) {
       const int c = rows.tau_cams[col];
       const int j = c >= 0 && c < layout_.numCameras() ? tau_col_[static_cast<size_t>(c)] : -1;
-      if (j >= 0) H_.col(j) += rows.J_tau.col(static_cast<int>(col));
+      if (j < 0) continue;
+      int k = 6;
+      while (k < width && target[static_cast<size_t>(k)] != j) ++k;
+      if (k == width) {
+        target[static_cast<size_t>(width++)] = j;
+        H_.col(k).setZero();
+      }
+      H_.col(k) += rows.J_tau.col(static_cast<int>(col));
     }
     if (!(w > 0.0) || !std::isfinite(w)) return;
     // R = sigma I + G Σ G^T per patch (patch_noise.h): the shift (J_shift, sigma_s) and the
@@ -150,13 +163,19 @@ class Linearizer {
       G_.col(2) = rows.tau_cur * rows.current;
       const Eigen::Vector3d sigmas(config_.patch_shift_sigma_px, config_.patch_shift_sigma_px,
                                    config_.patch_gain_sigma);
-      if (!patchNormalEquations(H_, rows.r, G_, 1.0 / w, sigmas, &HtWH_, &HtWr_, &chi2)) return;
-    } else if (!patchNormalEquations(H_, rows.r, rows.J_shift, 1.0 / w,
+      if (!patchNormalEquations(H_.leftCols(width), rows.r, G_, 1.0 / w, sigmas, &HtWH_, &HtWr_,
+                                &chi2)) {
+        return;
+      }
+    } else if (!patchNormalEquations(H_.leftCols(width), rows.r, rows.J_shift, 1.0 / w,
                                      config_.patch_shift_sigma_px, &HtWH_, &HtWr_, &chi2)) {
       return;
     }
-    m->HtWH += HtWH_;
-    m->HtWr += HtWr_;
+    for (int a = 0; a < width; ++a) {  // scattered to m's columns (distinct targets)
+      const int ta = target[static_cast<size_t>(a)];
+      m->HtWr(ta) += HtWr_(a);
+      for (int b = 0; b < width; ++b) m->HtWH(ta, target[static_cast<size_t>(b)]) += HtWH_(a, b);
+    }
     const double sq = rows.r.squaredNorm();
     m->chi2 += chi2;
     m->sum_sq += sq;
@@ -171,7 +190,8 @@ class Linearizer {
   std::vector<StateBlock> blocks_;
   std::vector<int> tau_col_;                 // column of tau(c) in H, -1: not estimated
   std::vector<const VioCamera*> camera_of_;  // by cam_id
-  mutable Eigen::MatrixXd H_;                // scratch: one point's Jacobian rows
+  // Scratch: one point's Jacobian rows in compact form (pose, its own tau columns).
+  mutable Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPatchRows, 6 + 2> H_;
   mutable Eigen::MatrixXd G_;                // scratch: one point's shared-error directions
   mutable Eigen::MatrixXd HtWH_;             // scratch: one point's normal equations
   mutable Eigen::VectorXd HtWr_;
