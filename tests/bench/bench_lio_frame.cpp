@@ -2,8 +2,9 @@
 // cast by the Embree LiDAR simulator (scenario `turning`, cupola scene, cameras off), run through
 // Estimator::processPacket on one thread. Prints, per frame, the CPU and wall time of the whole
 // processPacket (mean, p95) and its stages (wall, from FrameStats) in a pass that runs nothing
-// else; then each stage's CPU time in a second pass, and the undistortion of a 20k-point scan on
-// its own (CPU, repeated). Asserts behaviour only, never time.
+// else, and the best mean of three such passes (per map-error model); then each stage's CPU time
+// in a second pass, and the undistortion of a 20k-point scan on its own (CPU, repeated). Asserts
+// behaviour only, never time.
 //   ./tests/test_bench --gtest_filter='LioFrameBench.*'
 // CPU time (CLOCK_THREAD_CPUTIME_ID) is the one-core cost; on a shared machine the wall time
 // also holds the time the thread waited for a core.
@@ -125,17 +126,27 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
   }
   // Pass 1 again with the presets' map-error model (estimator/config/default.yaml: the
   // initial_frame tilt gauge and the tracked map epochs, lidar/map_epochs.h).
-  std::vector<double> cpu_epochs;
-  {
-    EstimatorConfig presets = config;
-    presets.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
-    presets.map.map_error_epochs = true;
-    Estimator alone(presets, seq->rig);
+  EstimatorConfig presets = config;
+  presets.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
+  presets.map.map_error_epochs = true;
+  // One whole pass of processPacket alone (a fresh estimator): CPU ms of the updated frames.
+  const auto cpuOfPass = [&](const EstimatorConfig& c) {
+    std::vector<double> out;
+    Estimator alone(c, seq->rig);
     for (const MeasurementPacket& p : packets) {
       const double c0 = threadCpuMs();
       const FrameResult f = alone.processPacket(p);
-      if (f.stats.outcome == FrameOutcome::kUpdated) cpu_epochs.push_back(threadCpuMs() - c0);
+      if (f.stats.outcome == FrameOutcome::kUpdated) out.push_back(threadCpuMs() - c0);
     }
+    return out;
+  };
+  const std::vector<double> cpu_epochs = cpuOfPass(presets);
+  // Two more passes of each: the best of three means filters out the minutes in which this VM
+  // runs slow (its speed drifts by up to 1.5x); the frames are the same, only their time differs.
+  double best_mean = summarize(cpu).mean, best_mean_epochs = summarize(cpu_epochs).mean;
+  for (int rep = 0; rep < 2; ++rep) {
+    best_mean = std::min(best_mean, summarize(cpuOfPass(config)).mean);
+    best_mean_epochs = std::min(best_mean_epochs, summarize(cpuOfPass(presets)).mean);
   }
   // Pass 2, the same frames again with each stage timed on its own.
   Estimator estimator(config, seq->rig);
@@ -220,6 +231,9 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
   print("processPacket, CPU", cpu);
   print("processPacket, wall", wall);
   print("processPacket with the presets' tracked map epochs, CPU", cpu_epochs);
+  std::printf("[bench] processPacket CPU mean, best of 3 passes: %.2f ms; with the presets' "
+              "epochs %.2f ms\n",
+              best_mean, best_mean_epochs);
   print("  propagate (wall)", propagate);
   print("  undistort, kept points (wall)", undistort);
   print("  range gate + downsample (wall)", downsample);
