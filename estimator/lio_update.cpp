@@ -1,8 +1,6 @@
 #include "estimator/lio_update.h"
 
-#include <algorithm>
 #include <cmath>
-#include <functional>
 #include <optional>
 #include <vector>
 

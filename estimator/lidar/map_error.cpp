@@ -43,20 +43,24 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
   std::vector<const std::vector<AnchorShare>*> voxel_shares;
   group_of.reserve(terms.size());
   if (per_epoch) voxel_of.reserve(terms.size());
-  const auto usable = [&](size_t i) {
+  // The groups first, so that each array below is allocated once: each usable term's plane and
+  // voxel group (-1: none; a term without weight or with a non-finite Jacobian is skipped).
+  std::vector<char> usable(terms.size(), 0);
+  std::vector<int> plane_group(terms.size(), -1), voxel_group(terms.size(), -1);
+  for (size_t i = 0; i < terms.size(); ++i) {
     const PointToPlaneTerm& t = terms[i];
-    return weights[i] > 0.0 && t.J_r_rot.allFinite() && t.J_r_pos.allFinite();
-  };
-  for (size_t i = 0; i < terms.size(); ++i) {  // the groups first: each array allocated once
-    if (!usable(i)) continue;
-    const PointToPlaneTerm& t = terms[i];
-    if (with_plane_fit && t.plane != nullptr &&
-        group_of.emplace(t.plane, static_cast<int>(group_plane.size())).second) {
-      group_plane.push_back(t.plane);
+    if (!(weights[i] > 0.0) || !t.J_r_rot.allFinite() || !t.J_r_pos.allFinite()) continue;
+    usable[i] = 1;
+    if (with_plane_fit && t.plane != nullptr) {
+      const auto [group, added] = group_of.emplace(t.plane, static_cast<int>(group_plane.size()));
+      if (added) group_plane.push_back(t.plane);
+      plane_group[i] = *group;
     }
-    if (per_epoch && t.anchor_shares != nullptr &&
-        voxel_of.emplace(t.anchor_shares, static_cast<int>(voxel_shares.size())).second) {
-      voxel_shares.push_back(t.anchor_shares);
+    if (per_epoch && t.anchor_shares != nullptr) {
+      const auto [group, added] =
+          voxel_of.emplace(t.anchor_shares, static_cast<int>(voxel_shares.size()));
+      if (added) voxel_shares.push_back(t.anchor_shares);
+      voxel_group[i] = *group;
     }
   }
   std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G(group_plane.size(),
@@ -66,18 +70,16 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
   Eigen::Matrix<double, 6, 1> h;
   Eigen::Matrix<double, 1, 6> J_nq;
   for (size_t i = 0; i < terms.size(); ++i) {
-    if (!usable(i)) continue;
+    if (!usable[i]) continue;
     const PointToPlaneTerm& t = terms[i];
     const double w = weights[i];
     h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
     const Matrix6d whh = (w * h) * h.transpose();
     out.A += whh;
-    if (per_epoch && t.anchor_shares != nullptr) {
-      A_v[static_cast<size_t>(*voxel_of.find(t.anchor_shares))] += whh;
-    }
-    if (!with_plane_fit || t.plane == nullptr) continue;
+    if (voxel_group[i] >= 0) A_v[static_cast<size_t>(voxel_group[i])] += whh;
+    if (plane_group[i] < 0) continue;
     J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
-    G[static_cast<size_t>(*group_of.find(t.plane))].noalias() += (w * h) * J_nq;
+    G[static_cast<size_t>(plane_group[i])].noalias() += (w * h) * J_nq;
   }
   // The voxel moves with Σ_k (points_k / total) a_k: each share takes its part of A_v.
   FlatHashMap<int, int> slot_of;
