@@ -15,4 +15,8 @@ if(TARGET omnilivo_pcl_deps)
     target_link_libraries(omnilivo_io PUBLIC omnilivo_pcl_deps)
   endif()
 endif()
+# map_io.cpp defines PCL_NO_PRECOMPILE before PCL's headers, and is the one file that parses them:
+# it compiles on its own, outside the unity batches.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/estimator/io/map_io.cpp PROPERTIES
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 omnilivo_glob_library(omnilivo_rosbag estimator/io/rosbag omnilivo_io omnilivo_rosbag_deps)

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <utility>
 
+#include "sim/wall_clock.h"
+
 namespace omnilivo {
 namespace {
 
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using sim_clock::SecondsSince;
 
 }  // namespace
 

@@ -9,15 +9,14 @@
 #include "sim/lidar_pattern.h"
 #include "sim/lidar_raycaster.h"
 #include "sim/scene_mesh.h"
+#include "sim/wall_clock.h"
 
 namespace omnilivo {
 namespace {
 
 constexpr int64_t kNever = std::numeric_limits<int64_t>::max();
 
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using sim_clock::SecondsSince;
 
 Result<std::shared_ptr<const ScanPattern>> MakePattern(const ScenarioLidar& l) {
   if (l.pattern == LidarPattern::kMid360) {

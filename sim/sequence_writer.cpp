@@ -14,15 +14,14 @@
 #include "sim/bag_corruption.h"
 #include "sim/scenario_yaml.h"
 #include "sim/sequence_truth_writer.h"
+#include "sim/wall_clock.h"
 
 namespace omnilivo {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double SecondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using sim_clock::SecondsSince;
 
 Status WriteText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

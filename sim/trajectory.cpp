@@ -8,10 +8,10 @@
 
 #include <Eigen/LU>
 
+#include "estimator/core/math_constants.h"
+
 namespace omnilivo {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// Natural cubic spline through (t_i, y_i), extrapolated linearly beyond the ends.
 class NaturalCubic {

@@ -8,10 +8,11 @@
 
 #include <Eigen/Geometry>
 
+#include "estimator/core/math_constants.h"
+
 namespace omnilivo {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {

@@ -11,7 +11,7 @@
 namespace omnilivo {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();  // NaN
 
 // Index of the covariance row nearest to t_ns within max_dt_ns, -1 when none (rows sorted).
 int64_t NearestRow(const PoseCovarianceLog& log, int64_t t_ns, int64_t max_dt_ns) {
@@ -194,7 +194,7 @@ MonteCarloNees AggregateNees(const std::vector<std::vector<NeesSample>>& runs, i
   CommonSteps(ori, &mc.orientation_t_s, &matrix);
   mc.orientation = SummarizeNees(matrix, 3, confidence);
   if (runs.empty()) {
-    mc.position.step_band = mc.orientation.step_band = NeesBand{kNaN, kNaN};
+    mc.position.step_band = mc.orientation.step_band = NeesBand{kNoValue, kNoValue};
   }
   return mc;
 }

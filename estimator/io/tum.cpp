@@ -80,7 +80,7 @@ std::string ShortText(std::string_view text) {
 }
 
 /// Shortest decimal that reads back to the same double.
-std::string FormatDouble(double v) {
+std::string FormatTumDouble(double v) {
   char buf[64];
   const auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
   if (ec != std::errc()) {
@@ -188,7 +188,7 @@ std::string FormatTumLine(const StampedPose& pose) {
   std::string line = FormatNsAsSeconds(pose.t_ns);
   for (double v : {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}) {
     line += ' ';
-    line += FormatDouble(v);
+    line += FormatTumDouble(v);
   }
   return line;
 }

@@ -10,7 +10,7 @@
 namespace omnilivo {
 namespace {
 
-Matrix6d symmetric(const Matrix6d& M) { return 0.5 * (M + M.transpose()); }
+Matrix6d symmetricPart(const Matrix6d& M) { return 0.5 * (M + M.transpose()); }
 
 /// E^T M: the [dθ; dp] rows of M.
 Eigen::MatrixXd poseRows(const Eigen::MatrixXd& M, const StateLayout& layout) {
@@ -44,7 +44,7 @@ int MapEpochs::addEpoch(const NavState& x, const Eigen::MatrixXd& P, const State
   S_.conservativeResize(k6 + 6, k6 + 6);
   S_.block(k6, 0, 6, k6) = cov_new_old;
   S_.block(0, k6, k6, 6) = cov_new_old.transpose();
-  S_.block<6, 6>(k6, k6) = symmetric(J * P_pp * J.transpose());
+  S_.block<6, 6>(k6, k6) = symmetricPart(J * P_pp * J.transpose());
   ids_.push_back(next_id_);
   current_ = next_id_;
   current_start_ns_ = t_ns;
@@ -140,7 +140,7 @@ EpochRelativeUpdate MapEpochs::enter(const MapErrorModel& model, const StateLayo
   const Matrix6d sigma_fit = model.sigma_fit.allFinite() ? model.sigma_fit : Matrix6d::Zero();
   Matrix6d sigma_m = sigma_fit;
   for (const auto& [s, M] : seen) sigma_m.noalias() += N.middleCols(6 * s, 6) * M->transpose();
-  sigma_m = symmetric(sigma_m);
+  sigma_m = symmetricPart(sigma_m);
   const Eigen::MatrixXd P_rel = mapRelativePrior(*P, C_xm, sigma_m, layout);
   if (!P_rel.allFinite() || Eigen::LLT<Eigen::MatrixXd>(P_rel).info() != Eigen::Success) return u;
   u.active = true;

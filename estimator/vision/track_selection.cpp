@@ -2,11 +2,11 @@
 
 #include <limits>
 
+#include "estimator/core/math_constants.h"
+
 namespace omnilivo {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// cam < 0: any camera.
 int closestView(const VisualPoint& point, int cam, const Eigen::Vector3d& centre_w) {

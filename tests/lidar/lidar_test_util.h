@@ -1,6 +1,8 @@
 #pragma once
 // Shared helpers of the LiDAR map tests: planes and noisy samples on them, deterministic.
 
+#include <algorithm>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
@@ -61,6 +63,12 @@ inline std::vector<PointWithCov> gridOnPlane(const Eigen::Vector3d& center,
     }
   }
   return out;
+}
+
+/// |a - b| / |b| (Frobenius; 0 for two empty matrices, |b| floored at 1e-12).
+inline double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  if (a.size() == 0 && b.size() == 0) return 0.0;
+  return (a - b).norm() / std::max(1e-12, b.norm());
 }
 
 }  // namespace omnilivo::test

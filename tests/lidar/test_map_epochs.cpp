@@ -20,6 +20,7 @@ namespace omnilivo {
 namespace {
 
 using test::randomSpd;
+using test::relativeError;
 
 Eigen::MatrixXd randomMatrix(std::mt19937_64& rng, int rows, int cols, double scale) {
   std::normal_distribution<double> g(0.0, scale);
@@ -37,11 +38,6 @@ NavState randomState(std::mt19937_64& rng, int cams) {
   x.p_w = Eigen::Vector3d(g(rng), g(rng), g(rng));
   x.v_w = Eigen::Vector3d(g(rng), g(rng), g(rng));
   return x;
-}
-
-double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  if (a.size() == 0 && b.size() == 0) return 0.0;
-  return (a - b).norm() / std::max(1e-12, b.norm());
 }
 
 /// The explicit joint filter of z = [δx; a_1 .. a_K] (epochs in creation order).

@@ -18,6 +18,7 @@ namespace omnilivo {
 namespace {
 
 using test::randomSpd;
+using test::relativeError;
 
 struct Case {
   StateLayout layout{0};
@@ -87,10 +88,6 @@ void jointUpdate(const Case& c, const Eigen::MatrixXd& C, Eigen::VectorXd* dx,
       Pz * Hz.transpose() * S.ldlt().solve(Eigen::MatrixXd::Identity(S.rows(), S.cols()));
   *dx = (K * c.r).head(n);
   *P_post = (Pz - K * S * K.transpose()).topLeftCorner(n, n);
-}
-
-double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / std::max(1e-12, b.norm());
 }
 
 double drawRho() {

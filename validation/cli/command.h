@@ -5,7 +5,9 @@
 // then runs the one subcommand that was given. To add one: write the file, declare its Add
 // function below, and add one line to main.cpp.
 
+#include <cstdio>
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -20,6 +22,12 @@ struct Command {
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;  // bad input file, evaluation not possible, output not writable
 constexpr int kExitThresholdsMissed = 2;  // suite: some run missed its declared thresholds
+
+/// Prints "omnilivo <command>: error: <message>" to stderr and returns kExitFailure.
+inline int ReportFailure(const char* command, const std::string& message) {
+  std::fprintf(stderr, "omnilivo %s: error: %s\n", command, message.c_str());
+  return kExitFailure;
+}
 
 Command AddEvaluateCommand(CLI::App& parent);
 Command AddRunCommand(CLI::App& parent);

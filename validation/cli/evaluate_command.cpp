@@ -28,11 +28,6 @@ struct EvaluateArgs {
   std::string json_path;
 };
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "omnilivo evaluate: error: %s\n", message.c_str());
-  return kExitFailure;
-}
-
 int64_t SecondsToNs(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 
 std::string Fixed(double v, int decimals = 6) {
@@ -78,7 +73,8 @@ int RunEvaluate(const EvaluateArgs& args) {
   EvaluationOptions options;
   const auto mode = ParseAlignmentMode(args.align);
   if (!mode) {
-    return Fail("--align must be se3, sim3, 4dof or none, got '" + args.align + "'");
+    return ReportFailure("evaluate",
+                         "--align must be se3, sim3, 4dof or none, got '" + args.align + "'");
   }
   options.alignment = *mode;
   options.association.max_dt_ns = SecondsToNs(args.max_dt_s);
@@ -94,22 +90,22 @@ int RunEvaluate(const EvaluateArgs& args) {
 
   auto gt = ReadTum(args.gt_path);
   if (!gt) {
-    return Fail(gt.error());
+    return ReportFailure("evaluate", gt.error());
   }
   if (gt->empty()) {
-    return Fail(args.gt_path + ": no poses in file");
+    return ReportFailure("evaluate", args.gt_path + ": no poses in file");
   }
   auto est = ReadTum(args.est_path);
   if (!est) {
-    return Fail(est.error());
+    return ReportFailure("evaluate", est.error());
   }
   if (est->empty()) {
-    return Fail(args.est_path + ": no poses in file");
+    return ReportFailure("evaluate", args.est_path + ": no poses in file");
   }
 
   auto result = Evaluate(*gt, *est, options);
   if (!result) {
-    return Fail(args.est_path + " vs " + args.gt_path + ": " + result.error());
+    return ReportFailure("evaluate", args.est_path + " vs " + args.gt_path + ": " + result.error());
   }
   PrintTable(args, *result);
 
@@ -119,12 +115,12 @@ int RunEvaluate(const EvaluateArgs& args) {
     j["est_file"] = args.est_path;
     std::ofstream out(args.json_path);
     if (!out) {
-      return Fail(args.json_path + ": cannot open for writing");
+      return ReportFailure("evaluate", args.json_path + ": cannot open for writing");
     }
     out << j.dump(2) << "\n";
     out.close();
     if (!out) {
-      return Fail(args.json_path + ": write failed");
+      return ReportFailure("evaluate", args.json_path + ": write failed");
     }
     std::printf("\n  json           %s\n", args.json_path.c_str());
   }

@@ -48,11 +48,6 @@ struct RunArgs {
   bool quiet = false;
 };
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "omnilivo run: error: %s\n", message.c_str());
-  return kExitFailure;
-}
-
 CsvCell ToCell(const FrameLogValue& v) {
   if (const auto* i = std::get_if<int64_t>(&v)) return CsvCell(static_cast<long long>(*i));
   if (const auto* d = std::get_if<double>(&v)) return CsvCell(*d);
@@ -95,41 +90,42 @@ void PrintPacketReport(const PacketReport& r) {
 
 int RunRun(const RunArgs& args) {
   const auto rig = LoadRigCalib(args.calib_path);
-  if (!rig) return Fail(rig.error());
+  if (!rig) return ReportFailure("run", rig.error());
   EstimatorConfig config;
   if (!args.config_path.empty()) {
     auto loaded = LoadEstimatorConfig(args.config_path);
-    if (!loaded) return Fail(loaded.error());
+    if (!loaded) return ReportFailure("run", loaded.error());
     config = *loaded;
   }
   if (!args.vision.empty()) config.vision.enabled = args.vision == "on";
   if (config.vision.enabled && rig->cameras.empty()) {
-    return Fail(args.calib_path + ": --vision on needs cameras in the calibration (it has none)");
+    return ReportFailure(
+        "run", args.calib_path + ": --vision on needs cameras in the calibration (it has none)");
   }
 
   std::error_code ec;
   std::filesystem::create_directories(args.out_dir, ec);
   if (ec || !std::filesystem::is_directory(args.out_dir)) {
-    return Fail(args.out_dir + ": cannot create the output directory" +
-                (ec ? " (" + ec.message() + ")" : ""));
+    return ReportFailure("run", args.out_dir + ": cannot create the output directory" +
+                                    (ec ? " (" + ec.message() + ")" : ""));
   }
   const std::string dir = args.out_dir + "/";
 
   auto reader = BagReader::Open(args.bag_path);
-  if (!reader) return Fail(reader.error());
+  if (!reader) return ReportFailure("run", reader.error());
   BagReadOptions read_options;  // vision off: IMU and LiDAR only, no image decoding
   read_options.topics = {rig->imu.topic, rig->lidar.topic};
   if (rig->imu.topic == rig->lidar.topic) read_options.topics.pop_back();
   if (config.vision.enabled) read_options = ReadOptionsForRig(*rig);  // + every camera topic
   auto stream = reader->Read(read_options);
-  if (!stream) return Fail(reader->path() + ": " + stream.error());
+  if (!stream) return ReportFailure("run", reader->path() + ": " + stream.error());
 
   auto tum = TumWriter::Open(dir + "trajectory.tum");
-  if (!tum) return Fail(tum.error());
+  if (!tum) return ReportFailure("run", tum.error());
   auto csv = CsvWriter::Open(dir + "frames.csv", frameLogHeader());
-  if (!csv) return Fail(csv.error());
+  if (!csv) return ReportFailure("run", csv.error());
   auto cov_csv = CsvWriter::Open(dir + "covariance.csv", covarianceLogHeader());
-  if (!cov_csv) return Fail(cov_csv.error());
+  if (!cov_csv) return ReportFailure("run", cov_csv.error());
 
   std::printf(
       "omnilivo run\n  bag          %s  (%.1f s)\n  calibration  %s\n  preset       %s\n"
@@ -262,10 +258,11 @@ int RunRun(const RunArgs& args) {
   int code = kExitOk;
   for (const Status* s : std::initializer_list<const Status*>{
            &pcd, &ply, &colored_pcd, &colored_ply, &tum_closed, &csv_closed, &cov_closed}) {
-    if (!s->ok()) code = Fail(s->error());
+    if (!s->ok()) code = ReportFailure("run", s->error());
   }
-  if (!write_error.empty()) code = Fail(write_error + " (run stopped)");
-  if (stream->failed()) code = Fail(args.bag_path + ": " + stream->error() + " (run stopped)");
+  if (!write_error.empty()) code = ReportFailure("run", write_error + " (run stopped)");
+  if (stream->failed())
+    code = ReportFailure("run", args.bag_path + ": " + stream->error() + " (run stopped)");
   if (interrupt.interrupted()) {
     std::fprintf(stderr,
                  "omnilivo run: interrupted by %s after %lld frames; the outputs hold what was "
@@ -274,9 +271,10 @@ int RunRun(const RunArgs& args) {
     return InterruptExitCode(interrupt.signal());
   }
   if (summary.estimator.poses() == 0) {
-    code = Fail("no pose was estimated" + (summary.estimator.imu_init_message.empty()
-                                               ? std::string()
-                                               : ": " + summary.estimator.imu_init_message));
+    code = ReportFailure(
+        "run", "no pose was estimated" + (summary.estimator.imu_init_message.empty()
+                                              ? std::string()
+                                              : ": " + summary.estimator.imu_init_message));
   }
   return code;
 }

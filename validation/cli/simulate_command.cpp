@@ -45,11 +45,6 @@ struct SimulateArgs {
   bool quiet = false;
 };
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "omnilivo simulate: error: %s\n", message.c_str());
-  return kExitFailure;
-}
-
 #ifdef OMNILIVO_HAVE_SIM
 
 std::string Megabytes(uintmax_t bytes) {
@@ -100,7 +95,7 @@ int RunSimulate(const SimulateArgs& args) {
   if (args.size == "ci") size = ScenarioSize::kCi;
   if (args.size == "full") size = ScenarioSize::kFull;
   Result<Scenario> scenario = LoadScenarioYaml(args.scenario_path, size);
-  if (!scenario.ok()) return Fail(scenario.error());
+  if (!scenario.ok()) return ReportFailure("simulate", scenario.error());
 
   SequenceOptions sim;
   sim.seed = args.seed;
@@ -137,7 +132,7 @@ int RunSimulate(const SimulateArgs& args) {
   };
   Result<SequenceWriteSummary> summary = WriteSequence(sc, sim, out, args.out_dir, progress);
   bar.Finish();
-  if (!summary.ok()) return Fail(summary.error());
+  if (!summary.ok()) return ReportFailure("simulate", summary.error());
   PrintSummary(*summary, args.compression);
   if (summary->stopped && interrupt.interrupted()) {
     std::fprintf(stderr, "omnilivo simulate: stopped by %s\n", SignalName(interrupt.signal()));
@@ -149,7 +144,8 @@ int RunSimulate(const SimulateArgs& args) {
 #else
 
 int RunSimulate(const SimulateArgs&) {
-  return Fail("this omnilivo was built without the simulator (OMNILIVO_BUILD_SIM=OFF)");
+  return ReportFailure("simulate",
+                       "this omnilivo was built without the simulator (OMNILIVO_BUILD_SIM=OFF)");
 }
 
 #endif

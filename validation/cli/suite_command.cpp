@@ -37,18 +37,13 @@ struct SuiteArgs {
       std::string(OMNILIVO_SOURCE_DIR) + "/validation/report/make_report.py";
 };
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "omnilivo suite: error: %s\n", message.c_str());
-  return kExitFailure;
-}
-
 int RunSuiteCommand(const SuiteArgs& args) {
   auto spec = LoadSuiteYaml(args.suite_path);
-  if (!spec) return Fail(spec.error());
+  if (!spec) return ReportFailure("suite", spec.error());
   if (!args.size.empty()) spec->size = args.size;
   if (!args.seeds.empty()) spec->seeds = args.seeds;
   auto self = SelfExecutable();
-  if (!self) return Fail(self.error());
+  if (!self) return ReportFailure("suite", self.error());
 
   SuiteRunOptions options;
   options.out_dir = args.out_dir;
@@ -68,9 +63,9 @@ int RunSuiteCommand(const SuiteArgs& args) {
   std::fflush(stdout);
 
   auto result = RunSuite(*spec, options);
-  if (!result) return Fail(result.error());
+  if (!result) return ReportFailure("suite", result.error());
   const Status tables = WriteSuiteTables(*result, args.out_dir);
-  if (!tables.ok()) return Fail(tables.error());
+  if (!tables.ok()) return ReportFailure("suite", tables.error());
   std::printf("\n%s\n", SuiteMarkdown(*result).c_str());
 
   std::string report_line = "  report       (skipped: --no-report)";

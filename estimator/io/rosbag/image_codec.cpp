@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "estimator/io/rosbag/byte_order.h"
+
 namespace omnilivo {
 namespace {
 
@@ -20,12 +22,7 @@ int BytesPerPixel(const std::string& encoding) {
   return 0;
 }
 
-bool HostIsBigEndian() {
-  const uint16_t probe = 1;
-  uint8_t first = 0;
-  std::memcpy(&first, &probe, 1);
-  return first == 0;
-}
+using byte_order::HostIsBigEndian;
 
 /// From an 8-bit image of 1, 3 (order given) or 4 channels to gray + rgb.
 DecodedImage FromColor(const cv::Mat& img, bool is_bgr) {

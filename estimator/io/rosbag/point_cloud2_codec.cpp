@@ -7,19 +7,15 @@
 #include <optional>
 #include <sstream>
 
+#include "estimator/io/rosbag/byte_order.h"
+
 namespace omnilivo {
 namespace {
 
-constexpr int64_t kNsPerS = 1000000000;
+using byte_order::HostIsBigEndian;
+using pointcloud2::kNsPerS;
 // A point time further than this from header.stamp is garbage, not a time convention.
 constexpr int64_t kMaxPointOffsetNs = 60 * kNsPerS;
-
-bool HostIsBigEndian() {
-  const uint16_t probe = 1;
-  uint8_t first = 0;
-  std::memcpy(&first, &probe, 1);
-  return first == 0;
-}
 
 std::string FieldTypeName(uint8_t datatype) {
   static const char* kNames[] = {"?",     "INT8",   "UINT8",   "INT16",  "UINT16",

@@ -33,6 +33,10 @@
 
 namespace omnilivo {
 
+namespace pointcloud2 {
+constexpr int64_t kNsPerS = 1000000000;
+}  // namespace pointcloud2
+
 /// sensor_msgs/PointField datatype codes.
 enum class PointFieldType : uint8_t {
   kInt8 = 1,

@@ -6,19 +6,14 @@
 #include <optional>
 #include <sstream>
 
+#include "estimator/io/rosbag/byte_order.h"
 #include "estimator/io/rosbag/point_cloud2_codec.h"
 
 namespace omnilivo {
 namespace {
 
-constexpr int64_t kNsPerS = 1000000000;
-
-bool HostIsBigEndian() {
-  const uint16_t probe = 1;
-  uint8_t first = 0;
-  std::memcpy(&first, &probe, 1);
-  return first == 0;
-}
+using byte_order::HostIsBigEndian;
+using pointcloud2::kNsPerS;
 
 }  // namespace
 

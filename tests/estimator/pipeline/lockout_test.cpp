@@ -65,7 +65,7 @@ SyntheticScene JumpSequence() {
   return SyntheticScene(testing_lio::boxRoomScene(), roomWalk, o);
 }
 
-EstimatorConfig TestConfig() {
+EstimatorConfig LockoutConfig() {
   EstimatorConfig c;
   c.imu_init.window_s = 0.5;
   c.imu_init.min_samples = 50;
@@ -121,7 +121,7 @@ void ExpectRecovered(const std::vector<FrameRecord>& frames) {
 TEST(LioLockout, RecoversAfterAJumpIntoUnmappedSpace) {
   const SyntheticScene seq = JumpSequence();
   RunSummary s;
-  const std::vector<FrameRecord> frames = RunJump(seq, TestConfig(), &s);
+  const std::vector<FrameRecord> frames = RunJump(seq, LockoutConfig(), &s);
   ASSERT_FALSE(frames.empty());
   // The jump happens: the first packet after it finds (almost) no plane.
   int min_matched = 1 << 30;
@@ -139,7 +139,7 @@ TEST(LioLockout, LockedOutScansAreCountedAndStillBuildTheMap) {
   // first packets after it are locked out: the update is skipped and counted, the scan is still
   // inserted at the propagated pose, and the next packets match it and update again.
   const SyntheticScene seq = JumpSequence();
-  EstimatorConfig config = TestConfig();
+  EstimatorConfig config = LockoutConfig();
   config.lidar.min_residuals = 300;
   RunSummary s;
   const std::vector<FrameRecord> frames = RunJump(seq, config, &s);

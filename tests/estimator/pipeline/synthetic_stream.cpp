@@ -1,4 +1,5 @@
 #include "synthetic_stream.h"
+#include "estimator/core/math_constants.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,6 @@
 namespace omnilivo::testing_lio {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const Eigen::Vector3d kGravity_w(0.0, 0.0, -9.81);
 

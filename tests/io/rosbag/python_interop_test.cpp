@@ -19,7 +19,7 @@ using rosbag_test::MakeScan;
 using rosbag_test::RunBagTool;
 using rosbag_test::ScopedTempDir;
 
-constexpr int64_t kT0 = 1700000000LL * 1000000000LL + 5000;
+constexpr int64_t kInteropT0 = 1700000000LL * 1000000000LL + 5000;
 
 json RunJson(const std::string& args) {
   const auto r = RunBagTool(args);
@@ -37,17 +37,17 @@ class PythonReadsOurBag : public testing::TestWithParam<BagCompression> {};
 TEST_P(PythonReadsOurBag, TopicsTypesMd5sCountsAndValues) {
   const ScopedTempDir tmp;
   const std::string path = tmp.path() + "/ours.bag";
-  LidarScan custom = MakeScan(kT0 + 1000, 50, 11);
-  LidarScan ouster = MakeScan(kT0 + 2000, 40, 12);
-  LidarScan livox = MakeScan(kT0 + 3000, 30, 13);
-  const CameraFrame mono = MakeFrame(0, kT0 + 4000, 16, 8, false);
-  const CameraFrame rgb = MakeFrame(1, kT0 + 4000, 16, 8, true);
+  LidarScan custom = MakeScan(kInteropT0 + 1000, 50, 11);
+  LidarScan ouster = MakeScan(kInteropT0 + 2000, 40, 12);
+  LidarScan livox = MakeScan(kInteropT0 + 3000, 30, 13);
+  const CameraFrame mono = MakeFrame(0, kInteropT0 + 4000, 16, 8, false);
+  const CameraFrame rgb = MakeFrame(1, kInteropT0 + 4000, 16, 8, true);
   {
     auto w = BagWriter::Open(path, {GetParam()});
     ASSERT_TRUE(w.ok()) << w.error();
     for (int i = 0; i < 3; ++i) {
       ImuSample imu;
-      imu.t_ns = kT0 + i * 5000000LL;
+      imu.t_ns = kInteropT0 + i * 5000000LL;
       imu.gyro_b = Eigen::Vector3d(0.5, -0.25, 0.125 * i);
       imu.accel_b = Eigen::Vector3d(0.0, 1.0, 9.80665);
       ASSERT_TRUE(w->WriteImu("/livox/imu", imu).ok());
@@ -91,7 +91,7 @@ TEST_P(PythonReadsOurBag, TopicsTypesMd5sCountsAndValues) {
   }
 
   const json& imu = t["/livox/imu"]["first"];
-  EXPECT_EQ(imu["stamp_ns"].get<int64_t>(), kT0);
+  EXPECT_EQ(imu["stamp_ns"].get<int64_t>(), kInteropT0);
   EXPECT_EQ(imu["gyro"][1].get<double>(), -0.25);
   EXPECT_EQ(imu["accel"][2].get<double>(), 9.80665);
   EXPECT_EQ(imu["orientation_covariance0"].get<double>(), -1.0);

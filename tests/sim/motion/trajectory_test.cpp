@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/core/so3.h"
 #include "sim/trajectory.h"
 #include "tests/sim/motion/motion_gen.h"
@@ -15,7 +16,6 @@ namespace omnilivo {
 namespace {
 
 using motion_test::Real;
-constexpr double kPi = 3.14159265358979323846;
 
 /// Walking-like random waypoints: spacing dt_min..dt_max s, steps up to 1 m and 45 deg yaw,
 /// pitch/roll within +-20 deg.

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include "estimator/core/math_constants.h"
 #include "sim/scenario_yaml.h"
 #include "sim/trajectory_walk.h"
 #include "tests/sim/motion/motion_gen.h"
@@ -15,7 +16,6 @@ namespace omnilivo {
 namespace {
 
 using motion_test::Real;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
 
 SplineTrajectory Fit(const WalkParams& w, double duration, uint64_t seed) {

@@ -18,15 +18,10 @@ namespace {
 
 using sequence_test::CompareOptions;
 using sequence_test::LoadScenario;
+using sequence_test::Rank;
 using sequence_test::SameMeasurement;
 using sequence_test::StampOf;
 using sequence_test::TinyOptions;
-
-int Rank(const SensorMeasurement& m) {
-  if (std::holds_alternative<ImuSample>(m)) return 0;
-  if (std::holds_alternative<LidarScan>(m)) return 1;
-  return 2 + std::get<CameraFrame>(m).cam_id;
-}
 
 /// rosbag orders records of equal time arbitrarily: compare in (stamp, sensor) order.
 void CanonicalOrder(std::vector<SensorMeasurement>* v) {

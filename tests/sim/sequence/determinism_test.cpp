@@ -10,15 +10,10 @@ namespace omnilivo {
 namespace {
 
 using sequence_test::LoadScenario;
+using sequence_test::Rank;
 using sequence_test::SameMeasurement;
 using sequence_test::StampOf;
 using sequence_test::TinyOptions;
-
-int Rank(const SensorMeasurement& m) {
-  if (std::holds_alternative<ImuSample>(m)) return 0;
-  if (std::holds_alternative<LidarScan>(m)) return 1;
-  return 2 + std::get<CameraFrame>(m).cam_id;
-}
 
 TEST(SequenceDeterminism, SameSeedIsBitIdenticalOtherSeedDiffers) {
   const Scenario scenario = LoadScenario("illumination");  // lights, schedule and AE all active

@@ -38,6 +38,13 @@ inline SequenceOptions TinyOptions(double duration_s = 1.0, bool cameras = true)
   return o;
 }
 
+/// Sort key of a measurement's sensor within one stamp: IMU, LiDAR, then cameras by id.
+inline int Rank(const SensorMeasurement& m) {
+  if (std::holds_alternative<ImuSample>(m)) return 0;
+  if (std::holds_alternative<LidarScan>(m)) return 1;
+  return 2 + std::get<CameraFrame>(m).cam_id;
+}
+
 /// Same type, size and every byte.
 inline bool SameImage(const cv::Mat& a, const cv::Mat& b) {
   if (a.empty() || b.empty()) return a.empty() && b.empty();

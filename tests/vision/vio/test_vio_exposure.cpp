@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/vision/exposure_scale.h"
 #include "estimator/vision/migration.h"
 #include "estimator/vision/track_selection.h"
@@ -23,8 +24,6 @@ namespace {
 using vio_test::pose;
 using vio_test::Room;
 using vio_test::rotZ;
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::MatrixXd prior(const StateLayout& L, double tau_std) {
   Eigen::VectorXd d = Eigen::VectorXd::Constant(L.dim(), 1e-6);  // pose: at the truth

@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/core/so3.h"
 #include "estimator/vision/migration.h"
 #include "estimator/vision/track_selection.h"
@@ -25,7 +26,6 @@ using vio_test::rotZ;
 using vio_test::stateAt;
 using vio_test::TestRig;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 Eigen::MatrixXd priorCovariance(const StateLayout& L, double rot_std, double pos_std,
