@@ -36,8 +36,12 @@ if [ "${1:-}" = "--quick" ]; then
   pipeline_quick=''
 fi
 
+# Per-file, not unity: the Makefile generator builds the targets named below one after the
+# other, and a unity batch is one compile, so a unity build here ran on one core most of the time
+# (session 12: test_lidar's single sanitized batch alone took 7.5 min). Per file, each target's
+# files use both cores, and this build also proves that every file compiles on its own.
 start=$(date +%s)
-cmake -S "$ROOT" -B "$BUILD" -DOMNILIVO_SANITIZE=ON -DOMNILIVO_BUILD_SIM=OFF \
+cmake -S "$ROOT" -B "$BUILD" -DOMNILIVO_SANITIZE=ON -DOMNILIVO_BUILD_SIM=OFF -DOMNILIVO_UNITY_BUILD=OFF \
   -DOMNILIVO_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" >/dev/null
