@@ -19,7 +19,7 @@ option(OMNILIVO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(OMNILIVO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(OMNILIVO_TEST_PCH "Precompile the GoogleTest/RapidCheck/Eigen headers of each test" OFF)
 option(OMNILIVO_UNITY_BUILD
-       "Compile each target's sources in batches of 8 (unity build): a clean build takes about half the CPU"
+       "Compile each target's sources in batches of 8 (unity build; a clean ci/test.sh build: 799 s vs 1499 s per file)"
        ON)
 set(OMNILIVO_TEST_OPT "-O1" CACHE STRING
     "Optimisation flag for the test executables in Release builds (empty: the release flags)")

@@ -15,12 +15,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "estimator/core/math_constants.h"
 #include "sim/scenario.h"
 
 namespace omnilivo::scenario_yaml {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
-inline constexpr double kPi = 3.14159265358979323846;
+using ::omnilivo::kPi;  // estimator/core/math_constants.h
 
 struct LoadError {
   std::string message;

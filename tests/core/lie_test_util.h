@@ -11,12 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/core/se3.h"
 #include "estimator/core/so3.h"
 
 namespace omnilivo::test {
 
-inline constexpr double kPi = 3.14159265358979323846;
+using ::omnilivo::kPi;  // estimator/core/math_constants.h
 
 /// Uniform double in [lo, hi] on a grid of 2^30 steps (shrinks towards lo).
 inline rc::Gen<double> genUniform(double lo, double hi) {

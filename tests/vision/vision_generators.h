@@ -17,12 +17,13 @@
 #include <tuple>
 #include <vector>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/rig.h"
 #include "estimator/vision/camera_model.h"
 
 namespace omnilivo::vision_test {
 
-inline constexpr double kPi = 3.14159265358979323846;
+using ::omnilivo::kPi;  // estimator/core/math_constants.h
 inline double deg(double d) { return d * kPi / 180.0; }
 
 /// Uniform integer in [lo, hi) whatever RapidCheck's current size (gen::inRange alone scales its

@@ -1,11 +1,12 @@
 #include "synthetic_stream.h"
-#include "estimator/core/math_constants.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <utility>
+
+#include "estimator/core/math_constants.h"
 
 namespace omnilivo::testing_lio {
 namespace {
