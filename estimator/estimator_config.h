@@ -41,6 +41,12 @@ struct LidarUpdateConfig {
   EsikfConfig esikf = DefaultLidarEsikf();
   bool gate_with_pose_covariance = true;  // association uses point + pose covariance
   int min_residuals = 20;                 // fewer matched points: the update is skipped (counted)
+  // Re-association in ESIKF iterations >= 2: the whole scan is searched again when the pose
+  // moved by more than these since its last search; below them only the points whose match
+  // can change are (refreshPointToPlaneTerms) and the others re-linearised. Both 0: the whole
+  // scan at every iteration (as before session 13).
+  double reassociate_rot_deg = 0.05;
+  double reassociate_pos_m = 0.005;
 
   static EsikfConfig DefaultLidarEsikf() {
     EsikfConfig c;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "estimator/core/flat_hash_map.h"
 
@@ -26,6 +28,89 @@ struct CellKeyHash {
 // Cells stay exact (and far from int64 overflow) below this many voxel edges from the origin.
 constexpr double kMaxCells = 1e15;
 
+// Cells within this many voxel edges of the origin pack into one 64-bit key (21 bits per axis).
+constexpr int64_t kPackedHalfRange = int64_t{1} << 20;
+
+/// Set of packed cell keys: open addressing in one array of keys (8 bytes a slot, so the table
+/// of a 20k-point scan stays in L2; the generic map's 40-byte slots did not).
+class PackedCellSet {
+ public:
+  explicit PackedCellSet(size_t n) {
+    size_t capacity = 64;
+    while (capacity < 2 * n) capacity *= 2;
+    slots_.assign(capacity, kEmpty);
+    mask_ = capacity - 1;
+    shift_ = 64;
+    for (size_t c = capacity; c > 1; c >>= 1) --shift_;
+  }
+  /// True when `key` was not there yet.
+  bool insert(uint64_t key) {
+    for (size_t i = (key * 0x9E3779B97F4A7C15ULL) >> shift_;; i = (i + 1) & mask_) {
+      if (slots_[i] == kEmpty) {
+        slots_[i] = key;
+        return true;
+      }
+      if (slots_[i] == key) return false;
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};  // never a packed key (bit 63 is 0)
+  std::vector<uint64_t> slots_;
+  size_t mask_ = 0;
+  int shift_ = 64;
+};
+
+bool cellOf(const Eigen::Vector3d& p, double inv, CellKey* key) {
+  const Eigen::Vector3d s = p * inv;
+  if (!s.allFinite() || s.cwiseAbs().maxCoeff() > kMaxCells) return false;
+  *key = CellKey{static_cast<int64_t>(std::floor(s.x())), static_cast<int64_t>(std::floor(s.y())),
+                 static_cast<int64_t>(std::floor(s.z()))};
+  return true;
+}
+
+bool packable(const CellKey& k) {
+  return k.x >= -kPackedHalfRange && k.x < kPackedHalfRange && k.y >= -kPackedHalfRange &&
+         k.y < kPackedHalfRange && k.z >= -kPackedHalfRange && k.z < kPackedHalfRange;
+}
+
+uint64_t pack(const CellKey& k) {
+  return (static_cast<uint64_t>(k.x + kPackedHalfRange) << 42) |
+         (static_cast<uint64_t>(k.y + kPackedHalfRange) << 21) |
+         static_cast<uint64_t>(k.z + kPackedHalfRange);
+}
+
+/// One index per occupied cell, the first in input order: with packed keys when every cell
+/// packs (the scan within ~1000 km of the origin at 1 m cells), else with the generic map.
+std::vector<int> firstPerCell(const std::vector<Eigen::Vector3d>& p, double voxel_m) {
+  const double inv = 1.0 / voxel_m;
+  std::vector<CellKey> cells(p.size());
+  std::vector<char> valid(p.size(), 0);
+  bool all_packable = true;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!cellOf(p[i], inv, &cells[i])) continue;
+    valid[i] = 1;
+    all_packable = all_packable && packable(cells[i]);
+  }
+  std::vector<int> kept;
+  kept.reserve(p.size());
+  if (all_packable) {
+    PackedCellSet occupied(p.size());
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (valid[i] && occupied.insert(pack(cells[i]))) kept.push_back(static_cast<int>(i));
+    }
+    return kept;
+  }
+  // One flat table sized for the scan (a node-based set spent most of the downsampling in
+  // its per-insert allocation).
+  FlatHashMap<CellKey, char, CellKeyHash> occupied;
+  occupied.reserve(p.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (valid[i] && occupied.emplace(cells[i], 1).second) kept.push_back(static_cast<int>(i));
+  }
+  return kept;
+}
+
 }  // namespace
 
 std::vector<int> selectValidPoints(const std::vector<TimedPoint>& points, double min_range_m,
@@ -48,22 +133,10 @@ std::vector<int> selectValidPoints(const std::vector<TimedPoint>& points, double
 std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double voxel_m,
                                  int max_points) {
   std::vector<int> kept;
-  kept.reserve(p.size());
   if (voxel_m > 0.0) {
-    // One flat table sized for the scan (a node-based set spent most of the downsampling in
-    // its per-insert allocation).
-    FlatHashMap<CellKey, char, CellKeyHash> occupied;
-    occupied.reserve(p.size());
-    const double inv = 1.0 / voxel_m;
-    for (size_t i = 0; i < p.size(); ++i) {
-      const Eigen::Vector3d s = p[i] * inv;
-      if (!s.allFinite() || s.cwiseAbs().maxCoeff() > kMaxCells) continue;
-      const CellKey key{static_cast<int64_t>(std::floor(s.x())),
-                        static_cast<int64_t>(std::floor(s.y())),
-                        static_cast<int64_t>(std::floor(s.z()))};
-      if (occupied.emplace(key, 1).second) kept.push_back(static_cast<int>(i));
-    }
+    kept = firstPerCell(p, voxel_m);
   } else {
+    kept.reserve(p.size());
     for (size_t i = 0; i < p.size(); ++i) {
       if (p[i].allFinite()) kept.push_back(static_cast<int>(i));
     }

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "estimator/core/flat_hash_map.h"
+#include "estimator/core/math_constants.h"
+#include "estimator/core/so3.h"
 #include "estimator/lidar/map_error.h"
 #include "estimator/lidar/map_error_update.h"
 #include "estimator/lidar/point_covariance.h"
@@ -74,8 +76,10 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
   std::vector<PointToPlaneTerm> terms;
   PlaneCounts planes;
   std::vector<double> weights;
+  std::vector<int> unmatched;  // finite points that found no plane at the last search
   // Eq. (16) at the prior x̂: r = n^T (R_w_b (R_b_l p_l + t_b_l) + p_w - q), H over [dθ, dp].
-  buildPointToPlaneTerms(map, scan, T_b_l, x.R_w_b, x.p_w, gate_cov, &terms);
+  buildPointToPlaneTerms(map, scan, T_b_l, x.R_w_b, x.p_w, gate_cov, &terms, &unmatched);
+  result.points_searched = static_cast<int>(scan.size());
   if (static_cast<int>(terms.size()) < config.min_residuals) {
     // Map lock-out (nothing to register against, e.g. new surroundings): no update; the
     // matched count is kept for the log.
@@ -121,11 +125,33 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
   }
   result.map_pose_covariance = sigma_m;
 
+  // Where the whole scan was last associated (x̂ first).
+  Eigen::Matrix3d R_w_b_assoc = x.R_w_b;
+  Eigen::Vector3d p_w_assoc = x.p_w;
+  const double reassociate_rot_rad = config.reassociate_rot_deg * kPi / 180.0;
   const MeasurementFunction measure = [&](const NavState& x_check, int iteration,
                                           LinearizedMeasurement& out) {
-    // Association is redone at every iteration but the first (done above at x̂).
+    // Iteration 1 uses the association at x̂ (above). A later one searches the whole scan again
+    // when the pose moved beyond the thresholds since the last search; otherwise only the
+    // points whose match can change (no plane, several candidates, another root voxel, out of
+    // the gate now) are searched again and the others re-linearised at x̌
+    // (refreshPointToPlaneTerms). Re-linearising every match without these re-searches kept
+    // stale matches across voxel faces and gates: the long corridor (long_run_test.cpp)
+    // drifted 48 m along its axis instead of 0.4 m.
     if (iteration > 1) {
-      buildPointToPlaneTerms(map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms);
+      const double moved_rot = so3::log(R_w_b_assoc.transpose() * x_check.R_w_b).norm();
+      const double moved_pos = (x_check.p_w - p_w_assoc).norm();
+      if (moved_rot > reassociate_rot_rad || moved_pos > config.reassociate_pos_m) {
+        buildPointToPlaneTerms(map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms,
+                               &unmatched);
+        R_w_b_assoc = x_check.R_w_b;
+        p_w_assoc = x_check.p_w;
+        ++result.associations;
+        result.points_searched += static_cast<int>(scan.size());
+      } else {
+        result.points_searched += refreshPointToPlaneTerms(
+            map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms, &unmatched);
+      }
     }
     // The normal equations in fixed size (esikf_measurement.h lets the fields be set directly),
     // with the row checks of LinearizedMeasurement::addRow.

@@ -2,8 +2,11 @@
 // The LiDAR update of one frame (paper Alg. 1 line 2): every scan point is associated with the
 // most likely plane of the voxel map at the current linearisation point and contributes the
 // point-to-plane residual of Eq. (16) with its variance (Yuan et al. 2022, Eq. 12) to an iterated
-// ESIKF over the rot and pos blocks of the state (esikf.h). Association is redone at every
-// iteration, and gated with the prior's pose covariance when the config asks for it.
+// ESIKF over the rot and pos blocks of the state (esikf.h). A later iteration associates the
+// whole scan again when the pose moved beyond LidarUpdateConfig::reassociate_* since the last
+// time; otherwise it searches only the points whose match can change and re-linearises the
+// others (refreshPointToPlaneTerms). Gated with the prior's pose covariance when the config
+// asks for it.
 // Correlated plane error: the plane's share of sigma_r^2 (J_nq Σ_nq J_nq^T) is the same error
 // for every point matched to that plane, so each of a plane's k points is weighted with
 // sigma_sensor^2 + k * sigma_plane^2 (the plane's information is counted once, not k times).
@@ -31,6 +34,8 @@ namespace omnilivo {
 struct LidarUpdateResult {
   EsikfReport esikf;
   int residuals = 0;  // matched points at the last linearisation (the first, when too few)
+  int associations = 1;              // searches of the whole scan (1 + re-associations, config)
+  int points_searched = 0;           // points searched in the map over all iterations
   double residual_mean_m = 0.0;      // mean |r| there
   double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
   bool too_few_residuals = false;    // map lock-out: < min_residuals matched, x and P untouched

@@ -40,6 +40,8 @@ lidar:
   pos_threshold_mm: 0.1           # (10x the VIO's; 2 iterations instead of 4, same ATE)
   gate_with_pose_covariance: true
   min_residuals: 20
+  reassociate_rot_deg: 0.05      # ESIKF iterations >= 2 search the whole scan again after this
+  reassociate_pos_m: 0.005       # move, else only the points whose match can change (0, 0: always)
 
 map:
   voxel_size_m: 0.5

@@ -245,6 +245,8 @@ void ReadLidar(YamlMap* top, YamlErrors* errors, LidarUpdateConfig* c) {
   s.Double("pos_threshold_mm", &c->esikf.pos_threshold_mm, kPositive);
   s.Bool("gate_with_pose_covariance", &c->gate_with_pose_covariance);
   s.Int("min_residuals", &c->min_residuals, Range{1, kInf});
+  s.Double("reassociate_rot_deg", &c->reassociate_rot_deg, Range{0.0, 180.0});
+  s.Double("reassociate_pos_m", &c->reassociate_pos_m, Range{0.0, kInf});
 }
 
 void ReadMap(YamlMap* top, YamlErrors* errors, VoxelMapConfig* c) {

@@ -19,7 +19,8 @@
 //   undistort:  max_extrapolation_ms
 //   preprocess: downsample_voxel_m, max_points, point_stride, min_range_m, max_range_m
 //   lidar:      sigma_range_m, sigma_bearing_deg, max_iterations, rot_threshold_deg,
-//               pos_threshold_mm, gate_with_pose_covariance, min_residuals
+//               pos_threshold_mm, gate_with_pose_covariance, min_residuals,
+//               reassociate_rot_deg, reassociate_pos_m
 //   map:        voxel_size_m, max_levels, min_points_to_fit, planarity_threshold,
 //               max_points_per_node, refit_every, prune_radius_m, sigma_gate,
 //               plane_radius_factor, model_map_error, map_error_plane_fit,

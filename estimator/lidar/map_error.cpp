@@ -63,24 +63,38 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
       voxel_group[i] = *group;
     }
   }
-  std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> G(group_plane.size(),
-                                                              Matrix6d::Zero());
+  // Per plane j, G_j = Σ_i w_i h_i J_nq,i with J_nq,i = [(p_i - q_j)^T, -n_j^T]
+  //   = [Σ_i w_i h_i (p_i - q_j)^T, -(Σ_i w_i h_i) n_j^T]: accumulated as S_j (6 x 3) and
+  // s_j (6), half the work of one 6 x 6 product per term. A and A_v are symmetric: their lower
+  // triangles are accumulated and mirrored at the end.
+  std::vector<Eigen::Matrix<double, 6, 3>, Eigen::aligned_allocator<Eigen::Matrix<double, 6, 3>>> S(
+      group_plane.size(), Eigen::Matrix<double, 6, 3>::Zero());
+  std::vector<Eigen::Matrix<double, 6, 1>, Eigen::aligned_allocator<Eigen::Matrix<double, 6, 1>>>
+      s_sum(group_plane.size(), Eigen::Matrix<double, 6, 1>::Zero());
   std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> A_v(voxel_shares.size(),
                                                                 Matrix6d::Zero());
+  const auto addLower = [](const Eigen::Matrix<double, 6, 1>& wh,
+                           const Eigen::Matrix<double, 6, 1>& h, Matrix6d* M) {
+    for (int c = 0; c < 6; ++c) {
+      for (int r = c; r < 6; ++r) (*M)(r, c) += wh(r) * h(c);
+    }
+  };
   Eigen::Matrix<double, 6, 1> h;
-  Eigen::Matrix<double, 1, 6> J_nq;
   for (size_t i = 0; i < terms.size(); ++i) {
     if (!usable[i]) continue;
     const PointToPlaneTerm& t = terms[i];
-    const double w = weights[i];
     h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
-    const Matrix6d whh = (w * h) * h.transpose();
-    out.A += whh;
-    if (voxel_group[i] >= 0) A_v[static_cast<size_t>(voxel_group[i])] += whh;
+    const Eigen::Matrix<double, 6, 1> wh = weights[i] * h;
+    addLower(wh, h, &out.A);
+    if (voxel_group[i] >= 0) addLower(wh, h, &A_v[static_cast<size_t>(voxel_group[i])]);
     if (plane_group[i] < 0) continue;
-    J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
-    G[static_cast<size_t>(plane_group[i])].noalias() += (w * h) * J_nq;
+    const size_t j = static_cast<size_t>(plane_group[i]);
+    S[j].noalias() += wh * (t.p_w - t.plane->q_w).transpose();
+    s_sum[j] += wh;
   }
+  const auto mirror = [](Matrix6d* M) { *M = M->selfadjointView<Eigen::Lower>(); };
+  mirror(&out.A);
+  for (Matrix6d& M : A_v) mirror(&M);
   // The voxel moves with Σ_k (points_k / total) a_k: each share takes its part of A_v.
   FlatHashMap<int, int> slot_of;
   for (size_t v = 0; v < voxel_shares.size(); ++v) {
@@ -97,8 +111,11 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
       out.A_e[static_cast<size_t>(*slot)] += (share.points / total) * A_v[v];
     }
   }
-  for (size_t j = 0; j < G.size(); ++j) {
-    out.B.noalias() += G[j] * group_plane[j]->cov_nq * G[j].transpose();
+  Matrix6d G_j;
+  for (size_t j = 0; j < group_plane.size(); ++j) {
+    G_j.leftCols<3>() = S[j];
+    G_j.rightCols<3>().noalias() = -s_sum[j] * group_plane[j]->n_w.transpose();
+    out.B.noalias() += G_j * group_plane[j]->cov_nq * G_j.transpose();
   }
   return out;
 }

@@ -34,6 +34,8 @@ struct PointToPlaneTerm {
   Eigen::Vector3d p_w = Eigen::Vector3d::Zero();  // the point in W at the linearisation
   const Matrix6d* cov_anchor_w = nullptr;         // the plane's voxel anchor (voxel_map.h)
   const std::vector<AnchorShare>* anchor_shares = nullptr;  // its voxel's (voxel_map.h)
+  bool contested = false;      // another plane passed the association's gates as well
+  double gate_variance = 0.0;  // sigma_r^2 with the gating covariance (VoxelMap::associate)
 };
 
 /// r, its Jacobians and variance for a point p_l (LiDAR frame) against `plane`.
@@ -57,12 +59,36 @@ struct ScanPoint {
 /// point into *terms (cleared first; its capacity is reused across ESIKF iterations). Gating
 /// (VoxelMap::associate) uses the point covariance including the pose covariance `cov_pose`
 /// ([dθ, dp], poseCovariance()) when given, as FAST-LIVO2 does; the returned variances use the
-/// sensor noise only. Points that are non-finite or find no plane are left out.
+/// sensor noise only. Points that are non-finite or find no plane are left out; the indices of
+/// the finite ones that found no plane go to *unmatched when given (ascending).
 void buildPointToPlaneTerms(const VoxelMap& map, const std::vector<ScanPoint>& scan,
                             const Eigen::Isometry3d& T_b_l, const Eigen::Matrix3d& R_w_b,
                             const Eigen::Vector3d& p_w_b,
                             const Eigen::Matrix<double, 6, 6>* cov_pose,
-                            std::vector<PointToPlaneTerm>* terms);
+                            std::vector<PointToPlaneTerm>* terms,
+                            std::vector<int>* unmatched = nullptr);
+
+/// Re-linearises terms built by buildPointToPlaneTerms from this scan at a new pose with the same
+/// planes: r, p_w and d r / d dθ at (R_w_b, p_w_b); the variances are kept from the association
+/// (they change with the pose only through the small move between iterations).
+void relinearizePointToPlaneTerms(const std::vector<ScanPoint>& scan,
+                                  const Eigen::Isometry3d& T_b_l, const Eigen::Matrix3d& R_w_b,
+                                  const Eigen::Vector3d& p_w_b,
+                                  std::vector<PointToPlaneTerm>* terms);
+
+/// The terms at a new pose (R_w_b, p_w_b) close to the one they were associated at, searching
+/// the map again only where the match can change: the points that found no plane (*unmatched),
+/// the contested ones (another plane passed the gates, or the match came from a neighbour
+/// voxel), those that moved into another root voxel (a surface on a voxel face has a plane
+/// fitted on each side) and those whose residual left the gate (VoxelMapConfig::sigma_gate with
+/// the association's gating variance). The others keep their plane, re-linearised
+/// (relinearizePointToPlaneTerms). Both lists stay in point order; returns the number of points
+/// searched again.
+int refreshPointToPlaneTerms(const VoxelMap& map, const std::vector<ScanPoint>& scan,
+                             const Eigen::Isometry3d& T_b_l, const Eigen::Matrix3d& R_w_b,
+                             const Eigen::Vector3d& p_w_b,
+                             const Eigen::Matrix<double, 6, 6>* cov_pose,
+                             std::vector<PointToPlaneTerm>* terms, std::vector<int>* unmatched);
 
 /// The same, returning a fresh vector.
 std::vector<PointToPlaneTerm> buildPointToPlaneTerms(const VoxelMap& map,

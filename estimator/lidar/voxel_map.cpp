@@ -22,6 +22,7 @@ double planeDistanceVariance(const Plane& plane, const Eigen::Vector3d& p_w) {
 struct VoxelMap::Candidate {
   PlaneMatch match;
   bool found = false;
+  int passed = 0;  // planes that passed the gates
   bool better(double r, double sigma2) const {
     if (!found) return true;
     // N(r; 0, s2) > N(r0; 0, s20)  <=>  r^2 / s2 + log s2 < r0^2 / s20 + log s20.
@@ -107,10 +108,11 @@ void VoxelMap::matchInTree(const RootVoxel& voxel, const Eigen::Vector3d& p_w,
     const double sigma2 = pointToPlaneVariance(plane, p_w, cov_p_w);
     if (!(sigma2 > 0.0)) return;
     if (r * r >= gate2 * sigma2) return;  // k-sigma gate
+    ++best->passed;
     // Most likely plane: the highest density N(r; 0, sigma2).
     if (best->better(r, sigma2)) {
       best->match =
-          PlaneMatch{&plane, r, sigma2, node.level(), &voxel.cov_anchor_w, &voxel.anchor_shares};
+          PlaneMatch{&plane, r, sigma2, node.level(), 1, &voxel.cov_anchor_w, &voxel.anchor_shares};
       best->found = true;
     }
   });
@@ -124,6 +126,7 @@ std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
   if (const std::unique_ptr<RootVoxel>* voxel = voxels_.find(key)) {
     matchInTree(**voxel, p_w, cov_p_w, &best);
   }
+  const bool own_voxel_matched = best.found;
   if (!best.found || config_.always_search_neighbours) {
     const Eigen::Vector3d offset = p_w - centerOf(key);
     const double quarter = 0.25 * config_.voxel_size_m;
@@ -140,6 +143,9 @@ std::optional<PlaneMatch> VoxelMap::associate(const Eigen::Vector3d& p_w,
     }
   }
   if (!best.found) return std::nullopt;
+  // A match from a neighbour depends on which neighbours were searched (the point's offset in
+  // its voxel): counted as contested.
+  best.match.candidates = own_voxel_matched ? best.passed : std::max(best.passed, 2);
   return best.match;
 }
 

@@ -69,6 +69,7 @@ struct PlaneMatch {
   double distance = 0.0;                   // signed n^T (p_w - q)
   double sigma2 = 0.0;                     // J_nq Σ_nq J_nq^T + n^T Σ_p n  (Yuan et al., Eq. 12)
   int level = 0;                           // octree level of the plane (0 = root voxel)
+  int candidates = 1;  // planes that passed the gates (>= 2 also for a neighbour voxel's match)
   const Matrix6d* cov_anchor_w = nullptr;  // RootVoxel::cov_anchor_w of the plane's voxel
   const std::vector<AnchorShare>* anchor_shares = nullptr;  // RootVoxel::anchor_shares
 };

@@ -42,6 +42,7 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
       "packets: {trigger_source: cameras, max_point_to_trigger_ms: 50.5}\n"
       "imu_init:\n  fallback: assume_level\n  prior: {vel_std_m_s: 0.2}\n"
       "lidar:\n  sigma_bearing_deg: 0.2\n  max_iterations: 7\n  gate_with_pose_covariance: false\n"
+      "  reassociate_rot_deg: 0\n  reassociate_pos_m: 0.02\n"
       "robustness: {max_imu_gap_ms: 30}\n"
       "map: {voxel_size_m: 1.0, max_levels: 2, map_error_correlation: 0.25,\n"
       "      map_error_whole_state: true, map_error_epoch_s: 2.5, map_error_max_epochs: 9}\n"
@@ -58,6 +59,8 @@ TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
   EXPECT_NEAR(c->lidar.noise.sigma_bearing_rad, 0.2 * 3.14159265358979 / 180.0, 1e-12);
   EXPECT_EQ(c->lidar.esikf.max_iterations, 7);
   EXPECT_FALSE(c->lidar.gate_with_pose_covariance);
+  EXPECT_DOUBLE_EQ(c->lidar.reassociate_rot_deg, 0.0);
+  EXPECT_DOUBLE_EQ(c->lidar.reassociate_pos_m, 0.02);
   EXPECT_EQ(c->robustness.max_imu_gap_ns, 30'000'000);
   EXPECT_DOUBLE_EQ(c->map.voxel_size_m, 1.0);
   EXPECT_EQ(c->map.max_levels, 2);

@@ -133,22 +133,28 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
       stretch * 2.0 * (kWidth + kHeight) + stretch / 3.0 * (2.0 * 0.6 * kHeight + 0.8 * kHeight);
   const double bound = 2.0 * area / (kVoxel * kVoxel);
   const int64_t max_pruned = *std::max_element(voxels.begin(), voxels.end());
-  // Plateau: the count over the last third is not above the count over the middle third.
+  // Plateau: over the last third the pruned count grows by a small fraction of what the
+  // unpruned map grows by. (Session 13: "last third <= 1.1 x middle third" was too brittle. The
+  // walls lie on voxel faces here, so the count swings by ~20 % with mm changes of the
+  // estimate; started 0.13 m off the grid, the unchanged estimator failed it, 1925 > 1895.)
   const size_t third = voxels.size() / 3;
   const int64_t max_middle = *std::max_element(voxels.begin() + third, voxels.begin() + 2 * third);
   const int64_t max_last = *std::max_element(voxels.begin() + 2 * third, voxels.end());
+  const int64_t unpruned_growth = voxels_unpruned.back() - voxels_unpruned[2 * third];
   std::printf(
       "[ long run ] %zu frames over %.0f s, %.0f m: map voxels max %lld (bound %.0f), middle "
-      "third max %lld, last third max %lld; unpruned %lld\n",
+      "third max %lld, last third max %lld; unpruned %lld (+%lld over the last third)\n",
       voxels.size(), seconds.back(), s.trajectory.back().T_w_b.translation().x(),
       static_cast<long long>(max_pruned), bound, static_cast<long long>(max_middle),
-      static_cast<long long>(max_last), static_cast<long long>(voxels_unpruned.back()));
+      static_cast<long long>(max_last), static_cast<long long>(voxels_unpruned.back()),
+      static_cast<long long>(unpruned_growth));
   std::printf(
       "[ long run ] RSS before the run %.1f MB (the sequence is in memory), at 20 s "
       "%.1f MB, at the end %.1f MB; process peak (getrusage) %.1f MB\n",
       rss_before, rss_at_20s, currentRssMb(), peakRssMb());
   EXPECT_LT(static_cast<double>(max_pruned), bound);
-  EXPECT_LE(static_cast<double>(max_last), 1.1 * static_cast<double>(max_middle));
+  EXPECT_LT(static_cast<double>(max_last - max_middle),
+            0.15 * static_cast<double>(unpruned_growth));
   // Without pruning the same scans go beyond the bound (so the check above can fail).
   EXPECT_GT(static_cast<double>(voxels_unpruned.back()), bound);
 

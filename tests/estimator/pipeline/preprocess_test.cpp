@@ -62,6 +62,30 @@ TEST(LioPreprocess, DownsampleResultIsOneSampleOfEveryOccupiedVoxelUnderTheCap) 
   EXPECT_GE(capped.size(), 900u);
 }
 
+TEST(LioPreprocess, FarPointsTakeTheGenericTableWithTheSameResult) {
+  // Cells beyond 2^20 edges from the origin do not pack into 64 bits: a scan with one such point
+  // takes the generic table; the cells near the origin must come out the same either way,
+  // including on the edges of the packed range and across cells that differ in one axis only.
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<int> cell(-3, 3);
+  std::vector<Eigen::Vector3d> p;
+  const double edge = 0.5, half = edge * static_cast<double>(int64_t{1} << 20);
+  for (int i = 0; i < 3000; ++i) {
+    p.emplace_back(edge * (cell(rng) + 0.5), edge * (cell(rng) + 0.5), edge * (cell(rng) + 0.5));
+  }
+  p.emplace_back(half - 0.1, -half + 0.1, 0.2);   // last and first packable cells
+  p.emplace_back(half - 0.2, -half + 0.2, 0.3);   // same cell again
+  p.emplace_back(-half + 0.1, half - 0.1, -0.2);  // the mirrored cell: a different key
+  const std::vector<int> packed = voxelDownsample(p, edge, 0);
+  EXPECT_EQ(packed.size(), 7u * 7u * 7u + 2u);
+  std::vector<Eigen::Vector3d> with_far = p;
+  with_far.emplace_back(2.0 * half, 0.0, 0.0);  // beyond the packed range
+  std::vector<int> generic = voxelDownsample(with_far, edge, 0);
+  ASSERT_EQ(generic.back(), static_cast<int>(p.size()));
+  generic.pop_back();
+  EXPECT_EQ(generic, packed);
+}
+
 TEST(LioMapCloud, OnePointPerCellAndCapped) {
   MapCloudConfig c;
   c.voxel_m = 1.0;
