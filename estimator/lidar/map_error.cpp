@@ -65,36 +65,32 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
   }
   // Per plane j, G_j = Σ_i w_i h_i J_nq,i with J_nq,i = [(p_i - q_j)^T, -n_j^T]
   //   = [Σ_i w_i h_i (p_i - q_j)^T, -(Σ_i w_i h_i) n_j^T]: accumulated as S_j (6 x 3) and
-  // s_j (6), half the work of one 6 x 6 product per term. A and A_v are symmetric: their lower
-  // triangles are accumulated and mirrored at the end.
-  std::vector<Eigen::Matrix<double, 6, 3>, Eigen::aligned_allocator<Eigen::Matrix<double, 6, 3>>> S(
-      group_plane.size(), Eigen::Matrix<double, 6, 3>::Zero());
-  std::vector<Eigen::Matrix<double, 6, 1>, Eigen::aligned_allocator<Eigen::Matrix<double, 6, 1>>>
-      s_sum(group_plane.size(), Eigen::Matrix<double, 6, 1>::Zero());
+  // s_j (6), half the work of one 6 x 6 product per term. Each term's w h h^T goes to its
+  // voxel's A_v only (or to the rest); A = Σ_v A_v + rest, one outer product per term.
+  using Matrix63 = Eigen::Matrix<double, 6, 3>;
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  std::vector<Matrix63, Eigen::aligned_allocator<Matrix63>> S(group_plane.size(),
+                                                              Matrix63::Zero());
+  std::vector<Vector6, Eigen::aligned_allocator<Vector6>> s_sum(group_plane.size(),
+                                                                Vector6::Zero());
   std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> A_v(voxel_shares.size(),
                                                                 Matrix6d::Zero());
-  const auto addLower = [](const Eigen::Matrix<double, 6, 1>& wh,
-                           const Eigen::Matrix<double, 6, 1>& h, Matrix6d* M) {
-    for (int c = 0; c < 6; ++c) {
-      for (int r = c; r < 6; ++r) (*M)(r, c) += wh(r) * h(c);
-    }
-  };
-  Eigen::Matrix<double, 6, 1> h;
+  Matrix6d A_rest = Matrix6d::Zero();
+  Vector6 h;
   for (size_t i = 0; i < terms.size(); ++i) {
     if (!usable[i]) continue;
     const PointToPlaneTerm& t = terms[i];
     h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
-    const Eigen::Matrix<double, 6, 1> wh = weights[i] * h;
-    addLower(wh, h, &out.A);
-    if (voxel_group[i] >= 0) addLower(wh, h, &A_v[static_cast<size_t>(voxel_group[i])]);
+    const Vector6 wh = weights[i] * h;
+    Matrix6d& A_of = voxel_group[i] >= 0 ? A_v[static_cast<size_t>(voxel_group[i])] : A_rest;
+    A_of.noalias() += wh * h.transpose();
     if (plane_group[i] < 0) continue;
     const size_t j = static_cast<size_t>(plane_group[i]);
     S[j].noalias() += wh * (t.p_w - t.plane->q_w).transpose();
     s_sum[j] += wh;
   }
-  const auto mirror = [](Matrix6d* M) { *M = M->selfadjointView<Eigen::Lower>(); };
-  mirror(&out.A);
-  for (Matrix6d& M : A_v) mirror(&M);
+  out.A = A_rest;
+  for (const Matrix6d& A : A_v) out.A += A;
   // The voxel moves with Σ_k (points_k / total) a_k: each share takes its part of A_v.
   FlatHashMap<int, int> slot_of;
   for (size_t v = 0; v < voxel_shares.size(); ++v) {
