@@ -69,8 +69,7 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
   // voxel's A_v only (or to the rest); A = Σ_v A_v + rest, one outer product per term.
   using Matrix63 = Eigen::Matrix<double, 6, 3>;
   using Vector6 = Eigen::Matrix<double, 6, 1>;
-  std::vector<Matrix63, Eigen::aligned_allocator<Matrix63>> S(group_plane.size(),
-                                                              Matrix63::Zero());
+  std::vector<Matrix63, Eigen::aligned_allocator<Matrix63>> S(group_plane.size(), Matrix63::Zero());
   std::vector<Vector6, Eigen::aligned_allocator<Vector6>> s_sum(group_plane.size(),
                                                                 Vector6::Zero());
   std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> A_v(voxel_shares.size(),
