@@ -79,7 +79,6 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
   std::vector<int> unmatched;  // finite points that found no plane at the last search
   // Eq. (16) at the prior x̂: r = n^T (R_w_b (R_b_l p_l + t_b_l) + p_w - q), H over [dθ, dp].
   buildPointToPlaneTerms(map, scan, T_b_l, x.R_w_b, x.p_w, gate_cov, &terms, &unmatched);
-  result.points_searched = static_cast<int>(scan.size());
   if (static_cast<int>(terms.size()) < config.min_residuals) {
     // Map lock-out (nothing to register against, e.g. new surroundings): no update; the
     // matched count is kept for the log.
@@ -147,10 +146,9 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
         R_w_b_assoc = x_check.R_w_b;
         p_w_assoc = x_check.p_w;
         ++result.associations;
-        result.points_searched += static_cast<int>(scan.size());
       } else {
-        result.points_searched += refreshPointToPlaneTerms(
-            map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms, &unmatched);
+        refreshPointToPlaneTerms(map, scan, T_b_l, x_check.R_w_b, x_check.p_w, gate_cov, &terms,
+                                 &unmatched);
       }
     }
     // The normal equations in fixed size (esikf_measurement.h lets the fields be set directly),

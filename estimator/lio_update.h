@@ -35,7 +35,6 @@ struct LidarUpdateResult {
   EsikfReport esikf;
   int residuals = 0;  // matched points at the last linearisation (the first, when too few)
   int associations = 1;              // searches of the whole scan (1 + re-associations, config)
-  int points_searched = 0;           // points searched in the map over all iterations
   double residual_mean_m = 0.0;      // mean |r| there
   double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
   bool too_few_residuals = false;    // map lock-out: < min_residuals matched, x and P untouched

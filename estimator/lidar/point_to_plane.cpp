@@ -165,7 +165,7 @@ std::vector<PointWithCov> scanToWorld(const std::vector<ScanPoint>& scan,
   out.reserve(scan.size());
   const WorldPointCovariance world_covariance(T_b_l.linear(), R_w_b, cov_pose);
   for (const ScanPoint& s : scan) {
-    if (!s.p_l.allFinite() || !s.cov_l.allFinite()) continue;
+    if (!usable(s)) continue;
     const Eigen::Vector3d p_b = T_b_l * s.p_l;
     PointWithCov p;
     p.p_w = R_w_b * p_b + p_w_b;

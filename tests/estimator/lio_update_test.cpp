@@ -16,26 +16,10 @@
 #include "estimator/lidar/point_to_plane.h"
 #include "estimator/lidar/voxel_map.h"
 #include "estimator/lio_update.h"
+#include "tests/lidar/lidar_test_util.h"
 
 namespace omnilivo {
 namespace {
-
-/// Points on the plane x_axis = value over [lo, hi] of the two other axes, `step` apart.
-void addAxisPlane(int axis, double value, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
-                  double step, std::vector<PointWithCov>* out) {
-  const int a = (axis + 1) % 3;
-  const int b = (axis + 2) % 3;
-  for (double u = lo(0); u <= hi(0) + 1e-9; u += step) {
-    for (double v = lo(1); v <= hi(1) + 1e-9; v += step) {
-      PointWithCov p;
-      p.p_w(axis) = value;
-      p.p_w(a) = u;
-      p.p_w(b) = v;
-      p.cov_w = 1e-4 * Eigen::Matrix3d::Identity();
-      out->push_back(p);
-    }
-  }
-}
 
 /// A room (floor and three walls: every pose direction observable), its map, and a scan of it
 /// from the true pose (a subset of the map's points, in L).
@@ -48,20 +32,25 @@ struct Room {
 
   explicit Room(bool wall_on_a_voxel_face) {
     std::vector<PointWithCov> points;
+    const auto add = [](const std::vector<PointWithCov>& plane, std::vector<PointWithCov>* to) {
+      to->insert(to->end(), plane.begin(), plane.end());
+    };
     // Planes off the 0.5 m voxel faces; floor (x, y), walls x = ±2.8 (y, z), y = 2.8 (z, x).
-    addAxisPlane(2, 0.2, {-2.75, -2.75}, {2.75, 2.75}, 0.1, &points);
-    addAxisPlane(0, 2.8, {-2.75, 0.25}, {2.75, 2.75}, 0.1, &points);
-    addAxisPlane(1, 2.8, {0.25, -2.75}, {2.75, 2.75}, 0.1, &points);
-    addAxisPlane(0, -2.8, {-2.75, 0.25}, {2.75, 2.75}, 0.1, &points);
+    add(test::axisPlane(2, 0.2, {-2.75, -2.75, 0}, {2.75, 2.75, 0}, 0.1, 0.01), &points);
+    add(test::axisPlane(0, 2.8, {0, -2.75, 0.25}, {0, 2.75, 2.75}, 0.1, 0.01), &points);
+    add(test::axisPlane(1, 2.8, {-2.75, 0, 0.25}, {2.75, 0, 2.75}, 0.1, 0.01), &points);
+    add(test::axisPlane(0, -2.8, {0, -2.75, 0.25}, {0, 2.75, 2.75}, 0.1, 0.01), &points);
     // Optionally one wall on a voxel face (y = -2 m) with 1 cm noise across it: its points fall
     // on both sides, and each side's voxel fits its own plane (each biased towards its side by
     // the cut: the updates below would end 0.1 deg off, so they use the room without it).
     std::vector<PointWithCov> on_face;
-    if (wall_on_a_voxel_face) addAxisPlane(1, -2.0, {0.25, -2.75}, {2.75, 2.75}, 0.1, &on_face);
+    if (wall_on_a_voxel_face) {
+      on_face = test::axisPlane(1, -2.0, {-2.75, 0, 0.25}, {2.75, 0, 2.75}, 0.1, 0.01);
+    }
     std::mt19937_64 rng(11);
     std::normal_distribution<double> noise(0.0, 0.01);
     for (PointWithCov& p : on_face) p.p_w.y() += noise(rng);
-    points.insert(points.end(), on_face.begin(), on_face.end());
+    add(on_face, &points);
     map.insertScan(points);
     T_b_l.translation() = Eigen::Vector3d(0.05, 0.0, 0.1);
     Eigen::Isometry3d T_w_b = Eigen::Isometry3d::Identity();

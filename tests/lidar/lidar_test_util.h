@@ -45,6 +45,27 @@ inline Eigen::Vector3d sampleGaussian(const Eigen::Matrix3d& cov, std::mt19937_6
   return L * Eigen::Vector3d(g(rng), g(rng), g(rng));
 }
 
+/// Points on the axis-aligned rectangle {coordinate `axis` = value} spanning [lo, hi] in the
+/// other two axes ((axis + 1) % 3 outer, (axis + 2) % 3 inner) with spacing `step`, each with
+/// covariance sigma^2 I and no noise added.
+inline std::vector<PointWithCov> axisPlane(int axis, double value, const Eigen::Vector3d& lo,
+                                           const Eigen::Vector3d& hi, double step, double sigma) {
+  const int a = (axis + 1) % 3;
+  const int b = (axis + 2) % 3;
+  std::vector<PointWithCov> out;
+  for (double u = lo(a); u <= hi(a) + 1e-9; u += step) {
+    for (double v = lo(b); v <= hi(b) + 1e-9; v += step) {
+      PointWithCov p;
+      p.p_w(axis) = value;
+      p.p_w(a) = u;
+      p.p_w(b) = v;
+      p.cov_w = sigma * sigma * Eigen::Matrix3d::Identity();
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
 /// Points on a square patch (half-size `half`) of the plane through `center` with normal n, on a
 /// regular `side` x `side` grid, each with covariance sigma^2 I and no noise added.
 inline std::vector<PointWithCov> gridOnPlane(const Eigen::Vector3d& center,

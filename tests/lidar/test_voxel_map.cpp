@@ -14,27 +14,9 @@
 namespace omnilivo {
 namespace {
 
-constexpr double kSigma = 0.01;  // point noise of the synthetic clouds [m]
+using test::axisPlane;
 
-/// Points on the axis-aligned rectangle {coordinate `axis` = value} spanning [lo, hi] in the
-/// other two axes with spacing `step`.
-std::vector<PointWithCov> axisPlane(int axis, double value, const Eigen::Vector3d& lo,
-                                    const Eigen::Vector3d& hi, double step) {
-  const int a = (axis + 1) % 3;
-  const int b = (axis + 2) % 3;
-  std::vector<PointWithCov> out;
-  for (double u = lo(a); u <= hi(a) + 1e-9; u += step) {
-    for (double v = lo(b); v <= hi(b) + 1e-9; v += step) {
-      PointWithCov p;
-      p.p_w(axis) = value;
-      p.p_w(a) = u;
-      p.p_w(b) = v;
-      p.cov_w = kSigma * kSigma * Eigen::Matrix3d::Identity();
-      out.push_back(p);
-    }
-  }
-  return out;
-}
+constexpr double kSigma = 0.01;  // point noise of the synthetic clouds [m]
 
 void append(std::vector<PointWithCov>* a, const std::vector<PointWithCov>& b) {
   a->insert(a->end(), b.begin(), b.end());
@@ -53,8 +35,8 @@ TEST(VoxelMap, KeysFloorNegativeCoordinates) {
 
 TEST(VoxelMap, PlanarVoxelDoesNotSubdivide) {
   VoxelMap map;
-  map.insertScan(
-      axisPlane(2, 0.2, Eigen::Vector3d(0.02, 0.02, 0), Eigen::Vector3d(0.48, 0.48, 0), 0.1));
+  map.insertScan(axisPlane(2, 0.2, Eigen::Vector3d(0.02, 0.02, 0), Eigen::Vector3d(0.48, 0.48, 0),
+                           0.1, kSigma));
   const RootVoxel* v = map.find(Eigen::Vector3d(0.25, 0.25, 0.25));
   ASSERT_NE(v, nullptr);
   EXPECT_TRUE(v->octree.hasPlane());
@@ -74,10 +56,10 @@ TEST(VoxelMap, CornerSubdivides) {
   config.planarity_threshold = 0.001;
   VoxelMap map(config);
   std::vector<PointWithCov> pts;
-  append(&pts,
-         axisPlane(0, 0.23, Eigen::Vector3d(0, 0.23, 0.01), Eigen::Vector3d(0, 0.49, 0.49), 0.04));
-  append(&pts,
-         axisPlane(1, 0.23, Eigen::Vector3d(0.23, 0, 0.01), Eigen::Vector3d(0.49, 0, 0.49), 0.04));
+  append(&pts, axisPlane(0, 0.23, Eigen::Vector3d(0, 0.23, 0.01), Eigen::Vector3d(0, 0.49, 0.49),
+                         0.04, kSigma));
+  append(&pts, axisPlane(1, 0.23, Eigen::Vector3d(0.23, 0, 0.01), Eigen::Vector3d(0.49, 0, 0.49),
+                         0.04, kSigma));
   map.insertScan(pts);
   const RootVoxel* v = map.find(Eigen::Vector3d(0.25, 0.25, 0.25));
   ASSERT_NE(v, nullptr);
@@ -109,10 +91,10 @@ TEST(VoxelMap, CornerSubdivides) {
 TEST(VoxelMap, AssociatesNearestOfTwoParallelPlanes) {
   VoxelMap map;
   std::vector<PointWithCov> pts;
-  append(&pts,
-         axisPlane(2, 0.1, Eigen::Vector3d(0.01, 0.01, 0), Eigen::Vector3d(0.49, 0.49, 0), 0.04));
-  append(&pts,
-         axisPlane(2, 0.4, Eigen::Vector3d(0.01, 0.01, 0), Eigen::Vector3d(0.49, 0.49, 0), 0.04));
+  append(&pts, axisPlane(2, 0.1, Eigen::Vector3d(0.01, 0.01, 0), Eigen::Vector3d(0.49, 0.49, 0),
+                         0.04, kSigma));
+  append(&pts, axisPlane(2, 0.4, Eigen::Vector3d(0.01, 0.01, 0), Eigen::Vector3d(0.49, 0.49, 0),
+                         0.04, kSigma));
   map.insertScan(pts);
   const auto low = map.associate(Eigen::Vector3d(0.2, 0.3, 0.11), kQueryCov);
   ASSERT_TRUE(low.has_value());
@@ -131,10 +113,10 @@ TEST(VoxelMap, AssociatesOrthogonalPlanesAndRejectsOutliers) {
   VoxelMap map;
   std::vector<PointWithCov> pts;
   // Floor z = 0.1 only in root voxels x in [0.5, 1.5); wall x = 1.2 for z in [0.15, 0.95].
-  append(&pts,
-         axisPlane(2, 0.1, Eigen::Vector3d(0.51, 0.01, 0), Eigen::Vector3d(1.49, 0.49, 0), 0.04));
-  append(&pts,
-         axisPlane(0, 1.2, Eigen::Vector3d(0, 0.01, 0.15), Eigen::Vector3d(0, 0.49, 0.95), 0.04));
+  append(&pts, axisPlane(2, 0.1, Eigen::Vector3d(0.51, 0.01, 0), Eigen::Vector3d(1.49, 0.49, 0),
+                         0.04, kSigma));
+  append(&pts, axisPlane(0, 1.2, Eigen::Vector3d(0, 0.01, 0.15), Eigen::Vector3d(0, 0.49, 0.95),
+                         0.04, kSigma));
   map.insertScan(pts);
 
   const auto on_floor = map.associate(Eigen::Vector3d(0.8, 0.2, 0.105), kQueryCov);
@@ -179,11 +161,11 @@ TEST(VoxelMap, PruneBoundsMemoryAlongLongWalk) {
     const double x = step * 1.0;
     std::vector<PointWithCov> scan;
     append(&scan, axisPlane(2, 0.05, Eigen::Vector3d(x - 5, -2.9, 0),
-                            Eigen::Vector3d(x + 5, 2.9, 0), 0.25));
+                            Eigen::Vector3d(x + 5, 2.9, 0), 0.25, kSigma));
     append(&scan, axisPlane(1, -3.0, Eigen::Vector3d(x - 5, 0, 0.1), Eigen::Vector3d(x + 5, 0, 2.4),
-                            0.25));
-    append(&scan,
-           axisPlane(1, 3.0, Eigen::Vector3d(x - 5, 0, 0.1), Eigen::Vector3d(x + 5, 0, 2.4), 0.25));
+                            0.25, kSigma));
+    append(&scan, axisPlane(1, 3.0, Eigen::Vector3d(x - 5, 0, 0.1), Eigen::Vector3d(x + 5, 0, 2.4),
+                            0.25, kSigma));
     map.insertScan(scan);
     map.prune(Eigen::Vector3d(x, 0, 1));
     if (step < 200) unpruned.insertScan(scan);
@@ -232,7 +214,8 @@ TEST(VoxelMap, AnchorSharesFollowInsertFoldPruneAndRelabel) {
   VoxelMap map(config);
   const auto plane = [](double x0) {
     return axisPlane(2, 0.2, Eigen::Vector3d(x0 + 0.02, 0.02, 0),
-                     Eigen::Vector3d(x0 + 0.47, 0.47, 0), 0.05);  // 10 x 10 points, one voxel
+                     Eigen::Vector3d(x0 + 0.47, 0.47, 0), 0.05,
+                     kSigma);  // 10 x 10 points, one voxel
   };
   const Eigen::Vector3d near(0.25, 0.25, 0.2), far(10.25, 0.25, 0.2);
   map.insertScan(plane(0.0), nullptr, 3);
@@ -365,8 +348,10 @@ RC_GTEST_PROP(VoxelMap, InsertedPlanePointsAssociateWithTheirPlane, ()) {
 TEST(PointToPlaneTerms, VanishAtTruePose) {
   VoxelMap map;
   std::vector<PointWithCov> room;
-  append(&room, axisPlane(2, 0.0, Eigen::Vector3d(-4, -4, 0), Eigen::Vector3d(4, 4, 0), 0.1));
-  append(&room, axisPlane(0, 4.0, Eigen::Vector3d(0, -4, 0.1), Eigen::Vector3d(0, 4, 3), 0.1));
+  append(&room,
+         axisPlane(2, 0.0, Eigen::Vector3d(-4, -4, 0), Eigen::Vector3d(4, 4, 0), 0.1, kSigma));
+  append(&room,
+         axisPlane(0, 4.0, Eigen::Vector3d(0, -4, 0.1), Eigen::Vector3d(0, 4, 3), 0.1, kSigma));
   map.insertScan(room);
   Eigen::Isometry3d T_b_l = Eigen::Isometry3d::Identity();
   T_b_l.translation() = Eigen::Vector3d(0.1, 0.0, 0.2);
