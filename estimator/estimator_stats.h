@@ -43,7 +43,11 @@ struct StageTimings {
   double map_insert_ms = 0.0;  // plane map update (Eq. 14-15)
   double prune_ms = 0.0;       // bounded map
   double vision_ms = 0.0;      // the whole vision step (Alg. 1 lines 3-16, vio_module.h)
-  double vio_update_ms = 0.0;  // ... of which the iterated VIO update
+  double vio_update_ms = 0.0;  // ... of which the iterated VIO update,
+  double vis_images_ms = 0.0;  // ... the normalised pyramids (Eq. 5-6),
+  double vis_tracks_ms = 0.0;  // ... depth grids, candidates, references (Eq. 4, 4b, 17),
+  double vis_points_ms = 0.0;  // ... new observations and new visual points,
+  double vis_color_ms = 0.0;   // ... and the colored map
   double total_ms = 0.0;       // the whole processPacket call
 };
 

@@ -86,6 +86,7 @@ VioModule::VioModule(const VisionConfig& config, const RigCalib& rig)
   models_.resize(static_cast<size_t>(n));
   vignetting_.resize(static_cast<size_t>(n));
   vignetting_maps_.resize(static_cast<size_t>(n));
+  pyramid_pool_.resize(static_cast<size_t>(n));
   for (int c = 0; c < n; ++c) {
     const CameraCalib& calib = rig.cameras[static_cast<size_t>(c)];
     std::string error;
@@ -147,16 +148,18 @@ std::vector<VioModule::FrameCamera> VioModule::prepareCameras(const MeasurementP
       ++stats.vision.images_rejected;
       continue;
     }
-    auto pyramid =
-        buildNormalisedPyramid(image.gray, vignetting_maps_[static_cast<size_t>(c)], levels);
-    if (!pyramid.ok()) {
+    std::shared_ptr<ImagePyramid>& pyramid = pyramid_pool_[static_cast<size_t>(c)];
+    if (pyramid == nullptr || pyramid.use_count() > 1) pyramid = std::make_shared<ImagePyramid>();
+    if (!buildNormalisedPyramid(image.gray, vignetting_maps_[static_cast<size_t>(c)], levels,
+                                pyramid.get())
+             .ok()) {
       ++stats.vision.images_rejected;
       continue;
     }
     FrameCamera fc;
     fc.cam_id = c;
     fc.frame = &image;
-    fc.pyramid = std::make_shared<const ImagePyramid>(std::move(*pyramid));
+    fc.pyramid = pyramid;
     fc.T_c_w = (T_w_b * rig_.cameras[static_cast<size_t>(c)].T_b_c).inverse();
     cams.push_back(std::move(fc));
   }
@@ -174,6 +177,8 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   vs.points_per_cam.assign(static_cast<size_t>(n_cams), 0);
   vs.sigma_per_cam.assign(static_cast<size_t>(n_cams), 0.0);
   std::vector<FrameCamera> cams = prepareCameras(packet, x, stats);
+  stats.timings.vis_images_ms = msSince(t_start);
+  const Clock::time_point t_tracks = Clock::now();
   if (cams.empty() || static_cast<int>(rig_.cameras.size()) != n_cams) {
     vs.tau_per_cam = x.tau;
     vs.tau_ratio_log_std_per_cam = tauRatioLogStd(x.tau, P, layout, scale_, gauge_);
@@ -323,6 +328,8 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     scale_t_ns_ = std::max(scale_t_ns_, packet.t_sync_ns);
   }
 
+  stats.timings.vis_tracks_ms = msSince(t_tracks);
+
   // Alg. 1 lines 4-16.
   if (update && !tracks.empty()) {
     const Clock::time_point t0 = Clock::now();
@@ -363,6 +370,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   }
 
   // Reference-patch maintenance at the posterior: tracking history and new observations.
+  const Clock::time_point t_points = Clock::now();
   const Eigen::Isometry3d T_w_b_post = bodyPose(x);
   for (FrameCamera& fc : cams) {
     fc.T_c_w = (T_w_b_post * rig_.cameras[static_cast<size_t>(fc.cam_id)].T_b_c).inverse();
@@ -431,7 +439,10 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     }
   }
 
+  stats.timings.vis_points_ms = msSince(t_points);
+
   // Colored map at the posterior.
+  const Clock::time_point t_color = Clock::now();
   std::vector<Eigen::Vector3d> scan_post;
   scan_post.reserve(plane_points.size());
   for (const PlanePointCandidate& c : plane_points) scan_post.push_back(c.p_w);
@@ -440,6 +451,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     vs.colored_points_frame += colored_->colorPoints(pts, *models_[static_cast<size_t>(fc.cam_id)],
                                                      fc.T_c_w, fc.frame->rgb, fc.frame->gray);
   }
+  stats.timings.vis_color_ms = msSince(t_color);
   vs.colored_points = static_cast<int64_t>(colored_->size());
   vs.visual_map_points = points_.size();
   vs.tau_per_cam = x.tau;

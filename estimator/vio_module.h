@@ -80,6 +80,9 @@ class VioModule {
   std::vector<const CameraModel*> model_ptrs_;
   std::vector<std::optional<VignettingModel>> vignetting_;
   std::vector<cv::Mat> vignetting_maps_;
+  // By rig index: the last frame's normalised pyramid, whose buffers the next frame reuses when
+  // nothing else holds it (observations keep cropped copies, visual_point.h).
+  std::vector<std::shared_ptr<ImagePyramid>> pyramid_pool_;
   std::vector<int> used_;
   std::vector<char> in_use_;  // by rig index
   int gauge_ = 0;

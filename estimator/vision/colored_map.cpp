@@ -52,9 +52,9 @@ int ColoredMap::colorPoints(const std::vector<Eigen::Vector3d>& p_w, const Camer
     const Key key{static_cast<int64_t>(std::floor(p.x() / cell)),
                   static_cast<int64_t>(std::floor(p.y() / cell)),
                   static_cast<int64_t>(std::floor(p.z() / cell))};
-    auto it = index_.find(key);
+    const int* found = index_.find(key);
     int idx;
-    if (it == index_.end()) {
+    if (found == nullptr) {
       if (static_cast<int64_t>(p_w_.size()) >= config_.max_points) {
         ++dropped_at_cap_;
         continue;
@@ -66,7 +66,7 @@ int ColoredMap::colorPoints(const std::vector<Eigen::Vector3d>& p_w, const Camer
       intensity_.push_back(0.f);
       score_.push_back(-1.f);
     } else {
-      idx = it->second;
+      idx = *found;
       if (score_[static_cast<size_t>(idx)] >= score) continue;
     }
     std::array<uint8_t, 3> c;

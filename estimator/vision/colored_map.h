@@ -7,13 +7,13 @@
 
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
 
+#include "estimator/core/flat_hash_map.h"
 #include "estimator/vision/camera_model.h"
 
 namespace omnilivo {
@@ -53,7 +53,7 @@ class ColoredMap {
   };
 
   ColoredMapConfig config_;
-  std::unordered_map<Key, int, KeyHash> index_;  // cell -> point index
+  FlatHashMap<Key, int, KeyHash> index_;  // cell -> point index
   std::vector<Eigen::Vector3f> p_w_;
   std::vector<std::array<uint8_t, 3>> rgb_;
   std::vector<float> intensity_;

@@ -74,13 +74,21 @@ uint8_t formPixel(double radiance, double exposure_time_s, double vignetting, do
 }
 
 cv::Mat normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map) {
-  if (raw.size() != vignetting_map.size() || vignetting_map.type() != CV_32FC1) return cv::Mat();
-  if (raw.type() != CV_8UC1 && raw.type() != CV_32FC1) return cv::Mat();
+  cv::Mat out;
+  if (!normaliseImage(raw, vignetting_map, &out)) return cv::Mat();
+  return out;
+}
+
+bool normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map, cv::Mat* out) {
+  if (raw.size() != vignetting_map.size() || vignetting_map.type() != CV_32FC1) return false;
+  if (raw.type() != CV_8UC1 && raw.type() != CV_32FC1) return false;
+  // Another header on the buffer (a caller kept this frame's image): leave it to them.
+  if (out->u != nullptr && out->u->refcount > 1) out->release();
   // One pass, one buffer (convertTo then mul wrote and faulted in two full-size float images).
-  cv::Mat out(raw.size(), CV_32FC1);
+  out->create(raw.size(), CV_32FC1);
   for (int v = 0; v < raw.rows; ++v) {
     const float* map = vignetting_map.ptr<float>(v);
-    float* row = out.ptr<float>(v);
+    float* row = out->ptr<float>(v);
     if (raw.type() == CV_8UC1) {
       const uint8_t* in = raw.ptr<uint8_t>(v);
       for (int u = 0; u < raw.cols; ++u) row[u] = static_cast<float>(in[u]) * map[u];
@@ -89,7 +97,7 @@ cv::Mat normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map) {
       for (int u = 0; u < raw.cols; ++u) row[u] = in[u] * map[u];
     }
   }
-  return out;
+  return true;
 }
 
 namespace {

@@ -70,6 +70,9 @@ uint8_t formPixel(double radiance, double exposure_time_s, double vignetting, do
 /// The whole normalised image V * I as CV_32FC1 (raw CV_8UC1 or CV_32FC1 of the map's size).
 /// Empty Mat for mismatched sizes or types.
 cv::Mat normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map);
+/// The same into *out (its buffer reused when it has the size and type and is not shared with
+/// another Mat header; else a new one). False (out untouched) where the above gives an empty Mat.
+bool normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map, cv::Mat* out);
 
 /// Bilinear sample of the normalised image I' = V * I at uv and its gradient dI'/duv (the
 /// interpolant of the corner values map*raw, as if normaliseImage had been called). False outside

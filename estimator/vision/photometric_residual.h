@@ -19,7 +19,9 @@
 // analytic: image gradient times d pixel / d pose, through the projection for c_k and through the
 // warp's derivative d A^-1 / d x (photometric_residual_warp.h, projection Hessians of
 // camera_model_hessian.h) for q_k. No heap allocation: the rows live inline in PhotometricRows
-// (patch_size <= kMaxPatchSize), which the caller reuses from point to point.
+// (patch_size <= kMaxPatchSize), which the caller reuses from point to point. The VIO update
+// takes the same patch in compact form (PatchSamples: 9 features per sample and the linear maps
+// to the rows; photometricResidual is photometricSamples expanded through those maps).
 //
 // What is differentiated: the current body pose x = (R_w_b, p_w) through T_cj_w = (T_w_b T_b_cj)^-1
 // moves both c_k (the current projection) and A (the warp depends on T_cj_w through Eq. 7), so
@@ -127,6 +129,77 @@ Eigen::Vector2d singularValues2x2(const Eigen::Matrix2d& M);
 constexpr int kMaxPatchSize = 32;
 constexpr int kMaxPatchRows = kMaxPatchSize * kMaxPatchSize;
 
+/// The features of one patch sample k, the columns of PatchSamples::F. Every row of a patch is a
+/// fixed linear map of them: with o_k = (o_u, o_v) the sample's offset and g_cur, g_ref the
+/// current and reference image gradients at c_k and q_k (level-L pixels),
+///   r_k                     = a_cur I'_cur(c_k) + a_ref W_k             (the residual feature)
+///   d r_k / d [dθ, dp]      = [g_cur, g_ref o_u, g_ref o_v] K_pose      (Eq. 10b, K_pose 6 x 6:
+///                             rows a_cur 2^-L d c / d x, then a_ref dB/dx's columns u and v)
+///   d r_k / d tau           = s_cur I'_cur(c_k), s_ref W_k              (Eq. 9, 10b)
+///   d r_k / d s (shift)     = a_cur 2^-L g_cur                          (patch_noise.h)
+/// so a patch's normal equations need only the Gram matrix of these 9 features
+/// (patch_normal_equations.h), not its n rows of width 6 + N_c.
+enum PatchFeature : int {
+  kFeatGcu,        // g_cur u
+  kFeatGcv,        // g_cur v
+  kFeatGruOu,      // g_ref u * o_u
+  kFeatGrvOu,      // g_ref v * o_u
+  kFeatGruOv,      // g_ref u * o_v
+  kFeatGrvOv,      // g_ref v * o_v
+  kFeatCurrent,    // I'_cur(c_k)
+  kFeatReference,  // W_k
+  kFeatResidual,   // r_k
+  kNumPatchFeatures
+};
+static_assert(kFeatGrvOv == 5, "the pose map's rows are the first six features");
+
+/// One point's patch in that compact form (what the VIO update uses). Storage is inline
+/// (kMaxPatchRows x 9, ~74 kB): keep one and reuse it for every point.
+struct PatchSamples {
+  using Features = Eigen::Matrix<double, Eigen::Dynamic, kNumPatchFeatures, Eigen::ColMajor,
+                                 kMaxPatchRows, kNumPatchFeatures>;
+
+  ResidualKind kind = ResidualKind::kIntraCamera;
+  int cam_cur = -1, cam_ref = -1;
+  int level = 0;
+  int patch_size = 0;
+  bool jacobian = false;                // the gradient features are filled (else left unset)
+  bool reference_jacobian = false;      // ... and g_ref's (zero when jacobian but not this)
+  double tau_cur = 0.0, tau_ref = 0.0;  // the exposures used
+  double a_cur = 0.0, a_ref = 0.0;      // r = a_cur I_cur + a_ref W
+  double s_cur = 0.0, s_ref = 0.0;      // d r / d tau_cur = s_cur I_cur, d r / d tau_ref = s_ref W
+  double scale = 1.0;                   // 2^-L
+  std::vector<int> tau_cams;            // camera of each tau column (as PhotometricRows)
+  int ref_col = -1;                     // the tau column s_ref W goes to (-1: none)
+  Eigen::Matrix<double, 6, 6> K_pose = Eigen::Matrix<double, 6, 6>::Zero();
+  // Where sample k was taken (level-L pixels): c0 + o_k and q0 + B o_k (minus origin_i in
+  // the reference's stored window).
+  Eigen::Vector2d c0 = Eigen::Vector2d::Zero(), q0 = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d B = Eigen::Matrix2d::Identity();
+  Features F;
+
+  int rows() const { return static_cast<int>(F.rows()); }
+  Eigen::Vector2d offset(int k) const;
+  Eigen::Vector2d currentUv(int k) const { return c0 + offset(k); }
+  Eigen::Vector2d referenceUv(int k) const { return q0 + B * offset(k); }
+};
+
+/// The same point's samples, with the same status rules as photometricResidual (which expands
+/// them into rows). samples is cleared (rows() == 0) on failure.
+ResidualStatus photometricSamples(ResidualKind kind, const Eigen::Vector3d& p_w,
+                                  const Eigen::Vector3d& n_w, const ReferenceView& ref,
+                                  const CurrentView& cur, const NavState& x,
+                                  const ResidualOptions& options, PatchSamples* samples);
+
+/// The maps from the features to the rows' columns (the table above), kNumPatchFeatures rows
+/// each: the pose (6 columns), tau column `col` of samples.tau_cams, the shift (2), the relative
+/// gain tau_cur I_cur (patch_noise.h) and the residual.
+Eigen::Matrix<double, kNumPatchFeatures, 6> poseMap(const PatchSamples& samples);
+Eigen::Matrix<double, kNumPatchFeatures, 1> tauMap(const PatchSamples& samples, int col);
+Eigen::Matrix<double, kNumPatchFeatures, 2> shiftMap(const PatchSamples& samples);
+Eigen::Matrix<double, kNumPatchFeatures, 1> gainMap(const PatchSamples& samples);
+Eigen::Matrix<double, kNumPatchFeatures, 1> residualMap();
+
 /// The rows of one point: n = patch_size^2 rows, Jacobian columns rot (3), pos (3) and one per
 /// entry of tau_cams. Storage is inline (capacity kMaxPatchRows rows, ~90 kB), so filling it never
 /// allocates: keep one and reuse it for every point.
@@ -152,6 +225,7 @@ struct PhotometricRows {
   Column current, reference;  // I'_cur(c_k) and W_k
   std::vector<Eigen::Vector2d> current_uv, reference_uv;
   double tau_cur = 0.0, tau_ref = 0.0;  // the exposures used
+  PatchSamples samples;                 // what the rows were expanded from
 
   int rows() const { return static_cast<int>(r.size()); }
 };

@@ -9,44 +9,74 @@
 
 namespace omnilivo {
 
-Result<ImagePyramid> buildPyramid(const cv::Mat& normalised, int num_levels) {
+namespace {
+
+Status checkLevels(int num_levels) {
   if (num_levels < 1) {
     return Error{"image pyramid: num_levels must be >= 1, got " + std::to_string(num_levels)};
   }
+  return Status::Ok();
+}
+
+// Levels 1 .. num_levels - 1 from levels[0] (pyrDown into the existing buffers when unshared).
+Status buildLevels(int num_levels, ImagePyramid* pyramid) {
+  const int cols0 = pyramid->levels.front().cols, rows0 = pyramid->levels.front().rows;
+  pyramid->levels.resize(static_cast<size_t>(num_levels));
+  for (int l = 1; l < num_levels; ++l) {
+    const cv::Mat& prev = pyramid->levels[static_cast<size_t>(l - 1)];
+    if (prev.cols < 4 || prev.rows < 4) {
+      return Error{"image pyramid: a " + std::to_string(cols0) + "x" + std::to_string(rows0) +
+                   " image is too small for " + std::to_string(num_levels) + " levels"};
+    }
+    cv::Mat& next = pyramid->levels[static_cast<size_t>(l)];
+    if (next.u != nullptr && next.u->refcount > 1) next.release();
+    cv::pyrDown(prev, next);
+  }
+  if (pyramid->levels.back().cols < 2 || pyramid->levels.back().rows < 2) {
+    return Error{"image pyramid: the last level is smaller than 2x2"};
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<ImagePyramid> buildPyramid(const cv::Mat& normalised, int num_levels) {
+  if (Status s = checkLevels(num_levels); !s.ok()) return Error{s.error()};
   if (normalised.empty() || normalised.type() != CV_32FC1) {
     return Error{"image pyramid: level 0 must be a non-empty CV_32FC1 image"};
   }
   ImagePyramid pyramid;
-  pyramid.levels.reserve(num_levels);
   pyramid.levels.push_back(normalised);
-  for (int l = 1; l < num_levels; ++l) {
-    const cv::Mat& prev = pyramid.levels.back();
-    if (prev.cols < 4 || prev.rows < 4) {
-      return Error{"image pyramid: a " + std::to_string(normalised.cols) + "x" +
-                   std::to_string(normalised.rows) + " image is too small for " +
-                   std::to_string(num_levels) + " levels"};
-    }
-    cv::Mat next;
-    cv::pyrDown(prev, next);
-    pyramid.levels.push_back(next);
-  }
-  if (pyramid.levels.back().cols < 2 || pyramid.levels.back().rows < 2) {
-    return Error{"image pyramid: the last level is smaller than 2x2"};
-  }
+  if (Status s = buildLevels(num_levels, &pyramid); !s.ok()) return Error{s.error()};
   return pyramid;
 }
 
 Result<ImagePyramid> buildNormalisedPyramid(const cv::Mat& raw, const cv::Mat& vignetting_map,
                                             int num_levels) {
-  const cv::Mat normalised = normaliseImage(raw, vignetting_map);
-  if (normalised.empty()) {
-    return Error{"image pyramid: raw image (" + std::to_string(raw.cols) + "x" +
-                 std::to_string(raw.rows) + ", type " + std::to_string(raw.type()) +
-                 ") does not match the vignetting map (" + std::to_string(vignetting_map.cols) +
-                 "x" + std::to_string(vignetting_map.rows) + ", type " +
-                 std::to_string(vignetting_map.type()) + ")"};
+  ImagePyramid pyramid;
+  if (Status s = buildNormalisedPyramid(raw, vignetting_map, num_levels, &pyramid); !s.ok()) {
+    return Error{s.error()};
   }
-  return buildPyramid(normalised, num_levels);
+  return pyramid;
+}
+
+Status buildNormalisedPyramid(const cv::Mat& raw, const cv::Mat& vignetting_map, int num_levels,
+                              ImagePyramid* pyramid) {
+  Status status = checkLevels(num_levels);
+  if (status.ok()) {
+    if (pyramid->levels.empty()) pyramid->levels.emplace_back();
+    if (!normaliseImage(raw, vignetting_map, &pyramid->levels.front())) {
+      status = Error{"image pyramid: raw image (" + std::to_string(raw.cols) + "x" +
+                     std::to_string(raw.rows) + ", type " + std::to_string(raw.type()) +
+                     ") does not match the vignetting map (" + std::to_string(vignetting_map.cols) +
+                     "x" + std::to_string(vignetting_map.rows) + ", type " +
+                     std::to_string(vignetting_map.type()) + ")"};
+    } else {
+      status = buildLevels(num_levels, pyramid);
+    }
+  }
+  if (!status.ok()) pyramid->levels.clear();
+  return status;
 }
 
 bool patchFits(const ImagePyramid& pyramid, const Eigen::Vector2d& uv, int patch_size,

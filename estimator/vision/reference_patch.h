@@ -29,6 +29,11 @@ Result<ImagePyramid> buildPyramid(const cv::Mat& normalised, int num_levels);
 /// for mismatched sizes or types (raw CV_8UC1/CV_32FC1, map CV_32FC1) and as buildPyramid.
 Result<ImagePyramid> buildNormalisedPyramid(const cv::Mat& raw, const cv::Mat& vignetting_map,
                                             int num_levels);
+/// The same into *pyramid, reusing its level buffers where they have the sizes and are not
+/// shared (a camera's pyramid of the previous frame: no new full-size allocation per frame).
+/// On failure *pyramid is left with no levels.
+Status buildNormalisedPyramid(const cv::Mat& raw, const cv::Mat& vignetting_map, int num_levels,
+                              ImagePyramid* pyramid);
 
 /// The patch pyramid of one observation: levels[l] has patch_size^2 samples of pyramid level l
 /// around uv / 2^l (uv in level-0 pixels).

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "estimator/vision/patch_gram.h"
 #include "estimator/vision/patch_noise.h"
 
 namespace omnilivo {
@@ -80,7 +81,7 @@ class Linearizer {
   const std::vector<StateBlock>& blocks() const { return blocks_; }
 
   /// Residual rows of track t at level L and x; false when the point gives none.
-  bool rowsOf(const VioTrack& t, const NavState& x, int level, PhotometricRows* rows,
+  bool rowsOf(const VioTrack& t, const NavState& x, int level, PatchSamples* rows,
               bool jacobian = true) const {
     if (t.point == nullptr || t.cam_cur < 0 || t.cam_cur >= layout_.numCameras()) return false;
     const VioCamera* cur_cam = camera_of_[static_cast<size_t>(t.cam_cur)];
@@ -117,30 +118,33 @@ class Linearizer {
               ? ResidualOptions::ReferenceTau::kState
               : ResidualOptions::ReferenceTau::kStored;
     }
-    if (photometricResidual(t.kind(), t.point->position_w(), t.point->normal_w(), ref, cur, x,
-                            options, rows) != ResidualStatus::kOk) {
+    if (photometricSamples(t.kind(), t.point->position_w(), t.point->normal_w(), ref, cur, x,
+                           options, rows) != ResidualStatus::kOk) {
       return false;
     }
-    return !(rows->current.maxCoeff() >= config_.max_intensity ||
-             rows->reference.maxCoeff() >= config_.max_intensity);
+    const int n = rows->rows();
+    return !(rows->F.col(kFeatCurrent).head(n).maxCoeff() >= config_.max_intensity ||
+             rows->F.col(kFeatReference).head(n).maxCoeff() >= config_.max_intensity);
   }
 
-  /// Adds the rows of `rows` (camera sigma) to m, as one block: A += H^T H / var, b += H^T r /
-  /// var (a point with a non-finite value adds nothing).
-  void accumulate(const PhotometricRows& rows, LinearizedMeasurement* m) const {
+  /// Adds the rows of `rows` (camera sigma) to m, as one block: A += H^T R^-1 H, b += H^T R^-1 r
+  /// (a point with a non-finite value adds nothing). H, G and r are maps of the samples'
+  /// features (photometric_residual.h), so the sums come from their Gram (patch_gram.h).
+  void accumulate(const PatchSamples& rows, LinearizedMeasurement* m) const {
     const double w = 1.0 / camera_of_[static_cast<size_t>(rows.cam_cur)]->sigma;
+    if (!(w > 0.0) || !std::isfinite(w) || !rows.jacobian) return;
     // kState: intra rows tau_c (I_c - W) say nothing about tau (see the config).
     const bool tau_rows =
         rows.kind == ResidualKind::kCrossView ||
         config_.intra_reference_tau == VioUpdateConfig::IntraReferenceTau::kStored;
-    const int n = rows.rows();
     // H in compact form: the pose columns and the point's own (at most two) tau columns, whose
-    // columns of m are in `target`; the other tau columns of m are zero for this point.
+    // columns of m are in `target`; the other tau columns of m are zero for this point. Then
+    // the shared-error directions G (patch_noise.h) with their sigmas, then r.
     std::array<int, 6 + 2> target{0, 1, 2, 3, 4, 5, -1, -1};
     int width = 6;
-    H_.resize(n, 6 + 2);
-    H_.leftCols<3>() = rows.J_rot;
-    H_.middleCols<3>(3) = rows.J_pos;
+    K_.resize(kNumPatchFeatures, 6 + 2 + 3 + 1);
+    K_.topLeftCorner<6, 6>() = rows.K_pose;  // poseMap(rows), without its zero rows' copy
+    K_.bottomLeftCorner<kNumPatchFeatures - 6, 6>().setZero();
     for (size_t col = 0; col < rows.tau_cams.size() && col < 2 && tau_rows; ++col) {
       const int c = rows.tau_cams[col];
       const int j = c >= 0 && c < layout_.numCameras() ? tau_col_[static_cast<size_t>(c)] : -1;
@@ -149,26 +153,29 @@ class Linearizer {
       while (k < width && target[static_cast<size_t>(k)] != j) ++k;
       if (k == width) {
         target[static_cast<size_t>(width++)] = j;
-        H_.col(k).setZero();
+        K_.col(k).setZero();
       }
-      H_.col(k) += rows.J_tau.col(static_cast<int>(col));
+      K_.col(k) += tauMap(rows, static_cast<int>(col));
     }
-    if (!(w > 0.0) || !std::isfinite(w)) return;
-    // R = sigma I + G Σ G^T per patch (patch_noise.h): the shift (J_shift, sigma_s) and the
-    // relative gain (tau_cur I'_cur, sigma_g); both 0: R = sigma I.
-    double chi2 = 0.0;
+    // R = sigma I + G Σ G^T per patch: the shift (sigma_s) and the relative gain (tau_cur
+    // I'_cur, sigma_g); both 0: R = sigma I.
+    Eigen::Matrix<double, 3, 1> sigmas;
+    int k = 0;
+    if (config_.patch_shift_sigma_px > 0.0) {
+      K_.middleCols<2>(width) = shiftMap(rows);
+      sigmas(k++) = config_.patch_shift_sigma_px;
+      sigmas(k++) = config_.patch_shift_sigma_px;
+    }
     if (config_.patch_gain_sigma > 0.0) {
-      G_.resize(n, 3);
-      G_.leftCols<2>() = rows.J_shift;
-      G_.col(2) = rows.tau_cur * rows.current;
-      const Eigen::Vector3d sigmas(config_.patch_shift_sigma_px, config_.patch_shift_sigma_px,
-                                   config_.patch_gain_sigma);
-      if (!patchNormalEquations(H_.leftCols(width), rows.r, G_, 1.0 / w, sigmas, &HtWH_, &HtWr_,
-                                &chi2)) {
-        return;
-      }
-    } else if (!patchNormalEquations(H_.leftCols(width), rows.r, rows.J_shift, 1.0 / w,
-                                     config_.patch_shift_sigma_px, &HtWH_, &HtWr_, &chi2)) {
+      K_.col(width + k) = gainMap(rows);
+      sigmas(k++) = config_.patch_gain_sigma;
+    }
+    K_.col(width + k) = residualMap();
+    K_.conservativeResize(Eigen::NoChange, width + k + 1);
+    const FeatureGram phi = featureGram(rows);
+    const ColumnGram M = columnGram(phi, K_);
+    double chi2 = 0.0;
+    if (!patchNormalEquationsFromGram(M, width, sigmas.head(k), 1.0 / w, &HtWH_, &HtWr_, &chi2)) {
       return;
     }
     for (int a = 0; a < width; ++a) {  // scattered to m's columns (distinct targets)
@@ -176,10 +183,9 @@ class Linearizer {
       m->HtWr(ta) += HtWr_(a);
       for (int b = 0; b < width; ++b) m->HtWH(ta, target[static_cast<size_t>(b)]) += HtWH_(a, b);
     }
-    const double sq = rows.r.squaredNorm();
     m->chi2 += chi2;
-    m->sum_sq += sq;
-    m->rows += n;
+    m->sum_sq += phi(kFeatResidual, kFeatResidual);
+    m->rows += rows.rows();
   }
 
  private:
@@ -190,33 +196,37 @@ class Linearizer {
   std::vector<StateBlock> blocks_;
   std::vector<int> tau_col_;                 // column of tau(c) in H, -1: not estimated
   std::vector<const VioCamera*> camera_of_;  // by cam_id
-  // Scratch: one point's Jacobian rows in compact form (pose, its own tau columns).
-  mutable Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPatchRows, 6 + 2> H_;
-  mutable Eigen::MatrixXd G_;                // scratch: one point's shared-error directions
+  mutable ColumnMap K_;                      // scratch: one point's columns [H G r] (features)
   mutable Eigen::MatrixXd HtWH_;             // scratch: one point's normal equations
   mutable Eigen::VectorXd HtWr_;
 };
 
-double meanSq(const PhotometricRows& rows) {
-  return rows.rows() > 0 ? rows.r.squaredNorm() / rows.rows() : 0.0;
+double meanSq(const PatchSamples& rows) {
+  const int n = rows.rows();
+  return n > 0 ? rows.F.col(kFeatResidual).head(n).squaredNorm() / n : 0.0;
+}
+
+double sumSq(const PatchSamples& rows) {
+  return rows.F.col(kFeatResidual).head(rows.rows()).squaredNorm();
 }
 
 /// The best gain g with g c ~= w, c = tau_cur I_cur, w = tau_ref W (0 without a current patch).
-double bestGain(const PhotometricRows& rows) {
-  const Eigen::VectorXd c = rows.tau_cur * rows.current;
+double bestGain(const PatchSamples& rows) {
+  const int n = rows.rows();
+  const auto c = rows.tau_cur * rows.F.col(kFeatCurrent).head(n);
   const double cc = c.squaredNorm();
-  return cc > 0.0 ? c.dot(rows.tau_ref * rows.reference) / cc : 0.0;
+  return cc > 0.0 ? c.dot(rows.tau_ref * rows.F.col(kFeatReference).head(n)) / cc : 0.0;
 }
 
 /// The outlier test's error: the mean squared residual after the best gain g between the two
 /// exposure-weighted patches, |g c - w|^2 / n with c = tau_cur I_cur, w = tau_ref W, so that an
 /// exposure mismatch (which tau explains) is not an outlier, but a patch whose content differs
 /// is. A gain outside [1/4, 4] (no plausible exposure ratio) counts as +inf.
-double structureError(const PhotometricRows& rows) {
+double structureError(const PatchSamples& rows) {
   const int n = rows.rows();
   if (n == 0) return 0.0;
-  const Eigen::VectorXd c = rows.tau_cur * rows.current;
-  const Eigen::VectorXd w = rows.tau_ref * rows.reference;
+  const auto c = rows.tau_cur * rows.F.col(kFeatCurrent).head(n);
+  const auto w = rows.tau_ref * rows.F.col(kFeatReference).head(n);
   const double cc = c.squaredNorm();
   if (!(cc > 0.0)) return w.squaredNorm() / n;
   const double g = c.dot(w) / cc;
@@ -267,7 +277,7 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
   const NavState x_prior = x;
   const Eigen::MatrixXd P_prior = P;
   NavState x_start = x_prior;
-  PhotometricRows rows;
+  PatchSamples rows;
   std::vector<char> active(tracks.size(), 0);
 
   {  // The level-0 error at the prior (reported only).
@@ -275,7 +285,7 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
     int n = 0;
     for (const VioTrack& t : tracks) {
       if (lin.rowsOf(t, x_prior, 0, &rows, /*jacobian=*/false)) {
-        sum += rows.r.squaredNorm();
+        sum += sumSq(rows);
         n += rows.rows();
       }
     }
@@ -357,9 +367,9 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
     t.inlier = true;
     ++cs.points;
     if (t.kind() == ResidualKind::kCrossView) ++cs.cross_view;
-    sum[c] += rows.r.squaredNorm();
+    sum[c] += sumSq(rows);
     count[c] += rows.rows();
-    total += rows.r.squaredNorm();
+    total += sumSq(rows);
     total_rows += rows.rows();
   }
   for (size_t c = 0; c < result.cameras.size(); ++c) {
@@ -379,7 +389,7 @@ std::vector<ScaleMeasurement> crossViewLogGains(
   std::vector<ScaleMeasurement> out;
   if (!validate(config).ok() || static_cast<int>(x.tau.size()) != layout.numCameras()) return out;
   const Linearizer lin(layout, cameras, models_by_cam, config);
-  PhotometricRows rows;
+  PatchSamples rows;
   for (const VioTrack& t : tracks) {
     if (t.kind() != ResidualKind::kCrossView) continue;
     if (!lin.rowsOf(t, x, 0, &rows, /*jacobian=*/false)) continue;

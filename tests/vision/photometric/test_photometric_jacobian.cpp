@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "estimator/vision/patch_gram.h"
+#include "estimator/vision/patch_noise.h"
 #include "estimator/vision/photometric_residual.h"
 #include "estimator/vision/photometric_residual_warp.h"
 #include "estimator/vision/visual_point.h"
@@ -171,6 +173,67 @@ RC_GTEST_PROP(PhotometricJacobian, EqualsCentralDifferences, ()) {
            << check.max_entry << "\n";
   RC_PRE(check.rows_checked >= 48);  // not a degenerate case with samples on pixel edges
   RC_ASSERT(check.max_excess <= 0.0);
+}
+
+// The compact form the VIO update uses (patch_gram.h): the normal equations from the samples'
+// feature Gram and the column maps equal those of the expanded rows (patch_noise.h on H =
+// [J_rot J_pos J_tau], G = [J_shift, tau_cur I_cur], r), with or without the reference
+// Jacobian, for any shift / gain sigma; and photometricSamples gives the rows' own samples.
+RC_GTEST_PROP(PhotometricJacobian, FeatureGramGivesTheRowsNormalEquations, ()) {
+  const JacobianCase c = *genCase();
+  const Evaluator eval(c);
+  ResidualOptions options = c.options;
+  options.reference_jacobian = *rc::gen::arbitrary<bool>();
+  PhotometricRows rows;
+  RC_PRE(eval(c.x, &rows, options) == ResidualStatus::kOk);
+  PatchSamples samples;
+  RC_ASSERT(photometricSamples(c.kind, c.p_w, c.n_w, eval.ref(), eval.cur(), c.x, options,
+                               &samples) == ResidualStatus::kOk);
+  RC_ASSERT(samples.rows() == rows.rows());
+  RC_ASSERT((samples.F.col(kFeatResidual) - rows.r).cwiseAbs().maxCoeff() == 0.0);
+
+  const int n = rows.rows(), n_tau = static_cast<int>(rows.tau_cams.size());
+  const double sigma_shift = *rc::gen::element(0.0, 0.1, 0.5);
+  const double sigma_gain = *rc::gen::element(0.0, 0.02, 0.2);
+  const double var = *genUniform(100, 1000);
+  std::vector<double> sigmas;
+  Eigen::MatrixXd H(n, 6 + n_tau), G(n, 0);
+  H << rows.J_rot, rows.J_pos, rows.J_tau;
+  ColumnMap K(kNumPatchFeatures, 6 + n_tau);
+  K.leftCols<6>() = poseMap(samples);
+  for (int col = 0; col < n_tau; ++col) K.col(6 + col) = tauMap(samples, col);
+  if (sigma_shift > 0.0) {
+    G.conservativeResize(n, G.cols() + 2);
+    G.rightCols<2>() = rows.J_shift;
+    K.conservativeResize(Eigen::NoChange, K.cols() + 2);
+    K.rightCols<2>() = shiftMap(samples);
+    sigmas.insert(sigmas.end(), {sigma_shift, sigma_shift});
+  }
+  if (sigma_gain > 0.0) {
+    G.conservativeResize(n, G.cols() + 1);
+    G.rightCols<1>() = rows.tau_cur * rows.current;
+    K.conservativeResize(Eigen::NoChange, K.cols() + 1);
+    K.rightCols<1>() = gainMap(samples);
+    sigmas.push_back(sigma_gain);
+  }
+  K.conservativeResize(Eigen::NoChange, K.cols() + 1);
+  K.rightCols<1>() = residualMap();
+  const Eigen::VectorXd sig = Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
+
+  Eigen::MatrixXd dense_A, compact_A;
+  Eigen::VectorXd dense_b, compact_b;
+  double dense_chi2 = 0.0, compact_chi2 = 0.0;
+  RC_ASSERT(patchNormalEquations(H, rows.r, G, var, sig, &dense_A, &dense_b, &dense_chi2));
+  const ColumnGram M = columnGram(featureGram(samples), K);
+  RC_ASSERT(
+      patchNormalEquationsFromGram(M, 6 + n_tau, sig, var, &compact_A, &compact_b, &compact_chi2));
+  RC_ASSERT((compact_A - dense_A).norm() <= 1e-9 * (1.0 + dense_A.norm()));
+  RC_ASSERT((compact_b - dense_b).norm() <= 1e-9 * (1.0 + dense_b.norm()) + 1e-9 * dense_A.norm());
+  RC_ASSERT(std::abs(compact_chi2 - dense_chi2) <=
+            1e-9 * (1.0 + dense_chi2) + 1e-9 * M(M.rows() - 1, M.rows() - 1) / var);
+  // The sum of squared residuals is the Gram's last entry.
+  RC_ASSERT(std::abs(M(M.rows() - 1, M.rows() - 1) - rows.r.squaredNorm()) <=
+            1e-12 * (1.0 + rows.r.squaredNorm()));
 }
 
 // The warp's derivative alone: d B / d x from computeReferenceWarp equals central differences

@@ -45,6 +45,41 @@ TEST(ReferencePatch, PyramidSizesAndNormalisation) {
   EXPECT_EQ(cv::norm(expected, pyramid->levels[1], cv::NORM_INF), 0.0);
 }
 
+// The in-place builder (VioModule's per-camera pool) reuses the previous frame's buffers and
+// gives the same levels as a fresh build; a level someone else still holds is not overwritten;
+// a failure leaves no levels.
+TEST(ReferencePatch, InPlacePyramidReusesUnsharedBuffersOnly) {
+  const CameraCalib calib = photometric_test::smallCalib(CameraModelType::kPinholeRadtan, 90,
+                                                         {0, 0, 0, 0}, {0.3, 0.05, 0.0});
+  const auto vig = VignettingModel::create(calib);
+  ASSERT_TRUE(vig.ok());
+  cv::Mat raw1(calib.height, calib.width, CV_8UC1), raw2(calib.height, calib.width, CV_8UC1);
+  cv::randu(raw1, 0, 255);
+  cv::randu(raw2, 0, 255);
+  ImagePyramid pool;
+  ASSERT_TRUE(buildNormalisedPyramid(raw1, vig->map(), 3, &pool).ok());
+  const float* level0_data = pool.levels[0].ptr<float>(0);
+  const float* level2_data = pool.levels[2].ptr<float>(0);
+  const cv::Mat held = pool.levels[1];  // a header kept past the frame
+  const cv::Mat held_copy = held.clone();
+  ASSERT_TRUE(buildNormalisedPyramid(raw2, vig->map(), 3, &pool).ok());
+  EXPECT_EQ(pool.levels[0].ptr<float>(0), level0_data);  // reused
+  EXPECT_EQ(pool.levels[2].ptr<float>(0), level2_data);
+  EXPECT_NE(pool.levels[1].ptr<float>(0), held.ptr<float>(0));  // shared: a new buffer
+  EXPECT_EQ(cv::norm(held, held_copy, cv::NORM_INF), 0.0);
+  const auto fresh = buildNormalisedPyramid(raw2, vig->map(), 3);
+  ASSERT_TRUE(fresh.ok());
+  for (int l = 0; l < 3; ++l) {
+    EXPECT_EQ(cv::norm(pool.levels[l], fresh->levels[l], cv::NORM_INF), 0.0) << l;
+  }
+  const cv::Mat wrong(10, 10, CV_8UC1, cv::Scalar(1));
+  const Status bad = buildNormalisedPyramid(wrong, vig->map(), 3, &pool);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find("does not match the vignetting map"), std::string::npos)
+      << bad.error();
+  EXPECT_EQ(pool.numLevels(), 0);
+}
+
 TEST(ReferencePatch, BadInputIsAnError) {
   const cv::Mat map(120, 160, CV_32FC1, cv::Scalar(1));
   EXPECT_FALSE(buildNormalisedPyramid(cv::Mat(100, 160, CV_8UC1), map, 3).ok());
