@@ -399,21 +399,24 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     plane_points.push_back({T_w_l_post * s.p_l, Eigen::Vector3d::Zero()});
   const Eigen::Matrix3d R_w_l = T_w_b_post.linear() * T_b_l.linear();
   std::vector<char> used_candidate(plane_points.size(), 0);
+  std::vector<PlanePointCandidate> unit_normal_points = plane_points;  // scoring needs no normal
+  for (PlanePointCandidate& c : unit_normal_points) c.n_w = Eigen::Vector3d::UnitZ();
   for (size_t k = 0; k < cams.size() && !points_.full(); ++k) {
     const FrameCamera& fc = cams[k];
     const CameraModel& model = *models_[static_cast<size_t>(fc.cam_id)];
-    // Score first (no normal needed), then look for a plane for the best few of each cell.
-    std::vector<PlanePointCandidate> scored = plane_points;
-    for (PlanePointCandidate& c : scored) c.n_w = Eigen::Vector3d::UnitZ();
+    // Score first (once; no normal needed), then look for a plane for the best few of each
+    // cell, one round per try.
     std::vector<char> occ = occupied[k];
+    const std::vector<ScoredCandidate> scored =
+        scoreNewPointCandidates(unit_normal_points, model, fc.T_c_w, *fc.pyramid, grids[k], occ,
+                                patch, config_.point.pyramid_levels, config_.min_shi_tomasi, 1.0);
+    std::vector<char> tried(plane_points.size(), 0);
     for (int round = 0; round < std::max(1, config_.new_point_tries_per_cell); ++round) {
-      const std::vector<NewPointPick> picks =
-          selectNewPoints(scored, model, fc.T_c_w, *fc.pyramid, grids[k], occ, patch,
-                          config_.point.pyramid_levels, config_.min_shi_tomasi, 1.0);
+      const std::vector<NewPointPick> picks = pickNewPoints(scored, grids[k], occ, tried);
       if (picks.empty()) break;
       for (const NewPointPick& pick : picks) {
         const size_t ci = static_cast<size_t>(pick.candidate);
-        scored[ci].p_w.setConstant(std::numeric_limits<double>::quiet_NaN());  // tried
+        tried[ci] = 1;
         if (used_candidate[ci]) continue;
         const Eigen::Vector3d p_w = plane_points[ci].p_w;
         const Eigen::Matrix3d cov_w = R_w_l * scan[ci].cov_l * R_w_l.transpose();

@@ -1,8 +1,10 @@
 #include "estimator/core/esikf_covariance.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 namespace omnilivo {
@@ -16,6 +18,16 @@ int symmetrizeAndClampPsd(Eigen::MatrixXd& P, double floor_rel) {
   if (!P.allFinite()) return -1;
   symmetrize(P);
   if (P.rows() == 0) return 0;
+  // The common case, P well inside the cone, without the eigen-decomposition: lambda_max <=
+  // trace, so if P - s I has a Cholesky factor with s = floor_rel trace plus a rounding margin
+  // (Cholesky is backward stable to ~n eps |P|), then lambda_min > floor and nothing is raised.
+  const double trace = P.trace();
+  if (trace > 0.0 && std::isfinite(trace)) {
+    const double n_eps = static_cast<double>(P.rows()) * std::numeric_limits<double>::epsilon();
+    Eigen::MatrixXd shifted = P;
+    shifted.diagonal().array() -= (std::max(0.0, floor_rel) + 8.0 * n_eps) * trace;
+    if (Eigen::LLT<Eigen::MatrixXd>(shifted).info() == Eigen::Success) return 0;
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(P);
   if (eig.info() != Eigen::Success) return -1;
   const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending

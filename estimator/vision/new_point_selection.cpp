@@ -44,13 +44,13 @@ double shiTomasiScore(const cv::Mat& image, const Eigen::Vector2d& uv, int half)
   return 0.5 * (xx + yy - std::sqrt((xx - yy) * (xx - yy) + 4.0 * xy * xy));
 }
 
-std::vector<NewPointPick> selectNewPoints(const std::vector<PlanePointCandidate>& candidates,
-                                          const CameraModel& camera, const Eigen::Isometry3d& T_c_w,
-                                          const ImagePyramid& pyramid, const ImageGrid& grid,
-                                          const std::vector<char>& occupied, int patch_size,
-                                          int levels, double min_score, double border) {
-  std::vector<NewPointPick> best(static_cast<size_t>(grid.numCells()));
-  if (pyramid.numLevels() < 1) return {};
+std::vector<ScoredCandidate> scoreNewPointCandidates(
+    const std::vector<PlanePointCandidate>& candidates, const CameraModel& camera,
+    const Eigen::Isometry3d& T_c_w, const ImagePyramid& pyramid, const ImageGrid& grid,
+    const std::vector<char>& occupied, int patch_size, int levels, double min_score,
+    double border) {
+  std::vector<ScoredCandidate> scored;
+  if (pyramid.numLevels() < 1) return scored;
   for (size_t i = 0; i < candidates.size(); ++i) {
     const PlanePointCandidate& c = candidates[i];
     if (!c.p_w.allFinite() || !(c.n_w.norm() > 0.5)) continue;
@@ -61,14 +61,41 @@ std::vector<NewPointPick> selectNewPoints(const std::vector<PlanePointCandidate>
     if (!patchFits(pyramid, uv, patch_size, levels, border)) continue;
     const double score = shiTomasiScore(pyramid.levels[0], uv);
     if (score < min_score) continue;
-    NewPointPick& b = best[static_cast<size_t>(cell)];
-    if (b.candidate < 0 || score > b.score) b = NewPointPick{static_cast<int>(i), uv, score};
+    scored.push_back(ScoredCandidate{static_cast<int>(i), cell, uv, score});
+  }
+  return scored;
+}
+
+std::vector<NewPointPick> pickNewPoints(const std::vector<ScoredCandidate>& scored,
+                                        const ImageGrid& grid, const std::vector<char>& occupied,
+                                        const std::vector<char>& tried) {
+  std::vector<NewPointPick> best(static_cast<size_t>(grid.numCells()));
+  for (const ScoredCandidate& s : scored) {
+    if (s.cell < 0 || s.cell >= grid.numCells()) continue;
+    if (s.cell < static_cast<int>(occupied.size()) && occupied[static_cast<size_t>(s.cell)]) {
+      continue;
+    }
+    if (s.candidate < static_cast<int>(tried.size()) && tried[static_cast<size_t>(s.candidate)]) {
+      continue;
+    }
+    NewPointPick& b = best[static_cast<size_t>(s.cell)];
+    if (b.candidate < 0 || s.score > b.score) b = NewPointPick{s.candidate, s.uv, s.score};
   }
   std::vector<NewPointPick> picks;
   for (const NewPointPick& b : best) {
     if (b.candidate >= 0) picks.push_back(b);
   }
   return picks;
+}
+
+std::vector<NewPointPick> selectNewPoints(const std::vector<PlanePointCandidate>& candidates,
+                                          const CameraModel& camera, const Eigen::Isometry3d& T_c_w,
+                                          const ImagePyramid& pyramid, const ImageGrid& grid,
+                                          const std::vector<char>& occupied, int patch_size,
+                                          int levels, double min_score, double border) {
+  return pickNewPoints(scoreNewPointCandidates(candidates, camera, T_c_w, pyramid, grid, occupied,
+                                               patch_size, levels, min_score, border),
+                       grid, occupied, {});
 }
 
 DepthGrid::DepthGrid(int width, int height, int cell_px)

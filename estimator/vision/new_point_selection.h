@@ -55,6 +55,26 @@ std::vector<NewPointPick> selectNewPoints(const std::vector<PlanePointCandidate>
                                           const std::vector<char>& occupied, int patch_size,
                                           int levels, double min_score, double border = 1.0);
 
+/// The two halves of selectNewPoints, for a caller that picks in rounds (VioModule tries the
+/// best few of each cell for a plane): scoring projects and scores every candidate once (those in
+/// a free cell whose patch fits and whose score >= min_score, in candidate order); picking takes
+/// the best per cell among the scored ones whose cell is still free and that are not tried
+/// (tried[candidate] != 0; empty: none), as selectNewPoints would on the untried candidates.
+struct ScoredCandidate {
+  int candidate = -1;
+  int cell = -1;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  double score = 0.0;
+};
+std::vector<ScoredCandidate> scoreNewPointCandidates(
+    const std::vector<PlanePointCandidate>& candidates, const CameraModel& camera,
+    const Eigen::Isometry3d& T_c_w, const ImagePyramid& pyramid, const ImageGrid& grid,
+    const std::vector<char>& occupied, int patch_size, int levels, double min_score,
+    double border = 1.0);
+std::vector<NewPointPick> pickNewPoints(const std::vector<ScoredCandidate>& scored,
+                                        const ImageGrid& grid, const std::vector<char>& occupied,
+                                        const std::vector<char>& tried);
+
 /// The nearest scan depth per cell of a camera: occluded() says whether a point at depth z
 /// behind uv has a scan return clearly in front of it in the surrounding cells (occlusion or a
 /// depth discontinuity across the patch).

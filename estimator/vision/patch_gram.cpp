@@ -29,9 +29,19 @@ FeatureGram featureGram(const PatchSamples& s) {
 }
 
 ColumnGram columnGram(const FeatureGram& phi, const ColumnMap& K) {
-  const Eigen::Matrix<double, kNumPatchFeatures, Eigen::Dynamic, 0, kNumPatchFeatures, 16> phi_K =
-      phi.lazyProduct(K);
-  return K.transpose().lazyProduct(phi_K);
+  // T = Φ K column by column (fixed-size 9 x 9 times 9: unrolled), then M = K^T T, one triangle.
+  const int c = static_cast<int>(K.cols());
+  Eigen::Matrix<double, kNumPatchFeatures, 16> T;
+  for (int j = 0; j < c; ++j) {
+    const Eigen::Matrix<double, kNumPatchFeatures, 1> k_j = K.col(j);
+    T.col(j).noalias() = phi * k_j;
+  }
+  ColumnGram M(c, c);
+  for (int i = 0; i < c; ++i) {
+    const Eigen::Matrix<double, kNumPatchFeatures, 1> k_i = K.col(i);
+    for (int j = i; j < c; ++j) M(i, j) = M(j, i) = k_i.dot(T.col(j));
+  }
+  return M;
 }
 
 }  // namespace omnilivo

@@ -5,7 +5,11 @@
 #include <rapidcheck/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <random>
+
+#include <Eigen/QR>
 
 #include "estimator/core/esikf.h"
 #include "estimator/core/esikf_covariance.h"
@@ -412,6 +416,38 @@ TEST(EsikfCovariance, ClampsNegativeEigenvaluesAndSymmetrises) {
   EXPECT_EQ(Q, Eigen::MatrixXd::Identity(2, 2));
   Eigen::MatrixXd bad = Eigen::MatrixXd::Constant(2, 2, std::numeric_limits<double>::infinity());
   EXPECT_EQ(symmetrizeAndClampPsd(bad, 0.0), -1);
+}
+
+// The clamp's shortcut (a Cholesky test instead of the eigen-decomposition when no eigenvalue
+// is near the floor) changes nothing: on random symmetric matrices whose eigenvalues are either
+// well above or well below floor_rel * lambda_max, it raises exactly the ones below, and a matrix
+// with none below is only symmetrised.
+RC_GTEST_PROP(EsikfCovariance, ClampRaisesExactlyTheEigenvaluesBelowTheFloor, ()) {
+  const int n = *rc::gen::inRange(2, 25);
+  const double floor_rel = *rc::gen::element(0.0, 1e-14, 1e-9, 1e-4);
+  std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd A(n, n);
+  for (int i = 0; i < A.size(); ++i) A.data()[i] = g(rng);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd V = qr.householderQ();
+  Eigen::VectorXd lambda(n);
+  lambda(0) = 1.0;  // lambda_max
+  int below = 0;
+  for (int i = 1; i < n; ++i) {
+    const double log_ratio = std::uniform_real_distribution<double>(-16.0, 0.0)(rng);
+    lambda(i) = std::pow(10.0, log_ratio) * (std::bernoulli_distribution(0.1)(rng) ? -1.0 : 1.0);
+    const double floor = floor_rel;  // lambda_max = 1
+    // Away from the floor by a factor 10 (and from 0 by 1e-13, the decomposition's rounding).
+    if (std::abs(lambda(i)) < 1e-13 || (lambda(i) > 0.1 * floor && lambda(i) < 10.0 * floor)) {
+      lambda(i) = 1e-3;
+    }
+    if (lambda(i) < floor) ++below;
+  }
+  const Eigen::MatrixXd P0 = V * lambda.asDiagonal() * V.transpose();
+  Eigen::MatrixXd P = P0;
+  RC_ASSERT(symmetrizeAndClampPsd(P, floor_rel) == below);
+  if (below == 0) RC_ASSERT(P == Eigen::MatrixXd(0.5 * (P0 + P0.transpose())));
 }
 
 }  // namespace
