@@ -29,17 +29,25 @@ FeatureGram featureGram(const PatchSamples& s) {
 }
 
 ColumnGram columnGram(const FeatureGram& phi, const ColumnMap& K) {
-  // T = Φ K column by column (fixed-size 9 x 9 times 9: unrolled), then M = K^T T, one triangle.
+  // T = Φ K, then M = K^T T (one triangle), in plain loops that skip K's zeros: its pose columns
+  // use the six gradient features, the others one or two features each.
   const int c = static_cast<int>(K.cols());
-  Eigen::Matrix<double, kNumPatchFeatures, 16> T;
+  double T[kNumPatchFeatures][16];
   for (int j = 0; j < c; ++j) {
-    const Eigen::Matrix<double, kNumPatchFeatures, 1> k_j = K.col(j);
-    T.col(j).noalias() = phi * k_j;
+    for (int a = 0; a < kNumPatchFeatures; ++a) T[a][j] = 0.0;
+    for (int b = 0; b < kNumPatchFeatures; ++b) {
+      const double k_bj = K(b, j);
+      if (k_bj == 0.0) continue;
+      for (int a = 0; a < kNumPatchFeatures; ++a) T[a][j] += phi(a, b) * k_bj;
+    }
   }
   ColumnGram M(c, c);
   for (int i = 0; i < c; ++i) {
-    const Eigen::Matrix<double, kNumPatchFeatures, 1> k_i = K.col(i);
-    for (int j = i; j < c; ++j) M(i, j) = M(j, i) = k_i.dot(T.col(j));
+    for (int j = i; j < c; ++j) {
+      double sum = 0.0;
+      for (int a = 0; a < kNumPatchFeatures; ++a) sum += K(a, i) * T[a][j];
+      M(i, j) = M(j, i) = sum;
+    }
   }
   return M;
 }
