@@ -8,9 +8,11 @@ namespace omnilivo {
 
 Eigen::Isometry3d ImuPose::after(int64_t dt_ns) const {
   const double dt = 1e-9 * static_cast<double>(dt_ns);
-  const Eigen::Vector3d acc_w = R_w_b * (so3::exp(0.5 * dt * omega_b) * acc_b) + g_w;
+  // One exponential: Exp(w dt) = Exp(w dt / 2)^2 (called for every LiDAR point).
+  const Eigen::Matrix3d R_half = so3::exp(0.5 * dt * omega_b);
+  const Eigen::Vector3d acc_w = R_w_b * (R_half * acc_b) + g_w;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R_w_b * so3::exp(omega_b * dt);
+  T.linear() = (R_w_b * R_half) * R_half;
   T.translation() = p_w + v_w * dt + 0.5 * dt * dt * acc_w;
   return T;
 }

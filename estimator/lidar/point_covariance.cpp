@@ -59,16 +59,38 @@ WorldPointCovariance::WorldPointCovariance(const Eigen::Matrix3d& R_b_l,
 Eigen::Matrix3d WorldPointCovariance::operator()(const Eigen::Matrix3d& cov_l,
                                                  const Eigen::Vector3d& p_b,
                                                  Eigen::Matrix3d* cov_sensor_w) const {
-  Eigen::Matrix3d cov_w = R_w_l_ * cov_l * R_w_l_.transpose();
-  cov_w = 0.5 * (cov_w + cov_w.transpose());
+  // Every point of every scan and iteration comes here: one triangle of each symmetric product,
+  // and hat(q)'s zeros skipped (the products in full cost ~2.5x the instructions).
+  const Eigen::Matrix3d A = R_w_l_ * cov_l;
+  Eigen::Matrix3d cov_w;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) cov_w(i, j) = cov_w(j, i) = A.row(i).dot(R_w_l_.row(j));
+  }
   if (cov_sensor_w != nullptr) *cov_sensor_w = cov_w;
   if (!with_pose_) return cov_w;
-  // d p_w / d dθ = -R_w_b hat(p_b) = -hat(q) R_w_b (right perturbation of R_w_b).
-  const Eigen::Matrix3d hat_q = so3::hat(R_w_b_ * p_b);
-  const Eigen::Matrix3d hat_q_C_rp = hat_q * C_rp_w_;
-  const Eigen::Matrix3d pose = hat_q * C_rr_w_ * hat_q.transpose() - hat_q_C_rp -
-                               hat_q_C_rp.transpose() + C_pp_;
-  cov_w += 0.5 * (pose + pose.transpose());
+  // d p_w / d dθ = -R_w_b hat(p_b) = -hat(q) R_w_b (right perturbation of R_w_b), so the pose
+  // part is hat(q) C_rr,w hat(q)^T - hat(q) C_rp,w - (hat(q) C_rp,w)^T + C_pp.
+  const Eigen::Vector3d q = R_w_b_ * p_b;
+  // Row i of hat(q) M: hat(q) = [0 -q2 q1; q2 0 -q0; -q1 q0 0].
+  const auto hatTimes = [&q](const Eigen::Matrix3d& M) {
+    Eigen::Matrix3d out;
+    out.row(0) = q.z() * -M.row(1) + q.y() * M.row(2);
+    out.row(1) = q.z() * M.row(0) - q.x() * M.row(2);
+    out.row(2) = q.x() * M.row(1) - q.y() * M.row(0);
+    return out;
+  };
+  const Eigen::Matrix3d B = hatTimes(C_rr_w_);  // hat(q) C_rr,w
+  const Eigen::Matrix3d X = hatTimes(C_rp_w_);  // hat(q) C_rp,w
+  for (int i = 0; i < 3; ++i) {
+    // (B hat(q)^T)(i, j) = B.row(i) . hat(q).row(j)
+    const double h[3] = {-q.z() * B(i, 1) + q.y() * B(i, 2), q.z() * B(i, 0) - q.x() * B(i, 2),
+                         -q.y() * B(i, 0) + q.x() * B(i, 1)};
+    for (int j = i; j < 3; ++j) {
+      const double pose_ij = h[j] - X(i, j) - X(j, i) + 0.5 * (C_pp_(i, j) + C_pp_(j, i));
+      cov_w(i, j) += pose_ij;
+      if (j != i) cov_w(j, i) = cov_w(i, j);
+    }
+  }
   return cov_w;
 }
 

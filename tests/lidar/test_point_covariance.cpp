@@ -99,6 +99,14 @@ RC_GTEST_PROP(PointCovariance, WorldCovarianceMatchesNumericPoseJacobian, ()) {
   const Eigen::Matrix3d R_w_l = x.R_w_b * R_b_l;
   const Eigen::Matrix3d expected = R_w_l * cov_l * R_w_l.transpose() + J * P * J.transpose();
   test::checkClose(cov_w, expected, 1e-7 * (1.0 + expected.norm()), 1e-6, "cov_w");
+  RC_ASSERT(cov_w == cov_w.transpose());  // symmetric exactly (the plane fit sums these)
+  // The per-scan form with the sensor part on its own gives the same.
+  Eigen::Matrix3d sensor_part;
+  const Eigen::Matrix3d cov_w2 =
+      WorldPointCovariance(R_b_l, x.R_w_b, &cov_pose)(cov_l, p_b, &sensor_part);
+  RC_ASSERT(cov_w2 == cov_w);
+  test::checkClose(sensor_part, Eigen::Matrix3d(R_w_l * cov_l * R_w_l.transpose()), 1e-15, 1e-9,
+                   "sensor part");
 
   // Without the pose covariance only the rotated sensor covariance remains.
   const Eigen::Matrix3d cov_sensor = worldPointCovariance(cov_l, R_b_l, p_b, x.R_w_b);
