@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "estimator/core/flat_hash_map.h"
+#include "estimator/core/floor_index.h"
 
 namespace omnilivo {
 namespace {
@@ -64,8 +65,7 @@ class PackedCellSet {
 bool cellOf(const Eigen::Vector3d& p, double inv, CellKey* key) {
   const Eigen::Vector3d s = p * inv;
   if (!s.allFinite() || s.cwiseAbs().maxCoeff() > kMaxCells) return false;
-  *key = CellKey{static_cast<int64_t>(std::floor(s.x())), static_cast<int64_t>(std::floor(s.y())),
-                 static_cast<int64_t>(std::floor(s.z()))};
+  *key = CellKey{floorIndex(s.x()), floorIndex(s.y()), floorIndex(s.z())};
   return true;
 }
 

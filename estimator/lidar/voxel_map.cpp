@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "estimator/core/floor_index.h"
+
 namespace omnilivo {
 namespace {
 
@@ -42,8 +44,7 @@ bool VoxelMap::validPoint(const Eigen::Vector3d& p_w) const {
 
 VoxelKey VoxelMap::keyOf(const Eigen::Vector3d& p_w) const {
   const Eigen::Vector3d s = p_w / config_.voxel_size_m;
-  return {static_cast<int64_t>(std::floor(s.x())), static_cast<int64_t>(std::floor(s.y())),
-          static_cast<int64_t>(std::floor(s.z()))};
+  return {floorIndex(s.x()), floorIndex(s.y()), floorIndex(s.z())};
 }
 
 Eigen::Vector3d VoxelMap::centerOf(const VoxelKey& key) const {
