@@ -36,7 +36,7 @@ bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
                           Eigen::VectorXd* HtWr, double* chi2);
 
 /// The same sums from the Gram matrix M = [H G r]^T [H G r] ((m + k + 1) square: H's m columns,
-/// then G's k, then r): all the rows enter only through M (patch_normal_equations.h forms it from
+/// then G's k, then r): all the rows enter only through M (patch_gram.h forms it from
 /// a patch's few sample features). sigmas has k entries. Fails as above (also on a wrong size).
 bool patchNormalEquationsFromGram(const Eigen::Ref<const Eigen::MatrixXd>& M, int m,
                                   const Eigen::Ref<const Eigen::VectorXd>& sigmas, double var,

@@ -138,7 +138,7 @@ constexpr int kMaxPatchRows = kMaxPatchSize * kMaxPatchSize;
 ///   d r_k / d tau           = s_cur I'_cur(c_k), s_ref W_k              (Eq. 9, 10b)
 ///   d r_k / d s (shift)     = a_cur 2^-L g_cur                          (patch_noise.h)
 /// so a patch's normal equations need only the Gram matrix of these 9 features
-/// (patch_normal_equations.h), not its n rows of width 6 + N_c.
+/// (patch_gram.h), not its n rows of width 6 + N_c.
 enum PatchFeature : int {
   kFeatGcu,        // g_cur u
   kFeatGcv,        // g_cur v
