@@ -37,7 +37,9 @@ bool patchNormalEquations(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
 /// The same sums from the Gram matrix M = [H G r]^T [H G r] ((m + k + 1) square: H's m columns,
 /// then G's k, then r): all the rows enter only through M (patch_gram.h forms it from
-/// a patch's few sample features). sigmas has k entries. Fails as above (also on a wrong size).
+/// a patch's few sample features). sigmas has k entries, at most 4 with sigma > 0, and
+/// m + k + 1 <= 16 in the dense forms above (fixed scratch, no allocation). Fails as above (also
+/// on a wrong size or beyond those limits).
 bool patchNormalEquationsFromGram(const Eigen::Ref<const Eigen::MatrixXd>& M, int m,
                                   const Eigen::Ref<const Eigen::VectorXd>& sigmas, double var,
                                   Eigen::MatrixXd* HtWH, Eigen::VectorXd* HtWr, double* chi2);

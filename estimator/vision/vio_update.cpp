@@ -201,11 +201,6 @@ class Linearizer {
   mutable Eigen::VectorXd HtWr_;
 };
 
-double meanSq(const PatchSamples& rows) {
-  const int n = rows.rows();
-  return n > 0 ? rows.F.col(kFeatResidual).head(n).squaredNorm() / n : 0.0;
-}
-
 double sumSq(const PatchSamples& rows) {
   return rows.F.col(kFeatResidual).head(rows.rows()).squaredNorm();
 }
@@ -357,7 +352,8 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
     t.inlier = false;
     t.mean_sq = 0.0;
     if (!lin.rowsOf(t, x_eval, 0, &rows, /*jacobian=*/false)) continue;
-    t.mean_sq = meanSq(rows);
+    const double sq = sumSq(rows);
+    t.mean_sq = rows.rows() > 0 ? sq / rows.rows() : 0.0;
     const size_t c = static_cast<size_t>(t.cam_cur);
     VioCameraStats& cs = result.cameras[c];
     if (structureError(rows) > config.outlier_mean_sq) {
@@ -367,9 +363,9 @@ VioUpdateResult vioUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout& la
     t.inlier = true;
     ++cs.points;
     if (t.kind() == ResidualKind::kCrossView) ++cs.cross_view;
-    sum[c] += sumSq(rows);
+    sum[c] += sq;
     count[c] += rows.rows();
-    total += sumSq(rows);
+    total += sq;
     total_rows += rows.rows();
   }
   for (size_t c = 0; c < result.cameras.size(); ++c) {

@@ -14,23 +14,14 @@
 #include "estimator/vision/new_point_selection.h"
 #include "estimator/vision/photometric.h"
 #include "estimator/vision/reference_patch.h"
+#include "tests/vision/photometric/photometric_test_util.h"
 #include "tests/vision/vision_generators.h"
 
 namespace omnilivo {
 namespace {
 
-CameraCalib smallPinhole() {
-  CameraCalib cam;
-  cam.width = 160;
-  cam.height = 120;
-  cam.fx = cam.fy = 90.0;
-  cam.cx = 80.0;
-  cam.cy = 60.0;
-  return cam;
-}
-
 RC_GTEST_PROP(NewPointSelection, RoundsEqualSelectingAmongTheUntriedCandidates, ()) {
-  const CameraCalib calib = smallPinhole();
+  const CameraCalib calib = photometric_test::smallCalib(CameraModelType::kPinholeRadtan, 90);
   const auto camera = vision_test::makeModelOrFail(calib);
   std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
   cv::Mat raw(calib.height, calib.width, CV_8UC1);
