@@ -218,23 +218,22 @@ bool Estimator::prepareScan(const MeasurementPacket& packet, const ImuTrajectory
                             std::vector<float>* intensity) {
   FrameStats& stats = frame.stats;
   Clock::time_point t0 = Clock::now();
-  const std::vector<int> valid =
-      selectValidPoints(packet.points, min_range_m_, max_range_m_, config_.preprocess.point_stride);
-  stats.points_valid = static_cast<int>(valid.size());
-  if (valid.empty()) {
+  // The range gate, then one point per voxel (raw points in B) and the cap: only the kept
+  // points are undistorted.
+  const RawSelection selection = selectAndDownsample(
+      packet.points, min_range_m_, max_range_m_, config_.preprocess.point_stride, T_b_l_,
+      config_.preprocess.downsample_voxel_m, config_.preprocess.max_points);
+  stats.points_valid = selection.valid;
+  if (selection.valid == 0) {
     stats.timings.downsample_ms = msSince(t0);
     skip(frame, FrameOutcome::kNoValidPoints,
          "none of the " + std::to_string(packet.points.size()) +
              " points is finite and within the range gate");
     return false;
   }
-  // One point per voxel (raw points in B), then the cap: only the kept points are undistorted.
-  const std::vector<int> kept =
-      downsampleRawPoints(packet.points, valid, T_b_l_, config_.preprocess.downsample_voxel_m,
-                          config_.preprocess.max_points);
   std::vector<TimedPoint> points;
-  points.reserve(kept.size());
-  for (int i : kept) points.push_back(packet.points[static_cast<size_t>(i)]);
+  points.reserve(selection.kept.size());
+  for (int i : selection.kept) points.push_back(packet.points[static_cast<size_t>(i)]);
   double gate_ms = msSince(t0);
 
   // Backward propagation: p_bk = T_bk_w T_w_bi T_b_l p_li for each point's own time.

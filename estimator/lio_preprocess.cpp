@@ -111,6 +111,17 @@ std::vector<int> firstPerCell(const std::vector<Eigen::Vector3d>& p, double voxe
   return kept;
 }
 
+/// At most max_points (> 0) of *kept: every k-th with k = ceil(n / max), spread over the sweep.
+void capPoints(int max_points, std::vector<int>* kept) {
+  if (max_points <= 0 || static_cast<int>(kept->size()) <= max_points) return;
+  const size_t n = kept->size();
+  const size_t k = (n + static_cast<size_t>(max_points) - 1) / static_cast<size_t>(max_points);
+  std::vector<int> thinned;
+  thinned.reserve(static_cast<size_t>(max_points));
+  for (size_t i = 0; i < n; i += k) thinned.push_back((*kept)[i]);
+  kept->swap(thinned);
+}
+
 }  // namespace
 
 std::vector<int> selectValidPoints(const std::vector<TimedPoint>& points, double min_range_m,
@@ -141,15 +152,7 @@ std::vector<int> voxelDownsample(const std::vector<Eigen::Vector3d>& p, double v
       if (p[i].allFinite()) kept.push_back(static_cast<int>(i));
     }
   }
-  if (max_points > 0 && static_cast<int>(kept.size()) > max_points) {
-    // Every k-th with k = ceil(n / max): at most max_points, spread over the whole sweep.
-    const size_t n = kept.size();
-    const size_t k = (n + static_cast<size_t>(max_points) - 1) / static_cast<size_t>(max_points);
-    std::vector<int> thinned;
-    thinned.reserve(static_cast<size_t>(max_points));
-    for (size_t i = 0; i < n; i += k) thinned.push_back(kept[i]);
-    kept.swap(thinned);
-  }
+  capPoints(max_points, &kept);
   return kept;
 }
 
@@ -163,6 +166,48 @@ std::vector<int> downsampleRawPoints(const std::vector<TimedPoint>& points,
   std::vector<int> kept = voxelDownsample(p_b, voxel_m, max_points);
   for (int& k : kept) k = valid[static_cast<size_t>(k)];
   return kept;
+}
+
+RawSelection selectAndDownsample(const std::vector<TimedPoint>& points, double min_range_m,
+                                 double max_range_m, int stride, const Eigen::Isometry3d& T_b_l,
+                                 double voxel_m, int max_points) {
+  RawSelection out;
+  const size_t step = static_cast<size_t>(std::max(1, stride));
+  if (voxel_m > 0.0) {
+    // selectValidPoints' gate, then downsampleRawPoints' cell of the point in B, per point.
+    const double min2 = min_range_m * min_range_m;
+    const double max2 = max_range_m * max_range_m;
+    const double inv = 1.0 / voxel_m;
+    PackedCellSet occupied(points.size() / step + 1);
+    out.kept.reserve(points.size() / step + 1);
+    bool packed = true;
+    // A cell coordinate below this in magnitude floors into the packed range.
+    const double pack_limit = static_cast<double>(kPackedHalfRange - 1);
+    for (size_t i = 0; i < points.size(); i += step) {
+      const Eigen::Vector3d p = points[i].point.p_l.cast<double>();
+      // selectValidPoints' finiteness and range tests in one: a non-finite coordinate gives a
+      // NaN (fails both comparisons) or infinite r2 (a float squared never overflows a double).
+      const double r2 = p.squaredNorm();
+      if (!(r2 >= min2 && r2 <= max2) || !std::isfinite(r2)) continue;
+      ++out.valid;
+      const Eigen::Vector3d s = (T_b_l * p) * inv;  // cellOf's scaled point
+      if (!(std::abs(s.x()) < pack_limit && std::abs(s.y()) < pack_limit &&
+            std::abs(s.z()) < pack_limit)) {
+        packed = false;  // beyond the packed keys (or not finite): the two-step form decides
+        break;
+      }
+      const CellKey cell{floorIndex(s.x()), floorIndex(s.y()), floorIndex(s.z())};
+      if (occupied.insert(pack(cell))) out.kept.push_back(static_cast<int>(i));
+    }
+    if (packed) {
+      capPoints(max_points, &out.kept);
+      return out;
+    }
+  }
+  const std::vector<int> valid = selectValidPoints(points, min_range_m, max_range_m, stride);
+  out.valid = static_cast<int>(valid.size());
+  out.kept = downsampleRawPoints(points, valid, T_b_l, voxel_m, max_points);
+  return out;
 }
 
 }  // namespace omnilivo

@@ -33,4 +33,17 @@ std::vector<int> downsampleRawPoints(const std::vector<TimedPoint>& points,
                                      const std::vector<int>& valid, const Eigen::Isometry3d& T_b_l,
                                      double voxel_m, int max_points);
 
+/// The range gate and the downsampling of the raw points in one pass (what the estimator runs per
+/// scan): `kept` equals downsampleRawPoints(points, selectValidPoints(points, ...), ...), and
+/// `valid` is the size of selectValidPoints' result. No intermediate arrays (the two-step form
+/// wrote the valid indices, the points in B and their cells for every one of ~20k raw points);
+/// a scan with a cell beyond the packed keys' range takes the two-step form.
+struct RawSelection {
+  int valid = 0;          // points that passed the range gate
+  std::vector<int> kept;  // indices into `points`, ascending
+};
+RawSelection selectAndDownsample(const std::vector<TimedPoint>& points, double min_range_m,
+                                 double max_range_m, int stride, const Eigen::Isometry3d& T_b_l,
+                                 double voxel_m, int max_points);
+
 }  // namespace omnilivo

@@ -31,11 +31,13 @@ Normal accumulate(const std::vector<PointToPlaneTerm>& terms, PlaneCounts* plane
   // The plane's own error is common to every point matched to it: counted once per plane,
   // not once per point, by giving each of its k points the variance sensor + k * plane.
   planes->clear();
-  planes->reserve(terms.size());
-  for (const PointToPlaneTerm& t : terms) ++*planes->emplace(t.plane, 0).first;
-  const auto matchesOf = [&](const Plane* plane) {
-    return static_cast<double>(*planes->find(plane));
-  };
+  planes->reserve(terms.size());  // no rehash below: the count pointers stay valid
+  std::vector<const int*> matches(terms.size());
+  for (size_t i = 0; i < terms.size(); ++i) {
+    int* count = planes->emplace(terms[i].plane, 0).first;
+    ++*count;
+    matches[i] = count;
+  }
   weights->assign(terms.size(), 0.0);
   Normal n;
   Eigen::Matrix<double, 6, 1> h;
@@ -46,10 +48,13 @@ Normal accumulate(const std::vector<PointToPlaneTerm>& terms, PlaneCounts* plane
         !std::isfinite(t.plane_variance) || !h.allFinite()) {
       continue;
     }
-    const double var = t.variance + (matchesOf(t.plane) - 1.0) * t.plane_variance;
+    const double var = t.variance + (static_cast<double>(*matches[i]) - 1.0) * t.plane_variance;
     const double w = 1.0 / var;
     (*weights)[i] = w;
-    n.HtWH.noalias() += (w * h) * h.transpose();
+    // w h formed first: the product of a scaled vector went through a generic (out-of-line)
+    // assignment loop, 100 instructions per term.
+    const Eigen::Matrix<double, 6, 1> wh = w * h;
+    n.HtWH.noalias() += wh * h.transpose();
     n.HtWr.noalias() += (w * t.r) * h;
     n.chi2 += w * t.r * t.r;
     n.sum_sq += t.r * t.r;

@@ -17,29 +17,56 @@ Eigen::Isometry3d ImuPose::after(int64_t dt_ns) const {
   return T;
 }
 
-Eigen::Isometry3d ImuTrajectory::poseAt(int64_t t_ns, int64_t max_extrapolation_ns,
-                                        TrajectoryQuery* where) const {
+Eigen::Vector3d ImuPose::pointAfter(int64_t dt_ns, const Eigen::Vector3d& p_b) const {
+  const double dt = 1e-9 * static_cast<double>(dt_ns);
+  const Eigen::Matrix3d R_half = so3::exp(0.5 * dt * omega_b);
+  const Eigen::Vector3d acc_w = R_w_b * (R_half * acc_b) + g_w;
+  const Eigen::Vector3d p_t = p_w + v_w * dt + 0.5 * dt * dt * acc_w;
+  return R_w_b * (R_half * (R_half * p_b)) + p_t;
+}
+
+size_t ImuTrajectory::intervalOf(int64_t t_ns, int64_t max_extrapolation_ns, int64_t* dt_ns,
+                                 TrajectoryQuery* where, size_t* hint) const {
   const int64_t reach = std::max<int64_t>(0, max_extrapolation_ns);
   TrajectoryQuery q = TrajectoryQuery::kInside;
-  Eigen::Isometry3d T;
+  size_t i = 0;
   if (t_ns < startNs()) {
     // 128-bit differences: no overflow for any pair of stamps.
     const __int128 gap = static_cast<__int128>(startNs()) - t_ns;
     q = gap > reach ? TrajectoryQuery::kClampedBefore : TrajectoryQuery::kBeforeStart;
-    T = poses.front().after(-(gap > reach ? reach : static_cast<int64_t>(gap)));
+    *dt_ns = -(gap > reach ? reach : static_cast<int64_t>(gap));
   } else if (t_ns > endNs()) {
     const __int128 gap = static_cast<__int128>(t_ns) - endNs();
     q = gap > reach ? TrajectoryQuery::kClampedAfter : TrajectoryQuery::kAfterEnd;
-    T = poses.back().after(gap > reach ? reach : static_cast<int64_t>(gap));
+    i = poses.size() - 1;
+    *dt_ns = gap > reach ? reach : static_cast<int64_t>(gap);
   } else {
-    // The last pose with t <= t_ns.
-    auto it = std::upper_bound(poses.begin(), poses.end(), t_ns,
-                               [](int64_t t, const ImuPose& p) { return t < p.t_ns; });
-    const ImuPose& pose = *std::prev(it);
-    T = pose.after(t_ns - pose.t_ns);
+    // The last pose with t <= t_ns: the hint's interval or the next, else a binary search.
+    const auto holds = [&](size_t k) {
+      return k < poses.size() && poses[k].t_ns <= t_ns &&
+             (k + 1 == poses.size() || poses[k + 1].t_ns > t_ns);
+    };
+    if (hint != nullptr && holds(*hint)) {
+      i = *hint;
+    } else if (hint != nullptr && holds(*hint + 1)) {
+      i = *hint + 1;
+    } else {
+      auto it = std::upper_bound(poses.begin(), poses.end(), t_ns,
+                                 [](int64_t t, const ImuPose& p) { return t < p.t_ns; });
+      i = static_cast<size_t>(std::prev(it) - poses.begin());
+    }
+    *dt_ns = t_ns - poses[i].t_ns;
+    if (hint != nullptr) *hint = i;
   }
   if (where != nullptr) *where = q;
-  return T;
+  return i;
+}
+
+Eigen::Isometry3d ImuTrajectory::poseAt(int64_t t_ns, int64_t max_extrapolation_ns,
+                                        TrajectoryQuery* where) const {
+  int64_t dt_ns = 0;
+  const size_t i = intervalOf(t_ns, max_extrapolation_ns, &dt_ns, where);
+  return poses[i].after(dt_ns);
 }
 
 }  // namespace omnilivo

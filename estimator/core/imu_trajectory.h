@@ -25,6 +25,9 @@ struct ImuPose {
 
   /// T_w_b at t_ns + dt_ns under the held input (dt_ns may be negative).
   Eigen::Isometry3d after(int64_t dt_ns) const;
+  /// after(dt_ns) * p_b, without forming the pose (R_w_b Exp(w dt / 2) Exp(w dt / 2) applied
+  /// to the vector: equal up to rounding).
+  Eigen::Vector3d pointAfter(int64_t dt_ns, const Eigen::Vector3d& p_b) const;
 };
 
 /// Where a query time fell relative to the poses.
@@ -43,6 +46,13 @@ struct ImuTrajectory {
   /// max_extrapolation_ns, and held at that limit beyond it (kClamped*).
   Eigen::Isometry3d poseAt(int64_t t_ns, int64_t max_extrapolation_ns,
                            TrajectoryQuery* where = nullptr) const;
+
+  /// The pose whose held input covers t_ns and the offset from it: poseAt(t_ns, ...) =
+  /// poses[i].after(*dt_ns) with i the returned index. *hint (when given) is the index of the
+  /// previous query: a time in the same or the next interval is found without a search (the
+  /// points of a scan come in time order).
+  size_t intervalOf(int64_t t_ns, int64_t max_extrapolation_ns, int64_t* dt_ns,
+                    TrajectoryQuery* where = nullptr, size_t* hint = nullptr) const;
 };
 
 }  // namespace omnilivo

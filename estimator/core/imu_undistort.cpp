@@ -24,10 +24,13 @@ std::vector<Eigen::Vector3d> undistortToBody(const ImuTrajectory& trajectory, in
   }
   const int64_t reach = config.max_extrapolation_ns;
   const Eigen::Isometry3d T_bk_w = trajectory.poseAt(t_ref_ns, reach).inverse();
+  size_t hint = 0;  // the points come in time order: each interval is found from the last
   for (size_t i = 0; i < p_l.size(); ++i) {
     TrajectoryQuery where;
-    const Eigen::Isometry3d T_bk_bi = T_bk_w * trajectory.poseAt(t_ns[i], reach, &where);
-    out.push_back(T_bk_bi * (T_b_l * p_l[i]));
+    int64_t dt_ns = 0;
+    const size_t k = trajectory.intervalOf(t_ns[i], reach, &dt_ns, &where, &hint);
+    // p_bk = T_bk_w T_w_bi T_b_l p_li, applied to the vector.
+    out.push_back(T_bk_w * trajectory.poses[k].pointAfter(dt_ns, T_b_l * p_l[i]));
     switch (where) {
       case TrajectoryQuery::kInside:
         ++r.inside;

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <array>
 #include <cmath>
 
 namespace omnilivo::so3 {
@@ -18,18 +19,31 @@ namespace detail {
 /// series, summed to ~1 ulp, are used instead.
 inline constexpr double kSeriesAngle = 1.0;
 
-/// sum_{n>=0} (-1)^n theta^(2n) / (2n + offset)!  (offset 1: sin t/t, 2: (1-cos t)/t^2,
-/// 3: (t-sin t)/t^3, 4: (t^2+2cos t-2)/(2t^4)). Accurate to ~1 ulp for theta <= kSeriesAngle.
-inline double invFactorialSeries(double theta2, int offset) {
+/// 1 / (2n + offset)! for n = 0..10 (offset 1..4), built at compile time with the recurrence
+/// c_{n+1} = c_n / ((2n + offset + 1)(2n + offset + 2)).
+constexpr std::array<double, 11> invFactorialCoefficients(int offset) {
+  std::array<double, 11> c{};
   double factorial = 1.0;
   for (int k = 2; k <= offset; ++k) factorial *= k;
-  double term = 1.0 / factorial;
-  double sum = term;
+  c[0] = 1.0 / factorial;
   for (int n = 0; n < 10; ++n) {
     const double a = 2.0 * n + offset + 1.0;
-    term *= -theta2 / (a * (a + 1.0));
-    sum += term;
+    c[static_cast<size_t>(n) + 1] = c[static_cast<size_t>(n)] / (a * (a + 1.0));
   }
+  return c;
+}
+inline constexpr std::array<std::array<double, 11>, 4> kInvFactorial = {
+    invFactorialCoefficients(1), invFactorialCoefficients(2), invFactorialCoefficients(3),
+    invFactorialCoefficients(4)};
+
+/// sum_{n>=0} (-1)^n theta^(2n) / (2n + offset)!  (offset 1: sin t/t, 2: (1-cos t)/t^2,
+/// 3: (t-sin t)/t^3, 4: (t^2+2cos t-2)/(2t^4)), offset in 1..4. Accurate to ~1 ulp for
+/// theta <= kSeriesAngle. Horner on the tabulated coefficients: no division (so3::exp runs this
+/// for every LiDAR point's undistortion).
+inline double invFactorialSeries(double theta2, int offset) {
+  const std::array<double, 11>& c = kInvFactorial[static_cast<size_t>(offset - 1)];
+  double sum = c[10];
+  for (int n = 9; n >= 0; --n) sum = c[static_cast<size_t>(n)] - theta2 * sum;
   return sum;
 }
 

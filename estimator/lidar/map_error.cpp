@@ -64,14 +64,17 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
     }
   }
   // Per plane j, G_j = Σ_i w_i h_i J_nq,i with J_nq,i = [(p_i - q_j)^T, -n_j^T]
-  //   = [Σ_i w_i h_i (p_i - q_j)^T, -(Σ_i w_i h_i) n_j^T]: accumulated as S_j (6 x 3) and
-  // s_j (6), half the work of one 6 x 6 product per term. Each term's w h h^T goes to its
-  // voxel's A_v only (or to the rest); A = Σ_v A_v + rest, one outer product per term.
-  using Matrix63 = Eigen::Matrix<double, 6, 3>;
+  //   = [Σ_i w_i h_i (p_i - q_j)^T, -(Σ_i w_i h_i) n_j^T] = K_j L_j,
+  //   K_j = Σ_i w_i h_i z_i^T (6 x 4), z_i = [p_i - q_j; 1], L_j = [I, 0; 0, -n_j^T] (4 x 6),
+  // so G_j Σ_nq,j G_j^T = K_j M_j K_j^T with the 4 x 4 M_j = L_j Σ_nq,j L_j^T (half the work of
+  // the 6 x 6 products). Most planes hold one matched point (a voxel's plane sees one or two
+  // points of a scan): then K_j = w h z^T and the term is (z^T M_j z) (w h)(w h)^T. Each term's
+  // w h h^T goes to its voxel's A_v only (or to the rest); A = Σ_v A_v + rest, one outer product
+  // per term.
+  using Matrix64 = Eigen::Matrix<double, 6, 4>;
   using Vector6 = Eigen::Matrix<double, 6, 1>;
-  std::vector<Matrix63, Eigen::aligned_allocator<Matrix63>> S(group_plane.size(), Matrix63::Zero());
-  std::vector<Vector6, Eigen::aligned_allocator<Vector6>> s_sum(group_plane.size(),
-                                                                Vector6::Zero());
+  std::vector<Matrix64, Eigen::aligned_allocator<Matrix64>> K(group_plane.size(), Matrix64::Zero());
+  std::vector<int> first_term(group_plane.size(), -1), group_terms(group_plane.size(), 0);
   std::vector<Matrix6d, Eigen::aligned_allocator<Matrix6d>> A_v(voxel_shares.size(),
                                                                 Matrix6d::Zero());
   Matrix6d A_rest = Matrix6d::Zero();
@@ -85,8 +88,9 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
     A_of.noalias() += wh * h.transpose();
     if (plane_group[i] < 0) continue;
     const size_t j = static_cast<size_t>(plane_group[i]);
-    S[j].noalias() += wh * (t.p_w - t.plane->q_w).transpose();
-    s_sum[j] += wh;
+    if (group_terms[j]++ == 0) first_term[j] = static_cast<int>(i);
+    K[j].leftCols<3>().noalias() += wh * (t.p_w - t.plane->q_w).transpose();
+    K[j].col(3) += wh;
   }
   out.A = A_rest;
   for (const Matrix6d& A : A_v) out.A += A;
@@ -106,11 +110,26 @@ NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
       out.A_e[static_cast<size_t>(*slot)] += (share.points / total) * A_v[v];
     }
   }
-  Matrix6d G_j;
+  Eigen::Matrix4d M;
+  Matrix64 KM;
   for (size_t j = 0; j < group_plane.size(); ++j) {
-    G_j.leftCols<3>() = S[j];
-    G_j.rightCols<3>().noalias() = -s_sum[j] * group_plane[j]->n_w.transpose();
-    out.B.noalias() += G_j * group_plane[j]->cov_nq * G_j.transpose();
+    const Plane& plane = *group_plane[j];
+    const Eigen::Vector3d& n = plane.n_w;
+    M.topLeftCorner<3, 3>() = plane.cov_nq.topLeftCorner<3, 3>();
+    M.topRightCorner<3, 1>().noalias() = -plane.cov_nq.topRightCorner<3, 3>() * n;
+    M.bottomLeftCorner<1, 3>() = M.topRightCorner<3, 1>().transpose();
+    M(3, 3) = n.dot(plane.cov_nq.bottomRightCorner<3, 3>() * n);
+    if (group_terms[j] == 1) {
+      const PointToPlaneTerm& t = terms[static_cast<size_t>(first_term[j])];
+      Eigen::Vector4d z;
+      z << t.p_w - plane.q_w, 1.0;
+      const Vector6 wh = K[j].col(3);
+      const Vector6 cwh = z.dot(M * z) * wh;  // formed first (see lio_update.cpp's accumulate)
+      out.B.noalias() += cwh * wh.transpose();
+      continue;
+    }
+    KM.noalias() = K[j] * M;
+    out.B.noalias() += KM * K[j].transpose();
   }
   return out;
 }

@@ -6,9 +6,7 @@
 namespace omnilivo {
 
 ClusterMoments clusterMoments(const std::vector<PointWithCov>& points) {
-  ClusterMoments m;
-  m.num_points = static_cast<int>(points.size());
-  if (points.empty()) return m;
+  if (points.empty()) return ClusterMoments{};
   // Shift by the first point before accumulating: C stays accurate far from the origin.
   const Eigen::Vector3d origin = points.front().p_w;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -18,6 +16,14 @@ ClusterMoments clusterMoments(const std::vector<PointWithCov>& points) {
     sum += d;
     sum_outer.noalias() += d * d.transpose();
   }
+  return clusterMomentsFromSums(origin, sum, sum_outer, static_cast<int>(points.size()));
+}
+
+ClusterMoments clusterMomentsFromSums(const Eigen::Vector3d& origin, const Eigen::Vector3d& sum,
+                                      const Eigen::Matrix3d& sum_outer, int num_points) {
+  ClusterMoments m;
+  m.num_points = num_points;
+  if (num_points <= 0) return m;
   const double inv_n = 1.0 / m.num_points;
   const Eigen::Vector3d mean_d = sum * inv_n;
   m.centroid = origin + mean_d;
@@ -53,13 +59,18 @@ Eigen::Matrix<double, 6, 3> planeJacobianWrtPoint(const ClusterMoments& moments,
   return J;
 }
 
-Plane fitPlane(const std::vector<PointWithCov>& points, const ClusterMoments& moments) {
+Plane planeOfMoments(const ClusterMoments& moments) {
   Plane plane;
   plane.n_w = moments.eigenvectors.col(0);
   plane.q_w = moments.centroid;
   plane.eigenvalues = moments.eigenvalues;
   plane.radius = std::sqrt(std::max(0.0, moments.eigenvalues(2)));
   plane.num_points = moments.num_points;
+  return plane;
+}
+
+Plane fitPlane(const std::vector<PointWithCov>& points, const ClusterMoments& moments) {
+  Plane plane = planeOfMoments(moments);
   // Σ_nq = Σ_i J_i Σ_i J_i^T with J_i = [U F_i; I / N] (planeJacobianWrtPoint), summed in
   // factors: F_i's first row is zero, its rows m = 1, 2 are
   //   f_m = ((p_i - q)·u_m n^T + (p_i - q)·n u_m^T) / (N (λ_min - λ_m)),

@@ -36,6 +36,10 @@ struct ClusterMoments {
   int num_points = 0;
 };
 ClusterMoments clusterMoments(const std::vector<PointWithCov>& points);
+/// The same from the sums over the points of d = p - origin: Σ d, Σ d d^T (accumulated in that
+/// order, origin the first point, they give clusterMoments' result bit for bit).
+ClusterMoments clusterMomentsFromSums(const Eigen::Vector3d& origin, const Eigen::Vector3d& sum,
+                                      const Eigen::Matrix3d& sum_outer, int num_points);
 
 /// The plane test of Eq. (15): λ_min < planarity_threshold (and λ_mid > λ_min, so the normal is
 /// defined). Needs >= 3 points.
@@ -44,6 +48,10 @@ bool isPlanar(const ClusterMoments& moments, double planarity_threshold);
 /// d [n; q] / d p_i (6x3) at the fit `moments` for one member point p_i (Yuan et al., Eq. 9-11).
 Eigen::Matrix<double, 6, 3> planeJacobianWrtPoint(const ClusterMoments& moments,
                                                   const Eigen::Vector3d& p_i);
+
+/// The plane of the moments (normal, centroid, eigenvalues, radius, count) with Σ_nq zero: what
+/// fitPlane and PlaneFitSums::plane fill in before the covariance.
+Plane planeOfMoments(const ClusterMoments& moments);
 
 /// Fits the plane with its covariance Σ_nq, whatever the planarity (check isPlanar first).
 Plane fitPlane(const std::vector<PointWithCov>& points, const ClusterMoments& moments);

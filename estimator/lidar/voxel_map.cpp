@@ -225,14 +225,16 @@ int VoxelMap::numPlanes() const {
 size_t VoxelMap::approxMemoryBytes() const {
   int nodes = 0;
   int points = 0;
+  int fit_sums = 0;
   voxels_.forEach([&](const VoxelKey&, const std::unique_ptr<RootVoxel>& voxel) {
-    voxel->octree.countSubtree(&nodes, &points);
+    voxel->octree.countSubtree(&nodes, &points, &fit_sums);
     nodes -= 1;  // the root node is inside RootVoxel
   });
   const size_t slot_bytes = sizeof(VoxelKey) + sizeof(void*) + sizeof(void*);  // key, ptr, flag
   return voxels_.size() * sizeof(RootVoxel) + voxels_.capacity() * slot_bytes +
          static_cast<size_t>(nodes) * sizeof(OctreeNode) +
-         static_cast<size_t>(points) * sizeof(PointWithCov);
+         static_cast<size_t>(points) * sizeof(PointWithCov) +
+         static_cast<size_t>(fit_sums) * sizeof(PlaneFitSums);
 }
 
 void VoxelMap::forEachVoxel(const std::function<void(const VoxelKey&, const RootVoxel&)>& f) const {

@@ -34,6 +34,8 @@ OctreeNode* OctreeNode::add(const PointWithCov& p, const VoxelMapConfig& config,
     return split_ ? childFor(p.p_w).add(p, config, stored) : nullptr;
   }
   points_.push_back(p);
+  if (!sums_) sums_ = std::make_unique<PlaneFitSums>();
+  sums_->add(p);
   if (stored != nullptr) *stored = true;
   ++new_since_fit_;
   if (pending_) return nullptr;
@@ -42,16 +44,18 @@ OctreeNode* OctreeNode::add(const PointWithCov& p, const VoxelMapConfig& config,
 }
 
 void OctreeNode::fit(const VoxelMapConfig& config) {
-  const ClusterMoments moments = clusterMoments(points_);
+  // clusterMoments(points_) and fitPlane(points_, ...) from the running sums.
+  const ClusterMoments moments = sums_->moments();
   fitted_once_ = true;
   new_since_fit_ = 0;
   has_plane_ = isPlanar(moments, config.planarity_threshold);  // Eq. (15)
-  if (has_plane_) plane_ = fitPlane(points_, moments);
+  if (has_plane_) plane_ = sums_->plane(moments);
 }
 
 void OctreeNode::freeze() {
   frozen_ = true;
   std::vector<PointWithCov>().swap(points_);
+  sums_.reset();
 }
 
 void OctreeNode::splitInto(const VoxelMapConfig& config) {
@@ -63,6 +67,7 @@ void OctreeNode::splitInto(const VoxelMapConfig& config) {
     if (n != nullptr) touched.push_back(n);
   }
   std::vector<PointWithCov>().swap(points_);
+  sums_.reset();
   new_since_fit_ = 0;
   for (OctreeNode* n : touched) n->update(config);
 }
@@ -81,11 +86,12 @@ void OctreeNode::update(const VoxelMapConfig& config) {
   if (full) freeze();
 }
 
-void OctreeNode::countSubtree(int* nodes, int* points) const {
+void OctreeNode::countSubtree(int* nodes, int* points, int* fit_sums) const {
   *nodes += 1;
   *points += static_cast<int>(points_.capacity());
+  if (sums_) *fit_sums += 1;
   for (const auto& c : children_) {
-    if (c) c->countSubtree(nodes, points);
+    if (c) c->countSubtree(nodes, points, fit_sums);
   }
 }
 

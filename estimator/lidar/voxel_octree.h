@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "estimator/lidar/plane_fit.h"
+#include "estimator/lidar/plane_fit_sums.h"
 #include "estimator/lidar/voxel_map_config.h"
 
 namespace omnilivo {
@@ -51,8 +52,9 @@ class OctreeNode {
     }
   }
 
-  /// Number of nodes in this subtree and points they store (for memory accounting).
-  void countSubtree(int* nodes, int* points) const;
+  /// Number of nodes in this subtree, points they store and running fit sums they hold (for
+  /// memory accounting).
+  void countSubtree(int* nodes, int* points, int* fit_sums) const;
 
  private:
   int childIndex(const Eigen::Vector3d& p_w) const;
@@ -65,6 +67,9 @@ class OctreeNode {
   double half_size_;
   int level_;
   std::vector<PointWithCov> points_;
+  // The fit's running sums over points_ (a refit costs the same at any size); only while the
+  // node collects points (freed with them when it freezes or splits).
+  std::unique_ptr<PlaneFitSums> sums_;
   int new_since_fit_ = 0;
   bool fitted_once_ = false;
   bool has_plane_ = false;

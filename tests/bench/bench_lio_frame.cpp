@@ -177,15 +177,13 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       propagateTo(x, P, p.imu, p.t_sync_ns, estimator.layout(), propagation, &trajectory);
       cpu_propagate.push_back(threadCpuMs() - c);
       c = threadCpuMs();
-      const std::vector<int> valid =
-          selectValidPoints(p.points, min_range, max_range, config.preprocess.point_stride);
       // As estimator.cpp: downsample the raw points, undistort only the kept ones.
-      const std::vector<int> kept =
-          downsampleRawPoints(p.points, valid, T_b_l, config.preprocess.downsample_voxel_m,
-                              config.preprocess.max_points);
+      const RawSelection selection =
+          selectAndDownsample(p.points, min_range, max_range, config.preprocess.point_stride, T_b_l,
+                              config.preprocess.downsample_voxel_m, config.preprocess.max_points);
       std::vector<TimedPoint> points;
-      points.reserve(kept.size());
-      for (int i : kept) points.push_back(p.points[static_cast<size_t>(i)]);
+      points.reserve(selection.kept.size());
+      for (int i : selection.kept) points.push_back(p.points[static_cast<size_t>(i)]);
       const double gate = threadCpuMs() - c;
       c = threadCpuMs();
       const std::vector<Eigen::Vector3d> p_b =

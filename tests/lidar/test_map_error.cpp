@@ -8,6 +8,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -70,6 +71,26 @@ void addTermsOn(const Plane& pl, const Eigen::Matrix3d& R_w_b, const Eigen::Vect
     terms->push_back(t);
     weights->push_back(1.0 / (1e-4 * (1.0 + std::abs(g(rng)))));
   }
+}
+
+/// 6-11 random planes with 1-4 terms each (no anchors) at a random pose.
+struct TermsOnPlanes {
+  std::vector<Plane> planes;  // the terms point into it (its buffer moves with the struct)
+  Eigen::Matrix3d R_w_b;
+  Eigen::Vector3d p_w_b;
+  std::vector<PointToPlaneTerm> terms;
+  std::vector<double> weights;
+};
+TermsOnPlanes randomTermsOnPlanes(std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  TermsOnPlanes out;
+  out.planes = randomPlanes(rng, *rc::gen::inRange(6, 12));
+  out.R_w_b = randomRotation(rng);
+  out.p_w_b = Eigen::Vector3d(g(rng), g(rng), 0.0);
+  for (const Plane& pl : out.planes) {
+    addTermsOn(pl, out.R_w_b, out.p_w_b, nullptr, rng, &out.terms, &out.weights);
+  }
+  return out;
 }
 
 // The average of `draws` chi2(dof) draws leaves mean +- 5 sd with probability < 1e-6.
@@ -140,13 +161,8 @@ RC_GTEST_PROP(MapError, AnchorTransportMatchesMonteCarloPoseError, ()) {
 /// drawn independently from their Σ_nq, has the covariance mapPoseCovariance reports (no anchor).
 RC_GTEST_PROP(MapError, PlaneFitPartMatchesMonteCarloPoseError, ()) {
   std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
-  std::normal_distribution<double> g(0.0, 1.0);
-  const std::vector<Plane> planes = randomPlanes(rng, *rc::gen::inRange(6, 12));
-  const Eigen::Matrix3d R_w_b = randomRotation(rng);
-  const Eigen::Vector3d p_w_b(g(rng), g(rng), 0.0);
-  std::vector<PointToPlaneTerm> terms;
-  std::vector<double> weights;
-  for (const Plane& pl : planes) addTermsOn(pl, R_w_b, p_w_b, nullptr, rng, &terms, &weights);
+  const TermsOnPlanes drawn = randomTermsOnPlanes(rng);
+  const auto& [planes, R_w_b, p_w_b, terms, weights] = drawn;
   const Matrix6d sigma = mapPoseCovariance(terms, weights, R_w_b, p_w_b, true);
   Matrix6d A = Matrix6d::Zero();
   Vector6d h;
@@ -174,6 +190,42 @@ RC_GTEST_PROP(MapError, PlaneFitPartMatchesMonteCarloPoseError, ()) {
     sum += e.dot(ldlt_s.solve(e));
   }
   RC_ASSERT(averageIsChiSquare<6>(sum, kDraws));
+}
+
+/// Part (b) equals its definition written out densely (map_error.h): A^+ B A^+ with
+/// B = Σ_j G_j Σ_nq,j G_j^T, G_j = Σ_{i on j} w_i h_i [(p_i - q_j)^T, -n_j^T], for planes with
+/// one matched point (the rank-one path) and with several.
+RC_GTEST_PROP(MapError, PlaneFitPartEqualsTheDenseFormula, ()) {
+  std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
+  const TermsOnPlanes drawn = randomTermsOnPlanes(rng);
+  const auto& [planes, R_w_b, p_w_b, terms, weights] = drawn;
+  // Shuffled: the terms of one plane need not be adjacent.
+  std::vector<size_t> order(terms.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<PointToPlaneTerm> shuffled;
+  std::vector<double> shuffled_w;
+  for (size_t i : order) {
+    shuffled.push_back(terms[i]);
+    shuffled_w.push_back(weights[i]);
+  }
+  Matrix6d A = Matrix6d::Zero(), B = Matrix6d::Zero();
+  std::vector<Matrix6d> G(planes.size(), Matrix6d::Zero());
+  Vector6d h;
+  for (size_t i = 0; i < shuffled.size(); ++i) {
+    const PointToPlaneTerm& t = shuffled[i];
+    h << t.J_r_rot.transpose(), t.J_r_pos.transpose();
+    A += shuffled_w[i] * h * h.transpose();
+    Eigen::Matrix<double, 1, 6> J_nq;
+    J_nq << (t.p_w - t.plane->q_w).transpose(), -t.plane->n_w.transpose();
+    G[static_cast<size_t>(t.plane - planes.data())] += shuffled_w[i] * h * J_nq;
+  }
+  for (size_t j = 0; j < planes.size(); ++j) B += G[j] * planes[j].cov_nq * G[j].transpose();
+  const Matrix6d A_inv = A.inverse();
+  const Matrix6d expected = A_inv * B * A_inv;
+  RC_PRE(A.ldlt().isPositive() && expected.allFinite());
+  const Matrix6d sigma = mapPoseCovariance(shuffled, shuffled_w, R_w_b, p_w_b, true);
+  RC_ASSERT((sigma - expected).norm() <= 1e-7 * expected.norm());
 }
 
 /// The split by epoch (mapErrorModel): displacing each voxel by the share-weighted mix of its
@@ -233,7 +285,12 @@ RC_GTEST_PROP(MapError, EpochMixingIsTheLeastSquaresPoseShiftOfDisplacedPlanes, 
   }
   RC_ASSERT((mixed - shift).norm() <= 1e-6 * std::max(1e-9, shift.norm()));
   if (all_tracked) {
-    RC_ASSERT((sum_M - anchorPoseJacobian(R_w_b, p_w_b)).norm() < 1e-6);
+    // A^+ A = I up to rounding, which grows with A's condition number (six planes of one point
+    // each give a nearly singular A).
+    const Eigen::Matrix<double, 6, 1> eig =
+        Eigen::SelfAdjointEigenSolver<Matrix6d>(A).eigenvalues();
+    const double cond = eig(5) / std::max(1e-300, eig(0));
+    RC_ASSERT((sum_M - anchorPoseJacobian(R_w_b, p_w_b)).norm() < 1e-6 + 1e-14 * cond);
   }
   const Matrix6d fit = mapPoseCovariance(terms, weights, R_w_b, p_w_b, true) -
                        mapPoseCovariance(terms, weights, R_w_b, p_w_b, false);

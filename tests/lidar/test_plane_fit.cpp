@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "estimator/lidar/plane_fit.h"
+#include "estimator/lidar/plane_fit_sums.h"
 #include "tests/core/lie_test_util.h"
 #include "tests/lidar/lidar_test_util.h"
 
@@ -98,6 +99,49 @@ RC_GTEST_PROP(PlaneFit, FactoredCovarianceEqualsThePerPointSum, ()) {
   }
   const Matrix6d cov = fitPlane(pts, m).cov_nq;
   RC_ASSERT((cov - expected).norm() <= 1e-10 * expected.norm());
+}
+
+// The running sums give clusterMoments bit for bit and fitPlane's Σ_nq up to rounding (each
+// block against its own scale: Σ_nn is orders below Σ_qq), on planar and non-planar clusters
+// with anisotropic point covariances, near and far (1 km) from the origin.
+RC_GTEST_PROP(PlaneFit, RunningSumsEqualTheFitOverThePoints, ()) {
+  std::vector<PointWithCov> pts =
+      noisyCluster(*rc::gen::arbitrary<uint64_t>(), *rc::gen::inRange(3, 120));
+  const Eigen::Vector3d shift = *rc::gen::element(0.0, 1000.0) * Eigen::Vector3d(0.6, -0.8, 0.3);
+  const double thickness = *rc::gen::element(0.0, 0.05, 0.3);  // 0.3 m: not a plane
+  for (PointWithCov& p : pts) {
+    Eigen::Matrix3d A;
+    for (int i = 0; i < 9; ++i) A(i) = *genUniform(-0.01, 0.01);
+    p.cov_w = A * A.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
+    p.p_w += shift + thickness * Eigen::Vector3d(*genUniform(-1.0, 1.0), *genUniform(-1.0, 1.0),
+                                                 *genUniform(-1.0, 1.0));
+  }
+  PlaneFitSums sums;
+  for (const PointWithCov& p : pts) sums.add(p);
+  RC_ASSERT(sums.count() == static_cast<int>(pts.size()));
+  const ClusterMoments m = clusterMoments(pts);
+  const ClusterMoments from_sums = sums.moments();
+  RC_ASSERT(from_sums.centroid == m.centroid);
+  RC_ASSERT(from_sums.eigenvalues == m.eigenvalues);
+  RC_ASSERT(from_sums.eigenvectors == m.eigenvectors);
+  RC_PRE(m.eigenvalues(1) - m.eigenvalues(0) > 1e-4);
+  const Plane expected = fitPlane(pts, m);
+  const Plane plane = sums.plane(m);
+  RC_ASSERT(plane.n_w == expected.n_w && plane.q_w == expected.q_w);
+  RC_ASSERT(plane.num_points == expected.num_points && plane.radius == expected.radius);
+  const Matrix6d& c = plane.cov_nq;
+  const Matrix6d& e = expected.cov_nq;
+  const Matrix6d diff = c - e;
+  const double nn = e.topLeftCorner<3, 3>().norm(), qq = e.bottomRightCorner<3, 3>().norm();
+  const double d_nn = diff.topLeftCorner<3, 3>().norm(),
+               d_qq = diff.bottomRightCorner<3, 3>().norm();
+  const double d_nq = diff.topRightCorner<3, 3>().norm();
+  RC_ASSERT(d_nn <= 1e-9 * nn);
+  RC_ASSERT(d_qq <= 1e-9 * qq);
+  // The cross block against its Cauchy-Schwarz scale (it is 0 up to rounding when every point
+  // has the same isotropic covariance).
+  RC_ASSERT(d_nq <= 1e-9 * std::sqrt(nn * qq));
+  RC_TAG(thickness < 0.3 ? "planar" : "thick");
 }
 
 /// Two-sided chi-square quantile by Wilson-Hilferty (accurate to < 0.1% for dof >= 100).

@@ -86,6 +86,52 @@ RC_GTEST_PROP(Undistort, PointsOnAKnownTrajectoryReturnToTheScanEndFrame, ()) {
   RC_TAG(max_distorted > 1e-2 ? "motion visible" : "slow motion");
 }
 
+// The hinted interval search equals the search without a hint for any hint and query time
+// (inside, at the pose stamps, before and after the poses, with repeated stamps), and
+// pointAfter equals after() applied to the point.
+RC_GTEST_PROP(Undistort, HintedIntervalAndPointAfterEqualThePose, ()) {
+  ImuTrajectory trajectory;
+  int64_t t = 1'000'000'000;
+  const int count = *rc::gen::inRange(1, 12);
+  for (int i = 0; i < count; ++i) {
+    ImuPose pose;
+    pose.t_ns = t;
+    pose.R_w_b = *test::genRotation();
+    pose.p_w = genVector(-5, 5);
+    pose.v_w = genVector(-2, 2);
+    pose.omega_b = genVector(-1.5, 1.5);
+    pose.acc_b = genVector(-3, 3);
+    pose.g_w = Eigen::Vector3d(0, 0, -9.81);
+    trajectory.poses.push_back(pose);
+    t += *rc::gen::element<int64_t>(0, 1, 5'000'000);  // repeated stamps too
+  }
+  const int64_t reach = *rc::gen::element<int64_t>(0, 10'000'000);
+  const int64_t span = trajectory.endNs() - trajectory.startNs();
+  for (int q = 0; q < 20; ++q) {
+    const int64_t t_q =
+        trajectory.startNs() + *rc::gen::inRange<int64_t>(-30'000'000, span + 30'000'001);
+    size_t hint = static_cast<size_t>(*rc::gen::inRange(0, count + 2));
+    int64_t dt_plain = 0, dt_hinted = 0;
+    TrajectoryQuery where_plain, where_hinted;
+    const size_t i = trajectory.intervalOf(t_q, reach, &dt_plain, &where_plain);
+    const size_t j = trajectory.intervalOf(t_q, reach, &dt_hinted, &where_hinted, &hint);
+    RC_ASSERT(i == j);
+    RC_ASSERT(dt_plain == dt_hinted);
+    RC_ASSERT(where_plain == where_hinted);
+    if (where_plain == TrajectoryQuery::kInside) {
+      RC_ASSERT(hint == i);
+      RC_ASSERT(trajectory.poses[i].t_ns <= t_q);
+      RC_ASSERT(i + 1 == trajectory.poses.size() || trajectory.poses[i + 1].t_ns > t_q);
+    }
+    const Eigen::Isometry3d T = trajectory.poseAt(t_q, reach);
+    const Eigen::Isometry3d T_i = trajectory.poses[i].after(dt_plain);
+    RC_ASSERT(T.matrix() == T_i.matrix());
+    const Eigen::Vector3d p_b = genVector(-50, 50);
+    const Eigen::Vector3d moved = trajectory.poses[i].pointAfter(dt_plain, p_b);
+    RC_ASSERT((moved - T * p_b).norm() <= 1e-12 * (1.0 + (T * p_b).norm()));
+  }
+}
+
 TEST(Undistort, FarOutsidePointsAreClampedAndCounted) {
   ImuTrajectory trajectory;
   ImuPose pose;

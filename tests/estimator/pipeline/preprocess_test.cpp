@@ -2,6 +2,7 @@
 // order kept, caps respected; invalid points never pass.
 
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
 
 #include <cmath>
 #include <limits>
@@ -84,6 +85,42 @@ TEST(LioPreprocess, FarPointsTakeTheGenericTableWithTheSameResult) {
   ASSERT_EQ(generic.back(), static_cast<int>(p.size()));
   generic.pop_back();
   EXPECT_EQ(generic, packed);
+}
+
+/// The one-pass selection equals the range gate followed by the raw-point downsampling, on
+/// scans with non-finite points, points outside the gate, strides, caps, cell sizes (0: no
+/// grid) and, sometimes, a point beyond the packed keys' range (the two-step fallback).
+RC_GTEST_PROP(LioPreprocess, OnePassSelectionEqualsGateThenDownsample, ()) {
+  std::mt19937_64 rng(*rc::gen::arbitrary<uint64_t>());
+  std::normal_distribution<float> g(0.0f, 8.0f);
+  std::uniform_int_distribution<int> kind(0, 19);
+  const int n = *rc::gen::inRange(0, 3000);
+  const double voxel_m = *rc::gen::element(0.0, 0.05, 0.5, 2.0);
+  const int stride = *rc::gen::inRange(1, 4);
+  const int max_points = *rc::gen::element(0, 50, 400);
+  const bool far = *rc::gen::arbitrary<bool>();
+  std::vector<TimedPoint> pts;
+  for (int i = 0; i < n; ++i) {
+    TimedPoint p = At(g(rng), g(rng), 0.3f * g(rng));
+    const int k = kind(rng);
+    if (k == 0) p.point.p_l.x() = std::numeric_limits<float>::quiet_NaN();
+    if (k == 1) p.point.p_l *= 0.01f;  // inside the minimum range
+    if (far && k == 2 && voxel_m > 0.0) {
+      p.point.p_l = Eigen::Vector3f(static_cast<float>(voxel_m * 3e6), 0.f, 0.f);
+    }
+    pts.push_back(p);
+  }
+  Eigen::Isometry3d T_b_l = Eigen::Isometry3d::Identity();
+  T_b_l.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 0.5, 1.0).normalized()).matrix();
+  T_b_l.translation() = Eigen::Vector3d(0.1, -0.05, 0.2);
+  const double min_range = 0.5, max_range = voxel_m > 0.0 ? voxel_m * 1e7 : 1e6;
+  const std::vector<int> valid = selectValidPoints(pts, min_range, max_range, stride);
+  const std::vector<int> kept = downsampleRawPoints(pts, valid, T_b_l, voxel_m, max_points);
+  const RawSelection one_pass =
+      selectAndDownsample(pts, min_range, max_range, stride, T_b_l, voxel_m, max_points);
+  RC_ASSERT(one_pass.valid == static_cast<int>(valid.size()));
+  RC_ASSERT(one_pass.kept == kept);
+  RC_TAG(far ? "with a far point" : "packed");
 }
 
 TEST(LioMapCloud, OnePointPerCellAndCapped) {
