@@ -248,12 +248,13 @@ bool Estimator::prepareScan(const MeasurementPacket& packet, const ImuTrajectory
   // The update works on p_l = T_l_b p_b.
   t0 = Clock::now();
   const Eigen::Isometry3d T_l_b = T_b_l_.inverse();
+  const LidarPointNoise noise(config_.lidar.noise);
   scan->reserve(p_b.size());
   intensity->reserve(p_b.size());
   for (size_t i = 0; i < p_b.size(); ++i) {
     ScanPoint s;
     s.p_l = T_l_b * p_b[i];
-    s.cov_l = lidarPointCovariance(s.p_l, config_.lidar.noise);
+    s.cov_l = noise.covariance(s.p_l);
     scan->push_back(s);
     intensity->push_back(points[i].point.intensity);
   }

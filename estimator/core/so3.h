@@ -139,13 +139,24 @@ inline Eigen::Matrix3d leftJacobianInverse(const Eigen::Vector3d& w) {
 /// Exp(w) by Rodrigues' formula; optionally J_R_w = Jr(w) (right perturbation of the output).
 inline Eigen::Matrix3d exp(const Eigen::Vector3d& w, Eigen::Matrix3d* J_R_w = nullptr) {
   const double theta = w.norm();
-  const Eigen::Matrix3d W = hat(w);
-  const Eigen::Matrix3d W2 = W * W;
   const double b = detail::oneMinusCosOverT2(theta);
-  if (J_R_w != nullptr) {
-    *J_R_w = Eigen::Matrix3d::Identity() - b * W + detail::tMinusSinOverT3(theta) * W2;
-  }
-  return Eigen::Matrix3d::Identity() + detail::sinc(theta) * W + b * W2;
+  // I + a W + b W^2 (W = hat(w)) entry by entry: W^2 = w w^T - |w|^2 I has the off-diagonal
+  // w_i w_j and the diagonal -(w_j^2 + w_k^2). Each entry of the product W * W has two non-zero
+  // terms, so these are its values bit for bit, without the 27 multiplications (every LiDAR
+  // point's undistortion runs this).
+  const double x = w.x(), y = w.y(), z = w.z();
+  const double xy = x * y, xz = x * z, yz = y * z;
+  const double d0 = -(z * z) - y * y, d1 = -(z * z) - x * x, d2 = -(y * y) - x * x;
+  // I + s W + c W^2 for the coefficients (s, c).
+  const auto series = [&](double s, double c) {
+    Eigen::Matrix3d M;
+    M << 1.0 + c * d0, -(s * z) + c * xy, s * y + c * xz,  //
+        s * z + c * xy, 1.0 + c * d1, -(s * x) + c * yz,   //
+        -(s * y) + c * xz, s * x + c * yz, 1.0 + c * d2;
+    return M;
+  };
+  if (J_R_w != nullptr) *J_R_w = series(-b, detail::tMinusSinOverT3(theta));
+  return series(detail::sinc(theta), b);
 }
 
 /// Log(R) with |w| <= pi; optionally J_w_R = Jr^-1(Log R): Log(R Exp(d)) ~ Log(R) + J d.

@@ -85,7 +85,9 @@ Plane PlaneFitSums::plane(const ClusterMoments& moments) const {
   G.col(6) = weightsOfV(u[0], u[0], m);
   G.col(7) = weightsOfV(u[0], u[1], m);
   G.col(8) = weightsOfV(u[1], u[1], m);
-  const Eigen::Matrix<double, 6, 9> WV = weighted_ * G;
+  // Coefficient-wise (lazyProduct): at 6 x 10 x 9 Eigen's default product takes the blocked
+  // GEMM path, 2.8k instructions a call instead of ~0.6k.
+  const Eigen::Matrix<double, 6, 9> WV = weighted_.lazyProduct(G);
   const Eigen::Matrix3d W_n = matrixOf(WV.col(0));
   const Eigen::Matrix3d V_nn = matrixOf(WV.col(3));
   const Eigen::Matrix3d V_un[2] = {matrixOf(WV.col(4)), matrixOf(WV.col(5))};

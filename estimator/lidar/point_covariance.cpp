@@ -18,15 +18,22 @@ std::optional<std::string> validate(const PointNoiseConfig& config) {
 }
 
 Eigen::Matrix3d lidarPointCovariance(const Eigen::Vector3d& p_l, const PointNoiseConfig& noise) {
-  const double var_range = noise.sigma_range_m * noise.sigma_range_m;
+  return LidarPointNoise(noise).covariance(p_l);
+}
+
+LidarPointNoise::LidarPointNoise(const PointNoiseConfig& noise)
+    : var_range_(noise.sigma_range_m * noise.sigma_range_m),
+      sin_bearing_(std::sin(noise.sigma_bearing_rad)) {}
+
+Eigen::Matrix3d LidarPointNoise::covariance(const Eigen::Vector3d& p_l) const {
   const double range = p_l.norm();
-  if (!(range > 1e-9)) return var_range * Eigen::Matrix3d::Identity();
+  if (!(range > 1e-9)) return var_range_ * Eigen::Matrix3d::Identity();
   const Eigen::Vector3d d = p_l / range;
   const Eigen::Matrix3d along = d * d.transpose();
   // A small bearing error b moves the point by r sin(b) across the beam (Yuan et al., Eq. 2).
-  const double s = std::sin(noise.sigma_bearing_rad);
+  const double s = sin_bearing_;
   const double var_across = range * range * s * s;
-  return var_range * along + var_across * (Eigen::Matrix3d::Identity() - along);
+  return var_range_ * along + var_across * (Eigen::Matrix3d::Identity() - along);
 }
 
 Eigen::Matrix<double, 6, 6> poseCovariance(const Eigen::MatrixXd& P, const StateLayout& layout) {

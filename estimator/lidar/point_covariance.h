@@ -30,6 +30,18 @@ struct PointWithCov {
 /// (FAST-LIVO2's calcBodyCov written in closed form). At r ~ 0 (no bearing) sigma_r^2 I.
 Eigen::Matrix3d lidarPointCovariance(const Eigen::Vector3d& p_l, const PointNoiseConfig& noise);
 
+/// lidarPointCovariance for many points with one noise model: sin(sigma_b) taken once (a libm
+/// call per point was 30 % of the function). Bit for bit the free function's result.
+class LidarPointNoise {
+ public:
+  explicit LidarPointNoise(const PointNoiseConfig& noise);
+  Eigen::Matrix3d covariance(const Eigen::Vector3d& p_l) const;
+
+ private:
+  double var_range_ = 0.0;
+  double sin_bearing_ = 0.0;
+};
+
 /// The [dθ, dp] block of a full error-state covariance (6x6, rotation first), read through the
 /// layout's rot()/pos() blocks.
 Eigen::Matrix<double, 6, 6> poseCovariance(const Eigen::MatrixXd& P, const StateLayout& layout);

@@ -193,10 +193,11 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
       std::vector<ScanPoint> scan;
       scan.reserve(p_b.size());
       const Eigen::Isometry3d T_l_b = T_b_l.inverse();
+      const LidarPointNoise noise(config.lidar.noise);
       for (const Eigen::Vector3d& q_b : p_b) {
         ScanPoint sp;
         sp.p_l = T_l_b * q_b;
-        sp.cov_l = lidarPointCovariance(sp.p_l, config.lidar.noise);
+        sp.cov_l = noise.covariance(sp.p_l);
         scan.push_back(sp);
       }
       cpu_downsample.push_back(gate + threadCpuMs() - c);

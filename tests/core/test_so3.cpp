@@ -40,6 +40,24 @@ RC_GTEST_PROP(So3, ExpIsARotationAndMatchesMatrixExponential, ()) {
   checkClose(R, Matrix3d(W.exp()), 1e-13, 0.0, "Rodrigues = matrix exponential");
 }
 
+// exp writes I + a W + b W^2 entry by entry (so3.h); the matrix form with the product W * W
+// gives the same bits, the Jacobian too.
+RC_GTEST_PROP(So3, ExpEntriesEqualTheMatrixFormBitForBit, ()) {
+  const Vector3d w = *test::genRotationVector(test::genAngle(3.0 * kPi));
+  test::tagAngle(w.norm());
+  const double theta = w.norm();
+  const Matrix3d W = so3::hat(w);
+  const Matrix3d W2 = W * W;
+  const double b = so3::detail::oneMinusCosOverT2(theta);
+  const Matrix3d R_expected = Matrix3d::Identity() + so3::detail::sinc(theta) * W + b * W2;
+  const Matrix3d J_expected =
+      Matrix3d::Identity() - b * W + so3::detail::tMinusSinOverT3(theta) * W2;
+  Matrix3d J;
+  const Matrix3d R = so3::exp(w, &J);
+  RC_ASSERT(R == R_expected);
+  RC_ASSERT(J == J_expected);
+}
+
 RC_GTEST_PROP(So3, ExpOfLogIsIdentity, ()) {
   const Matrix3d R = *test::genRotation();
   const Vector3d w = so3::log(R);
