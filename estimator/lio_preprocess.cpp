@@ -62,6 +62,14 @@ class PackedCellSet {
   int shift_ = 64;
 };
 
+/// The range gate on the squared bounds: finite and min2 <= |p|^2 <= max2. A non-finite
+/// coordinate gives a NaN (fails both comparisons) or an infinite |p|^2 (a float squared never
+/// overflows a double).
+bool passesRangeGate(const Eigen::Vector3f& p, double min2, double max2) {
+  const double r2 = p.cast<double>().squaredNorm();
+  return r2 >= min2 && r2 <= max2 && std::isfinite(r2);
+}
+
 bool cellOf(const Eigen::Vector3d& p, double inv, CellKey* key) {
   const Eigen::Vector3d s = p * inv;
   if (!s.allFinite() || s.cwiseAbs().maxCoeff() > kMaxCells) return false;
@@ -132,11 +140,7 @@ std::vector<int> selectValidPoints(const std::vector<TimedPoint>& points, double
   const double min2 = min_range_m * min_range_m;
   const double max2 = max_range_m * max_range_m;
   for (size_t i = 0; i < points.size(); i += step) {
-    const Eigen::Vector3f& p = points[i].point.p_l;
-    if (!p.allFinite()) continue;
-    const double r2 = p.cast<double>().squaredNorm();
-    if (r2 < min2 || r2 > max2) continue;
-    out.push_back(static_cast<int>(i));
+    if (passesRangeGate(points[i].point.p_l, min2, max2)) out.push_back(static_cast<int>(i));
   }
   return out;
 }
@@ -184,13 +188,9 @@ RawSelection selectAndDownsample(const std::vector<TimedPoint>& points, double m
     // A cell coordinate below this in magnitude floors into the packed range.
     const double pack_limit = static_cast<double>(kPackedHalfRange - 1);
     for (size_t i = 0; i < points.size(); i += step) {
-      const Eigen::Vector3d p = points[i].point.p_l.cast<double>();
-      // selectValidPoints' finiteness and range tests in one: a non-finite coordinate gives a
-      // NaN (fails both comparisons) or infinite r2 (a float squared never overflows a double).
-      const double r2 = p.squaredNorm();
-      if (!(r2 >= min2 && r2 <= max2) || !std::isfinite(r2)) continue;
+      if (!passesRangeGate(points[i].point.p_l, min2, max2)) continue;
       ++out.valid;
-      const Eigen::Vector3d s = (T_b_l * p) * inv;  // cellOf's scaled point
+      const Eigen::Vector3d s = (T_b_l * points[i].point.p_l.cast<double>()) * inv;  // as cellOf
       if (!(std::abs(s.x()) < pack_limit && std::abs(s.y()) < pack_limit &&
             std::abs(s.z()) < pack_limit)) {
         packed = false;  // beyond the packed keys (or not finite): the two-step form decides

@@ -6,23 +6,38 @@
 
 namespace omnilivo {
 
-Eigen::Isometry3d ImuPose::after(int64_t dt_ns) const {
+namespace {
+
+/// The held input's motion over dt: the half-step rotation Exp(w dt / 2) (one exponential:
+/// Exp(w dt) = Exp(w dt / 2)^2) and the position at t + dt.
+struct HeldMotion {
+  Eigen::Matrix3d R_half;
+  Eigen::Vector3d p_w;
+};
+
+HeldMotion heldMotion(const ImuPose& pose, int64_t dt_ns) {
   const double dt = 1e-9 * static_cast<double>(dt_ns);
-  // One exponential: Exp(w dt) = Exp(w dt / 2)^2 (called for every LiDAR point).
-  const Eigen::Matrix3d R_half = so3::exp(0.5 * dt * omega_b);
-  const Eigen::Vector3d acc_w = R_w_b * (R_half * acc_b) + g_w;
+  HeldMotion m;
+  m.R_half = so3::exp(0.5 * dt * pose.omega_b);
+  const Eigen::Vector3d acc_w = pose.R_w_b * (m.R_half * pose.acc_b) + pose.g_w;
+  m.p_w = pose.p_w + pose.v_w * dt + 0.5 * dt * dt * acc_w;
+  return m;
+}
+
+}  // namespace
+
+Eigen::Isometry3d ImuPose::after(int64_t dt_ns) const {
+  const HeldMotion m = heldMotion(*this, dt_ns);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (R_w_b * R_half) * R_half;
-  T.translation() = p_w + v_w * dt + 0.5 * dt * dt * acc_w;
+  T.linear() = (R_w_b * m.R_half) * m.R_half;
+  T.translation() = m.p_w;
   return T;
 }
 
 Eigen::Vector3d ImuPose::pointAfter(int64_t dt_ns, const Eigen::Vector3d& p_b) const {
-  const double dt = 1e-9 * static_cast<double>(dt_ns);
-  const Eigen::Matrix3d R_half = so3::exp(0.5 * dt * omega_b);
-  const Eigen::Vector3d acc_w = R_w_b * (R_half * acc_b) + g_w;
-  const Eigen::Vector3d p_t = p_w + v_w * dt + 0.5 * dt * dt * acc_w;
-  return R_w_b * (R_half * (R_half * p_b)) + p_t;
+  // Called for every LiDAR point (undistortion): the rotations applied to the vector.
+  const HeldMotion m = heldMotion(*this, dt_ns);
+  return R_w_b * (m.R_half * (m.R_half * p_b)) + m.p_w;
 }
 
 size_t ImuTrajectory::intervalOf(int64_t t_ns, int64_t max_extrapolation_ns, int64_t* dt_ns,
