@@ -1,14 +1,20 @@
-# omnilivo_glob_library(NAME DIR [DEPS ...]): a library from DIR/*.cpp (non-recursive); an INTERFACE
-# library when DIR has no .cpp yet. Every library sees the repo root as its include directory.
-function(omnilivo_glob_library name dir)
-  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+# omnilivo_library(NAME DIRS dir... [DEPS dep...]): a static library from the DIRS' *.cpp (each
+# folder non-recursive); an INTERFACE library when they hold headers only. Every library sees the
+# repo root as its include directory; what a folder may include is checked by ci/check_layers.py.
+function(omnilivo_library name)
+  cmake_parse_arguments(_lib "" "" "DIRS;DEPS" ${ARGN})
+  set(_srcs "")
+  foreach(_dir ${_lib_DIRS})
+    file(GLOB _dir_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${_dir}/*.cpp)
+    list(APPEND _srcs ${_dir_srcs})
+  endforeach()
   if(_srcs)
     add_library(${name} STATIC ${_srcs})
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} PUBLIC ${ARGN})
+    target_link_libraries(${name} PUBLIC ${_lib_DEPS})
   else()
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} INTERFACE ${ARGN})
+    target_link_libraries(${name} INTERFACE ${_lib_DEPS})
   endif()
 endfunction()

@@ -1,11 +1,18 @@
-# The estimator's math and pipeline: Eigen and OpenCV only (ARCHITECTURE.md, "Layers").
-omnilivo_glob_library(omnilivo_core estimator/core Eigen3::Eigen)
-omnilivo_glob_library(omnilivo_lidar estimator/lidar omnilivo_core)
-omnilivo_glob_library(omnilivo_vision estimator/vision omnilivo_core opencv_core opencv_imgproc)
-omnilivo_glob_library(omnilivo_estimator estimator omnilivo_core omnilivo_lidar omnilivo_vision)
+# The estimator's math and pipeline: Eigen and OpenCV only (docs/architecture.md).
+omnilivo_library(omnilivo_types DIRS estimator/types DEPS Eigen3::Eigen opencv_core)
+omnilivo_library(omnilivo_core DIRS estimator/core DEPS Eigen3::Eigen)
+omnilivo_library(omnilivo_lidar DIRS estimator/lidar/map estimator/lidar/update
+                 DEPS omnilivo_core omnilivo_types)
+omnilivo_library(omnilivo_vision
+                 DIRS estimator/vision/camera estimator/vision/image estimator/vision/map
+                      estimator/vision/update
+                 DEPS omnilivo_core omnilivo_types opencv_core opencv_imgproc)
+omnilivo_library(omnilivo_packets DIRS estimator/packets DEPS omnilivo_types)
+omnilivo_library(omnilivo_pipeline DIRS estimator/pipeline
+                 DEPS omnilivo_core omnilivo_lidar omnilivo_vision omnilivo_packets)
 
 # estimator/io: the only place that knows file formats.
-omnilivo_glob_library(omnilivo_io estimator/io omnilivo_estimator yaml-cpp opencv_imgcodecs)
+omnilivo_library(omnilivo_io DIRS estimator/io DEPS omnilivo_pipeline yaml-cpp opencv_imgcodecs)
 if(TARGET omnilivo_pcl_deps)
   # PUBLIC: estimator/io/map_io.cpp itself needs PCL's headers and OMNILIVO_HAVE_PCL.
   get_target_property(_io_type omnilivo_io TYPE)
@@ -19,4 +26,4 @@ endif()
 # it compiles on its own, outside the unity batches.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/estimator/io/map_io.cpp PROPERTIES
                             SKIP_UNITY_BUILD_INCLUSION ON)
-omnilivo_glob_library(omnilivo_rosbag estimator/io/rosbag omnilivo_io omnilivo_rosbag_deps)
+omnilivo_library(omnilivo_rosbag DIRS estimator/io/rosbag DEPS omnilivo_io omnilivo_rosbag_deps)

@@ -11,7 +11,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-set(_fuzz_libs omnilivo_core omnilivo_lidar omnilivo_vision omnilivo_estimator omnilivo_io
+set(_fuzz_libs omnilivo_core omnilivo_lidar omnilivo_vision omnilivo_packets omnilivo_pipeline omnilivo_io
     omnilivo_rosbag)
 if(TARGET omnilivo_sim)
   list(APPEND _fuzz_libs omnilivo_sim)
@@ -32,7 +32,7 @@ set(_deps_calib_yaml omnilivo_io)
 set(_deps_config_yaml omnilivo_io)
 set(_deps_tum omnilivo_io)
 set(_deps_csv omnilivo_io)
-set(_deps_estimator omnilivo_estimator)
+set(_deps_estimator omnilivo_pipeline)
 set(_deps_scenario_yaml omnilivo_sim)
 set(_deps_mujoco_scene omnilivo_sim)
 

@@ -8,7 +8,7 @@ foreach(_src ${_test_srcs})
 endforeach()
 list(REMOVE_DUPLICATES _test_dirs)
 
-set(_all_libs omnilivo_core omnilivo_lidar omnilivo_vision omnilivo_estimator omnilivo_io
+set(_all_libs omnilivo_core omnilivo_lidar omnilivo_vision omnilivo_packets omnilivo_pipeline omnilivo_io
     omnilivo_rosbag omnilivo_validation)
 if(TARGET omnilivo_sim)
   list(APPEND _all_libs omnilivo_sim)
@@ -31,10 +31,10 @@ foreach(_dir ${_test_dirs})
     set(_libs omnilivo_lidar)
   elseif(_rel MATCHES "^vision")
     set(_libs omnilivo_vision)
-  elseif(_rel MATCHES "^estimator/pipeline")
+  elseif(_rel MATCHES "^packets")
+    set(_libs omnilivo_packets)
+  elseif(_rel MATCHES "^pipeline")
     set(_libs omnilivo_validation)  # pipeline tests also use io (map, config) and validation/ate
-  elseif(_rel MATCHES "^estimator")
-    set(_libs omnilivo_estimator)
   elseif(_rel MATCHES "^io/rosbag")
     set(_libs omnilivo_rosbag)
   elseif(_rel MATCHES "^io")
@@ -72,13 +72,13 @@ foreach(_dir ${_test_dirs})
   gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${_rel}")
 endforeach()
 
-# test_validation runs the `omnilivo` binary end to end: build it first.
-if(TARGET test_validation AND TARGET omnilivo)
-  add_dependencies(test_validation omnilivo)
+# test_validation_cli runs the `omnilivo` binary end to end: build it first.
+if(TARGET test_validation_cli AND TARGET omnilivo)
+  add_dependencies(test_validation_cli omnilivo)
 endif()
-# test_estimator_pipeline runs `omnilivo run` end to end as well.
-if(TARGET test_estimator_pipeline AND TARGET omnilivo)
-  add_dependencies(test_estimator_pipeline omnilivo)
+# test_pipeline runs `omnilivo run` end to end as well.
+if(TARGET test_pipeline AND TARGET omnilivo)
+  add_dependencies(test_pipeline omnilivo)
 endif()
 # test_sim_sequence runs `omnilivo simulate` end to end as well.
 if(TARGET test_sim_sequence AND TARGET omnilivo)

@@ -1,9 +1,9 @@
 # validation: composes sim + estimator + io; owns the CLI.
-set(_val_deps omnilivo_estimator omnilivo_io omnilivo_rosbag nlohmann_json::nlohmann_json)
+set(_val_deps omnilivo_pipeline omnilivo_io omnilivo_rosbag nlohmann_json::nlohmann_json)
 if(TARGET omnilivo_sim)
   list(APPEND _val_deps omnilivo_sim)
 endif()
-omnilivo_glob_library(omnilivo_validation validation ${_val_deps})
+omnilivo_library(omnilivo_validation DIRS validation/metrics validation/suite DEPS ${_val_deps})
 
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/validation/cli/*.cpp)
 if(_cli_srcs)

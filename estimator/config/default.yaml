@@ -49,15 +49,15 @@ map:
   planarity_threshold: 0.0025
   prune_radius_m: 100.0
   sigma_gate: 3.0
-  # The map's own error in the LiDAR update (lidar/map_error.h): the pose covariance does not
+  # The map's own error in the LiDAR update (lidar/update/map_error.h): the pose covariance does not
   # drop below the error of the map it is registered to (voxel anchors + plane fits).
   model_map_error: true
   map_error_plane_fit: true
   map_error_max_fraction: 0.9
-  # How the prior's error shares the map's (lidar/map_error_update.h, Schmidt update): the pose
+  # How the prior's error shares the map's (lidar/update/map_error_update.h, Schmidt update): the pose
   # rows with correlation map_error_correlation (1: the hold-out); map_error_whole_state: the
   # velocity and biases too, through their correlation with the pose; map_error_epochs: tracked
-  # (lidar/map_epochs.h), Cov(state, anchor) kept per map epoch of map_error_epoch_s, at most
+  # (lidar/update/map_epochs.h), Cov(state, anchor) kept per map epoch of map_error_epoch_s, at most
   # map_error_max_epochs. With the initial_frame tilt gauge (imu_init.prior), session 9: box room
   # ANEES position / orientation 33.1 / 2.4 (whole state 203.4 / 68.6), handheld Monte Carlo LIO
   # 4.2 / 0.9 (whole 28.8 / 16.5; with the 1 mm / 1 mrad gauge prior, which the 6-DoF
@@ -77,7 +77,7 @@ map_cloud:                      # map.pcd / map.ply
 robustness:
   max_imu_gap_ms: 50            # longer IMU holes skip the frame (counted)
 
-vision:                         # Alg. 1 lines 3-16 (estimator/vio_module.h); livo_sim.yaml turns it on
+vision:                         # Alg. 1 lines 3-16 (estimator/pipeline/vio_module.h); livo_sim.yaml turns it on
   enabled: false                # LIO only here; `omnilivo run --vision on` overrides
   # cameras: [0, 1, 2]          # rig indices and/or names; default: every camera of the rig
   patch_size: 8                 # pixels per side, every pyramid level

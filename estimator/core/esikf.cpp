@@ -10,6 +10,7 @@
 
 #include "estimator/core/esikf_covariance.h"
 #include "estimator/core/so3.h"
+#include "estimator/core/math_constants.h"
 
 namespace omnilivo {
 
@@ -33,7 +34,6 @@ const char* toString(EsikfOutcome outcome) {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 /// One linearisation solved: the increment and what the posterior needs.
 struct Step {

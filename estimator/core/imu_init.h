@@ -51,11 +51,11 @@ enum class TiltGauge {
 struct ImuInitPrior {
   // kGravity when not configured; the presets (estimator/config/*.yaml) choose kInitialFrame
   // with map.map_error_whole_state in session 8, with map.map_error_epochs (tracked map error,
-  // lidar/map_epochs.h) since session 9. kInitialFrame alone lowers the Monte Carlo
+  // lidar/update/map_epochs.h) since session 9. kInitialFrame alone lowers the Monte Carlo
   // handheld ANEES (LIO, 12 seeds) from 61.7 / 673.7 to 14.0 / 12.2 (6-DoF alignment) but lets
   // LioLongRun (160 m corridor) drift to 13 m ATE: the map-error hold-out keeps the velocity's
   // full correlation with the pose, and the lagging velocity is believed. With the whole-state
-  // map error: 0.009 m on LioLongRun, ANEES 28.8 / 16.5 (lidar/map_error_update.h).
+  // map error: 0.009 m on LioLongRun, ANEES 28.8 / 16.5 (lidar/update/map_error_update.h).
   TiltGauge tilt_gauge = TiltGauge::kGravity;  // the level fallback always uses kGravity
   double roll_pitch_std_rad = 0.01;            // about the world x/y axes (kGravity)
   double yaw_std_rad = 1e-3;                   // yaw is a gauge (fixed to 0)

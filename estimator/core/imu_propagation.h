@@ -78,7 +78,7 @@ Eigen::MatrixXd processNoise(const NavState& x, const Eigen::Vector3d& gyro_b,
 
 /// One step: x <- propagateNominal, P <- F P F^T + Q (symmetrised), x.t_ns += dt_ns. `cross`
 /// (layout.dim() rows, any columns), when given, is the covariance of the error state with
-/// constant parameters (lidar/map_epochs.h's anchors): cross <- F cross.
+/// constant parameters (lidar/update/map_epochs.h's anchors): cross <- F cross.
 void propagateStep(NavState& x, Eigen::MatrixXd& P, const Eigen::Vector3d& gyro_b,
                    const Eigen::Vector3d& accel_b, int64_t dt_ns, const StateLayout& layout,
                    const ImuNoise& noise, Eigen::MatrixXd* cross = nullptr);
@@ -97,7 +97,7 @@ PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector
                               ImuTrajectory* trajectory = nullptr,
                               Eigen::MatrixXd* cross = nullptr);
 
-/// The same for ImuSample (estimator/measurement.h) or any type with t_ns, gyro_b, accel_b.
+/// The same for ImuSample (estimator/types/measurement.h) or any type with t_ns, gyro_b, accel_b.
 template <typename Sample, typename = std::enable_if_t<!std::is_same_v<Sample, ImuData>>>
 PropagationReport propagateTo(NavState& x, Eigen::MatrixXd& P, const std::vector<Sample>& imu,
                               int64_t t_target_ns, const StateLayout& layout,

@@ -51,4 +51,8 @@ class [[nodiscard]] Status {
   std::string message_;
 };
 
+/// "<what>: <field> must be <rule>, got <value>": the error of a config value out of range.
+Error configFieldError(const std::string& what, const std::string& field, const std::string& rule,
+                       double value);
+
 }  // namespace omnilivo

@@ -1,5 +1,5 @@
 #pragma once
-// Rig calibration YAML <-> omnilivo::RigCalib (estimator/rig.h). The loader validates every value
+// Rig calibration YAML <-> omnilivo::RigCalib (estimator/types/rig.h). The loader validates every value
 // and returns an error naming the file, the line, the key path and the bad value; it never throws
 // or exits. The writer emits the canonical schema below, doubles in shortest round-trip form, so
 // write-then-read reproduces a valid rig bit for bit. Examples: estimator/config/sim_*.yaml.
@@ -52,7 +52,7 @@
 #include <string>
 
 #include "estimator/core/status.h"
-#include "estimator/rig.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo {
 

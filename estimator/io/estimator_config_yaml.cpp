@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "estimator/io/yaml_helpers.h"
-#include "estimator/vision/photometric_residual.h"
+#include "estimator/vision/update/photometric_residual.h"
+#include "estimator/core/math_constants.h"
 
 namespace omnilivo {
 namespace {
@@ -19,7 +20,6 @@ using yaml_io::YamlErrors;
 using yaml_io::YamlMap;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 /// Allowed values of a number: [lo, hi] with either end open.
 struct Range {

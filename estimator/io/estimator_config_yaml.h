@@ -1,5 +1,5 @@
 #pragma once
-// Estimator preset YAML -> omnilivo::EstimatorConfig (estimator/estimator_config.h). Every key is
+// Estimator preset YAML -> omnilivo::EstimatorConfig (estimator/pipeline/estimator_config.h). Every key is
 // optional (a missing key keeps the default, an empty file gives the defaults); unknown keys,
 // wrong types, NaN/inf and out-of-range values are errors naming the file, the line, the key
 // path and the value. Nothing throws. Presets: estimator/config/default.yaml, lio_*.yaml.
@@ -48,7 +48,7 @@
 #include <string>
 
 #include "estimator/core/status.h"
-#include "estimator/estimator_config.h"
+#include "estimator/pipeline/estimator_config.h"
 
 namespace omnilivo {
 

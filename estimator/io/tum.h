@@ -15,7 +15,7 @@
 #include <string>
 
 #include "estimator/core/status.h"
-#include "estimator/trajectory.h"
+#include "estimator/types/trajectory.h"
 
 namespace omnilivo {
 

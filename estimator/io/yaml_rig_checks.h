@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "estimator/rig.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo {
 namespace yaml_io {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "estimator/estimator_runner.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
 #include "fuzz/entries/fuzz_input.h"
 

@@ -13,7 +13,7 @@
 #include <limits>
 #include <vector>
 
-#include "estimator/estimator_runner.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "fuzz/entries/fuzz_input.h"
 
 namespace omnilivo::fuzz {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "fuzz/entries/fuzz_input.h"
-#include "sim/mujoco_world.h"
+#include "sim/world/mujoco_world.h"
 
 namespace omnilivo::fuzz {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "fuzz/entries/fuzz_input.h"
-#include "sim/scenario_yaml.h"
+#include "sim/scenario/scenario_yaml.h"
 
 namespace omnilivo::fuzz {
 

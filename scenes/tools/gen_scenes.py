@@ -7,7 +7,7 @@ Deterministic (fixed seeds). Textures come from gen_textures.py (scenes/textures
 Coordinates: metres, z up, floor/ground at z = 0. Every scene has a mocap body `rig` (no geoms)
 and named lights `light_main`, ... that scenarios can dim. The free space the scenario
 trajectories use is described next to each scene below and checked by
-tests/sim/motion/scene_test.cpp (>= 0.3 m from every geom).
+tests/sim/world/scene_test.cpp (>= 0.3 m from every geom).
 """
 import math
 import os

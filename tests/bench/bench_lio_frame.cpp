@@ -21,13 +21,13 @@
 
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/imu_undistort.h"
-#include "estimator/estimator.h"
-#include "estimator/lidar/point_covariance.h"
-#include "estimator/lio_preprocess.h"
-#include "estimator/lio_update.h"
-#include "estimator/packet_builder.h"
-#include "sim/scenario_yaml.h"
-#include "sim/sequence_simulator.h"
+#include "estimator/pipeline/estimator.h"
+#include "estimator/lidar/map/point_covariance.h"
+#include "estimator/lidar/update/scan_preprocess.h"
+#include "estimator/lidar/update/lidar_update.h"
+#include "estimator/packets/packet_builder.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/sequence/sequence_simulator.h"
 
 namespace omnilivo {
 namespace {
@@ -125,7 +125,7 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
     }
   }
   // Pass 1 again with the presets' map-error model (estimator/config/default.yaml: the
-  // initial_frame tilt gauge and the tracked map epochs, lidar/map_epochs.h).
+  // initial_frame tilt gauge and the tracked map epochs, lidar/update/map_epochs.h).
   EstimatorConfig presets = config;
   presets.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
   presets.map.map_error_epochs = true;

@@ -11,7 +11,7 @@
 #include "fuzz/entries/decoders.h"
 #include "fuzz/entries/estimator.h"
 #include "fuzz/entries/tum.h"
-#include "replay_util.h"
+#include "tests/fuzz_regressions/replay_util.h"
 
 namespace omnilivo {
 namespace {

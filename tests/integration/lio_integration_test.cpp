@@ -14,10 +14,10 @@
 #include <memory>
 #include <string>
 
-#include "estimator/estimator_runner.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
-#include "sim_lio_sequence.h"
-#include "validation/evaluate.h"
+#include "tests/integration/sim_lio_sequence.h"
+#include "validation/metrics/evaluate.h"
 
 namespace omnilivo {
 namespace {

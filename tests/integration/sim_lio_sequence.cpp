@@ -1,10 +1,10 @@
-#include "sim_lio_sequence.h"
+#include "tests/integration/sim_lio_sequence.h"
 
 #include <chrono>
 #include <utility>
 
-#include "sim/scenario_yaml.h"
-#include "sim/sequence_simulator.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/sequence/sequence_simulator.h"
 
 namespace omnilivo::integration {
 

@@ -1,8 +1,8 @@
 #pragma once
 // A simulated scenario (scenes/scenarios/<name>.yaml) in memory for the integration tests, LIO
 // only (no camera is rendered, the rig has no cameras), with its exact ground truth T_w_b(t)
-// from the scenario's trajectory. Kept apart from the estimator side because sim/trajectory.h's
-// class Trajectory clashes with estimator/trajectory.h's alias in one translation unit.
+// from the scenario's trajectory. Kept apart from the estimator side because sim/motion/trajectory.h's
+// class Trajectory clashes with estimator/types/trajectory.h's alias in one translation unit.
 
 #include <cstdint>
 #include <memory>
@@ -14,12 +14,12 @@
 #include <Eigen/Geometry>
 
 #include "estimator/core/status.h"
-#include "estimator/measurement.h"
-#include "estimator/rig.h"
+#include "estimator/types/measurement.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo::integration {
 
-// The same alias as estimator/estimator_runner.h and sim/sequence_simulator.h.
+// The same alias as estimator/pipeline/estimator_runner.h and sim/sequence/sequence_simulator.h.
 using SensorMeasurement = std::variant<ImuSample, LidarScan, CameraFrame>;
 
 struct SimLioOptions {

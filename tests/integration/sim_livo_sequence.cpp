@@ -1,11 +1,11 @@
-#include "sim_livo_sequence.h"
+#include "tests/integration/sim_livo_sequence.h"
 
 #include <chrono>
 #include <optional>
 #include <utility>
 
-#include "sim/scenario_yaml.h"
-#include "sim/sequence_simulator.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/sequence/sequence_simulator.h"
 
 namespace omnilivo::integration {
 

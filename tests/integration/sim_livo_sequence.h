@@ -14,12 +14,12 @@
 #include <Eigen/Geometry>
 
 #include "estimator/core/status.h"
-#include "estimator/measurement.h"
-#include "estimator/rig.h"
+#include "estimator/types/measurement.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo::integration {
 
-// The same alias as estimator/estimator_runner.h and sim/sequence_simulator.h.
+// The same alias as estimator/pipeline/estimator_runner.h and sim/sequence/sequence_simulator.h.
 using SensorMeasurement = std::variant<ImuSample, LidarScan, CameraFrame>;
 
 struct SimLivoOptions {

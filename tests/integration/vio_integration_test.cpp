@@ -25,11 +25,11 @@
 #include <utility>
 #include <vector>
 
-#include "estimator/estimator_runner.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
-#include "sim_livo_sequence.h"
-#include "validation/evaluate.h"
-#include "validation/exposure_ratio.h"
+#include "tests/integration/sim_livo_sequence.h"
+#include "validation/metrics/evaluate.h"
+#include "validation/metrics/exposure_ratio.h"
 
 namespace omnilivo {
 namespace {
@@ -278,7 +278,7 @@ TEST(VioIntegration, IlluminationTauRatiosMatchExposureRatios) {
   const int num_cams = static_cast<int>(seq->rig().cameras.size());
   ASSERT_EQ(num_cams, 3);
   ASSERT_FALSE(seq->exposures().empty());
-  // The same evaluation as `omnilivo suite` (validation/exposure_ratio.h): settle 5 frames,
+  // The same evaluation as `omnilivo suite` (validation/metrics/exposure_ratio.h): settle 5 frames,
   // steady within 1%, observable when the std of log(tau_c / tau_0) is at most 0.1.
   std::vector<ExposureTruthSample> truth;
   for (const auto& e : seq->exposures()) truth.push_back({e.cam_id, e.t_ns, e.exposure_ratio});

@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "estimator/lidar/point_covariance.h"
+#include "estimator/lidar/map/point_covariance.h"
 
 namespace omnilivo::test {
 

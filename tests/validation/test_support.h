@@ -14,7 +14,7 @@
 #include <rapidcheck.h>
 #include <Eigen/Geometry>
 
-#include "estimator/trajectory.h"
+#include "estimator/types/trajectory.h"
 
 namespace omnilivo::test {
 

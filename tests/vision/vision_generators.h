@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <opencv2/core.hpp>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,12 +19,21 @@
 #include <vector>
 
 #include "estimator/core/math_constants.h"
-#include "estimator/rig.h"
-#include "estimator/vision/camera_model.h"
+#include "estimator/types/rig.h"
+#include "estimator/vision/camera/camera_model.h"
 
 namespace omnilivo::vision_test {
 
 using ::omnilivo::kPi;  // estimator/core/math_constants.h
+// I(u, v) = a u + b v + c, which bilinear interpolation reproduces exactly.
+inline cv::Mat linearImage(int cols, int rows, double a, double b, double c) {
+  cv::Mat img(rows, cols, CV_32FC1);
+  for (int v = 0; v < rows; ++v) {
+    for (int u = 0; u < cols; ++u) img.at<float>(v, u) = static_cast<float>(a * u + b * v + c);
+  }
+  return img;
+}
+
 inline double deg(double d) { return d * kPi / 180.0; }
 
 /// Uniform integer in [lo, hi) whatever RapidCheck's current size (gen::inRange alone scales its

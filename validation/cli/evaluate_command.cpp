@@ -1,5 +1,5 @@
 // `omnilivo evaluate GT.tum EST.tum`: ATE/RPE of an estimated trajectory against ground truth,
-// printed as a compact table and optionally written as JSON (validation/metrics_json.h).
+// printed as a compact table and optionally written as JSON (validation/metrics/metrics_json.h).
 
 #include <cmath>
 #include <cstdio>
@@ -10,8 +10,8 @@
 
 #include "estimator/io/tum.h"
 #include "validation/cli/command.h"
-#include "validation/evaluate.h"
-#include "validation/metrics_json.h"
+#include "validation/metrics/evaluate.h"
+#include "validation/metrics/metrics_json.h"
 
 namespace omnilivo::cli {
 namespace {

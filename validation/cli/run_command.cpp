@@ -1,8 +1,8 @@
 // `omnilivo run BAG --calib CALIB.yaml [--config PRESET.yaml] [--vision on|off] -o DIR`: the
 // estimator on a ROS1 bag. Streams the bag's IMU and LiDAR messages (topics from the
-// calibration) through the packet builder into the Estimator (estimator/estimator_runner.h) and
+// calibration) through the packet builder into the Estimator (estimator/pipeline/estimator_runner.h) and
 // writes DIR/trajectory.tum (flushed per pose), DIR/frames.csv (flushed per row),
-// DIR/covariance.csv (the pose covariance blocks of every pose, estimator/frame_log.h; flushed
+// DIR/covariance.csv (the pose covariance blocks of every pose, estimator/pipeline/frame_log.h; flushed
 // per row), DIR/map.pcd and
 // DIR/map.ply at the end (vision on: the camera topics are read too, and DIR/colored_map.pcd and
 // DIR/colored_map.ply are written as well); a progress line on the terminal, then a summary with
@@ -21,8 +21,8 @@
 #include <system_error>
 #include <vector>
 
-#include "estimator/estimator_runner.h"
-#include "estimator/frame_log.h"
+#include "estimator/pipeline/estimator_runner.h"
+#include "estimator/pipeline/frame_log.h"
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/csv.h"
 #include "estimator/io/estimator_config_yaml.h"

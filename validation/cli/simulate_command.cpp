@@ -1,6 +1,6 @@
 // `omnilivo simulate SCENARIO.yaml -o DIR [--size ci|full] [--seed N]
 //  [--lidar-format custom|pointcloud2] [--compression none|lz4|bz2] [--no-cameras] ...`:
-// renders a scenario into DIR/sequence.bag + calib.yaml + ground truth (sim/sequence_writer.h),
+// renders a scenario into DIR/sequence.bag + calib.yaml + ground truth (sim/sequence/sequence_writer.h),
 // with a progress bar on stderr (simulated-time fraction, x real time, ETA), then a summary of
 // what was written. A bad scenario file or a broken scene is a message and exit code 1; SIGINT
 // stops early with the files closed and valid (exit 130).
@@ -19,8 +19,8 @@
 #include <filesystem>
 
 #include "estimator/io/calibration_yaml.h"
-#include "sim/scenario_yaml.h"
-#include "sim/sequence_writer.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/sequence/sequence_writer.h"
 #include "validation/cli/interrupt.h"
 #include "validation/cli/progress_bar.h"
 #endif

@@ -1,5 +1,5 @@
 // `omnilivo suite SUITE.yaml -o DIR [--jobs N] [--cache DIR] [--seeds 1,2] [--size ci|full]
-// [--no-report]`: scenarios x variants x seeds (validation/suite_runner.h), then the tables
+// [--no-report]`: scenarios x variants x seeds (validation/suite/suite_runner.h), then the tables
 // (DIR/results.md, DIR/results.json) and the HTML report (DIR/report.html, drawn by
 // validation/report/make_report.py with Debian's matplotlib). Exit status 0 when every run met
 // its thresholds, 2 when some did not (they are named), 1 on errors.
@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "validation/cli/command.h"
-#include "validation/subprocess.h"
-#include "validation/suite_runner.h"
-#include "validation/suite_spec.h"
-#include "validation/suite_tables.h"
+#include "validation/suite/subprocess.h"
+#include "validation/suite/suite_runner.h"
+#include "validation/suite/suite_spec.h"
+#include "validation/suite/suite_tables.h"
 
 #ifndef OMNILIVO_SOURCE_DIR
 #define OMNILIVO_SOURCE_DIR ""

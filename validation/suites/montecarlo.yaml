@@ -1,7 +1,7 @@
 # montecarlo: one short scenario, many seeds, LIO-only and full; NEES over time against its
 # chi-square band in the report (nees.csv per run from the run's covariance.csv, truth aligned
 # by 4-DoF yaw + position at the first estimated pose; results.md/json: the ANEES per time step
-# over the seeds with the 95% band of chi2(3N)/N, validation/nees_series.h).
+# over the seeds with the 95% band of chi2(3N)/N, validation/metrics/nees_series.h).
 # Run: build/bin/omnilivo suite validation/suites/montecarlo.yaml -o out/montecarlo
 # Gauge caveat: the preset's first-pose prior (imu_init.prior pos_std_m, yaw_std_rad: 1 mm,
 # 1 mrad) stays in the covariance (with map.map_error_epochs it is the first map epoch's anchor)

@@ -16,8 +16,8 @@
 
 #include "estimator/core/status.h"
 #include "estimator/io/rosbag/message_decoders.h"
-#include "estimator/measurement.h"
-#include "estimator/rig.h"
+#include "estimator/types/measurement.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo {
 

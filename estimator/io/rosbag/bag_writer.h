@@ -12,8 +12,8 @@
 #include "estimator/core/status.h"
 #include "estimator/io/rosbag/image_codec.h"
 #include "estimator/io/rosbag/point_cloud2_codec.h"
-#include "estimator/measurement.h"
-#include "estimator/rig.h"
+#include "estimator/types/measurement.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo {
 

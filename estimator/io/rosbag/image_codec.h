@@ -13,7 +13,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "estimator/core/status.h"
-#include "estimator/measurement.h"
+#include "estimator/types/measurement.h"
 
 namespace omnilivo {
 

@@ -17,7 +17,7 @@
 
 #include "estimator/core/status.h"
 #include "estimator/io/rosbag/point_cloud2_codec.h"
-#include "estimator/measurement.h"
+#include "estimator/types/measurement.h"
 
 namespace omnilivo {
 

@@ -28,8 +28,8 @@
 #include <vector>
 
 #include "estimator/core/status.h"
-#include "estimator/measurement.h"
-#include "estimator/rig.h"
+#include "estimator/types/measurement.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo {
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../replay_util.h"
+#include "tests/fuzz_regressions/replay_util.h"
 #include "fuzz/entries/mujoco_scene.h"
 #include "fuzz/entries/scenario_yaml.h"
 

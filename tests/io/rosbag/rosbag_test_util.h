@@ -15,7 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "estimator/measurement.h"
+#include "estimator/types/measurement.h"
 
 namespace omnilivo::rosbag_test {
 

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "fault_test_support.h"
+#include "tests/sim/faults/fault_test_support.h"
 
 namespace omnilivo::fault_test {
 namespace {

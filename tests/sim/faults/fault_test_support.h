@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "sim/scenario_yaml.h"
-#include "sim/sequence_simulator.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/sequence/sequence_simulator.h"
 
 namespace omnilivo::fault_test {
 

@@ -4,7 +4,7 @@
 #include <rapidcheck/gtest.h>
 
 #include "estimator/core/so3.h"
-#include "sim/bspline_se3.h"
+#include "sim/motion/bspline_se3.h"
 #include "tests/sim/motion/motion_gen.h"
 
 namespace omnilivo {

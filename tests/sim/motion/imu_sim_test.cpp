@@ -7,8 +7,8 @@
 #include <Eigen/Dense>  // so3::normalize uses determinant()
 
 #include "estimator/core/so3.h"
-#include "sim/imu_sim.h"
-#include "sim/trajectory_walk.h"
+#include "sim/motion/imu_sim.h"
+#include "sim/motion/trajectory_walk.h"
 #include "tests/sim/motion/motion_gen.h"
 
 namespace omnilivo {

@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 
 #include "estimator/core/so3.h"
-#include "sim/bspline_se3.h"
-#include "sim/trajectory.h"
+#include "sim/motion/bspline_se3.h"
+#include "sim/motion/trajectory.h"
 
 namespace omnilivo::motion_test {
 

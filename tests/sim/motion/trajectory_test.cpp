@@ -9,7 +9,7 @@
 
 #include "estimator/core/math_constants.h"
 #include "estimator/core/so3.h"
-#include "sim/trajectory.h"
+#include "sim/motion/trajectory.h"
 #include "tests/sim/motion/motion_gen.h"
 
 namespace omnilivo {

@@ -8,15 +8,14 @@
 #include <rapidcheck/gtest.h>
 
 #include "estimator/core/math_constants.h"
-#include "sim/scenario_yaml.h"
-#include "sim/trajectory_walk.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/motion/trajectory_walk.h"
 #include "tests/sim/motion/motion_gen.h"
 
 namespace omnilivo {
 namespace {
 
 using motion_test::Real;
-constexpr double kRadToDeg = 180.0 / kPi;
 
 SplineTrajectory Fit(const WalkParams& w, double duration, uint64_t seed) {
   const Result<std::vector<Waypoint>> wp = GenerateWalk(w, duration, seed);

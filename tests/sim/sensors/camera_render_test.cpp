@@ -1,10 +1,10 @@
-#include "sim/camera_render.h"
+#include "sim/sensors/camera_render.h"
 
 #include <cstring>
 
 #include <gtest/gtest.h>
 
-#include "sensor_test_scenes.h"
+#include "tests/sim/sensors/sensor_test_scenes.h"
 
 namespace omnilivo {
 namespace {

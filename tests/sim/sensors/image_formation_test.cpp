@@ -1,4 +1,4 @@
-#include "sim/image_formation.h"
+#include "sim/sensors/image_formation.h"
 
 #include <cstring>
 #include <random>
@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
-#include "estimator/vision/photometric.h"
+#include "estimator/vision/image/photometric.h"
 
 namespace omnilivo {
 namespace {

@@ -1,4 +1,5 @@
-#include "sim/lidar_pattern.h"
+#include "sim/sensors/lidar_pattern.h"
+#include "estimator/core/math_constants.h"
 
 #include <cmath>
 #include <set>
@@ -8,7 +9,6 @@
 namespace omnilivo {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 double Elevation(const Eigen::Vector3f& d) { return std::asin(std::clamp(d.z(), -1.f, 1.f)); }
 double Azimuth(const Eigen::Vector3f& d) {

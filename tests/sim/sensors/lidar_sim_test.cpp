@@ -1,11 +1,11 @@
-#include "sim/lidar_sim.h"
+#include "sim/sensors/lidar_sim.h"
 
 #include <cstring>
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
-#include "sensor_test_scenes.h"
+#include "tests/sim/sensors/sensor_test_scenes.h"
 
 namespace omnilivo {
 namespace {

@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "sensor_test_scenes.h"
-#include "sim/camera_render.h"
-#include "sim/image_formation.h"
-#include "sim/lidar_sim.h"
+#include "tests/sim/sensors/sensor_test_scenes.h"
+#include "sim/sensors/camera_render.h"
+#include "sim/sensors/image_formation.h"
+#include "sim/sensors/lidar_sim.h"
 
 namespace omnilivo {
 namespace {

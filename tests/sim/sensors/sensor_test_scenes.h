@@ -14,10 +14,10 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "estimator/measurement.h"
-#include "sim/lidar_raycaster.h"
-#include "sim/mujoco_world.h"
-#include "sim/scene_mesh.h"
+#include "estimator/types/measurement.h"
+#include "sim/sensors/lidar_raycaster.h"
+#include "sim/world/mujoco_world.h"
+#include "sim/world/scene_mesh.h"
 
 namespace omnilivo::sensor_test {
 

@@ -10,8 +10,8 @@
 
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/rosbag/bag_reader.h"
-#include "sequence_test_support.h"
-#include "sim/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
+#include "sim/sequence/sequence_writer.h"
 
 namespace omnilivo {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/estimator_runner.h"
-#include "tiny_sequence.h"
+#include "estimator/pipeline/estimator_runner.h"
+#include "tests/sim/sequence/tiny_sequence.h"
 
 namespace omnilivo {
 namespace {

@@ -10,9 +10,9 @@
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/csv.h"
 #include "estimator/io/rosbag/bag_reader.h"
-#include "sequence_test_support.h"
-#include "sim/image_formation.h"
-#include "sim/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
+#include "sim/sensors/image_formation.h"
+#include "sim/sequence/sequence_writer.h"
 
 namespace omnilivo {
 namespace {

@@ -9,11 +9,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "sim/scenario.h"
-#include "sim/scenario_yaml.h"
-#include "sim/sequence_options.h"
-#include "sim/sequence_simulator.h"
-#include "temp_dir.h"
+#include "sim/scenario/scenario.h"
+#include "sim/scenario/scenario_yaml.h"
+#include "sim/sequence/sequence_options.h"
+#include "sim/sequence/sequence_simulator.h"
+#include "tests/sim/sequence/temp_dir.h"
 
 namespace omnilivo::sequence_test {
 

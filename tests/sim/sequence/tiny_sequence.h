@@ -8,8 +8,8 @@
 #include <string>
 #include <variant>
 
-#include "estimator/measurement.h"
-#include "estimator/rig.h"
+#include "estimator/types/measurement.h"
+#include "estimator/types/rig.h"
 
 namespace omnilivo::sequence_test {
 

@@ -1,7 +1,7 @@
 // groundtruth.tum and groundtruth_state.csv: one row per IMU sample, at the IMU stamps, equal
 // to the trajectory (pose, velocity, angular rate) and to the biases the IMU samples carry;
 // exposure.csv: one row per image. (groundtruth.tum is parsed here by hand: estimator/io/tum.h
-// cannot be included next to sim/trajectory.h, see tum_readback_test.cpp for ReadTum.)
+// cannot be included next to sim/motion/trajectory.h, see tum_readback_test.cpp for ReadTum.)
 
 #include <fstream>
 #include <sstream>
@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 
 #include "estimator/io/csv.h"
-#include "sequence_test_support.h"
-#include "sim/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
+#include "sim/sequence/sequence_writer.h"
 
 namespace omnilivo {
 namespace {

@@ -5,8 +5,8 @@
 
 #include "estimator/io/rosbag/bag_reader.h"
 #include "estimator/io/tum.h"
-#include "temp_dir.h"
-#include "tiny_sequence.h"
+#include "tests/sim/sequence/temp_dir.h"
+#include "tests/sim/sequence/tiny_sequence.h"
 
 namespace omnilivo {
 namespace {

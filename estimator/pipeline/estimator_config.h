@@ -1,0 +1,111 @@
+#pragma once
+// The estimator's configuration: one plain struct with defaults, composed of the module configs
+// (ARCHITECTURE.md, "Conventions"), handed to Estimator's constructor. estimator/io/
+// estimator_config_yaml.h fills it from a preset (estimator/config/*.yaml) and checks ranges.
+// The IMU noise densities and the extrinsics come from the rig calibration, not from here.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "estimator/core/esikf.h"
+#include "estimator/core/imu_init.h"
+#include "estimator/core/imu_propagation.h"
+#include "estimator/core/imu_undistort.h"
+#include "estimator/lidar/map/map_cloud.h"
+#include "estimator/lidar/update/lidar_update.h"
+#include "estimator/lidar/update/scan_preprocess.h"
+#include "estimator/lidar/map/voxel_map_config.h"
+#include "estimator/packets/packet_builder.h"
+#include "estimator/vision/update/adaptive_covariance.h"
+#include "estimator/vision/map/colored_map.h"
+#include "estimator/vision/map/migration.h"
+#include "estimator/vision/update/vio_update.h"
+#include "estimator/vision/map/visual_point.h"
+
+namespace omnilivo {
+
+/// Bad-input handling of the pipeline (ARCHITECTURE.md, "Errors").
+struct RobustnessConfig {
+  // A packet whose IMU leaves a hole longer than this (between samples, or between the state
+  // and the first sample / the last sample and the packet time) is skipped: the state is carried
+  // across it by holding the IMU reading and the velocity covariance is inflated.
+  int64_t max_imu_gap_ns = 50'000'000;
+  double gap_velocity_std_m_s = 1.0;  // added (in quadrature) to the velocity std after a gap
+};
+
+/// The photometric update as the estimator runs it by default (and default.yaml, livo_sim.yaml
+/// say): the paper's exposure model. Every tau is estimated, the first frame's references fix
+/// the scale, Eq. (9)'s tau_ref and Eq. (10)'s reference tau are the stored exposures (times the
+/// camera's map scale, exposure_scale.h), and a patch with a sample at or above 190 (clipped)
+/// gives no rows, nor does one whose reference warp stretches or shrinks it by more than 1.4
+/// (photometric_residual.h, max_warp_scale). VioUpdateConfig's own defaults
+/// (kFixedCamera, kState, no warp-scale gate) stay for its unit tests.
+inline VioUpdateConfig DefaultEstimatorVioUpdate() {
+  VioUpdateConfig c;
+  c.max_warp_scale = 1.4;
+  c.gauge = VioUpdateConfig::Gauge::kFirstFrame;
+  c.intra_reference_tau = VioUpdateConfig::IntraReferenceTau::kStored;
+  c.cross_reference_tau = VioUpdateConfig::CrossReferenceTau::kStored;
+  c.exposure_scale.enabled = true;
+  c.max_intensity = 190.0;
+  return c;
+}
+
+/// IMU propagation as the estimator runs it by default: with the paper's exposure model each
+/// tau follows a random walk of log tau of 0.6 / sqrt(s) (exposure steps, auto-exposure, the
+/// lights: all change tau by factors, so a dimming to a quarter needs 4x the absolute step).
+inline PropagationConfig DefaultEstimatorPropagation() {
+  PropagationConfig c;
+  c.noise.tau_random_walk = 0.6;
+  c.noise.tau_random_walk_relative = true;
+  return c;
+}
+
+/// The multi-camera vision update (paper Alg. 1 lines 3-16, vio_module.h). Every switch the paper
+/// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
+/// (migration.enabled: off = only intra-camera references), the cameras used.
+struct VisionConfig {
+  bool enabled = false;
+  std::vector<int> cameras;               // rig camera indices used; empty = all
+  std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
+  VisualPointConfig point;                // patch_size, pyramid_levels, observation rules
+  VioUpdateConfig update = DefaultEstimatorVioUpdate();  // ESIKF, gates, exposure model
+  AdaptiveCovarianceConfig covariance;    // Eq. (19-20); enabled = false: fixed_sigma
+  MigrationConfig migration;              // Eq. (4); enabled = false: no Cross-View rows
+  ReferenceSelectionConfig reference;     // Eq. (4b)
+  int grid_cell_px = 40;                  // new-point grid and one tracked point per cell
+  double min_shi_tomasi = 5.0;            // (intensity / px)^2: weaker corners never become points
+  int new_point_tries_per_cell = 3;       // best-scored scan points tried for a plane per cell
+  int max_visual_points = 50000;          // visual map bound (besides voxel pruning)
+  // Occlusion / depth discontinuity: a point is skipped when the scan has a return nearer than
+  // z - (abs + rel z) within one depth cell around its pixel.
+  int depth_cell_px = 8;
+  double occlusion_tol_abs_m = 0.3;
+  double occlusion_tol_rel = 0.05;
+  ColoredMapConfig colored_map;
+  // The map's own error (lidar/update/map_error.h) in the VIO update as in the LiDAR update: the visual
+  // points sit on the LiDAR map and their reference patches were taken at poses registered to
+  // it, so the photometric rows give the pose relative to the same map. The LiDAR update's Σ_m is
+  // held out of the prior during the VIO update and added back after it (needs
+  // map.model_map_error; off: the VIO update may shrink the pose covariance below the map's error).
+  bool model_map_error = true;
+};
+
+struct EstimatorConfig {
+  // Packet building (Eq. 1-3) in front of the estimator (estimator_runner.h); num_cameras and
+  // the trigger source are set from the rig and vision.enabled (LIO only: LiDAR scan ends).
+  PacketBuilderConfig packets;
+  ImuInitConfig imu_init;
+  // Noise densities are overwritten from the rig's ImuCalib (tau_random_walk is not).
+  PropagationConfig propagation = DefaultEstimatorPropagation();
+  UndistortConfig undistort;
+  ScanPreprocessConfig preprocess;
+  LidarUpdateConfig lidar;
+  VoxelMapConfig map;
+  MapCloudConfig map_cloud;
+  RobustnessConfig robustness;
+  VisionConfig vision;
+};
+
+}  // namespace omnilivo

@@ -1,0 +1,133 @@
+#pragma once
+// What the Estimator reports: per frame (FrameStats: what happened, stage timings, point counts,
+// update figures) and cumulatively (EstimatorReport: frames by outcome and the counted skips of
+// bad input, printed at the end of a run). Plain data.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "estimator/core/esikf.h"
+#include "estimator/types/measurement.h"
+
+namespace omnilivo {
+
+/// What became of one packet.
+enum class FrameOutcome : int {
+  kUpdated = 0,        // LiDAR update done, scan inserted into the map, pose output
+  kMapInitialized,     // first frame after IMU init: the scan initialises the map, pose output
+  kWaitingImuInit,     // skipped: the IMU initialisation has not finished (static window)
+  kImuInitFailed,      // skipped: the IMU initialisation failed (see the report's message)
+  kOlderThanState,     // skipped: t_sync not after the state time (time going backwards)
+  kEmptyScan,          // skipped: the packet has no points (state propagated)
+  kNoValidPoints,      // skipped: no finite point inside the range gate (all NaN...)
+  kImuGap,             // skipped: IMU hole > max_imu_gap_ns (state carried across it)
+  kPropagationFailed,  // skipped: no usable IMU sample at all (state untouched)
+  kTooFewResiduals,    // update skipped: too few points found a plane (state propagated only;
+                       // the scan is still inserted so the map grows into the new area)
+  kUpdateFailed,       // skipped: the ESIKF rejected the measurement (state propagated only)
+};
+inline constexpr int kNumFrameOutcomes = 11;
+const char* toString(FrameOutcome outcome);
+/// Whether a frame with this outcome produced a LiDAR-corrected pose.
+inline bool hasPose(FrameOutcome o) {
+  return o == FrameOutcome::kUpdated || o == FrameOutcome::kMapInitialized;
+}
+
+/// Wall-clock time per pipeline stage of one frame, in milliseconds.
+struct StageTimings {
+  double propagate_ms = 0.0;   // IMU propagation to t_sync (Alg. 1 line 1)
+  double undistort_ms = 0.0;   // per-point backward propagation into B at t_sync, T_b_l
+  double downsample_ms = 0.0;  // range gate, voxel grid, cap
+  double update_ms = 0.0;      // association + iterated ESIKF (Alg. 1 line 2; Eq. 16)
+  double map_insert_ms = 0.0;  // plane map update (Eq. 14-15)
+  double prune_ms = 0.0;       // bounded map
+  double vision_ms = 0.0;      // the whole vision step (Alg. 1 lines 3-16, vio_module.h)
+  double vio_update_ms = 0.0;  // ... of which the iterated VIO update,
+  double vis_images_ms = 0.0;  // ... the normalised pyramids (Eq. 5-6),
+  double vis_tracks_ms = 0.0;  // ... depth grids, candidates, references (Eq. 4, 4b, 17),
+  double vis_points_ms = 0.0;  // ... new observations and new visual points,
+  double vis_color_ms = 0.0;   // ... and the colored map
+  double total_ms = 0.0;       // the whole processPacket call
+};
+
+/// What the vision step did in one frame (all zero / empty with vision off).
+struct VisionFrameStats {
+  bool ran = false;         // vision on and the frame had usable images
+  int images = 0;           // usable images of the cameras in use
+  int images_rejected = 0;  // wrong type / size, or black / saturated
+  int candidates = 0;       // visual points found through the voxels of the scan
+  int occluded = 0;         // skipped: a scan return in front of them (depth check)
+  int tracked = 0;          // given to the update (one per grid cell and camera)
+  int points = 0;           // inliers at the posterior
+  int cross_view = 0;       // ... with Eq. (10) rows
+  int migrations = 0;       // Eq. (4) M = 1 this frame
+  int outliers = 0;         // patches above the outlier gate (finest level)
+  int new_points = 0;       // visual points created this frame
+  int observations_added = 0;
+  int visual_map_points = 0;     // after this frame
+  int colored_points_frame = 0;  // colored or re-colored this frame
+  int64_t colored_points = 0;    // points of the colored map
+  int iterations = 0;            // ESIKF iterations of the finest level
+  EsikfOutcome outcome = EsikfOutcome::kSkippedNoRows;
+  double mean_sq_before = 0.0, mean_sq_after = 0.0;  // level 0 photometric error (intensity^2)
+  std::vector<int> points_per_cam;                   // by cam_id
+  std::vector<double> sigma_per_cam;                 // Eq. (20)'s sigma~ used
+  std::vector<double> tau_per_cam;                   // posterior tau_c
+  std::vector<double> tau_ratio_log_std_per_cam;     // std of log(tau_c / tau_gauge), posterior
+};
+
+struct FrameStats {
+  int64_t frame = 0;  // index of the packet (0-based, every packet counts)
+  int64_t t_ns = 0;   // the packet's t_sync
+  FrameOutcome outcome = FrameOutcome::kWaitingImuInit;
+  StageTimings timings;
+  int imu_samples = 0;
+  int points_in = 0;                 // packet points
+  int points_valid = 0;              // finite and inside the range gate
+  int points_used = 0;               // after downsampling and the cap: what the update associates
+  int residuals = 0;                 // points that found a plane (rows of the last linearisation)
+  double residual_mean_m = 0.0;      // mean |r| at the last linearisation (Eq. 16)
+  double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
+  int iterations = 0;
+  bool converged = false;
+  EsikfOutcome esikf_outcome = EsikfOutcome::kSkippedNoRows;
+  int undistort_clamped = 0;  // points beyond the trajectory's extrapolation limit
+  int64_t map_voxels = 0;     // root voxels after pruning
+  VisionFrameStats vision;
+};
+
+/// Cumulative counts over all packets of a run.
+struct EstimatorReport {
+  int64_t packets = 0;
+  int64_t outcomes[kNumFrameOutcomes] = {};  // indexed by FrameOutcome
+  int64_t updates_not_converged = 0;         // updated, but stopped at max_iterations etc.
+  int64_t imu_samples_non_finite = 0;        // skipped inside propagation
+  int64_t imu_samples_unordered = 0;         // stamps not after the previous one in a packet
+  int64_t undistort_points_clamped = 0;
+  int64_t map_points_skipped = 0;  // the map refused (non-finite)
+  int64_t images_rejected = 0;     // vision: wrong type / size, black or saturated (not used)
+  // IMU intervals (ending inside a packet) longer than 1.5 or shorter than 0.5 nominal periods
+  // (1 / rig imu rate): dropped samples, or jittered stamps. Counted, not skipped.
+  int64_t imu_intervals_long = 0;
+  int64_t imu_intervals_short = 0;
+  std::string imu_init_message;    // how the IMU was initialised, or why it failed
+
+  int64_t count(FrameOutcome o) const { return outcomes[static_cast<int>(o)]; }
+  int64_t poses() const {
+    return count(FrameOutcome::kUpdated) + count(FrameOutcome::kMapInitialized);
+  }
+  int64_t skipped() const { return packets - poses(); }
+};
+
+/// Adds to report->imu_intervals_long/short the intervals between consecutive samples of `imu`
+/// that end in (t_prev_ns, t_sync_ns] (so a packet boundary's interval counts once); nothing
+/// when rate_hz <= 0.
+void countImuIntervals(const std::vector<ImuSample>& imu, int64_t t_prev_ns, int64_t t_sync_ns,
+                       double rate_hz, EstimatorReport* report);
+
+/// A multi-line human-readable summary of the counts ("  updated  120" ...), zero counts left out
+/// except the pose counts.
+std::string formatReport(const EstimatorReport& report);
+
+}  // namespace omnilivo

@@ -1,0 +1,37 @@
+#include "estimator/vision/image/interpolation.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace omnilivo {
+
+namespace {
+
+template <typename T>
+double sampleTyped(const cv::Mat& image, int u0, int v0, double fu, double fv,
+                   Eigen::RowVector2d* grad) {
+  const T* row0 = image.ptr<T>(v0);
+  const T* row1 = image.ptr<T>(v0 + 1);
+  return bilinearBlend(row0[u0], row0[u0 + 1], row1[u0], row1[u0 + 1], fu, fv, grad);
+}
+
+}  // namespace
+
+bool interpolateBilinear(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
+                         Eigen::RowVector2d* d_value_d_uv) {
+  int u0, v0;
+  double fu, fv;
+  if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
+  switch (image.type()) {
+    case CV_8UC1:
+      *value = sampleTyped<uint8_t>(image, u0, v0, fu, fv, d_value_d_uv);
+      return true;
+    case CV_32FC1:
+      *value = sampleTyped<float>(image, u0, v0, fu, fv, d_value_d_uv);
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace omnilivo

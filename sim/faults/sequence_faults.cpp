@@ -1,0 +1,109 @@
+#include "sim/faults/sequence_faults.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace omnilivo {
+
+const char* FaultTypeName(FaultType type) {
+  switch (type) {
+    case FaultType::kCameraBlack:
+      return "camera_black";
+    case FaultType::kCameraSaturated:
+      return "camera_saturated";
+    case FaultType::kLidarDropout:
+      return "lidar_dropout";
+    case FaultType::kImuDrop:
+      return "imu_drop";
+    case FaultType::kImuJitter:
+      return "imu_jitter";
+    case FaultType::kCameraTimeOffset:
+      return "camera_time_offset";
+    case FaultType::kCorruptMessage:
+      return "corrupt_message";
+  }
+  return "?";
+}
+
+int64_t CameraOffsetNs(const std::vector<ScenarioFault>& faults, int camera) {
+  int64_t offset_ns = 0;
+  for (const ScenarioFault& f : faults) {
+    if (f.type == FaultType::kCameraTimeOffset && f.camera == camera) {
+      offset_ns += static_cast<int64_t>(std::llround(f.offset_ms * 1e6));
+    }
+  }
+  return offset_ns;
+}
+
+FaultInjector::FaultInjector(const std::vector<ScenarioFault>& faults, uint64_t seed,
+                             double imu_period_s)
+    : faults_(faults),
+      imu_period_s_(imu_period_s),
+      drop_rng_(SensorSeed(seed, "fault_imu_drop")),
+      jitter_rng_(SensorSeed(seed, "fault_imu_jitter")) {}
+
+bool FaultInjector::DropScan(double t_begin_s, double t_end_s) {
+  for (const ScenarioFault& f : faults_) {
+    if (f.type != FaultType::kLidarDropout) continue;
+    if (t_begin_s < f.start_s + f.duration_s && t_end_s > f.start_s) {
+      ++stats_.scans_dropped;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool FaultInjector::ApplyImu(ImuSample* sample) {
+  bool keep = true;
+  int64_t shift_ns = 0;
+  for (const ScenarioFault& f : faults_) {
+    if (f.type == FaultType::kImuDrop) {
+      // One draw per sample and fault, whether or not an earlier fault dropped it.
+      if (std::uniform_real_distribution<double>(0.0, 1.0)(drop_rng_) < f.fraction) keep = false;
+    } else if (f.type == FaultType::kImuJitter) {
+      const double e_s = std::normal_distribution<double>(0.0, f.std_ms * 1e-3)(jitter_rng_);
+      const double bound_s = std::min(3.0 * f.std_ms * 1e-3, 0.45 * imu_period_s_);
+      shift_ns += static_cast<int64_t>(std::llround(std::clamp(e_s, -bound_s, bound_s) * 1e9));
+    }
+  }
+  if (!keep) {
+    ++stats_.imu_dropped;
+    return false;
+  }
+  if (shift_ns != 0) {
+    sample->t_ns += shift_ns;
+    ++stats_.imu_jittered;
+  }
+  return true;
+}
+
+void FaultInjector::ApplyCamera(double t_s, CameraFrame* frame) {
+  for (const ScenarioFault& f : faults_) {
+    if (f.camera != frame->cam_id) continue;
+    if ((f.type == FaultType::kCameraBlack || f.type == FaultType::kCameraSaturated) &&
+        f.InWindow(t_s)) {
+      const bool black = f.type == FaultType::kCameraBlack;
+      const cv::Scalar value = cv::Scalar::all(black ? 0 : 255);
+      frame->gray.setTo(value);
+      if (!frame->rgb.empty()) frame->rgb.setTo(value);
+      ++(black ? stats_.images_black : stats_.images_saturated);
+    }
+  }
+  const int64_t offset_ns = CameraOffsetNs(faults_, frame->cam_id);
+  if (offset_ns != 0) {
+    frame->t_ns += offset_ns;
+    ++stats_.images_offset;
+  }
+}
+
+int64_t FaultInjector::MinCameraOffsetNs() const {
+  int64_t min_ns = 0;
+  for (const ScenarioFault& f : faults_) {
+    if (f.type == FaultType::kCameraTimeOffset) {
+      min_ns = std::min(min_ns, CameraOffsetNs(faults_, f.camera));
+    }
+  }
+  return min_ns;
+}
+
+}  // namespace omnilivo

@@ -1,0 +1,40 @@
+#pragma once
+// The expected relations of a suite (SuiteSpec::relations, e.g. the paper's "full <= w/o cvtm
+// on turning") checked on its ATE table: per row (scenario) whose motion matches, the mean ATE
+// over seeds of each variant in the relation's order, and whether it is non-decreasing along
+// the order. Reported in results.md / results.json; a relation that does not hold is a finding,
+// never a failed suite (the thresholds are what CI gates on).
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "validation/suite/suite_runner.h"
+
+namespace omnilivo {
+
+struct RelationRow {
+  std::string scenario;     // SuiteScenario::name
+  std::string motion;       // SuiteScenario::motion()
+  std::string scene;        // SuiteScenario::scene
+  std::vector<double> ate;  // mean ATE RMSE per variant of the order (NaN: no figure)
+  bool evaluated = false;   // every variant of the order has a figure on this row
+  bool holds = false;       // evaluated and ate[0] <= ate[1] <= ...
+};
+
+struct RelationCheck {
+  SuiteRelation relation;
+  std::vector<RelationRow> rows;  // the matching scenarios, in suite order
+  int evaluated() const;
+  int holding() const;
+};
+
+/// One check per SuiteSpec::relations entry, in order.
+std::vector<RelationCheck> CheckRelations(const SuiteResult& result);
+
+/// "## Expected relations" with one table per relation ("" when the suite declares none).
+std::string RelationsMarkdown(const std::vector<RelationCheck>& checks);
+nlohmann::json RelationsJson(const std::vector<RelationCheck>& checks);
+
+}  // namespace omnilivo

@@ -1,0 +1,284 @@
+#include "validation/suite/suite_runner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <yaml-cpp/yaml.h>
+
+#include "validation/suite/subprocess.h"
+
+namespace omnilivo {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kCompleteMarker = ".complete";
+constexpr const char* kSimulateTimeFile = "simulate_wall_s.txt";  // for the real-time factor
+
+Result<std::string> ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path + ": cannot read"};
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// FNV-1a, 64 bit: a stable content hash (std::hash is not stable across builds).
+uint64_t Fnv1a(const std::string& data, uint64_t h = 1469598103934665603ull) {
+  for (unsigned char c : data) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// The file a scenario's `key` (scene, base) names, resolved against the scenario's directory.
+std::string ReferencedPath(const std::string& scenario_path, const std::string& scenario_text,
+                           const char* key) {
+  try {
+    const YAML::Node root = YAML::Load(scenario_text);
+    if (!root.IsMap() || !root[key] || !root[key].IsScalar()) return "";
+    const fs::path path = root[key].as<std::string>();
+    return path.is_absolute() ? path.string()
+                              : (fs::path(scenario_path).parent_path() / path).string();
+  } catch (const YAML::Exception&) {
+    return "";
+  }
+}
+
+// Hashes a scenario file and its scene file into h.
+uint64_t HashScenarioFile(const std::string& path, const std::string& text, uint64_t h) {
+  h = Fnv1a(text, h);
+  const std::string scene = ReferencedPath(path, text, "scene");
+  if (!scene.empty()) {
+    auto scene_text = ReadText(scene);
+    if (scene_text) h = Fnv1a(*scene_text, h);
+  }
+  return h;
+}
+
+// Work items run by a pool of `jobs` threads; each item returns its log line.
+void RunPool(size_t count, int jobs, const std::function<std::string(size_t)>& item,
+             const std::function<void(const std::string&)>& log) {
+  std::atomic<size_t> next{0};
+  std::atomic<size_t> done{0};
+  std::mutex log_mutex;
+  auto worker = [&] {
+    for (size_t i = next++; i < count; i = next++) {
+      const std::string line = item(i);
+      std::lock_guard<std::mutex> lock(log_mutex);
+      char prefix[32];
+      std::snprintf(prefix, sizeof(prefix), "[%zu/%zu] ", ++done, count);
+      if (log) log(prefix + line);
+    }
+  };
+  std::vector<std::thread> threads;
+  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(count)));
+  for (int t = 0; t < n; ++t) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+}
+
+struct SequenceJob {
+  const SuiteScenario* scenario = nullptr;
+  uint64_t seed = 0;
+  std::string dir;
+  std::string error;  // simulation failed
+  // The simulation's wall time (the recorded one when the sequence was cached).
+  double wall_s = std::numeric_limits<double>::quiet_NaN();
+  bool cached = false;
+};
+
+std::string Format(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, v);
+  return buf;
+}
+
+}  // namespace
+
+Result<std::string> SequenceCacheName(const SuiteScenario& scenario, const std::string& size,
+                                      uint64_t seed, const std::vector<std::string>& sim_args) {
+  auto text = ReadText(scenario.path);
+  if (!text) return Error{text.error()};
+  uint64_t h = HashScenarioFile(scenario.path, *text, 1469598103934665603ull);
+  // A `base:` scenario (and its scene) is part of the scenario too.
+  const std::string base = ReferencedPath(scenario.path, *text, "base");
+  if (!base.empty()) {
+    auto base_text = ReadText(base);
+    if (!base_text) return Error{scenario.path + ": key 'base': " + base_text.error()};
+    h = HashScenarioFile(base, *base_text, h);
+  }
+  h = Fnv1a(size + "/" + std::to_string(seed) + "/" + kSimulatorVersion, h);
+  for (const std::string& a : sim_args) h = Fnv1a("/" + a, h);
+  char key[32];
+  std::snprintf(key, sizeof(key), "%016" PRIx64, h);
+  return scenario.name + "-" + size + "-seed" + std::to_string(seed) + "-" +
+         std::string(key).substr(0, 12);
+}
+
+std::string BuildId(const std::string& path) {
+  auto bytes = ReadText(path);
+  if (!bytes) return "unknown";
+  char key[32];
+  std::snprintf(key, sizeof(key), "%016" PRIx64, Fnv1a(*bytes));
+  return std::string(key).substr(0, 12);
+}
+
+Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!options.evaluate_only && !fs::exists(options.omnilivo_exe)) {
+    return Error{options.omnilivo_exe + ": the omnilivo executable does not exist"};
+  }
+  const std::string build = options.evaluate_only ? "" : BuildId(options.omnilivo_exe);
+  const std::string cache_dir =
+      options.cache_dir.empty() ? options.out_dir + "/cache" : options.cache_dir;
+  std::error_code ec;
+  fs::create_directories(options.out_dir + "/runs", ec);
+  fs::create_directories(cache_dir, ec);
+  if (!fs::is_directory(options.out_dir + "/runs") || !fs::is_directory(cache_dir)) {
+    return Error{options.out_dir + ": cannot create the output directories"};
+  }
+  SuiteResult result;
+  result.spec = spec;
+  result.evaluate_only = options.evaluate_only;
+  result.jobs = options.jobs > 0 ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+
+  // 1. Sequences: one per (scenario, seed), simulated unless cached and complete.
+  std::vector<SequenceJob> sequences;
+  std::map<std::pair<std::string, uint64_t>, size_t> sequence_of;
+  for (const SuiteScenario& scenario : spec.scenarios) {
+    for (uint64_t seed : spec.seeds) {
+      auto name = SequenceCacheName(scenario, spec.size, seed, spec.simulate_args);
+      if (!name) return Error{name.error()};
+      sequence_of[{scenario.name, seed}] = sequences.size();
+      sequences.push_back({&scenario, seed, cache_dir + "/" + *name, ""});
+    }
+  }
+  RunPool(
+      sequences.size(), result.jobs,
+      [&](size_t i) {
+        SequenceJob& job = sequences[i];
+        const std::string label =
+            "simulate " + job.scenario->name + " seed " + std::to_string(job.seed);
+        if (fs::exists(job.dir + "/" + kCompleteMarker)) {
+          job.cached = true;
+          std::ifstream(job.dir + "/" + kSimulateTimeFile) >> job.wall_s;
+          return label + "  cached  " + job.dir;
+        }
+        if (options.evaluate_only) {
+          job.error = job.dir + ": not in the cache (--evaluate-only simulates nothing)";
+          return label + "  MISSING  " + job.error;
+        }
+        fs::remove_all(job.dir, ec);
+        fs::create_directories(job.dir, ec);
+        std::vector<std::string> argv{options.omnilivo_exe,
+                                      "simulate",
+                                      job.scenario->path,
+                                      "-o",
+                                      job.dir,
+                                      "--size",
+                                      spec.size,
+                                      "--seed",
+                                      std::to_string(job.seed),
+                                      "--quiet"};
+        argv.insert(argv.end(), spec.simulate_args.begin(), spec.simulate_args.end());
+        auto child = RunChild(argv, job.dir + "/simulate.log", job.dir + "/simulate.err");
+        if (!child || !child->ok()) {
+          job.error =
+              "simulation failed (" +
+              (child ? child->describe() + ", see " + job.dir + "/simulate.err" : child.error()) +
+              ")";
+          return label + "  FAILED  " + job.error;
+        }
+        job.wall_s = child->wall_s;
+        std::ofstream(job.dir + "/" + kSimulateTimeFile) << child->wall_s << "\n";
+        std::ofstream(job.dir + "/" + kCompleteMarker) << kSimulatorVersion << "\n";
+        return label + "  " + Format("%.1f s", child->wall_s) + "  " + job.dir;
+      },
+      options.log);
+
+  // 2. Runs: scenario x variant x seed.
+  for (const SuiteScenario& scenario : spec.scenarios) {
+    for (const std::string& variant : scenario.variants) {
+      for (uint64_t seed : spec.seeds) {
+        SuiteRunResult r;
+        r.id = {scenario.name, variant, seed};
+        r.run_dir = options.out_dir + "/runs/" + scenario.name + "/" + variant + "/seed" +
+                    std::to_string(seed);
+        const SequenceJob& seq = sequences[sequence_of[{scenario.name, seed}]];
+        r.sequence_dir = seq.dir;
+        r.error = seq.error;
+        r.simulate_wall_s = seq.wall_s;
+        r.simulate_cached = seq.cached;
+        result.runs.push_back(r);
+      }
+    }
+  }
+  RunPool(
+      result.runs.size(), result.jobs,
+      [&](size_t i) {
+        SuiteRunResult& r = result.runs[i];
+        const SuiteScenario* scenario = nullptr;
+        for (const SuiteScenario& s : spec.scenarios) {
+          if (s.name == r.id.scenario) scenario = &s;
+        }
+        if (options.evaluate_only) {
+          if (r.error.empty()) {
+            const Status recorded = ReadRecordedRun(&r);
+            if (!recorded.ok()) r.error = recorded.error();
+          }
+        } else {
+          fs::remove_all(r.run_dir, ec);
+          fs::create_directories(r.run_dir, ec);
+          r.build = build;
+        }
+        if (r.error.empty() && !options.evaluate_only) {
+          auto config =
+              MergeVariantConfig(spec.base_config, spec.variant(r.id.variant)->config_overlay_yaml);
+          if (!config) {
+            r.error = config.error();
+          } else {
+            std::ofstream(r.run_dir + "/config.yaml") << *config << "\n";
+            auto child = RunChild({options.omnilivo_exe, "run", r.sequence_dir + "/sequence.bag",
+                                   "--calib", r.sequence_dir + "/calib.yaml", "--config",
+                                   r.run_dir + "/config.yaml", "-o", r.run_dir, "--quiet"},
+                                  r.run_dir + "/run.log", r.run_dir + "/run.err");
+            if (!child) {
+              r.error = child.error();
+            } else {
+              r.wall_s = child->wall_s;
+              r.peak_rss_mb = child->peak_rss_mb;
+              if (!child->ok()) {
+                r.error = "omnilivo run: " + child->describe() + " (see " + r.run_dir + "/run.err)";
+              }
+            }
+          }
+        }
+        EvaluateSuiteRun(scenario->thresholdsFor(r.id.variant), &r);
+        std::string line = r.id.label() + "  " + (r.passed ? "ok" : "FAILED: " + r.verdict);
+        if (!std::isnan(r.ate_rmse_m)) line += "  ATE " + Format("%.4f m", r.ate_rmse_m);
+        line += "  " + Format("%.1f s", r.wall_s);
+        if (std::isfinite(r.rtf_run)) line += "  RTF run " + Format("%.2f", r.rtf_run);
+        return line;
+      },
+      options.log);
+
+  for (const SuiteRunResult& r : result.runs) {
+    if (!r.passed) result.failed.push_back(r.id.label() + ": " + r.verdict);
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace omnilivo

@@ -1,0 +1,303 @@
+#include "validation/suite/suite_tables.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "validation/suite/suite_cells.h"
+#include "validation/suite/suite_exposure.h"
+#include "validation/suite/suite_nees.h"
+#include "validation/suite/suite_relations.h"
+
+namespace omnilivo {
+namespace {
+
+std::string Fmt(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, v);
+  return buf;
+}
+
+// Mean over the suite's scenarios of a variant's per-scenario mean; NaN when a scenario has no
+// figure for it (a column with a gap is not comparable to a full one).
+double MeanOverScenarios(const SuiteSpec& spec, const SuiteCells& cells,
+                         const std::string& variant) {
+  double sum = 0.0;
+  for (const SuiteScenario& sc : spec.scenarios) {
+    const double m = CellMean(cells, sc.name, variant);
+    if (!std::isfinite(m)) return m;
+    sum += m;
+  }
+  return spec.scenarios.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                : sum / static_cast<double>(spec.scenarios.size());
+}
+
+std::string MarkdownRow(const std::vector<std::string>& cells) {
+  std::string s = "|";
+  for (const std::string& c : cells) s += " " + c + " |";
+  return s + "\n";
+}
+
+// The row label of a scenario: its motion ("turning" of "turning_construction") and its scene.
+std::vector<std::string> ScenarioCells(const SuiteScenario& sc) {
+  return {sc.motion(), sc.scene.empty() ? "–" : sc.scene};
+}
+
+double MeanOf(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : s / v.size();
+}
+
+double MaxOf(const std::vector<double>& v) {
+  double m = std::numeric_limits<double>::quiet_NaN();
+  for (double x : v) m = std::isnan(m) ? x : std::max(m, x);
+  return m;
+}
+
+std::string FmtOrDash(const char* fmt, double v) { return std::isfinite(v) ? Fmt(fmt, v) : "–"; }
+
+std::string Separator(size_t n, size_t left_columns = 1);
+
+// Which omnilivo builds made the runs (BuildId of the executable): one when a suite ran in one
+// go; several when an evaluate-only pass gathered runs of different invocations.
+std::string BuildsLine(const SuiteResult& result) {
+  std::map<std::string, int> builds;
+  for (const SuiteRunResult& r : result.runs) ++builds[r.build];
+  if (builds.empty()) return "";
+  if (builds.size() == 1) {
+    return builds.begin()->first == "unknown"
+               ? "\nThe runs do not record which omnilivo build made them (made before builds "
+                 "were recorded).\n"
+               : "\nRuns made by omnilivo build " + builds.begin()->first + ".\n";
+  }
+  std::string s =
+      "\n**Runs from " + std::to_string(builds.size()) + " different omnilivo builds**:";
+  for (const auto& [id, n] : builds) s += " " + id + " (" + std::to_string(n) + " runs)";
+  return s + "; compare their figures with care.\n";
+}
+
+// Real-time factor per variant: wall time / sequence duration (< 1: faster than real time).
+std::string RtfMarkdown(const SuiteResult& result) {
+  std::ostringstream md;
+  md << "\n## Real-time factor (wall time / sequence duration; < 1 is faster than real time)\n\n"
+     << "Chain = simulate + run + evaluate of one run (a cached sequence counts the simulation "
+        "time recorded when it was made). Mean (max) over runs.\n\n";
+  md << MarkdownRow({"variant", "sequence s", "simulate s", "run s", "evaluate s", "RTF run",
+                     "RTF chain", "runs"})
+     << Separator(8);
+  for (const SuiteVariant& v : result.spec.variants) {
+    std::vector<double> dur, sim, run, eval, rtf_run, rtf_chain;
+    for (const SuiteRunResult& r : result.runs) {
+      if (r.id.variant != v.name || !std::isfinite(r.rtf_run)) continue;
+      dur.push_back(r.duration_s);
+      if (std::isfinite(r.simulate_wall_s)) sim.push_back(r.simulate_wall_s);
+      run.push_back(r.wall_s);
+      eval.push_back(r.evaluate_wall_s);
+      rtf_run.push_back(r.rtf_run);
+      if (std::isfinite(r.rtf_chain)) rtf_chain.push_back(r.rtf_chain);
+    }
+    if (run.empty()) continue;
+    md << MarkdownRow({v.name, Fmt("%.1f", MeanOf(dur)), FmtOrDash("%.1f", MeanOf(sim)),
+                       Fmt("%.1f", MeanOf(run)), Fmt("%.2f", MeanOf(eval)),
+                       Fmt("%.2f", MeanOf(rtf_run)) + " (" + Fmt("%.2f", MaxOf(rtf_run)) + ")",
+                       FmtOrDash("%.2f", MeanOf(rtf_chain)) +
+                           (rtf_chain.empty() ? "" : " (" + Fmt("%.2f", MaxOf(rtf_chain)) + ")"),
+                       std::to_string(run.size())});
+  }
+  return md.str();
+}
+
+std::string Separator(size_t n, size_t left_columns) {
+  std::string s = "|";
+  for (size_t i = 0; i < n; ++i) s += i < left_columns ? ":---|" : "---:|";
+  return s + "\n";
+}
+
+}  // namespace
+
+std::string SuiteMarkdown(const SuiteResult& result) {
+  const SuiteSpec& spec = result.spec;
+  std::ostringstream md;
+  md << "# Suite `" << spec.name << "` (" << spec.size << " size, seeds";
+  for (uint64_t s : spec.seeds) md << " " << s;
+  md << ")\n\n";
+  md << (result.passed() ? "All " + std::to_string(result.runs.size()) + " runs passed"
+                         : std::to_string(result.failed.size()) + " of " +
+                               std::to_string(result.runs.size()) + " runs FAILED")
+     << "; wall time " << Fmt("%.1f", result.wall_s) << " s with " << result.jobs << " jobs"
+     << (result.evaluate_only ? " (an evaluate-only pass: nothing was simulated or run)" : "")
+     << ".\n";
+  md << BuildsLine(result) << "\n";
+
+  std::vector<std::string> header{"scenario", "scene"};
+  for (const SuiteVariant& v : spec.variants) header.push_back(v.name);
+
+  md << "## ATE RMSE (m, SE3-aligned; mean ± std over seeds; best per row in bold)\n\n";
+  md << MarkdownRow(header) << Separator(header.size(), 2);
+  const auto ate = CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+  for (const SuiteScenario& sc : spec.scenarios) {
+    const auto& row = ate.at(sc.name);
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [variant, cell] : row) {
+      if (!cell.values.empty() && cell.failed == 0) best = std::min(best, cell.mean());
+    }
+    std::vector<std::string> cells = ScenarioCells(sc);
+    for (const SuiteVariant& v : spec.variants) {
+      auto it = row.find(v.name);
+      if (it == row.end()) {
+        cells.push_back("–");
+        continue;
+      }
+      const SuiteCell& c = it->second;
+      std::string text = c.values.empty() ? "fail" : Fmt("%.4f", c.mean());
+      if (c.values.size() > 1) text += " ± " + Fmt("%.4f", c.spread());
+      if (c.failed > 0 && !c.values.empty()) text += " (" + std::to_string(c.failed) + " fail)";
+      if (!c.values.empty() && c.failed == 0 && c.mean() == best) text = "**" + text + "**";
+      cells.push_back(text);
+    }
+    md << MarkdownRow(cells);
+  }
+  if (spec.scenarios.size() > 1) {
+    // One figure per variant to compare columns by (the mean of the row means above).
+    std::vector<std::string> cells{"mean over scenarios", ""};
+    for (const SuiteVariant& v : spec.variants) {
+      const double m = MeanOverScenarios(spec, ate, v.name);
+      cells.push_back(std::isfinite(m) ? Fmt("%.4f", m) : "–");
+    }
+    md << MarkdownRow(cells);
+  }
+
+  md << "\n## Time and memory per variant (frames with a pose)\n\n";
+  md << MarkdownRow({"variant", "frame ms (mean)", "frame ms (p95)", "peak MB", "runs"})
+     << Separator(5);
+  for (const SuiteVariant& v : spec.variants) {
+    double mean = 0.0, p95 = 0.0;
+    double peak = std::numeric_limits<double>::quiet_NaN();  // NaN: no run recorded it
+    int n = 0;
+    for (const SuiteRunResult& r : result.runs) {
+      if (r.id.variant != v.name || r.frames == 0) continue;
+      mean += r.frame_ms_mean;
+      p95 = std::max(p95, r.frame_ms_p95);
+      if (std::isfinite(r.peak_rss_mb))
+        peak = std::isnan(peak) ? r.peak_rss_mb : std::max(peak, r.peak_rss_mb);
+      ++n;
+    }
+    if (n == 0) continue;
+    md << MarkdownRow({v.name, Fmt("%.2f", mean / n), Fmt("%.2f", p95), FmtOrDash("%.1f", peak),
+                       std::to_string(n)});
+  }
+
+  md << "\n## Colored map points (mean over seeds)\n\n";
+  md << MarkdownRow(header) << Separator(header.size(), 2);
+  const auto colored = CollectSuiteCells(
+      result, [](const SuiteRunResult& r) { return static_cast<double>(r.colored_points); });
+  for (const SuiteScenario& sc : spec.scenarios) {
+    std::vector<std::string> cells = ScenarioCells(sc);
+    for (const SuiteVariant& v : spec.variants) {
+      auto it = colored.at(sc.name).find(v.name);
+      cells.push_back(it == colored.at(sc.name).end() || it->second.values.empty()
+                          ? "–"
+                          : Fmt("%.0f", it->second.mean()));
+    }
+    md << MarkdownRow(cells);
+  }
+
+  md << ExposureMarkdown(result);
+  md << RelationsMarkdown(CheckRelations(result));
+  md << RtfMarkdown(result);
+  if (spec.nees) md << "\n" << SuiteNeesMarkdown(SuiteNees(result));
+
+  if (!result.failed.empty()) {
+    md << "\n## Failed runs\n\n";
+    for (const std::string& f : result.failed) md << "- " << f << "\n";
+  }
+  return md.str();
+}
+
+nlohmann::json SuiteJson(const SuiteResult& result) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json j;
+  j["suite"] = result.spec.name;
+  j["source"] = result.spec.source;
+  j["size"] = result.spec.size;
+  j["seeds"] = result.spec.seeds;
+  j["wall_s"] = result.wall_s;
+  j["jobs"] = result.jobs;
+  j["evaluate_only"] = result.evaluate_only;
+  j["passed"] = result.passed();
+  j["failed"] = result.failed;
+  j["nees"] = result.spec.nees;
+  for (const SuiteVariant& v : result.spec.variants) j["variants"].push_back(v.name);
+  for (const SuiteScenario& s : result.spec.scenarios) {
+    nlohmann::json by_variant = nlohmann::json::object();
+    for (const auto& [variant, bound] : s.ate_rmse_m_by_variant) by_variant[variant] = num(bound);
+    j["scenarios"].push_back({{"name", s.name},
+                              {"scene", s.scene},
+                              {"path", s.path},
+                              {"ate_rmse_m_bound", num(s.thresholds.ate_rmse_m)},
+                              {"ate_rmse_m_bound_by_variant", by_variant},
+                              {"max_failures", s.thresholds.max_failures}});
+  }
+  j["runs"] = nlohmann::json::array();
+  for (const SuiteRunResult& r : result.runs) {
+    j["runs"].push_back({{"label", r.id.label()},
+                         {"scenario", r.id.scenario},
+                         {"variant", r.id.variant},
+                         {"seed", r.id.seed},
+                         {"run_dir", r.run_dir},
+                         {"sequence_dir", r.sequence_dir},
+                         {"passed", r.passed},
+                         {"verdict", r.verdict},
+                         {"error", r.error},
+                         {"ate_rmse_m", num(r.ate_rmse_m)},
+                         {"ate_max_m", num(r.ate_max_m)},
+                         {"rot_rmse_deg", num(r.rot_rmse_deg)},
+                         {"matched_poses", r.matched_poses},
+                         {"frames", r.frames},
+                         {"failed_frames", r.failed_frames},
+                         {"frame_ms_mean", num(r.frame_ms_mean)},
+                         {"frame_ms_p95", num(r.frame_ms_p95)},
+                         {"peak_rss_mb", num(r.peak_rss_mb)},
+                         {"wall_s", r.wall_s},
+                         {"build", r.build},
+                         {"colored_points", r.colored_points},
+                         {"duration_s", num(r.duration_s)},
+                         {"simulate_wall_s", num(r.simulate_wall_s)},
+                         {"simulate_cached", r.simulate_cached},
+                         {"evaluate_wall_s", r.evaluate_wall_s},
+                         {"rtf_run", num(r.rtf_run)},
+                         {"rtf_chain", num(r.rtf_chain)},
+                         {"nees_steps", r.nees.size()},
+                         {"nees_position_mean", num(r.nees_position_mean)},
+                         {"nees_orientation_mean", num(r.nees_orientation_mean)},
+                         {"nees_error", r.nees_error},
+                         {"exposure_ratio", ExposureRunJson(r)},
+                         {"exposure_error", r.exposure_error}});
+  }
+  const SuiteCells ate =
+      CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+  j["ate_rmse_m_mean_over_scenarios"] = nlohmann::json::object();
+  for (const SuiteVariant& v : result.spec.variants) {
+    j["ate_rmse_m_mean_over_scenarios"][v.name] = num(MeanOverScenarios(result.spec, ate, v.name));
+  }
+  j["relations"] = RelationsJson(CheckRelations(result));
+  if (result.spec.nees) j["nees_montecarlo"] = SuiteNeesJson(SuiteNees(result));
+  return j;
+}
+
+Status WriteSuiteTables(const SuiteResult& result, const std::string& out_dir) {
+  std::ofstream md(out_dir + "/results.md");
+  md << SuiteMarkdown(result);
+  if (!md) return Error{out_dir + "/results.md: cannot write"};
+  std::ofstream json(out_dir + "/results.json");
+  json << SuiteJson(result).dump(2) << "\n";
+  if (!json) return Error{out_dir + "/results.json: cannot write"};
+  return Status::Ok();
+}
+
+}  // namespace omnilivo
