@@ -18,9 +18,7 @@ option(OMNILIVO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(OMNILIVO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(OMNILIVO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(OMNILIVO_TEST_PCH "Precompile the GoogleTest/RapidCheck/Eigen headers of each test" OFF)
-option(OMNILIVO_UNITY_BUILD
-       "Compile each target's sources in batches of 8 (unity build; a clean ci/test.sh build: 799 s vs 1499 s per file)"
-       ON)
+option(OMNILIVO_UNITY_BUILD "Compile each target's sources in batches of 8 (unity build)" ON)
 set(OMNILIVO_TEST_OPT "-O1" CACHE STRING
     "Optimisation flag for the test executables in Release builds (empty: the release flags)")
 
@@ -32,11 +30,11 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # Unity build: most of a file's compile time here is parsing and instantiating the same Eigen,
-# RapidCheck and GoogleTest templates (tests/core/filter: 4 files, 190 s one by one, 81 s as one
-# batch). Every file must therefore also compile next to the others of its target: no two files
-# of a target may define the same name in an anonymous namespace, and a file that sets a macro
-# before its includes (map_io.cpp) is left out with SKIP_UNITY_BUILD_INCLUSION. Turn it off for
-# quick incremental work on one file: -DOMNILIVO_UNITY_BUILD=OFF.
+# RapidCheck and GoogleTest templates, which a batch does once. Every file must therefore also
+# compile next to the others of its target: no two files of a target may define the same name in
+# an anonymous namespace, and a file that sets a macro before its includes (map_io.cpp) is left
+# out with SKIP_UNITY_BUILD_INCLUSION. Turn it off for quick incremental work on one file:
+# -DOMNILIVO_UNITY_BUILD=OFF.
 set(CMAKE_UNITY_BUILD ${OMNILIVO_UNITY_BUILD})
 set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 

@@ -10,7 +10,7 @@ PKGS=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   librosbag-storage-dev libsensor-msgs-dev libament-index-cpp-dev libboost-filesystem-dev
   python3-rosbag python3-matplotlib python3-numpy
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
 )
 
 missing=()

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing, configures, builds with 2 jobs and runs every test. Fails on any failure.
+# Installs what is missing, configures, builds with 2 jobs and runs every check and test; fails on
+# any failure. Prints each stage's time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -7,10 +8,26 @@ BUILD=${OMNILIVO_BUILD_DIR:-$ROOT/build}
 JOBS=${OMNILIVO_JOBS:-2}
 
 start=$(date +%s)
+stage_start=$start
+stage() {  # stage NAME: prints the time since the previous stage
+  local now; now=$(date +%s)
+  echo "test.sh: $1 finished in $(( now - stage_start )) s"
+  stage_start=$now
+}
+
 bash ci/install-deps.sh
+stage "install"
+
+# Source checks: the include rules of docs/architecture.md, and the formatting of .clang-format.
+python3 ci/check_layers.py
+mapfile -t sources < <(git ls-files '*.h' '*.cpp')
+clang-format --dry-run --Werror "${sources[@]}"
+echo "test.sh: ${#sources[@]} files formatted as .clang-format says"
+stage "source checks"
+
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DOMNILIVO_BUILD_SIM=ON
 cmake --build "$BUILD" -j"$JOBS"
-echo "test.sh: build finished in $(( $(date +%s) - start )) s"
+stage "build"
 
 # RapidCheck: 100 cases per property by default; fixed seed so CI is reproducible (override with
 # RC_PARAMS="seed=..." to explore).
@@ -26,17 +43,18 @@ if [ -f "$log" ]; then
   cases=$(grep -o "OK, passed [0-9]* tests" "$log" | awk '{s+=$3} END {print s+0}')
   echo "test.sh: ${declared} RapidCheck properties ran (${RC_PARAMS}); ${props} of them labelled, printing ${cases} passed cases"
 fi
+stage "ctest"
+
 # The smoke suite: every scenario simulated at CI size, full estimator and LIO-only, each run
 # judged against the bounds in the suite file (exit 2 names the runs that missed them).
-smoke_start=$(date +%s)
 "$BUILD/bin/omnilivo" suite validation/suites/smoke.yaml -o "$BUILD/smoke" --jobs "$JOBS"
-echo "test.sh: smoke suite passed in $(( $(date +%s) - smoke_start )) s ($BUILD/smoke/report.html)"
+stage "smoke suite ($BUILD/smoke/report.html)"
+
 # Sanitized unit and property tests (ASan + UBSan), a second build in build-asan: with
-# OMNILIVO_CI_SANITIZE=1 (or `bash ci/sanitize.sh --quick` alone). Left out by default since
-# session 8: on that session's 2-core machine the sanitized build took ~13 min and the whole of
-# this script ~40 min, over the 30-minute budget (without it: build 1265 s, ctest, smoke 163 s).
+# OMNILIVO_CI_SANITIZE=1 (or `bash ci/sanitize.sh --quick` alone).
 if [ "${OMNILIVO_CI_SANITIZE:-0}" != "0" ]; then
   OMNILIVO_ASAN_BUILD_DIR=${OMNILIVO_ASAN_BUILD_DIR:-$ROOT/build-asan} bash ci/sanitize.sh --quick
+  stage "sanitized tests"
 else
   echo "test.sh: sanitized tests left out (OMNILIVO_CI_SANITIZE=1 or ci/sanitize.sh --quick runs them)"
 fi

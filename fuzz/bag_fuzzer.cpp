@@ -5,5 +5,5 @@
 #include "fuzz/entries/bag.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzBag(data, size);
+  return omnilivo::fuzz::fuzzBag(data, size);
 }

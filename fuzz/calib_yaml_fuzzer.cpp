@@ -6,5 +6,5 @@
 #include "fuzz/entries/calib_yaml.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzCalibYaml(data, size);
+  return omnilivo::fuzz::fuzzCalibYaml(data, size);
 }

@@ -6,5 +6,5 @@
 #include "fuzz/entries/config_yaml.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzConfigYaml(data, size);
+  return omnilivo::fuzz::fuzzConfigYaml(data, size);
 }

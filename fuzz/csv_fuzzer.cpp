@@ -5,5 +5,5 @@
 #include "fuzz/entries/csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzCsv(data, size);
+  return omnilivo::fuzz::fuzzCsv(data, size);
 }

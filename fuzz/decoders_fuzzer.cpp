@@ -6,5 +6,5 @@
 #include "fuzz/entries/decoders.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzDecoders(data, size);
+  return omnilivo::fuzz::fuzzDecoders(data, size);
 }

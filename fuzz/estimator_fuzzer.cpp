@@ -6,5 +6,5 @@
 #include "fuzz/entries/estimator.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzEstimator(data, size);
+  return omnilivo::fuzz::fuzzEstimator(data, size);
 }

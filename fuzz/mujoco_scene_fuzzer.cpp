@@ -6,5 +6,5 @@
 #include "fuzz/entries/mujoco_scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzMujocoScene(data, size);
+  return omnilivo::fuzz::fuzzMujocoScene(data, size);
 }

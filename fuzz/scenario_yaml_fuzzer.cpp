@@ -6,5 +6,5 @@
 #include "fuzz/entries/scenario_yaml.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzScenarioYaml(data, size);
+  return omnilivo::fuzz::fuzzScenarioYaml(data, size);
 }

@@ -5,5 +5,5 @@
 #include "fuzz/entries/tum.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  return omnilivo::fuzz::FuzzTum(data, size);
+  return omnilivo::fuzz::fuzzTum(data, size);
 }

@@ -53,18 +53,16 @@ foreach(_dir ${_test_dirs})
     OMNILIVO_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # Test code at -O1 in Release (the libraries under test stay at -O3): most of a test file's
-  # compile time is Eigen and RapidCheck template instantiation, and gcc's -O3 adds ~20 % to it
-  # (tests/core/filter/esikf_test.cpp: 66 s at -O3, 54 s at -O1, 30 s of it parsing and
-  # instantiating). The benchmarks keep the release flags: they time code in their own files.
+  # compile time is Eigen and RapidCheck template instantiation, which -O3 makes slower still.
+  # The benchmarks keep the release flags: they time code in their own files.
   if(OMNILIVO_TEST_OPT AND NOT _rel MATCHES "bench")
     target_compile_options(${_name} PRIVATE $<$<CONFIG:Release>:${OMNILIVO_TEST_OPT}>)
   endif()
   if(OMNILIVO_TEST_PCH)
     # One precompiled header per test executable (their flags differ with the layer's
-    # libraries): GoogleTest, RapidCheck and Eigen are parsed once per target instead of once
-    # per file (~2.5 s of CPU each at -O3 on this machine, ~100 files). Off by default: a clean
-    # ci/test.sh build took 1096 s with it against 947 s without (each target's files wait for
-    # its 145 MB header, 16 times).
+    # libraries): GoogleTest, RapidCheck and Eigen parsed once per target instead of once per
+    # file. Off by default: a clean build is slower with it, as each target's files wait for its
+    # large header.
     target_precompile_headers(${_name} PRIVATE <gtest/gtest.h> <rapidcheck.h>
                               <rapidcheck/gtest.h> <Eigen/Core> <Eigen/Geometry> <vector>
                               <string>)

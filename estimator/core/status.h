@@ -40,7 +40,7 @@ class [[nodiscard]] Status {
  public:
   Status() = default;
   Status(Error error) : ok_(false), message_(std::move(error.message)) {}  // NOLINT
-  static Status Ok() { return Status(); }
+  static Status success() { return Status(); }
 
   bool ok() const { return ok_; }
   explicit operator bool() const { return ok_; }

@@ -15,7 +15,7 @@ namespace omnilivo {
 namespace {
 
 using yaml_io::CheckFailure;
-using yaml_io::FormatDouble;
+using yaml_io::formatDouble;
 using yaml_io::YamlErrors;
 using yaml_io::YamlMap;
 
@@ -47,7 +47,7 @@ struct Occurrence {
 };
 
 // The first later occurrence whose value repeats an earlier one: "(index, earlier index)".
-std::optional<std::pair<size_t, size_t>> FirstDuplicate(const std::vector<Occurrence>& items) {
+std::optional<std::pair<size_t, size_t>> firstDuplicate(const std::vector<Occurrence>& items) {
   std::map<std::string, size_t> first;
   for (size_t i = 0; i < items.size(); ++i) {
     auto [it, inserted] = first.emplace(items[i].value, i);
@@ -57,58 +57,58 @@ std::optional<std::pair<size_t, size_t>> FirstDuplicate(const std::vector<Occurr
 }
 
 // Reports a value check at the key the file actually used (e.g. "rostopic" for "topic").
-void ReportCheck(const std::optional<CheckFailure>& f, YamlMap* m,
+void reportCheck(const std::optional<CheckFailure>& f, YamlMap* m,
                  const std::map<std::string, std::string>& spelled) {
   if (!f) return;
   auto it = spelled.find(f->key);
-  m->Fail(it == spelled.end() ? f->key : it->second, f->problem, f->value);
+  m->fail(it == spelled.end() ? f->key : it->second, f->problem, f->value);
 }
 
 // Reads a 4x4 rigid transform stored under one of `spellings`; `inverted_key` (if it is the one
 // used) holds the inverse of the transform we keep.
-Eigen::Isometry3d ReadTransform(YamlMap* m, std::initializer_list<const char*> spellings,
+Eigen::Isometry3d readTransform(YamlMap* m, std::initializer_list<const char*> spellings,
                                 const std::string& inverted_key, std::string* used_key) {
-  *used_key = m->WhichKey(spellings, /*required=*/true);
+  *used_key = m->whichKey(spellings, /*required=*/true);
   if (used_key->empty()) return Eigen::Isometry3d::Identity();
-  const Eigen::Matrix4d M = m->Matrix4(*used_key);
-  if (auto f = yaml_io::CheckRigidTransform(M, *used_key)) {
-    m->Fail(f->key, f->problem, f->value);
+  const Eigen::Matrix4d M = m->matrix4(*used_key);
+  if (auto f = yaml_io::checkRigidTransform(M, *used_key)) {
+    m->fail(f->key, f->problem, f->value);
     return Eigen::Isometry3d::Identity();
   }
-  const Eigen::Isometry3d T = yaml_io::ToIsometry(M);
+  const Eigen::Isometry3d T = yaml_io::toIsometry(M);
   return *used_key == inverted_key ? T.inverse(Eigen::Isometry) : T;
 }
 
-std::string ReadTopic(YamlMap* m, std::map<std::string, std::string>* spelled) {
-  const std::string key = m->WhichKey({"topic", "rostopic"}, /*required=*/true);
+std::string readTopic(YamlMap* m, std::map<std::string, std::string>* spelled) {
+  const std::string key = m->whichKey({"topic", "rostopic"}, /*required=*/true);
   if (key.empty()) return "";
   (*spelled)["topic"] = key;
-  return m->String(key);
+  return m->readString(key);
 }
 
-CameraModelType ReadCameraModel(YamlMap* m) {
-  const std::string key = m->WhichKey({"model", "camera_model"}, /*required=*/true);
+CameraModelType readCameraModel(YamlMap* m) {
+  const std::string key = m->whichKey({"model", "camera_model"}, /*required=*/true);
   if (key == "model") {
-    if (m->Has("distortion_model")) {
-      m->Fail("distortion_model",
+    if (m->has("distortion_model")) {
+      m->fail("distortion_model",
               "conflicts with 'model' (give model, or Kalibr's camera_model + "
               "distortion_model)");
     }
-    const std::string name = m->String("model");
+    const std::string name = m->readString("model");
     for (const auto& e : kCameraModels) {
       if (name == e.name) return e.type;
     }
-    m->Fail("model", "unknown camera model (expected pinhole-radtan or pinhole-equidistant)");
+    m->fail("model", "unknown camera model (expected pinhole-radtan or pinhole-equidistant)");
   } else if (key == "camera_model") {
-    const std::string cam_model = m->String("camera_model");
+    const std::string cam_model = m->readString("camera_model");
     if (!cam_model.empty() && cam_model != "pinhole") {
-      m->Fail("camera_model", "unknown Kalibr camera_model (only pinhole is supported)");
+      m->fail("camera_model", "unknown Kalibr camera_model (only pinhole is supported)");
     }
-    const std::string dist = m->String("distortion_model");
+    const std::string dist = m->readString("distortion_model");
     for (const auto& e : kCameraModels) {
       if (dist == e.kalibr) return e.type;
     }
-    m->Fail("distortion_model", "unknown Kalibr distortion_model (expected radtan or equidistant)");
+    m->fail("distortion_model", "unknown Kalibr distortion_model (expected radtan or equidistant)");
   }
   return CameraModelType::kPinholeRadtan;
 }
@@ -118,7 +118,7 @@ struct ParsedCamera {
   Occurrence name, topic;
 };
 
-ParsedCamera ParseCamera(const YAML::Node& node, const std::string& path,
+ParsedCamera parseCamera(const YAML::Node& node, const std::string& path,
                          const std::string& default_name, const YAML::Mark& parent_mark,
                          YamlErrors* errors) {
   ParsedCamera out;
@@ -126,67 +126,67 @@ ParsedCamera ParseCamera(const YAML::Node& node, const std::string& path,
   YamlMap m(node, path, errors, parent_mark);
   if (!m.valid()) return out;
   std::map<std::string, std::string> spelled;
-  cam.name = default_name.empty() ? m.String("name") : m.StringOr("name", default_name);
-  cam.topic = ReadTopic(&m, &spelled);
-  cam.model = ReadCameraModel(&m);
-  const std::vector<double> k = m.Doubles("intrinsics", 4);
+  cam.name = default_name.empty() ? m.readString("name") : m.stringOr("name", default_name);
+  cam.topic = readTopic(&m, &spelled);
+  cam.model = readCameraModel(&m);
+  const std::vector<double> k = m.doubles("intrinsics", 4);
   cam.fx = k[0], cam.fy = k[1], cam.cx = k[2], cam.cy = k[3];
-  const std::vector<double> d = m.Doubles("distortion_coeffs", 4);
+  const std::vector<double> d = m.doubles("distortion_coeffs", 4);
   std::copy(d.begin(), d.end(), cam.distortion.begin());
-  const std::vector<int> res = m.Ints("resolution", 2);
+  const std::vector<int> res = m.ints("resolution", 2);
   cam.width = res[0], cam.height = res[1];
   std::string t_key;
-  cam.T_b_c = ReadTransform(&m, {"T_b_c", "T_cam_imu"}, "T_cam_imu", &t_key);
+  cam.T_b_c = readTransform(&m, {"T_b_c", "T_cam_imu"}, "T_cam_imu", &t_key);
   spelled["T_b_c"] = t_key;
-  if (m.Has("vignetting_beta")) {
-    const std::vector<double> b = m.Doubles("vignetting_beta", 3);
+  if (m.has("vignetting_beta")) {
+    const std::vector<double> b = m.doubles("vignetting_beta", 3);
     std::copy(b.begin(), b.end(), cam.vignetting_beta.begin());
   }
-  cam.vignetting_norm = m.StringOr("vignetting_norm", cam.vignetting_norm);
-  const std::string dt_key = m.WhichKey({"time_offset_s", "timeshift_cam_imu"}, false);
+  cam.vignetting_norm = m.stringOr("vignetting_norm", cam.vignetting_norm);
+  const std::string dt_key = m.whichKey({"time_offset_s", "timeshift_cam_imu"}, false);
   if (!dt_key.empty()) {
-    cam.time_offset_s = m.Double(dt_key);
+    cam.time_offset_s = m.readDouble(dt_key);
     spelled["time_offset_s"] = dt_key;
   }
-  m.RejectUnknownKeys({"cam_overlaps", "T_cn_cnm1"});
-  if (!errors->failed()) ReportCheck(yaml_io::CheckCamera(cam), &m, spelled);
-  out.name = {cam.name, m.Path("name"), m.Mark("name")};
-  out.topic = {cam.topic, m.Path(spelled["topic"]), m.Mark(spelled["topic"])};
+  m.rejectUnknownKeys({"cam_overlaps", "T_cn_cnm1"});
+  if (!errors->failed()) reportCheck(yaml_io::checkCamera(cam), &m, spelled);
+  out.name = {cam.name, m.path("name"), m.mark("name")};
+  out.topic = {cam.topic, m.path(spelled["topic"]), m.mark(spelled["topic"])};
   return out;
 }
 
-std::vector<ParsedCamera> ParseCameras(YamlMap* top, YamlErrors* errors) {
+std::vector<ParsedCamera> parseCameras(YamlMap* top, YamlErrors* errors) {
   std::vector<ParsedCamera> cams;
-  const YAML::Node node = top->Child("cameras");
+  const YAML::Node node = top->child("cameras");
   if (errors->failed()) return cams;
   if (!node.IsDefined()) {
-    errors->Add(top->mark(), "cameras", "missing key (write cameras: [] for a rig without cameras)",
+    errors->add(top->mark(), "cameras", "missing key (write cameras: [] for a rig without cameras)",
                 "");
   } else if (node.IsSequence()) {
     for (size_t i = 0; i < node.size() && !errors->failed(); ++i) {
       cams.push_back(
-          ParseCamera(node[i], "cameras[" + std::to_string(i) + "]", "", node.Mark(), errors));
+          parseCamera(node[i], "cameras[" + std::to_string(i) + "]", "", node.Mark(), errors));
     }
   } else if (node.IsMap()) {  // Kalibr camchain style: {cam0: {...}, cam1: {...}}
     for (const auto& kv : node) {
       if (errors->failed()) break;
       const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-      cams.push_back(ParseCamera(kv.second, "cameras." + key, key, kv.first.Mark(), errors));
+      cams.push_back(parseCamera(kv.second, "cameras." + key, key, kv.first.Mark(), errors));
     }
   } else {
-    errors->Add(node.Mark(), "cameras",
+    errors->add(node.Mark(), "cameras",
                 "expected a sequence of cameras (or a mapping name -> camera)",
-                yaml_io::NodeText(node));
+                yaml_io::nodeText(node));
   }
   return cams;
 }
 
-LidarCalib ParseLidar(YamlMap* top, YamlErrors* errors, Occurrence* topic) {
+LidarCalib parseLidar(YamlMap* top, YamlErrors* errors, Occurrence* topic) {
   LidarCalib lidar;
-  YamlMap m(top->Child("lidar"), "lidar", errors, top->mark());
+  YamlMap m(top->child("lidar"), "lidar", errors, top->mark());
   if (!m.valid()) return lidar;
   std::map<std::string, std::string> spelled;
-  const std::string type = m.String("type");
+  const std::string type = m.readString("type");
   bool known = false;
   for (const auto& e : kLidarTypes) {
     if (type == e.name) {
@@ -195,64 +195,64 @@ LidarCalib ParseLidar(YamlMap* top, YamlErrors* errors, Occurrence* topic) {
     }
   }
   if (!known) {
-    m.Fail("type",
+    m.fail("type",
            "unknown LiDAR type (expected livox_custom, livox_pointcloud2, ouster, "
            "velodyne, hesai or generic)");
   }
-  lidar.topic = ReadTopic(&m, &spelled);
+  lidar.topic = readTopic(&m, &spelled);
   std::string t_key;
-  lidar.T_b_l = ReadTransform(&m, {"T_b_l"}, "", &t_key);
-  lidar.min_range_m = m.DoubleOr("min_range_m", lidar.min_range_m);
-  lidar.max_range_m = m.DoubleOr("max_range_m", lidar.max_range_m);
-  lidar.time_offset_s = m.DoubleOr("time_offset_s", lidar.time_offset_s);
-  m.RejectUnknownKeys();
-  if (!errors->failed()) ReportCheck(yaml_io::CheckLidar(lidar), &m, spelled);
-  *topic = {lidar.topic, m.Path(spelled["topic"]), m.Mark(spelled["topic"])};
+  lidar.T_b_l = readTransform(&m, {"T_b_l"}, "", &t_key);
+  lidar.min_range_m = m.doubleOr("min_range_m", lidar.min_range_m);
+  lidar.max_range_m = m.doubleOr("max_range_m", lidar.max_range_m);
+  lidar.time_offset_s = m.doubleOr("time_offset_s", lidar.time_offset_s);
+  m.rejectUnknownKeys();
+  if (!errors->failed()) reportCheck(yaml_io::checkLidar(lidar), &m, spelled);
+  *topic = {lidar.topic, m.path(spelled["topic"]), m.mark(spelled["topic"])};
   return lidar;
 }
 
-ImuCalib ParseImu(YamlMap* top, YamlErrors* errors, Occurrence* topic) {
+ImuCalib parseImu(YamlMap* top, YamlErrors* errors, Occurrence* topic) {
   ImuCalib imu;
-  YamlMap m(top->Child("imu"), "imu", errors, top->mark());
+  YamlMap m(top->child("imu"), "imu", errors, top->mark());
   if (!m.valid()) return imu;
   std::map<std::string, std::string> spelled;
-  imu.topic = ReadTopic(&m, &spelled);
-  imu.rate_hz = m.Double("update_rate");
-  imu.accelerometer_noise_density = m.Double("accelerometer_noise_density");
-  imu.accelerometer_random_walk = m.Double("accelerometer_random_walk");
-  imu.gyroscope_noise_density = m.Double("gyroscope_noise_density");
-  imu.gyroscope_random_walk = m.Double("gyroscope_random_walk");
-  const std::string unit_key = m.WhichKey({"accel_unit", "accel_scale"}, false);
+  imu.topic = readTopic(&m, &spelled);
+  imu.rate_hz = m.readDouble("update_rate");
+  imu.accelerometer_noise_density = m.readDouble("accelerometer_noise_density");
+  imu.accelerometer_random_walk = m.readDouble("accelerometer_random_walk");
+  imu.gyroscope_noise_density = m.readDouble("gyroscope_noise_density");
+  imu.gyroscope_random_walk = m.readDouble("gyroscope_random_walk");
+  const std::string unit_key = m.whichKey({"accel_unit", "accel_scale"}, false);
   if (unit_key == "accel_scale") {
-    imu.accel_scale = m.Double("accel_scale");
+    imu.accel_scale = m.readDouble("accel_scale");
   } else if (unit_key == "accel_unit") {
-    const std::string unit = m.String("accel_unit");
+    const std::string unit = m.readString("accel_unit");
     if (unit == "m/s^2") {
       imu.accel_scale = 1.0;
     } else if (unit == "g") {
       imu.accel_scale = yaml_io::kStandardGravity;
     } else {
-      m.Fail("accel_unit", "unknown unit (expected m/s^2 or g)");
+      m.fail("accel_unit", "unknown unit (expected m/s^2 or g)");
     }
   }
-  m.RejectUnknownKeys();
-  if (!errors->failed()) ReportCheck(yaml_io::CheckImu(imu), &m, spelled);
-  *topic = {imu.topic, m.Path(spelled["topic"]), m.Mark(spelled["topic"])};
+  m.rejectUnknownKeys();
+  if (!errors->failed()) reportCheck(yaml_io::checkImu(imu), &m, spelled);
+  *topic = {imu.topic, m.path(spelled["topic"]), m.mark(spelled["topic"])};
   return imu;
 }
 
-void CheckDuplicates(const std::vector<Occurrence>& items, const std::string& what,
+void checkDuplicates(const std::vector<Occurrence>& items, const std::string& what,
                      YamlErrors* errors) {
   if (errors->failed()) return;
-  if (auto dup = FirstDuplicate(items)) {
+  if (auto dup = firstDuplicate(items)) {
     const Occurrence& a = items[dup->first];
-    errors->Add(a.mark, a.path, "duplicate " + what + " (also " + items[dup->second].path + ")",
+    errors->add(a.mark, a.path, "duplicate " + what + " (also " + items[dup->second].path + ")",
                 "'" + a.value + "'");
   }
 }
 
 // Parses YAML text; a syntax error becomes "file:line:column: YAML syntax error: ..." in `error`.
-YAML::Node LoadYaml(const std::string& text, const std::string& source, std::string* error) {
+YAML::Node loadYaml(const std::string& text, const std::string& source, std::string* error) {
   try {
     return YAML::Load(text);
   } catch (const YAML::ParserException& e) {
@@ -267,32 +267,32 @@ YAML::Node LoadYaml(const std::string& text, const std::string& source, std::str
 
 }  // namespace
 
-const char* CameraModelName(CameraModelType model) {
+const char* cameraModelName(CameraModelType model) {
   for (const auto& e : kCameraModels) {
     if (e.type == model) return e.name;
   }
   return "unknown";
 }
 
-const char* LidarTypeName(LidarType type) {
+const char* lidarTypeName(LidarType type) {
   for (const auto& e : kLidarTypes) {
     if (e.type == type) return e.name;
   }
   return "unknown";
 }
 
-Result<RigCalib> ParseRigCalib(const std::string& yaml_text, const std::string& source_name) {
+Result<RigCalib> parseRigCalib(const std::string& yaml_text, const std::string& source_name) {
   try {
     std::string syntax_error;
-    const YAML::Node root = LoadYaml(yaml_text, source_name, &syntax_error);
+    const YAML::Node root = loadYaml(yaml_text, source_name, &syntax_error);
     if (!syntax_error.empty()) return Error{syntax_error};
     YamlErrors errors(source_name);
     YamlMap top(root, "", &errors);
     RigCalib rig;
     Occurrence lidar_topic, imu_topic;
-    std::vector<ParsedCamera> cams = ParseCameras(&top, &errors);
-    rig.lidar = ParseLidar(&top, &errors, &lidar_topic);
-    rig.imu = ParseImu(&top, &errors, &imu_topic);
+    std::vector<ParsedCamera> cams = parseCameras(&top, &errors);
+    rig.lidar = parseLidar(&top, &errors, &lidar_topic);
+    rig.imu = parseImu(&top, &errors, &imu_topic);
     std::vector<Occurrence> names, topics;
     for (ParsedCamera& c : cams) {
       names.push_back(c.name);
@@ -301,8 +301,8 @@ Result<RigCalib> ParseRigCalib(const std::string& yaml_text, const std::string& 
     }
     topics.push_back(lidar_topic);
     topics.push_back(imu_topic);
-    CheckDuplicates(names, "camera name", &errors);
-    CheckDuplicates(topics, "topic", &errors);
+    checkDuplicates(names, "camera name", &errors);
+    checkDuplicates(topics, "topic", &errors);
     if (errors.failed()) return Error{errors.message()};
     return rig;
   } catch (const std::exception& e) {  // yaml-cpp misuse or allocation failure: still no throw
@@ -310,39 +310,39 @@ Result<RigCalib> ParseRigCalib(const std::string& yaml_text, const std::string& 
   }
 }
 
-Result<RigCalib> LoadRigCalib(const std::string& path) {
+Result<RigCalib> loadRigCalib(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{path + ": cannot open the rig calibration file"};
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) return Error{path + ": read error"};
-  return ParseRigCalib(text.str(), path);
+  return parseRigCalib(text.str(), path);
 }
 
-Status ValidateRigCalib(const RigCalib& rig) {
+Status validateRigCalib(const RigCalib& rig) {
   auto message = [](const std::string& prefix, const CheckFailure& f) {
     return Error{prefix + f.key + ": " + f.problem + " (got " + f.value + ")"};
   };
   std::vector<Occurrence> names, topics;
   for (size_t i = 0; i < rig.cameras.size(); ++i) {
     const std::string prefix = "cameras[" + std::to_string(i) + "].";
-    if (auto f = yaml_io::CheckCamera(rig.cameras[i])) return message(prefix, *f);
+    if (auto f = yaml_io::checkCamera(rig.cameras[i])) return message(prefix, *f);
     names.push_back({rig.cameras[i].name, prefix + "name", YAML::Mark::null_mark()});
     topics.push_back({rig.cameras[i].topic, prefix + "topic", YAML::Mark::null_mark()});
   }
-  if (auto f = yaml_io::CheckLidar(rig.lidar)) return message("lidar.", *f);
-  if (auto f = yaml_io::CheckImu(rig.imu)) return message("imu.", *f);
+  if (auto f = yaml_io::checkLidar(rig.lidar)) return message("lidar.", *f);
+  if (auto f = yaml_io::checkImu(rig.imu)) return message("imu.", *f);
   topics.push_back({rig.lidar.topic, "lidar.topic", YAML::Mark::null_mark()});
   topics.push_back({rig.imu.topic, "imu.topic", YAML::Mark::null_mark()});
   for (const auto& [items, what] :
        {std::make_pair(&names, "camera name"), std::make_pair(&topics, "topic")}) {
-    if (auto dup = FirstDuplicate(*items)) {
+    if (auto dup = firstDuplicate(*items)) {
       const Occurrence& a = (*items)[dup->first];
       return Error{a.path + ": duplicate " + what + " (also " + (*items)[dup->second].path +
                    ") (got '" + a.value + "')"};
     }
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 }  // namespace omnilivo

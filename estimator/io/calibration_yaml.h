@@ -57,22 +57,22 @@
 namespace omnilivo {
 
 /// Reads and validates a rig calibration file.
-Result<RigCalib> LoadRigCalib(const std::string& path);
+Result<RigCalib> loadRigCalib(const std::string& path);
 
 /// Same, from YAML text; `source_name` stands for the file name in error messages.
-Result<RigCalib> ParseRigCalib(const std::string& yaml_text, const std::string& source_name);
+Result<RigCalib> parseRigCalib(const std::string& yaml_text, const std::string& source_name);
 
 /// The loader's value checks for a rig built in code; errors name the key path (cameras[i].x).
-Status ValidateRigCalib(const RigCalib& rig);
+Status validateRigCalib(const RigCalib& rig);
 
-/// The rig in the canonical schema (no validation; see WriteRigCalib).
-std::string RigCalibToYaml(const RigCalib& rig);
+/// The rig in the canonical schema (no validation; see writeRigCalib).
+std::string rigCalibToYaml(const RigCalib& rig);
 
-/// Validates the rig, then writes RigCalibToYaml(rig) to `path` (flushed; error names the path).
-Status WriteRigCalib(const RigCalib& rig, const std::string& path);
+/// Validates the rig, then writes rigCalibToYaml(rig) to `path` (flushed; error names the path).
+Status writeRigCalib(const RigCalib& rig, const std::string& path);
 
 /// Canonical names of the enums, as written in the YAML ("pinhole-radtan", "livox_custom").
-const char* CameraModelName(CameraModelType model);
-const char* LidarTypeName(LidarType type);
+const char* cameraModelName(CameraModelType model);
+const char* lidarTypeName(LidarType type);
 
 }  // namespace omnilivo

@@ -9,14 +9,14 @@
 namespace omnilivo {
 namespace {
 
-std::string Trim(const std::string& s) {
+std::string trim(const std::string& s) {
   const size_t b = s.find_first_not_of(" \t");
   if (b == std::string::npos) return "";
   const size_t e = s.find_last_not_of(" \t");
   return s.substr(b, e - b + 1);
 }
 
-std::string QuoteIfNeeded(const std::string& s) {
+std::string quoteIfNeeded(const std::string& s) {
   if (!s.empty() && s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) {
@@ -26,7 +26,7 @@ std::string QuoteIfNeeded(const std::string& s) {
   return out + "\"";
 }
 
-std::string JoinLine(const std::vector<std::string>& cells) {
+std::string joinLine(const std::vector<std::string>& cells) {
   std::string line;
   for (size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + cells[i];
   return line + "\n";
@@ -39,7 +39,7 @@ struct Record {
 
 // Splits `text` into records (RFC 4180: quoted cells may hold ',', '""' and line breaks).
 // Entirely empty lines are skipped.
-Result<std::vector<Record>> SplitRecords(const std::string& text, const std::string& source) {
+Result<std::vector<Record>> splitRecords(const std::string& text, const std::string& source) {
   std::vector<Record> records;
   size_t i = 0;
   int line = 1;
@@ -105,13 +105,13 @@ Result<std::vector<Record>> SplitRecords(const std::string& text, const std::str
   return records;
 }
 
-std::string Ordinal(int column, const std::string& name) {
+std::string ordinal(int column, const std::string& name) {
   return "column " + std::to_string(column + 1) + " '" + name + "'";
 }
 
 }  // namespace
 
-std::string CsvCell::Format() const {
+std::string CsvCell::format() const {
   switch (kind_) {
     case Kind::kInt:
       return std::to_string(i_);
@@ -124,19 +124,19 @@ std::string CsvCell::Format() const {
     }
     case Kind::kText:
     default:
-      return QuoteIfNeeded(s_);
+      return quoteIfNeeded(s_);
   }
 }
 
 CsvWriter::CsvWriter(std::string path, std::vector<std::string> header, std::ofstream out)
     : path_(std::move(path)), header_(std::move(header)), out_(std::move(out)) {}
 
-Result<CsvWriter> CsvWriter::Open(const std::string& path, std::vector<std::string> header) {
+Result<CsvWriter> CsvWriter::open(const std::string& path, std::vector<std::string> header) {
   if (header.empty()) return Error{path + ": a CSV header needs at least one column"};
   std::set<std::string> seen;
   for (size_t i = 0; i < header.size(); ++i) {
     const std::string& name = header[i];
-    if (name.empty() || Trim(name) != name || name[0] == '#') {
+    if (name.empty() || trim(name) != name || name[0] == '#') {
       return Error{path + ": header column " + std::to_string(i + 1) + " '" + name +
                    "' must be non-empty, without surrounding spaces, not starting with '#'"};
     }
@@ -148,14 +148,14 @@ Result<CsvWriter> CsvWriter::Open(const std::string& path, std::vector<std::stri
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return Error{path + ": cannot open for writing"};
   std::vector<std::string> cells;
-  for (const std::string& name : header) cells.push_back(QuoteIfNeeded(name));
-  out << JoinLine(cells);
+  for (const std::string& name : header) cells.push_back(quoteIfNeeded(name));
+  out << joinLine(cells);
   out.flush();
   if (!out) return Error{path + ": write failed"};
   return CsvWriter(path, std::move(header), std::move(out));
 }
 
-Status CsvWriter::WriteRow(const std::vector<CsvCell>& row) {
+Status CsvWriter::writeRow(const std::vector<CsvCell>& row) {
   if (!out_.is_open()) return Error{path_ + ": write after Close()"};
   if (row.size() != header_.size()) {
     return Error{path_ + ": row " + std::to_string(rows_ + 1) + " has " +
@@ -164,24 +164,24 @@ Status CsvWriter::WriteRow(const std::vector<CsvCell>& row) {
   }
   std::vector<std::string> cells;
   cells.reserve(row.size());
-  for (const CsvCell& c : row) cells.push_back(c.Format());
-  out_ << JoinLine(cells);
+  for (const CsvCell& c : row) cells.push_back(c.format());
+  out_ << joinLine(cells);
   out_.flush();
   if (!out_) return Error{path_ + ": write failed at row " + std::to_string(rows_ + 1)};
   ++rows_;
-  return Status::Ok();
+  return Status::success();
 }
 
-Status CsvWriter::Close() {
-  if (!out_.is_open()) return Status::Ok();
+Status CsvWriter::close() {
+  if (!out_.is_open()) return Status::success();
   out_.flush();
   const bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok || !out_) return Error{path_ + ": write failed on close"};
-  return Status::Ok();
+  return Status::success();
 }
 
-int CsvTable::Index(const std::string& column) const {
+int CsvTable::index(const std::string& column) const {
   for (size_t i = 0; i < names_.size(); ++i) {
     if (names_[i] == column) return static_cast<int>(i);
   }
@@ -189,25 +189,25 @@ int CsvTable::Index(const std::string& column) const {
 }
 
 Result<int> CsvTable::Column(const std::string& column) const {
-  const int c = Index(column);
+  const int c = index(column);
   if (c >= 0) return c;
   std::string known;
   for (const std::string& n : names_) known += (known.empty() ? "" : ", ") + n;
   return Error{source_ + ": no column '" + column + "' (columns: " + known + ")"};
 }
 
-Result<std::vector<double>> CsvTable::Doubles(const std::string& column,
+Result<std::vector<double>> CsvTable::doubles(const std::string& column,
                                               bool allow_non_finite) const {
   Result<int> c = Column(column);
   if (!c) return Error{c.error()};
   std::vector<double> out(cells_.size());
   for (size_t r = 0; r < cells_.size(); ++r) {
-    std::string text = Trim(cells_[r][*c]);
+    std::string text = trim(cells_[r][*c]);
     if (!text.empty() && text[0] == '+') text.erase(0, 1);
     const char* end = text.data() + text.size();
     auto res = std::from_chars(text.data(), end, out[r]);
     const std::string where =
-        source_ + ":" + std::to_string(lines_[r]) + ": " + Ordinal(*c, column);
+        source_ + ":" + std::to_string(lines_[r]) + ": " + ordinal(*c, column);
     if (text.empty() || text[0] == '+' || res.ptr != end ||
         (res.ec != std::errc() && res.ec != std::errc::result_out_of_range)) {
       return Error{where + ": malformed number '" + cells_[r][*c] + "'"};
@@ -221,24 +221,24 @@ Result<std::vector<double>> CsvTable::Doubles(const std::string& column,
   return out;
 }
 
-Result<std::vector<int64_t>> CsvTable::Int64s(const std::string& column) const {
+Result<std::vector<int64_t>> CsvTable::int64s(const std::string& column) const {
   Result<int> c = Column(column);
   if (!c) return Error{c.error()};
   std::vector<int64_t> out(cells_.size());
   for (size_t r = 0; r < cells_.size(); ++r) {
-    std::string text = Trim(cells_[r][*c]);
+    std::string text = trim(cells_[r][*c]);
     if (!text.empty() && text[0] == '+') text.erase(0, 1);
     const char* end = text.data() + text.size();
     auto res = std::from_chars(text.data(), end, out[r]);
     if (text.empty() || text[0] == '+' || res.ec != std::errc() || res.ptr != end) {
-      return Error{source_ + ":" + std::to_string(lines_[r]) + ": " + Ordinal(*c, column) +
+      return Error{source_ + ":" + std::to_string(lines_[r]) + ": " + ordinal(*c, column) +
                    ": malformed integer '" + cells_[r][*c] + "'"};
     }
   }
   return out;
 }
 
-Result<std::vector<std::string>> CsvTable::Strings(const std::string& column) const {
+Result<std::vector<std::string>> CsvTable::strings(const std::string& column) const {
   Result<int> c = Column(column);
   if (!c) return Error{c.error()};
   std::vector<std::string> out;
@@ -247,8 +247,8 @@ Result<std::vector<std::string>> CsvTable::Strings(const std::string& column) co
   return out;
 }
 
-Result<CsvTable> ParseCsv(const std::string& text, const std::string& source_name) {
-  Result<std::vector<Record>> records = SplitRecords(text, source_name);
+Result<CsvTable> parseCsv(const std::string& text, const std::string& source_name) {
+  Result<std::vector<Record>> records = splitRecords(text, source_name);
   if (!records) return Error{records.error()};
   if (records->empty()) return Error{source_name + ": empty CSV (no header line)"};
   CsvTable table;
@@ -258,7 +258,7 @@ Result<CsvTable> ParseCsv(const std::string& text, const std::string& source_nam
   for (size_t i = 0; i < header.cells.size(); ++i) {
     std::string name = header.cells[i];
     if (i == 0 && !name.empty() && name[0] == '#') name.erase(0, 1);
-    name = Trim(name);
+    name = trim(name);
     if (name.empty() || !seen.insert(name).second) {
       return Error{source_name + ":" + std::to_string(header.line) + ": header column " +
                    std::to_string(i + 1) +
@@ -279,13 +279,13 @@ Result<CsvTable> ParseCsv(const std::string& text, const std::string& source_nam
   return table;
 }
 
-Result<CsvTable> ReadCsv(const std::string& path) {
+Result<CsvTable> readCsv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{path + ": cannot open the CSV file"};
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) return Error{path + ": read error"};
-  return ParseCsv(text.str(), path);
+  return parseCsv(text.str(), path);
 }
 
 }  // namespace omnilivo

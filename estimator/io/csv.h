@@ -1,7 +1,7 @@
 #pragma once
 // Small CSV helpers (RFC 4180 quoting, ',' separator, '\n' line ends) for ground-truth velocity /
 // bias / exposure files and per-frame logs. CsvWriter streams rows under a header and flushes each
-// row, so a run that stops early leaves a valid file. ReadCsv returns named columns; typed
+// row, so a run that stops early leaves a valid file. readCsv returns named columns; typed
 // accessors report malformed numbers with file, line and column. Doubles are written in shortest
 // round-trip form and integers exactly, so write-then-read reproduces every cell.
 
@@ -30,7 +30,7 @@ class CsvCell {
   CsvCell(std::string v) : kind_(Kind::kText), s_(std::move(v)) {}                   // NOLINT
 
   /// The cell as CSV text (quoted when it holds ',', '"', '\r', '\n', or is empty text).
-  std::string Format() const;
+  std::string format() const;
 
  private:
   Kind kind_;
@@ -42,12 +42,12 @@ class CsvCell {
 class CsvWriter {
  public:
   /// Creates (truncates) `path` and writes the header. Names must be non-empty and unique.
-  static Result<CsvWriter> Open(const std::string& path, std::vector<std::string> header);
+  static Result<CsvWriter> open(const std::string& path, std::vector<std::string> header);
 
   /// Appends one row (as many cells as header names) and flushes it.
-  Status WriteRow(const std::vector<CsvCell>& row);
+  Status writeRow(const std::vector<CsvCell>& row);
   /// Flushes and closes; later writes fail. Also done by the destructor.
-  Status Close();
+  Status close();
 
   const std::string& path() const { return path_; }
   int64_t rows_written() const { return rows_; }
@@ -66,22 +66,22 @@ class CsvTable {
   const std::string& source() const { return source_; }
   const std::vector<std::string>& names() const { return names_; }
   size_t rows() const { return cells_.size(); }
-  bool Has(const std::string& column) const { return Index(column) >= 0; }
+  bool has(const std::string& column) const { return index(column) >= 0; }
   /// Index of a column, -1 when absent.
-  int Index(const std::string& column) const;
+  int index(const std::string& column) const;
   /// Line (1-based) in the file where data row `row` starts.
-  int LineOf(size_t row) const { return lines_[row]; }
-  const std::string& Cell(size_t row, int column) const { return cells_[row][column]; }
+  int lineOf(size_t row) const { return lines_[row]; }
+  const std::string& cell(size_t row, int column) const { return cells_[row][column]; }
 
   /// A whole column as numbers; errors name file, line, column and text. Surrounding spaces are
   /// ignored. NaN/inf ("nan", "inf", "-inf") are errors unless `allow_non_finite`.
-  Result<std::vector<double>> Doubles(const std::string& column,
+  Result<std::vector<double>> doubles(const std::string& column,
                                       bool allow_non_finite = false) const;
-  Result<std::vector<int64_t>> Int64s(const std::string& column) const;
-  Result<std::vector<std::string>> Strings(const std::string& column) const;
+  Result<std::vector<int64_t>> int64s(const std::string& column) const;
+  Result<std::vector<std::string>> strings(const std::string& column) const;
 
  private:
-  friend Result<CsvTable> ParseCsv(const std::string& text, const std::string& source_name);
+  friend Result<CsvTable> parseCsv(const std::string& text, const std::string& source_name);
   Result<int> Column(const std::string& column) const;
 
   std::string source_;
@@ -93,7 +93,7 @@ class CsvTable {
 /// Reads a CSV file: the first line is the header (a leading '#' is dropped, as in EuRoC files),
 /// every later non-empty line a row with as many cells as the header. Errors name file, line and
 /// (for a count mismatch) the number of cells found.
-Result<CsvTable> ReadCsv(const std::string& path);
-Result<CsvTable> ParseCsv(const std::string& text, const std::string& source_name);
+Result<CsvTable> readCsv(const std::string& path);
+Result<CsvTable> parseCsv(const std::string& text, const std::string& source_name);
 
 }  // namespace omnilivo

@@ -53,11 +53,11 @@
 namespace omnilivo {
 
 /// Reads a preset file on top of `base` (the built-in defaults unless given).
-Result<EstimatorConfig> LoadEstimatorConfig(const std::string& path,
+Result<EstimatorConfig> loadEstimatorConfig(const std::string& path,
                                             const EstimatorConfig& base = {});
 
 /// Same, from YAML text; `source_name` stands for the file name in error messages.
-Result<EstimatorConfig> ParseEstimatorConfig(const std::string& yaml_text,
+Result<EstimatorConfig> parseEstimatorConfig(const std::string& yaml_text,
                                              const std::string& source_name,
                                              const EstimatorConfig& base = {});
 

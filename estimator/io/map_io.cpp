@@ -33,28 +33,28 @@ namespace {
 
 #ifdef OMNILIVO_HAVE_PCL
 template <typename PointT>
-void FillXyzi(const MapCloud& cloud, size_t i, PointT* p) {
+void fillXyzi(const MapCloud& cloud, size_t i, PointT* p) {
   p->x = cloud.p_w[i].x();
   p->y = cloud.p_w[i].y();
   p->z = cloud.p_w[i].z();
   p->intensity = cloud.intensity.empty() ? 0.f : cloud.intensity[i];
 }
 
-pcl::PointCloud<pcl::PointXYZI> ToXyzi(const MapCloud& cloud) {
+pcl::PointCloud<pcl::PointXYZI> toXyzi(const MapCloud& cloud) {
   pcl::PointCloud<pcl::PointXYZI> out;
   out.resize(cloud.size());
-  for (size_t i = 0; i < cloud.size(); ++i) FillXyzi(cloud, i, &out[i]);
+  for (size_t i = 0; i < cloud.size(); ++i) fillXyzi(cloud, i, &out[i]);
   out.width = static_cast<uint32_t>(cloud.size());
   out.height = 1;
   out.is_dense = false;
   return out;
 }
 
-pcl::PointCloud<map_io_detail::PointXYZIRGB> ToXyzirgb(const MapCloud& cloud) {
+pcl::PointCloud<map_io_detail::PointXYZIRGB> toXyzirgb(const MapCloud& cloud) {
   pcl::PointCloud<map_io_detail::PointXYZIRGB> out;
   out.resize(cloud.size());
   for (size_t i = 0; i < cloud.size(); ++i) {
-    FillXyzi(cloud, i, &out[i]);
+    fillXyzi(cloud, i, &out[i]);
     out[i].r = cloud.rgb[i][0];
     out[i].g = cloud.rgb[i][1];
     out[i].b = cloud.rgb[i][2];
@@ -68,7 +68,7 @@ pcl::PointCloud<map_io_detail::PointXYZIRGB> ToXyzirgb(const MapCloud& cloud) {
 
 // Runs a PCL writer (which may return < 0 or throw) and names the file in any error.
 template <typename WriteFn>
-Status RunWriter(const std::string& path, const char* what, WriteFn&& write) {
+Status runWriter(const std::string& path, const char* what, WriteFn&& write) {
   try {
     const int rc = write();
     if (rc < 0)
@@ -76,24 +76,24 @@ Status RunWriter(const std::string& path, const char* what, WriteFn&& write) {
   } catch (const std::exception& e) {
     return Error{path + ": cannot write " + what + ": " + e.what()};
   }
-  return Status::Ok();
+  return Status::success();
 }
 #endif  // OMNILIVO_HAVE_PCL
 
-Status Prepare(const std::string& path, const MapCloud& cloud) {
+Status prepare(const std::string& path, const MapCloud& cloud) {
   if (path.empty()) return Error{"map output: empty file name"};
-  const std::string problem = CheckMapCloud(cloud);
+  const std::string problem = checkMapCloud(cloud);
   if (!problem.empty()) return Error{path + ": " + problem};
 #ifndef OMNILIVO_HAVE_PCL
   return Error{path + ": cannot write the map: omnilivo was built without PCL"};
 #else
-  return Status::Ok();
+  return Status::success();
 #endif
 }
 
 }  // namespace
 
-std::string CheckMapCloud(const MapCloud& cloud) {
+std::string checkMapCloud(const MapCloud& cloud) {
   if (!cloud.intensity.empty() && cloud.intensity.size() != cloud.size()) {
     return "map cloud has " + std::to_string(cloud.size()) + " points but " +
            std::to_string(cloud.intensity.size()) + " intensities";
@@ -105,26 +105,26 @@ std::string CheckMapCloud(const MapCloud& cloud) {
   return "";
 }
 
-Status WriteMapPcd(const std::string& path, const MapCloud& cloud) {
-  Status ready = Prepare(path, cloud);
+Status writeMapPcd(const std::string& path, const MapCloud& cloud) {
+  Status ready = prepare(path, cloud);
   if (!ready.ok()) return ready;
 #ifdef OMNILIVO_HAVE_PCL
-  return RunWriter(path, "binary PCD", [&] {
-    return cloud.hasRgb() ? pcl::io::savePCDFileBinary(path, ToXyzirgb(cloud))
-                          : pcl::io::savePCDFileBinary(path, ToXyzi(cloud));
+  return runWriter(path, "binary PCD", [&] {
+    return cloud.hasRgb() ? pcl::io::savePCDFileBinary(path, toXyzirgb(cloud))
+                          : pcl::io::savePCDFileBinary(path, toXyzi(cloud));
   });
 #else
   return ready;
 #endif
 }
 
-Status WriteMapPly(const std::string& path, const MapCloud& cloud) {
-  Status ready = Prepare(path, cloud);
+Status writeMapPly(const std::string& path, const MapCloud& cloud) {
+  Status ready = prepare(path, cloud);
   if (!ready.ok()) return ready;
 #ifdef OMNILIVO_HAVE_PCL
-  return RunWriter(path, "binary PLY", [&] {
-    return cloud.hasRgb() ? pcl::io::savePLYFileBinary(path, ToXyzirgb(cloud))
-                          : pcl::io::savePLYFileBinary(path, ToXyzi(cloud));
+  return runWriter(path, "binary PLY", [&] {
+    return cloud.hasRgb() ? pcl::io::savePLYFileBinary(path, toXyzirgb(cloud))
+                          : pcl::io::savePLYFileBinary(path, toXyzi(cloud));
   });
 #else
   return ready;

@@ -27,12 +27,12 @@ struct MapCloud {
 };
 
 /// Why the cloud cannot be written ("" when it can): field lengths that do not match.
-std::string CheckMapCloud(const MapCloud& cloud);
+std::string checkMapCloud(const MapCloud& cloud);
 
 /// Binary PCD (PCL's savePCDFileBinary). An empty cloud gives a valid file with 0 points.
-Status WriteMapPcd(const std::string& path, const MapCloud& cloud);
+Status writeMapPcd(const std::string& path, const MapCloud& cloud);
 
 /// Binary little-endian PLY (PCL's savePLYFileBinary), vertices only.
-Status WriteMapPly(const std::string& path, const MapCloud& cloud);
+Status writeMapPly(const std::string& path, const MapCloud& cloud);
 
 }  // namespace omnilivo

@@ -20,20 +20,20 @@ constexpr int64_t kMaxWholeSeconds = std::numeric_limits<int64_t>::max() / kNsPe
 constexpr const char* kColumnNames[8] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
 constexpr const char* kHeader = "# timestamp tx ty tz qx qy qz qw";
 
-bool IsSpace(char c) {
+bool isSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
 }
-bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
 
-std::vector<std::string_view> SplitWhitespace(std::string_view line) {
+std::vector<std::string_view> splitWhitespace(std::string_view line) {
   std::vector<std::string_view> tokens;
   size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && IsSpace(line[i])) {
+    while (i < line.size() && isSpace(line[i])) {
       ++i;
     }
     const size_t begin = i;
-    while (i < line.size() && !IsSpace(line[i])) {
+    while (i < line.size() && !isSpace(line[i])) {
       ++i;
     }
     if (i > begin) {
@@ -46,7 +46,7 @@ std::vector<std::string_view> SplitWhitespace(std::string_view line) {
 enum class NumberStatus { kOk, kNotANumber, kNotFinite, kOutOfRange };
 
 /// Whole-token decimal/scientific parse (locale independent). "nan"/"inf" parse as non-finite.
-NumberStatus ParseDouble(std::string_view token, double* value) {
+NumberStatus parseDouble(std::string_view token, double* value) {
   if (!token.empty() && token.front() == '+') {
     token.remove_prefix(1);
   }
@@ -67,11 +67,11 @@ NumberStatus ParseDouble(std::string_view token, double* value) {
   return NumberStatus::kOk;
 }
 
-std::string LineContext(const std::string& source, size_t line_no) {
+std::string lineContext(const std::string& source, size_t line_no) {
   return source + ":" + std::to_string(line_no) + ": ";
 }
 
-std::string ShortText(std::string_view text) {
+std::string shortText(std::string_view text) {
   constexpr size_t kMax = 60;
   if (text.size() <= kMax) {
     return std::string(text);
@@ -80,7 +80,7 @@ std::string ShortText(std::string_view text) {
 }
 
 /// Shortest decimal that reads back to the same double.
-std::string FormatTumDouble(double v) {
+std::string formatTumDouble(double v) {
   char buf[64];
   const auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
   if (ec != std::errc()) {
@@ -90,7 +90,7 @@ std::string FormatTumDouble(double v) {
 }
 
 /// Empty when the pose can be written and read back; else what is wrong with it.
-std::string CheckWritable(const StampedPose& pose) {
+std::string checkWritable(const StampedPose& pose) {
   if (!pose.T_w_b.matrix().allFinite()) {
     return "pose has non-finite values";
   }
@@ -104,7 +104,7 @@ std::string CheckWritable(const StampedPose& pose) {
 
 }  // namespace
 
-Result<int64_t> ParseSecondsToNs(const std::string& text) {
+Result<int64_t> parseSecondsToNs(const std::string& text) {
   const size_t n = text.size();
   size_t i = 0;
   bool negative = false;
@@ -113,7 +113,7 @@ Result<int64_t> ParseSecondsToNs(const std::string& text) {
     ++i;
   }
   const size_t int_begin = i;
-  while (i < n && IsDigit(text[i])) {
+  while (i < n && isDigit(text[i])) {
     ++i;
   }
   const size_t int_end = i;
@@ -121,20 +121,20 @@ Result<int64_t> ParseSecondsToNs(const std::string& text) {
   if (i < n && text[i] == '.') {
     ++i;
     frac_begin = i;
-    while (i < n && IsDigit(text[i])) {
+    while (i < n && isDigit(text[i])) {
       ++i;
     }
     frac_end = i;
   }
   const bool plain_decimal = i == n && (int_end > int_begin || frac_end > frac_begin);
   if (plain_decimal) {
-    // Unsigned magnitude, so that every stamp FormatNsAsSeconds writes (all of int64) reads back.
+    // Unsigned magnitude, so that every stamp formatNsAsSeconds writes (all of int64) reads back.
     constexpr uint64_t kMaxMagnitude = uint64_t{1} << 63;  // |INT64_MIN|
     uint64_t seconds = 0;
     for (size_t k = int_begin; k < int_end; ++k) {
       seconds = seconds * 10 + static_cast<uint64_t>(text[k] - '0');
       if (seconds > kMaxMagnitude / kNsPerS) {
-        return Error{"timestamp '" + ShortText(text) + "' out of range"};
+        return Error{"timestamp '" + shortText(text) + "' out of range"};
       }
     }
     uint64_t frac_ns = 0;
@@ -147,29 +147,29 @@ Result<int64_t> ParseSecondsToNs(const std::string& text) {
     }
     const uint64_t total = seconds * kNsPerS + frac_ns;
     if (total > (negative ? kMaxMagnitude : kMaxMagnitude - 1)) {
-      return Error{"timestamp '" + ShortText(text) + "' out of range"};
+      return Error{"timestamp '" + shortText(text) + "' out of range"};
     }
     if (!negative || total == 0) return static_cast<int64_t>(total);
     return -static_cast<int64_t>(total - 1) - 1;
   }
   double seconds = 0.0;
-  switch (ParseDouble(text, &seconds)) {
+  switch (parseDouble(text, &seconds)) {
     case NumberStatus::kOk:
       break;
     case NumberStatus::kNotFinite:
-      return Error{"timestamp '" + ShortText(text) + "' is not finite"};
+      return Error{"timestamp '" + shortText(text) + "' is not finite"};
     case NumberStatus::kOutOfRange:
-      return Error{"timestamp '" + ShortText(text) + "' out of range"};
+      return Error{"timestamp '" + shortText(text) + "' out of range"};
     case NumberStatus::kNotANumber:
-      return Error{"timestamp '" + ShortText(text) + "' is not a number"};
+      return Error{"timestamp '" + shortText(text) + "' is not a number"};
   }
   if (std::abs(seconds) > static_cast<double>(kMaxWholeSeconds)) {
-    return Error{"timestamp '" + ShortText(text) + "' out of range"};
+    return Error{"timestamp '" + shortText(text) + "' out of range"};
   }
   return static_cast<int64_t>(std::llround(seconds * 1e9));
 }
 
-std::string FormatNsAsSeconds(int64_t t_ns) {
+std::string formatNsAsSeconds(int64_t t_ns) {
   // Unsigned magnitude so that INT64_MIN does not overflow.
   const bool negative = t_ns < 0;
   const uint64_t mag =
@@ -181,19 +181,19 @@ std::string FormatNsAsSeconds(int64_t t_ns) {
   return buf;
 }
 
-std::string FormatTumLine(const StampedPose& pose) {
+std::string formatTumLine(const StampedPose& pose) {
   const Eigen::Vector3d p = pose.T_w_b.translation();
   Eigen::Quaterniond q(pose.T_w_b.linear());
   q.normalize();
-  std::string line = FormatNsAsSeconds(pose.t_ns);
+  std::string line = formatNsAsSeconds(pose.t_ns);
   for (double v : {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}) {
     line += ' ';
-    line += FormatTumDouble(v);
+    line += formatTumDouble(v);
   }
   return line;
 }
 
-Result<Trajectory> ParseTum(std::istream& in, const std::string& source_name,
+Result<Trajectory> parseTum(std::istream& in, const std::string& source_name,
                             const TumReadOptions& options) {
   Trajectory trajectory;
   std::string line;
@@ -201,16 +201,16 @@ Result<Trajectory> ParseTum(std::istream& in, const std::string& source_name,
   size_t last_pose_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::vector<std::string_view> tokens = SplitWhitespace(line);
+    const std::vector<std::string_view> tokens = splitWhitespace(line);
     if (tokens.empty() || tokens.front().front() == '#') {
       continue;
     }
-    const std::string where = LineContext(source_name, line_no);
+    const std::string where = lineContext(source_name, line_no);
     if (tokens.size() != 8) {
       return Error{where + "expected 8 columns (t tx ty tz qx qy qz qw), got " +
-                   std::to_string(tokens.size()) + ": '" + ShortText(line) + "'"};
+                   std::to_string(tokens.size()) + ": '" + shortText(line) + "'"};
     }
-    Result<int64_t> t_ns = ParseSecondsToNs(std::string(tokens[0]));
+    Result<int64_t> t_ns = parseSecondsToNs(std::string(tokens[0]));
     if (!t_ns) {
       return Error{where + "column 1 (t): " + t_ns.error()};
     }
@@ -218,8 +218,8 @@ Result<Trajectory> ParseTum(std::istream& in, const std::string& source_name,
     double v[8] = {0};
     for (size_t c = 1; c < 8; ++c) {
       const std::string col = "column " + std::to_string(c + 1) + " (" + kColumnNames[c] + ")";
-      const std::string tok = ShortText(tokens[c]);
-      switch (ParseDouble(tokens[c], &v[c])) {
+      const std::string tok = shortText(tokens[c]);
+      switch (parseDouble(tokens[c], &v[c])) {
         case NumberStatus::kOk:
           break;
         case NumberStatus::kNotFinite:
@@ -240,9 +240,9 @@ Result<Trajectory> ParseTum(std::istream& in, const std::string& source_name,
     }
     q.normalize();
     if (!trajectory.empty() && *t_ns <= trajectory.back().t_ns) {
-      return Error{where + "timestamp " + FormatNsAsSeconds(*t_ns) +
+      return Error{where + "timestamp " + formatNsAsSeconds(*t_ns) +
                    " s does not increase (previous pose, line " + std::to_string(last_pose_line) +
-                   ", has " + FormatNsAsSeconds(trajectory.back().t_ns) + " s)"};
+                   ", has " + formatNsAsSeconds(trajectory.back().t_ns) + " s)"};
     }
     StampedPose pose;
     pose.t_ns = *t_ns;
@@ -257,36 +257,36 @@ Result<Trajectory> ParseTum(std::istream& in, const std::string& source_name,
   return trajectory;
 }
 
-Result<Trajectory> ReadTum(const std::string& path, const TumReadOptions& options) {
+Result<Trajectory> readTum(const std::string& path, const TumReadOptions& options) {
   std::ifstream in(path);
   if (!in) {
     return Error{path + ": cannot open for reading: " + std::strerror(errno)};
   }
-  return ParseTum(in, path, options);
+  return parseTum(in, path, options);
 }
 
-Status WriteTum(const std::string& path, const Trajectory& trajectory) {
+Status writeTum(const std::string& path, const Trajectory& trajectory) {
   for (size_t i = 0; i < trajectory.size(); ++i) {
-    const std::string problem = CheckWritable(trajectory[i]);
+    const std::string problem = checkWritable(trajectory[i]);
     if (!problem.empty()) {
       return Error{path + ": pose " + std::to_string(i) + ": " + problem};
     }
     if (i > 0 && trajectory[i].t_ns <= trajectory[i - 1].t_ns) {
       return Error{path + ": pose " + std::to_string(i) + ": timestamp " +
-                   FormatNsAsSeconds(trajectory[i].t_ns) + " s does not increase"};
+                   formatNsAsSeconds(trajectory[i].t_ns) + " s does not increase"};
     }
   }
-  Result<TumWriter> writer = TumWriter::Open(path);
+  Result<TumWriter> writer = TumWriter::open(path);
   if (!writer) {
     return Error{writer.error()};
   }
   for (const StampedPose& pose : trajectory) {
-    Status s = writer->Append(pose);
+    Status s = writer->append(pose);
     if (!s) {
       return s;
     }
   }
-  return writer->Close();
+  return writer->close();
 }
 
 void TumWriter::FileCloser::operator()(std::FILE* f) const {
@@ -297,7 +297,7 @@ void TumWriter::FileCloser::operator()(std::FILE* f) const {
 
 TumWriter::TumWriter(std::string path, std::FILE* file) : path_(std::move(path)), file_(file) {}
 
-Result<TumWriter> TumWriter::Open(const std::string& path) {
+Result<TumWriter> TumWriter::open(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) {
     return Error{path + ": cannot open for writing: " + std::strerror(errno)};
@@ -309,39 +309,39 @@ Result<TumWriter> TumWriter::Open(const std::string& path) {
   return writer;
 }
 
-Status TumWriter::Append(const StampedPose& pose) {
+Status TumWriter::append(const StampedPose& pose) {
   if (!file_) {
     return Error{path_ + ": writer is closed"};
   }
-  const std::string problem = CheckWritable(pose);
+  const std::string problem = checkWritable(pose);
   if (!problem.empty()) {
-    return Error{path_ + ": pose at " + FormatNsAsSeconds(pose.t_ns) +
+    return Error{path_ + ": pose at " + formatNsAsSeconds(pose.t_ns) +
                  " s not written: " + problem};
   }
   if (has_last_ && pose.t_ns <= last_t_ns_) {
-    return Error{path_ + ": pose at " + FormatNsAsSeconds(pose.t_ns) +
+    return Error{path_ + ": pose at " + formatNsAsSeconds(pose.t_ns) +
                  " s not written: timestamp does not increase (previous " +
-                 FormatNsAsSeconds(last_t_ns_) + " s)"};
+                 formatNsAsSeconds(last_t_ns_) + " s)"};
   }
-  const std::string line = FormatTumLine(pose) + "\n";
+  const std::string line = formatTumLine(pose) + "\n";
   if (std::fputs(line.c_str(), file_.get()) < 0 || std::fflush(file_.get()) != 0) {
     return Error{path_ + ": write failed: " + std::strerror(errno)};
   }
   has_last_ = true;
   last_t_ns_ = pose.t_ns;
   ++lines_written_;
-  return Status::Ok();
+  return Status::success();
 }
 
-Status TumWriter::Close() {
+Status TumWriter::close() {
   if (!file_) {
-    return Status::Ok();
+    return Status::success();
   }
   std::FILE* f = file_.release();
   if (std::fclose(f) != 0) {
     return Error{path_ + ": close failed: " + std::strerror(errno)};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 }  // namespace omnilivo

@@ -24,37 +24,37 @@ struct TumReadOptions {
 };
 
 /// Reads a TUM file. An empty file (or only comments) gives an empty trajectory, not an error.
-Result<Trajectory> ReadTum(const std::string& path, const TumReadOptions& options = {});
+Result<Trajectory> readTum(const std::string& path, const TumReadOptions& options = {});
 
 /// Parses TUM text from a stream; `source_name` is used in error messages (normally the path).
-Result<Trajectory> ParseTum(std::istream& in, const std::string& source_name,
+Result<Trajectory> parseTum(std::istream& in, const std::string& source_name,
                             const TumReadOptions& options = {});
 
 /// Parses a decimal seconds stamp ("1305031098.6659", "-0.5", "1e3") into exact nanoseconds
 /// (plain decimals are converted digit by digit, rounded half up past 9 decimals).
-Result<int64_t> ParseSecondsToNs(const std::string& text);
+Result<int64_t> parseSecondsToNs(const std::string& text);
 
 /// Formats nanoseconds as seconds with exactly 9 decimals ("%.9f" of the exact value).
-std::string FormatNsAsSeconds(int64_t t_ns);
+std::string formatNsAsSeconds(int64_t t_ns);
 
 /// One TUM line for a pose, without the newline.
-std::string FormatTumLine(const StampedPose& pose);
+std::string formatTumLine(const StampedPose& pose);
 
 /// Writes a whole trajectory (with a `# timestamp tx ty tz qx qy qz qw` header). Fails without
 /// writing anything if the trajectory would not read back (non-finite values, stamps not
 /// increasing).
-Status WriteTum(const std::string& path, const Trajectory& trajectory);
+Status writeTum(const std::string& path, const Trajectory& trajectory);
 
 /// Appends poses to a TUM file as they are produced, flushing each line so that the file stays a
 /// valid trajectory if the process stops. Rejects poses the reader would reject.
 class TumWriter {
  public:
   /// Creates (truncates) `path` and writes the header line.
-  static Result<TumWriter> Open(const std::string& path);
+  static Result<TumWriter> open(const std::string& path);
 
-  Status Append(const StampedPose& pose);
+  Status append(const StampedPose& pose);
   /// Flushes and closes; further Appends fail. Also done by the destructor.
-  Status Close();
+  Status close();
 
   const std::string& path() const { return path_; }
   size_t lines_written() const { return lines_written_; }

@@ -12,11 +12,11 @@ namespace {
 
 constexpr size_t kMaxValueText = 160;
 
-YAML::Mark MarkOf(const YAML::Node& node) {
+YAML::Mark markOf(const YAML::Node& node) {
   return node.IsDefined() ? node.Mark() : YAML::Mark::null_mark();
 }
 
-std::string KindOf(const YAML::Node& node) {
+std::string kindOf(const YAML::Node& node) {
   if (!node.IsDefined()) return "nothing";
   switch (node.Type()) {
     case YAML::NodeType::Null:
@@ -32,18 +32,18 @@ std::string KindOf(const YAML::Node& node) {
   }
 }
 
-std::string Trim(const std::string& s) {
+std::string trim(const std::string& s) {
   size_t b = s.find_first_not_of(" \t");
   if (b == std::string::npos) return "";
   size_t e = s.find_last_not_of(" \t");
   return s.substr(b, e - b + 1);
 }
 
-std::string Quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
 }  // namespace
 
-std::string FormatDouble(double v) {
+std::string formatDouble(double v) {
   if (std::isnan(v)) return ".nan";
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   char buf[64];
@@ -51,13 +51,13 @@ std::string FormatDouble(double v) {
   return std::string(buf, res.ptr);
 }
 
-std::string FormatDoubles(const double* v, int n) {
+std::string formatDoubles(const double* v, int n) {
   std::string s = "[";
-  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + FormatDouble(v[i]);
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + formatDouble(v[i]);
   return s + "]";
 }
 
-std::string NodeText(const YAML::Node& node) {
+std::string nodeText(const YAML::Node& node) {
   if (!node.IsDefined()) return "";
   std::string text;
   try {
@@ -79,8 +79,8 @@ std::string NodeText(const YAML::Node& node) {
   return text;
 }
 
-bool ParseDouble(const std::string& raw, double* value, bool* finite) {
-  std::string text = Trim(raw);
+bool parseDouble(const std::string& raw, double* value, bool* finite) {
+  std::string text = trim(raw);
   *finite = true;
   // YAML 1.2 core schema spellings of the special values.
   static const char* kSpecial[] = {".nan",  ".NaN",  ".NAN",  ".inf",  ".Inf",  ".INF",
@@ -110,15 +110,15 @@ bool ParseDouble(const std::string& raw, double* value, bool* finite) {
   return true;
 }
 
-bool ParseInt(const std::string& raw, long long* value) {
-  std::string text = Trim(raw);
+bool parseInt(const std::string& raw, long long* value) {
+  std::string text = trim(raw);
   if (!text.empty() && text[0] == '+') text.erase(0, 1);
   if (text.empty()) return false;
   auto res = std::from_chars(text.data(), text.data() + text.size(), *value);
   return res.ec == std::errc() && res.ptr == text.data() + text.size();
 }
 
-void YamlErrors::Add(const YAML::Mark& mark, const std::string& path, const std::string& problem,
+void YamlErrors::add(const YAML::Mark& mark, const std::string& path, const std::string& problem,
                      const std::string& value) {
   if (failed()) return;
   message_ = file_;
@@ -133,157 +133,157 @@ YamlMap::YamlMap(const YAML::Node& node, std::string path, YamlErrors* errors,
   mark_ = node.IsDefined() ? node.Mark() : parent_mark;
   if (errors_->failed()) return;
   if (!node.IsDefined()) {
-    errors_->Add(mark_, path_, "missing key", "");
+    errors_->add(mark_, path_, "missing key", "");
   } else if (!node.IsMap()) {
-    errors_->Add(mark_, path_, "expected a mapping of keys, got " + KindOf(node), NodeText(node));
+    errors_->add(mark_, path_, "expected a mapping of keys, got " + kindOf(node), nodeText(node));
   } else {
     valid_ = true;
   }
 }
 
-bool YamlMap::Has(const std::string& key) const {
+bool YamlMap::has(const std::string& key) const {
   return valid_ && static_cast<const YAML::Node&>(node_)[key].IsDefined();
 }
 
-std::string YamlMap::Path(const std::string& key) const {
+std::string YamlMap::path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
-YAML::Mark YamlMap::Mark(const std::string& key) const {
+YAML::Mark YamlMap::mark(const std::string& key) const {
   if (!valid_) return mark_;
   YAML::Node child = static_cast<const YAML::Node&>(node_)[key];
   return child.IsDefined() ? child.Mark() : mark_;
 }
 
-YAML::Node YamlMap::Child(const std::string& key) {
+YAML::Node YamlMap::child(const std::string& key) {
   read_keys_.insert(key);
   if (!valid_) return YAML::Node(YAML::NodeType::Undefined);
   return static_cast<const YAML::Node&>(node_)[key];
 }
 
-YAML::Node YamlMap::Required(const std::string& key) {
-  if (Failed()) return YAML::Node(YAML::NodeType::Undefined);
-  YAML::Node child = Child(key);
-  if (!child.IsDefined()) errors_->Add(mark_, Path(key), "missing key", "");
-  return child;
+YAML::Node YamlMap::required(const std::string& key) {
+  if (failed()) return YAML::Node(YAML::NodeType::Undefined);
+  YAML::Node node = child(key);
+  if (!node.IsDefined()) errors_->add(mark_, path(key), "missing key", "");
+  return node;
 }
 
-std::string YamlMap::WhichKey(std::initializer_list<const char*> spellings, bool required) {
+std::string YamlMap::whichKey(std::initializer_list<const char*> spellings, bool required) {
   std::string found;
   for (const char* s : spellings) {
     read_keys_.insert(s);
-    if (!Has(s)) continue;
-    if (!found.empty() && !Failed()) {
-      errors_->Add(Mark(s), Path(s), "conflicts with '" + found + "' (give only one of them)",
-                   NodeText(Child(s)));
+    if (!has(s)) continue;
+    if (!found.empty() && !failed()) {
+      errors_->add(mark(s), path(s), "conflicts with '" + found + "' (give only one of them)",
+                   nodeText(child(s)));
       return "";
     }
     found = s;
   }
-  if (found.empty() && required && !Failed()) {
+  if (found.empty() && required && !failed()) {
     std::string names;
     for (const char* s : spellings) names += (names.empty() ? "" : " or ") + std::string(s);
-    errors_->Add(mark_, Path(*spellings.begin()), "missing key (expected " + names + ")", "");
+    errors_->add(mark_, path(*spellings.begin()), "missing key (expected " + names + ")", "");
   }
   return found;
 }
 
-std::string YamlMap::String(const std::string& key) {
-  const YAML::Node n = Required(key);
+std::string YamlMap::readString(const std::string& key) {
+  const YAML::Node n = required(key);
   if (!n.IsDefined()) return "";
   if (!n.IsScalar()) {
-    errors_->Add(MarkOf(n), Path(key), "expected a string, got " + KindOf(n), NodeText(n));
+    errors_->add(markOf(n), path(key), "expected a string, got " + kindOf(n), nodeText(n));
     return "";
   }
-  if (Trim(n.Scalar()).empty()) {
-    errors_->Add(MarkOf(n), Path(key), "must not be empty", "''");
+  if (trim(n.Scalar()).empty()) {
+    errors_->add(markOf(n), path(key), "must not be empty", "''");
     return "";
   }
   return n.Scalar();
 }
 
-std::string YamlMap::StringOr(const std::string& key, const std::string& fallback) {
+std::string YamlMap::stringOr(const std::string& key, const std::string& fallback) {
   read_keys_.insert(key);
-  return Has(key) ? String(key) : fallback;
+  return has(key) ? readString(key) : fallback;
 }
 
-double YamlMap::NumberAt(const YAML::Node& n, const std::string& path) {
-  if (Failed()) return 0.0;
+double YamlMap::numberAt(const YAML::Node& n, const std::string& path) {
+  if (failed()) return 0.0;
   if (!n.IsScalar()) {
-    errors_->Add(MarkOf(n), path, "expected a number, got " + KindOf(n), NodeText(n));
+    errors_->add(markOf(n), path, "expected a number, got " + kindOf(n), nodeText(n));
     return 0.0;
   }
   double v = 0.0;
   bool finite = true;
-  if (!ParseDouble(n.Scalar(), &v, &finite)) {
-    errors_->Add(MarkOf(n), path, "expected a number", Quoted(n.Scalar()));
+  if (!parseDouble(n.Scalar(), &v, &finite)) {
+    errors_->add(markOf(n), path, "expected a number", quoted(n.Scalar()));
     return 0.0;
   }
   if (!finite) {
-    errors_->Add(MarkOf(n), path, "must be finite (NaN/inf not allowed)", Quoted(n.Scalar()));
+    errors_->add(markOf(n), path, "must be finite (NaN/inf not allowed)", quoted(n.Scalar()));
     return 0.0;
   }
   return v;
 }
 
-double YamlMap::Double(const std::string& key) {
-  const YAML::Node n = Required(key);
+double YamlMap::readDouble(const std::string& key) {
+  const YAML::Node n = required(key);
   if (!n.IsDefined()) return 0.0;
-  return NumberAt(n, Path(key));
+  return numberAt(n, path(key));
 }
 
-double YamlMap::DoubleOr(const std::string& key, double fallback) {
+double YamlMap::doubleOr(const std::string& key, double fallback) {
   read_keys_.insert(key);
-  return Has(key) ? Double(key) : fallback;
+  return has(key) ? readDouble(key) : fallback;
 }
 
-int YamlMap::Int(const std::string& key) {
-  const YAML::Node n = Required(key);
+int YamlMap::readInt(const std::string& key) {
+  const YAML::Node n = required(key);
   if (!n.IsDefined()) return 0;
   long long v = 0;
-  if (!n.IsScalar() || !ParseInt(n.Scalar(), &v) || v < std::numeric_limits<int>::min() ||
+  if (!n.IsScalar() || !parseInt(n.Scalar(), &v) || v < std::numeric_limits<int>::min() ||
       v > std::numeric_limits<int>::max()) {
-    errors_->Add(MarkOf(n), Path(key), "expected an integer, got " + KindOf(n), NodeText(n));
+    errors_->add(markOf(n), path(key), "expected an integer, got " + kindOf(n), nodeText(n));
     return 0;
   }
   return static_cast<int>(v);
 }
 
-std::vector<double> YamlMap::Doubles(const std::string& key, int count) {
+std::vector<double> YamlMap::doubles(const std::string& key, int count) {
   std::vector<double> out(count, 0.0);
-  const YAML::Node n = Required(key);
+  const YAML::Node n = required(key);
   if (!n.IsDefined()) return out;
   if (!n.IsSequence() || static_cast<int>(n.size()) != count) {
-    std::string got = n.IsSequence() ? std::to_string(n.size()) + " numbers" : KindOf(n);
-    errors_->Add(MarkOf(n), Path(key),
+    std::string got = n.IsSequence() ? std::to_string(n.size()) + " numbers" : kindOf(n);
+    errors_->add(markOf(n), path(key),
                  "expected a sequence of " + std::to_string(count) + " numbers, got " + got,
-                 NodeText(n));
+                 nodeText(n));
     return out;
   }
-  for (int i = 0; i < count && !Failed(); ++i) {
-    out[i] = NumberAt(n[i], Path(key) + "[" + std::to_string(i) + "]");
+  for (int i = 0; i < count && !failed(); ++i) {
+    out[i] = numberAt(n[i], path(key) + "[" + std::to_string(i) + "]");
   }
   return out;
 }
 
-std::vector<int> YamlMap::Ints(const std::string& key, int count) {
+std::vector<int> YamlMap::ints(const std::string& key, int count) {
   std::vector<int> out(count, 0);
-  const YAML::Node n = Required(key);
+  const YAML::Node n = required(key);
   if (!n.IsDefined()) return out;
   if (!n.IsSequence() || static_cast<int>(n.size()) != count) {
-    std::string got = n.IsSequence() ? std::to_string(n.size()) + " integers" : KindOf(n);
-    errors_->Add(MarkOf(n), Path(key),
+    std::string got = n.IsSequence() ? std::to_string(n.size()) + " integers" : kindOf(n);
+    errors_->add(markOf(n), path(key),
                  "expected a sequence of " + std::to_string(count) + " integers, got " + got,
-                 NodeText(n));
+                 nodeText(n));
     return out;
   }
-  for (int i = 0; i < count && !Failed(); ++i) {
+  for (int i = 0; i < count && !failed(); ++i) {
     long long v = 0;
     const YAML::Node e = n[i];
-    if (!e.IsScalar() || !ParseInt(e.Scalar(), &v) || v < std::numeric_limits<int>::min() ||
+    if (!e.IsScalar() || !parseInt(e.Scalar(), &v) || v < std::numeric_limits<int>::min() ||
         v > std::numeric_limits<int>::max()) {
-      errors_->Add(MarkOf(e), Path(key) + "[" + std::to_string(i) + "]",
-                   "expected an integer, got " + KindOf(e), NodeText(n));
+      errors_->add(markOf(e), path(key) + "[" + std::to_string(i) + "]",
+                   "expected an integer, got " + kindOf(e), nodeText(n));
       return out;
     }
     out[i] = static_cast<int>(v);
@@ -291,68 +291,68 @@ std::vector<int> YamlMap::Ints(const std::string& key, int count) {
   return out;
 }
 
-Eigen::Matrix4d YamlMap::Matrix4(const std::string& key) {
+Eigen::Matrix4d YamlMap::matrix4(const std::string& key) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  const YAML::Node n = Required(key);
+  const YAML::Node n = required(key);
   if (!n.IsDefined()) return m;
   const std::string shape_problem =
       "expected a 4x4 matrix (4 rows of 4 numbers, row-major, or 16 numbers)";
   if (!n.IsSequence()) {
-    errors_->Add(MarkOf(n), Path(key), shape_problem + ", got " + KindOf(n), NodeText(n));
+    errors_->add(markOf(n), path(key), shape_problem + ", got " + kindOf(n), nodeText(n));
     return m;
   }
   if (n.size() == 16) {
-    for (int i = 0; i < 16 && !Failed(); ++i) {
-      m(i / 4, i % 4) = NumberAt(n[i], Path(key) + "[" + std::to_string(i) + "]");
+    for (int i = 0; i < 16 && !failed(); ++i) {
+      m(i / 4, i % 4) = numberAt(n[i], path(key) + "[" + std::to_string(i) + "]");
     }
     return m;
   }
   bool rows_ok = n.size() == 4;
   for (size_t r = 0; rows_ok && r < 4; ++r) rows_ok = n[r].IsSequence() && n[r].size() == 4;
   if (!rows_ok) {
-    errors_->Add(MarkOf(n), Path(key), shape_problem, NodeText(n));
+    errors_->add(markOf(n), path(key), shape_problem, nodeText(n));
     return m;
   }
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4 && !Failed(); ++c) {
+    for (int c = 0; c < 4 && !failed(); ++c) {
       m(r, c) =
-          NumberAt(n[r][c], Path(key) + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+          numberAt(n[r][c], path(key) + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
     }
   }
   return m;
 }
 
-void YamlMap::Fail(const std::string& key, const std::string& problem) {
-  if (Failed()) return;
-  YAML::Node n = Child(key);
-  errors_->Add(Mark(key), Path(key), problem, NodeText(n));
+void YamlMap::fail(const std::string& key, const std::string& problem) {
+  if (failed()) return;
+  YAML::Node n = child(key);
+  errors_->add(mark(key), path(key), problem, nodeText(n));
 }
 
-void YamlMap::Fail(const std::string& key, const std::string& problem, const std::string& value) {
-  if (Failed()) return;
-  errors_->Add(Mark(key), Path(key), problem, value);
+void YamlMap::fail(const std::string& key, const std::string& problem, const std::string& value) {
+  if (failed()) return;
+  errors_->add(mark(key), path(key), problem, value);
 }
 
-void YamlMap::RejectUnknownKeys(std::initializer_list<const char*> ignored) {
-  if (Failed()) return;
+void YamlMap::rejectUnknownKeys(std::initializer_list<const char*> ignored) {
+  if (failed()) return;
   std::set<std::string> allowed(read_keys_);
   for (const char* s : ignored) allowed.insert(s);
   std::map<std::string, int> seen;
   for (const auto& kv : node_) {
     if (!kv.first.IsScalar()) {
-      errors_->Add(MarkOf(kv.first), path_, "keys must be plain strings", NodeText(kv.first));
+      errors_->add(markOf(kv.first), path_, "keys must be plain strings", nodeText(kv.first));
       return;
     }
     const std::string key = kv.first.Scalar();
     if (++seen[key] > 1) {
-      errors_->Add(MarkOf(kv.first), Path(key), "key given twice", NodeText(kv.second));
+      errors_->add(markOf(kv.first), path(key), "key given twice", nodeText(kv.second));
       return;
     }
     if (!allowed.count(key)) {
       std::string known;
       for (const std::string& k : read_keys_) known += (known.empty() ? "" : ", ") + k;
-      errors_->Add(MarkOf(kv.first), Path(key), "unknown key (known keys: " + known + ")",
-                   NodeText(kv.second));
+      errors_->add(markOf(kv.first), path(key), "unknown key (known keys: " + known + ")",
+                   nodeText(kv.second));
       return;
     }
   }

@@ -41,7 +41,7 @@ struct RobustnessConfig {
 /// gives no rows, nor does one whose reference warp stretches or shrinks it by more than 1.4
 /// (photometric_residual.h, max_warp_scale). VioUpdateConfig's own defaults
 /// (kFixedCamera, kState, no warp-scale gate) stay for its unit tests.
-inline VioUpdateConfig DefaultEstimatorVioUpdate() {
+inline VioUpdateConfig defaultEstimatorVioUpdate() {
   VioUpdateConfig c;
   c.max_warp_scale = 1.4;
   c.gauge = VioUpdateConfig::Gauge::kFirstFrame;
@@ -55,7 +55,7 @@ inline VioUpdateConfig DefaultEstimatorVioUpdate() {
 /// IMU propagation as the estimator runs it by default: with the paper's exposure model each
 /// tau follows a random walk of log tau of 0.6 / sqrt(s) (exposure steps, auto-exposure, the
 /// lights: all change tau by factors, so a dimming to a quarter needs 4x the absolute step).
-inline PropagationConfig DefaultEstimatorPropagation() {
+inline PropagationConfig defaultEstimatorPropagation() {
   PropagationConfig c;
   c.noise.tau_random_walk = 0.6;
   c.noise.tau_random_walk_relative = true;
@@ -70,7 +70,7 @@ struct VisionConfig {
   std::vector<int> cameras;               // rig camera indices used; empty = all
   std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
   VisualPointConfig point;                // patch_size, pyramid_levels, observation rules
-  VioUpdateConfig update = DefaultEstimatorVioUpdate();  // ESIKF, gates, exposure model
+  VioUpdateConfig update = defaultEstimatorVioUpdate();  // ESIKF, gates, exposure model
   AdaptiveCovarianceConfig covariance;    // Eq. (19-20); enabled = false: fixed_sigma
   MigrationConfig migration;              // Eq. (4); enabled = false: no Cross-View rows
   ReferenceSelectionConfig reference;     // Eq. (4b)
@@ -98,7 +98,7 @@ struct EstimatorConfig {
   PacketBuilderConfig packets;
   ImuInitConfig imu_init;
   // Noise densities are overwritten from the rig's ImuCalib (tau_random_walk is not).
-  PropagationConfig propagation = DefaultEstimatorPropagation();
+  PropagationConfig propagation = defaultEstimatorPropagation();
   UndistortConfig undistort;
   ScanPreprocessConfig preprocess;
   LidarUpdateConfig lidar;

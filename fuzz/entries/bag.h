@@ -13,39 +13,39 @@
 
 namespace omnilivo::fuzz {
 
-inline void CheckMeasurement(const Measurement& m) {
+inline void checkMeasurement(const Measurement& m) {
   if (const auto* imu = std::get_if<ImuSample>(&m)) {
     if (!imu->gyro_b.allFinite() || !imu->accel_b.allFinite()) {
-      ContractViolation("bag reader returned a non-finite IMU sample");
+      contractViolation("bag reader returned a non-finite IMU sample");
     }
   } else if (const auto* scan = std::get_if<LidarScan>(&m)) {
-    if (scan->points.empty()) ContractViolation("bag reader returned an empty scan");
+    if (scan->points.empty()) contractViolation("bag reader returned an empty scan");
     for (const LidarPoint& p : scan->points) {
-      if (!p.p_l.allFinite()) ContractViolation("bag reader returned a non-finite point");
-      if (p.t_offset_ns < 0) ContractViolation("bag reader returned a negative point offset");
+      if (!p.p_l.allFinite()) contractViolation("bag reader returned a non-finite point");
+      if (p.t_offset_ns < 0) contractViolation("bag reader returned a negative point offset");
     }
   } else if (const auto* frame = std::get_if<CameraFrame>(&m)) {
     if (frame->gray.empty() || frame->gray.type() != CV_8UC1) {
-      ContractViolation("bag reader returned a camera frame without an 8-bit gray image");
+      contractViolation("bag reader returned a camera frame without an 8-bit gray image");
     }
     if (!frame->rgb.empty() &&
         (frame->rgb.type() != CV_8UC3 || frame->rgb.size() != frame->gray.size())) {
-      ContractViolation("bag reader returned an rgb image not matching its gray image");
+      contractViolation("bag reader returned an rgb image not matching its gray image");
     }
   }
 }
 
-inline int FuzzBag(const uint8_t* data, size_t size) {
+inline int fuzzBag(const uint8_t* data, size_t size) {
   TempFile file("bag", ".bag", data, size);
-  auto reader = BagReader::Open(file.path());
+  auto reader = BagReader::open(file.path());
   if (!reader.ok()) return 0;
   BagReadOptions options;
   options.log = [](const std::string&) {};
-  auto stream = reader->Read(options);
+  auto stream = reader->read(options);
   if (!stream.ok()) return 0;
   size_t n = 0;
-  while (auto msg = stream->Next()) {
-    CheckMeasurement(msg->measurement);
+  while (auto msg = stream->next()) {
+    checkMeasurement(msg->measurement);
     if (++n > 100000) break;
   }
   return 0;

@@ -1,6 +1,6 @@
 #pragma once
-// Fuzz entry: rig calibration YAML text through ParseRigCalib. A rig it accepts must pass
-// ValidateRigCalib, and writing it (RigCalibToYaml) must read back to the same text (the
+// Fuzz entry: rig calibration YAML text through parseRigCalib. A rig it accepts must pass
+// validateRigCalib, and writing it (rigCalibToYaml) must read back to the same text (the
 // header's write-then-read promise).
 
 #include <cstdint>
@@ -11,18 +11,18 @@
 
 namespace omnilivo::fuzz {
 
-inline int FuzzCalibYaml(const uint8_t* data, size_t size) {
+inline int fuzzCalibYaml(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  auto rig = ParseRigCalib(text, "fuzz_calib.yaml");
+  auto rig = parseRigCalib(text, "fuzz_calib.yaml");
   if (!rig.ok()) {
-    if (rig.error().empty()) ContractViolation("calibration error without a message");
+    if (rig.error().empty()) contractViolation("calibration error without a message");
     return 0;
   }
-  if (!ValidateRigCalib(*rig).ok()) ContractViolation("accepted rig fails ValidateRigCalib");
-  const std::string written = RigCalibToYaml(*rig);
-  auto again = ParseRigCalib(written, "fuzz_calib_written.yaml");
-  if (!again.ok()) ContractViolation("written rig does not read back");
-  if (RigCalibToYaml(*again) != written) ContractViolation("rig changed in write-then-read");
+  if (!validateRigCalib(*rig).ok()) contractViolation("accepted rig fails ValidateRigCalib");
+  const std::string written = rigCalibToYaml(*rig);
+  auto again = parseRigCalib(written, "fuzz_calib_written.yaml");
+  if (!again.ok()) contractViolation("written rig does not read back");
+  if (rigCalibToYaml(*again) != written) contractViolation("rig changed in write-then-read");
   return 0;
 }
 

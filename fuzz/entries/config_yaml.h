@@ -1,5 +1,5 @@
 #pragma once
-// Fuzz entry: estimator preset YAML through ParseEstimatorConfig; a preset it accepts must also
+// Fuzz entry: estimator preset YAML through parseEstimatorConfig; a preset it accepts must also
 // construct the Estimator and run it over a few packets of a tiny still sequence without
 // crashing (validated ranges are safe ranges).
 
@@ -12,11 +12,11 @@
 
 namespace omnilivo::fuzz {
 
-inline int FuzzConfigYaml(const uint8_t* data, size_t size) {
+inline int fuzzConfigYaml(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  auto config = ParseEstimatorConfig(text, "fuzz_config.yaml");
+  auto config = parseEstimatorConfig(text, "fuzz_config.yaml");
   if (!config.ok()) {
-    if (config.error().empty()) ContractViolation("config error without a message");
+    if (config.error().empty()) contractViolation("config error without a message");
     return 0;
   }
   // 0.6 s still at 100 Hz with a 20 Hz LiDAR seeing a plane at z = -1 and a wall at x = 4.

@@ -19,9 +19,9 @@
 namespace omnilivo::fuzz {
 
 /// A double that is usually `nominal` plus a small perturbation, sometimes anything.
-inline double FuzzValue(FuzzInput& in, double nominal) {
-  const uint8_t kind = in.Byte();
-  if (kind < 200) return nominal + static_cast<int8_t>(in.Byte()) * 1e-3;
+inline double fuzzValue(FuzzInput& in, double nominal) {
+  const uint8_t kind = in.byte();
+  if (kind < 200) return nominal + static_cast<int8_t>(in.byte()) * 1e-3;
   switch (kind % 8) {
     case 0:
       return std::numeric_limits<double>::quiet_NaN();
@@ -36,12 +36,12 @@ inline double FuzzValue(FuzzInput& in, double nominal) {
     case 5:
       return std::numeric_limits<double>::denorm_min();
     default:
-      return in.Take<double>();
+      return in.take<double>();
   }
 }
 
 /// First hit of a ray from the origin of the room [-5, 5] x [-4, 4] x [-1.5, 2.5] (a box).
-inline Eigen::Vector3f RoomPoint(int i) {
+inline Eigen::Vector3f roomPoint(int i) {
   const double phi = 2.399963 * i;  // golden-angle spiral directions
   const double z = 1.0 - 2.0 * ((i % 97) + 0.5) / 97.0;
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -54,7 +54,7 @@ inline Eigen::Vector3f RoomPoint(int i) {
   return (t * d).cast<float>();
 }
 
-inline std::vector<SensorMeasurement> FuzzStream(FuzzInput& in) {
+inline std::vector<SensorMeasurement> fuzzStream(FuzzInput& in) {
   std::vector<SensorMeasurement> stream;
   int64_t t_ns = 1'000'000'000;
   size_t points = 0;
@@ -63,38 +63,38 @@ inline std::vector<SensorMeasurement> FuzzStream(FuzzInput& in) {
   const int64_t kMaxT = int64_t{1} << 62;
   auto advance = [&](int64_t dt) { t_ns = std::clamp<int64_t>(t_ns + dt, 0, kMaxT); };
   while (in.remaining() > 0 && stream.size() < 3000) {
-    const uint8_t op = in.Byte();
+    const uint8_t op = in.byte();
     if (op < 150) {  // IMU sample, usually 5 ms later
-      const uint8_t dt = in.Byte();
+      const uint8_t dt = in.byte();
       advance(dt < 240 ? 5'000'000 : (dt < 248 ? 0 : -static_cast<int64_t>(dt - 247) * 3'000'000));
       ImuSample imu;
       imu.t_ns = t_ns;
-      if (in.Byte() < 240) {
+      if (in.byte() < 240) {
         imu.accel_b = Eigen::Vector3d(0, 0, 9.81);
       } else {
-        imu.gyro_b = Eigen::Vector3d(FuzzValue(in, 0), FuzzValue(in, 0), FuzzValue(in, 0));
-        imu.accel_b = Eigen::Vector3d(FuzzValue(in, 0), FuzzValue(in, 0), FuzzValue(in, 9.81));
+        imu.gyro_b = Eigen::Vector3d(fuzzValue(in, 0), fuzzValue(in, 0), fuzzValue(in, 0));
+        imu.accel_b = Eigen::Vector3d(fuzzValue(in, 0), fuzzValue(in, 0), fuzzValue(in, 9.81));
       }
       stream.push_back(imu);
     } else if (op < 200 && scans < 24) {  // a scan that started up to 100 ms ago
       ++scans;
       LidarScan scan;
-      const int n = in.Byte() % 80;
+      const int n = in.byte() % 80;
       const int64_t span = 100'000'000;
       scan.t_ns = std::max<int64_t>(0, t_ns - span);
-      const uint8_t bent = in.Byte();
+      const uint8_t bent = in.byte();
       if (bent >= 250) scan.t_ns = in.Range(0, kMaxT);
       for (int k = 0; k < n && points < 60000; ++k, ++points) {
         LidarPoint p;
-        p.p_l = RoomPoint(next_point++);
+        p.p_l = roomPoint(next_point++);
         p.t_offset_ns = n > 1 ? span * k / (n - 1) : 0;
         p.intensity = 10.f;
         if (bent >= 200) {  // this scan's points are bent by the input
-          const uint8_t what = in.Byte();
-          if (what % 4 == 0) p.p_l.x() = static_cast<float>(FuzzValue(in, p.p_l.x()));
+          const uint8_t what = in.byte();
+          if (what % 4 == 0) p.p_l.x() = static_cast<float>(fuzzValue(in, p.p_l.x()));
           if (what % 8 == 1) p.t_offset_ns = in.Range(-(int64_t{1} << 32), int64_t{1} << 32);
           if (what % 16 == 2) p.p_l.setZero();
-          if (what % 16 == 3) p.intensity = static_cast<float>(FuzzValue(in, 10.0));
+          if (what % 16 == 3) p.intensity = static_cast<float>(fuzzValue(in, 10.0));
           if (what == 255) p.p_l *= 1e20f;
         }
         scan.points.push_back(p);
@@ -104,10 +104,10 @@ inline std::vector<SensorMeasurement> FuzzStream(FuzzInput& in) {
       continue;             // scan budget spent
     } else if (op < 225) {  // an image of some camera (ids -1..3; the rig may have fewer)
       CameraFrame frame;
-      frame.cam_id = static_cast<int>(in.Byte() % 5) - 1;
+      frame.cam_id = static_cast<int>(in.byte() % 5) - 1;
       frame.t_ns =
-          std::clamp<int64_t>(t_ns - static_cast<int64_t>(in.Byte()) * 1'000'000, 0, kMaxT);
-      if (in.Bool()) frame.gray = cv::Mat(8, 8, CV_8UC1, cv::Scalar(in.Byte()));
+          std::clamp<int64_t>(t_ns - static_cast<int64_t>(in.byte()) * 1'000'000, 0, kMaxT);
+      if (in.readBool()) frame.gray = cv::Mat(8, 8, CV_8UC1, cv::Scalar(in.byte()));
       stream.push_back(std::move(frame));
     } else if (op < 245) {  // a time jump (a gap) or a step backwards
       advance(in.Range(-2'000'000'000, 3'000'000'000));
@@ -118,10 +118,10 @@ inline std::vector<SensorMeasurement> FuzzStream(FuzzInput& in) {
   return stream;
 }
 
-inline int FuzzEstimator(const uint8_t* data, size_t size) {
+inline int fuzzEstimator(const uint8_t* data, size_t size) {
   FuzzInput in(data, size);
   RigCalib rig;
-  const int num_cameras = in.Byte() % 4;
+  const int num_cameras = in.byte() % 4;
   for (int i = 0; i < num_cameras; ++i) {
     CameraCalib cam;
     cam.name = "cam" + std::to_string(i);
@@ -130,12 +130,12 @@ inline int FuzzEstimator(const uint8_t* data, size_t size) {
     cam.height = 8;
     cam.fx = cam.fy = 8;
     cam.cx = cam.cy = 4;
-    cam.time_offset_s = (in.Byte() % 5) * 1e-3;
+    cam.time_offset_s = (in.byte() % 5) * 1e-3;
     rig.cameras.push_back(cam);
   }
-  rig.lidar.time_offset_s = (static_cast<int>(in.Byte() % 11) - 5) * 1e-3;
+  rig.lidar.time_offset_s = (static_cast<int>(in.byte() % 11) - 5) * 1e-3;
   EstimatorConfig config;
-  const uint8_t c = in.Byte();
+  const uint8_t c = in.byte();
   config.vision.enabled = (c & 1) != 0;  // camera-triggered packets (the update is LIO only)
   config.imu_init.window_s = 0.05 + 0.05 * ((c >> 1) % 4);
   config.imu_init.min_samples = 5;
@@ -146,7 +146,7 @@ inline int FuzzEstimator(const uint8_t* data, size_t size) {
   config.preprocess.max_points = 200;
   config.packets.max_stream_lag_ns = (c & 0x80) != 0 ? 0 : 1'000'000'000;
 
-  const std::vector<SensorMeasurement> stream = FuzzStream(in);
+  const std::vector<SensorMeasurement> stream = fuzzStream(in);
   size_t next = 0;
   const MeasurementSource source = [&](SensorMeasurement& m) {
     if (next >= stream.size()) return false;
@@ -158,9 +158,9 @@ inline int FuzzEstimator(const uint8_t* data, size_t size) {
     if (!frame.hasPose()) return true;
     if (!frame.state.R_w_b.allFinite() || !frame.state.p_w.allFinite() ||
         !frame.state.v_w.allFinite()) {
-      ContractViolation("estimator handed out a non-finite pose");
+      contractViolation("estimator handed out a non-finite pose");
     }
-    if (frame.state.t_ns <= last_t) ContractViolation("estimator poses not increasing in time");
+    if (frame.state.t_ns <= last_t) contractViolation("estimator poses not increasing in time");
     last_t = frame.state.t_ns;
     return true;
   };

@@ -20,24 +20,24 @@ class FuzzInput {
   FuzzInput(const uint8_t* data, size_t size) : data_(data), size_(size) {}
 
   template <typename T>
-  T Take() {
+  T take() {
     T v{};
     const size_t n = std::min(sizeof(T), size_ - pos_);
     if (n > 0) std::memcpy(&v, data_ + pos_, n);
     pos_ += n;
     return v;
   }
-  uint8_t Byte() { return Take<uint8_t>(); }
-  bool Bool() { return (Byte() & 1) != 0; }
+  uint8_t byte() { return take<uint8_t>(); }
+  bool readBool() { return (byte() & 1) != 0; }
   /// An integer in [lo, hi] (lo <= hi).
   int64_t Range(int64_t lo, int64_t hi) {
     const uint64_t span = static_cast<uint64_t>(hi) - static_cast<uint64_t>(lo);
-    const uint64_t raw = Take<uint64_t>();
+    const uint64_t raw = take<uint64_t>();
     if (span == UINT64_MAX) return static_cast<int64_t>(raw);
     return static_cast<int64_t>(static_cast<uint64_t>(lo) + raw % (span + 1));
   }
   /// Bytes left, as text.
-  std::string Rest() {
+  std::string rest() {
     std::string s(reinterpret_cast<const char*>(data_ + pos_), size_ - pos_);
     pos_ = size_;
     return s;
@@ -75,7 +75,7 @@ class TempFile {
 
 /// A fuzz entry point found a contract violation that is not a crash: abort, so libFuzzer (or
 /// the regression test, through a death) reports it with the input.
-[[noreturn]] inline void ContractViolation(const char* what) {
+[[noreturn]] inline void contractViolation(const char* what) {
   std::fprintf(stderr, "omnilivo fuzz: contract violated: %s\n", what);
   std::abort();
 }

@@ -10,21 +10,21 @@
 
 namespace omnilivo::fuzz {
 
-inline int FuzzMujocoScene(const uint8_t* data, size_t size) {
+inline int fuzzMujocoScene(const uint8_t* data, size_t size) {
   TempFile file("scene", ".xml", data, size);
-  auto world = MujocoWorld::Load(file.path());
+  auto world = MujocoWorld::load(file.path());
   if (!world.ok()) {
-    if (world.error().empty()) ContractViolation("scene error without a message");
+    if (world.error().empty()) contractViolation("scene error without a message");
     return 0;
   }
   MujocoWorld& w = **world;
-  for (const std::string& light : w.LightNames()) {
-    (void)w.ScaleLight(light, 0.5);
-    (void)w.SetLightActive(light, true);
+  for (const std::string& light : w.lightNames()) {
+    (void)w.scaleLight(light, 0.5);
+    (void)w.setLightActive(light, true);
   }
-  (void)w.ScaleHeadlight(0.5);
-  (void)w.SetMocapPose("rig", Eigen::Isometry3d::Identity());
-  w.Forward();
+  (void)w.scaleHeadlight(0.5);
+  (void)w.setMocapPose("rig", Eigen::Isometry3d::Identity());
+  w.forward();
   return 0;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// Fuzz entry: scenario YAML text through ParseScenarioYaml; an accepted scenario written back
-// with ScenarioToYaml must read back (the header's promise).
+// Fuzz entry: scenario YAML text through parseScenarioYaml; an accepted scenario written back
+// with scenarioToYaml must read back (the header's promise).
 
 #include <cstdint>
 #include <string>
@@ -10,15 +10,15 @@
 
 namespace omnilivo::fuzz {
 
-inline int FuzzScenarioYaml(const uint8_t* data, size_t size) {
+inline int fuzzScenarioYaml(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  auto scenario = ParseScenarioYaml(text, "fuzz_scenario.yaml", "/nonexistent");
+  auto scenario = parseScenarioYaml(text, "fuzz_scenario.yaml", "/nonexistent");
   if (!scenario.ok()) {
-    if (scenario.error().empty()) ContractViolation("scenario error without a message");
+    if (scenario.error().empty()) contractViolation("scenario error without a message");
     return 0;
   }
-  auto again = ParseScenarioYaml(ScenarioToYaml(*scenario), "fuzz_scenario_written.yaml");
-  if (!again.ok()) ContractViolation("written scenario does not read back");
+  auto again = parseScenarioYaml(scenarioToYaml(*scenario), "fuzz_scenario_written.yaml");
+  if (!again.ok()) contractViolation("written scenario does not read back");
   return 0;
 }
 

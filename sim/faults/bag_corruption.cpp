@@ -54,7 +54,7 @@ struct Serializer<omnilivo::RawMessage> {
 
 namespace omnilivo {
 
-Status AppendTruncatedMessage(const std::string& bag_path, const std::string& topic, int64_t t_ns) {
+Status appendTruncatedMessage(const std::string& bag_path, const std::string& topic, int64_t t_ns) {
   const std::string who = "corrupt_message on '" + bag_path + "', topic '" + topic + "': ";
   if (t_ns < 1 || t_ns / 1'000'000'000 >= std::numeric_limits<uint32_t>::max()) {
     return Error{who + "time " + std::to_string(t_ns) + " ns does not fit a bag record"};
@@ -94,7 +94,7 @@ Status AppendTruncatedMessage(const std::string& bag_path, const std::string& to
   } catch (const std::exception& e) {
     return Error{who + "appending: " + e.what()};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 }  // namespace omnilivo

@@ -12,6 +12,6 @@
 namespace omnilivo {
 
 /// Appends the truncated copy at record time t_ns (>= 1) of the message on `topic` nearest to it.
-Status AppendTruncatedMessage(const std::string& bag_path, const std::string& topic, int64_t t_ns);
+Status appendTruncatedMessage(const std::string& bag_path, const std::string& topic, int64_t t_ns);
 
 }  // namespace omnilivo

@@ -5,7 +5,7 @@
 
 namespace omnilivo {
 
-const char* FaultTypeName(FaultType type) {
+const char* faultTypeName(FaultType type) {
   switch (type) {
     case FaultType::kCameraBlack:
       return "camera_black";
@@ -25,7 +25,7 @@ const char* FaultTypeName(FaultType type) {
   return "?";
 }
 
-int64_t CameraOffsetNs(const std::vector<ScenarioFault>& faults, int camera) {
+int64_t cameraOffsetNs(const std::vector<ScenarioFault>& faults, int camera) {
   int64_t offset_ns = 0;
   for (const ScenarioFault& f : faults) {
     if (f.type == FaultType::kCameraTimeOffset && f.camera == camera) {
@@ -39,10 +39,10 @@ FaultInjector::FaultInjector(const std::vector<ScenarioFault>& faults, uint64_t 
                              double imu_period_s)
     : faults_(faults),
       imu_period_s_(imu_period_s),
-      drop_rng_(SensorSeed(seed, "fault_imu_drop")),
-      jitter_rng_(SensorSeed(seed, "fault_imu_jitter")) {}
+      drop_rng_(sensorSeed(seed, "fault_imu_drop")),
+      jitter_rng_(sensorSeed(seed, "fault_imu_jitter")) {}
 
-bool FaultInjector::DropScan(double t_begin_s, double t_end_s) {
+bool FaultInjector::dropScan(double t_begin_s, double t_end_s) {
   for (const ScenarioFault& f : faults_) {
     if (f.type != FaultType::kLidarDropout) continue;
     if (t_begin_s < f.start_s + f.duration_s && t_end_s > f.start_s) {
@@ -53,7 +53,7 @@ bool FaultInjector::DropScan(double t_begin_s, double t_end_s) {
   return false;
 }
 
-bool FaultInjector::ApplyImu(ImuSample* sample) {
+bool FaultInjector::applyImu(ImuSample* sample) {
   bool keep = true;
   int64_t shift_ns = 0;
   for (const ScenarioFault& f : faults_) {
@@ -77,11 +77,11 @@ bool FaultInjector::ApplyImu(ImuSample* sample) {
   return true;
 }
 
-void FaultInjector::ApplyCamera(double t_s, CameraFrame* frame) {
+void FaultInjector::applyCamera(double t_s, CameraFrame* frame) {
   for (const ScenarioFault& f : faults_) {
     if (f.camera != frame->cam_id) continue;
     if ((f.type == FaultType::kCameraBlack || f.type == FaultType::kCameraSaturated) &&
-        f.InWindow(t_s)) {
+        f.inWindow(t_s)) {
       const bool black = f.type == FaultType::kCameraBlack;
       const cv::Scalar value = cv::Scalar::all(black ? 0 : 255);
       frame->gray.setTo(value);
@@ -89,18 +89,18 @@ void FaultInjector::ApplyCamera(double t_s, CameraFrame* frame) {
       ++(black ? stats_.images_black : stats_.images_saturated);
     }
   }
-  const int64_t offset_ns = CameraOffsetNs(faults_, frame->cam_id);
+  const int64_t offset_ns = cameraOffsetNs(faults_, frame->cam_id);
   if (offset_ns != 0) {
     frame->t_ns += offset_ns;
     ++stats_.images_offset;
   }
 }
 
-int64_t FaultInjector::MinCameraOffsetNs() const {
+int64_t FaultInjector::minCameraOffsetNs() const {
   int64_t min_ns = 0;
   for (const ScenarioFault& f : faults_) {
     if (f.type == FaultType::kCameraTimeOffset) {
-      min_ns = std::min(min_ns, CameraOffsetNs(faults_, f.camera));
+      min_ns = std::min(min_ns, cameraOffsetNs(faults_, f.camera));
     }
   }
   return min_ns;

@@ -1,7 +1,7 @@
 #pragma once
 // FaultInjector: applies a scenario's `faults` (sim/scenario/scenario.h) to the measurements the
 // SequenceSimulator emits. Deterministic: the IMU drop and jitter draws come from their own
-// SensorSeed(seed, "fault_imu_drop" / "fault_imu_jitter") streams, one draw per IMU sample in
+// sensorSeed(seed, "fault_imu_drop" / "fault_imu_jitter") streams, one draw per IMU sample in
 // stream order, so the same scenario and seed give the same faults and the clean streams are
 // untouched. The truths (ImuTruth, CameraTruth) are not changed: they keep the true times.
 // corrupt_message is not applied here (an in-memory stream cannot carry a broken message): the
@@ -29,15 +29,15 @@ class FaultInjector {
 
   bool empty() const { return faults_.empty(); }
   /// Whether the scan covering [t_begin_s, t_end_s) falls into a LiDAR dropout (it is dropped).
-  bool DropScan(double t_begin_s, double t_end_s);
+  bool dropScan(double t_begin_s, double t_end_s);
   /// false: the sample is dropped. Otherwise its stamp may be jittered (values stay those of
   /// the true time).
-  bool ApplyImu(ImuSample* sample);
+  bool applyImu(ImuSample* sample);
   /// Black / saturated image and stamp offset of a frame triggered at scenario time t_s.
-  void ApplyCamera(double t_s, CameraFrame* frame);
+  void applyCamera(double t_s, CameraFrame* frame);
   /// The most negative camera stamp offset (<= 0): frames of a trigger may be stamped this much
   /// before it, so the simulator runs triggers that early.
-  int64_t MinCameraOffsetNs() const;
+  int64_t minCameraOffsetNs() const;
 
   const FaultStats& stats() const { return stats_; }
 
@@ -49,6 +49,6 @@ class FaultInjector {
 };
 
 /// The stamp offset (ns) of a camera's frames: the sum of its camera_time_offset faults.
-int64_t CameraOffsetNs(const std::vector<ScenarioFault>& faults, int camera);
+int64_t cameraOffsetNs(const std::vector<ScenarioFault>& faults, int camera);
 
 }  // namespace omnilivo

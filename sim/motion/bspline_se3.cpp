@@ -18,7 +18,7 @@ struct CumulativeBasis {
   Eigen::Vector3d value, d_du, d2_du2;
 };
 
-CumulativeBasis EvaluateBasis(double u) {
+CumulativeBasis evaluateBasis(double u) {
   static const Eigen::Matrix<double, 3, 4> C = (Eigen::Matrix<double, 3, 4>() << 5, 3, -3, 1,  //
                                                 1, 3, 3, -2,                                   //
                                                 0, 0, 0, 1)
@@ -32,14 +32,14 @@ CumulativeBasis EvaluateBasis(double u) {
 }
 
 /// Knot value of control points (a, b, c) for u = 0: a Exp(5/6 Log(a^T b)) Exp(1/6 Log(b^T c)).
-Eigen::Matrix3d RotationAtKnot(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b,
+Eigen::Matrix3d rotationAtKnot(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b,
                                const Eigen::Matrix3d& c) {
   return a * so3::exp(5.0 / 6.0 * so3::log(a.transpose() * b)) *
          so3::exp(1.0 / 6.0 * so3::log(b.transpose() * c));
 }
 
 /// Natural end conditions: zero second difference of the control points at both ends.
-void ApplyRotationEndConditions(std::vector<Eigen::Matrix3d>* R) {
+void applyRotationEndConditions(std::vector<Eigen::Matrix3d>* R) {
   const size_t n = R->size();
   auto& c = *R;
   c[0] = c[1] * so3::exp(-so3::log(c[1].transpose() * c[2]));
@@ -48,7 +48,7 @@ void ApplyRotationEndConditions(std::vector<Eigen::Matrix3d>* R) {
 
 /// Solves c_k + 4 c_{k+1} + c_{k+2} = 6 p_k (k = 0..K-1) with natural ends (Thomas algorithm on
 /// the unknowns c_2..c_{K-1}; c_1 = p_0 and c_K = p_{K-1} follow from the end conditions).
-std::vector<Eigen::Vector3d> SolvePositionControls(const std::vector<Eigen::Vector3d>& p) {
+std::vector<Eigen::Vector3d> solvePositionControls(const std::vector<Eigen::Vector3d>& p) {
   const size_t K = p.size();
   std::vector<Eigen::Vector3d> c(K + 2, Eigen::Vector3d::Zero());
   c[1] = p[0];
@@ -75,7 +75,7 @@ std::vector<Eigen::Vector3d> SolvePositionControls(const std::vector<Eigen::Vect
 
 }  // namespace
 
-Result<BSplineSE3> BSplineSE3::Create(double t0_s, double dt_s, std::vector<Eigen::Matrix3d> R_ctrl,
+Result<BSplineSE3> BSplineSE3::create(double t0_s, double dt_s, std::vector<Eigen::Matrix3d> R_ctrl,
                                       std::vector<Eigen::Vector3d> p_ctrl) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s) || !std::isfinite(t0_s)) {
     return Error{"BSplineSE3: knot spacing dt must be positive and finite, got " +
@@ -94,7 +94,7 @@ Result<BSplineSE3> BSplineSE3::Create(double t0_s, double dt_s, std::vector<Eige
   return s;
 }
 
-Result<BSplineSE3> BSplineSE3::InterpolateKnots(double t0_s, double dt_s,
+Result<BSplineSE3> BSplineSE3::interpolateKnots(double t0_s, double dt_s,
                                                 const std::vector<Eigen::Matrix3d>& R_knot,
                                                 const std::vector<Eigen::Vector3d>& p_knot,
                                                 double rot_tol_rad) {
@@ -105,11 +105,11 @@ Result<BSplineSE3> BSplineSE3::InterpolateKnots(double t0_s, double dt_s,
         "positions, got " +
         std::to_string(R_knot.size()) + " rotations and " + std::to_string(K) + " positions"};
   }
-  std::vector<Eigen::Vector3d> p_ctrl = SolvePositionControls(p_knot);
+  std::vector<Eigen::Vector3d> p_ctrl = solvePositionControls(p_knot);
 
   std::vector<Eigen::Matrix3d> R_ctrl(K + 2);
   for (size_t k = 0; k < K; ++k) R_ctrl[k + 1] = R_knot[k];
-  ApplyRotationEndConditions(&R_ctrl);
+  applyRotationEndConditions(&R_ctrl);
   // Jacobi iteration with over-relaxation 1.5: in the linear limit the knot map has eigenvalues
   // in [1/3, 1], so the error contracts by at least 1/2 per sweep.
   constexpr double kRelax = 1.5;
@@ -118,7 +118,7 @@ Result<BSplineSE3> BSplineSE3::InterpolateKnots(double t0_s, double dt_s,
   for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
     double max_res = 0.0;
     for (size_t k = 0; k < K; ++k) {
-      const Eigen::Matrix3d R_k = RotationAtKnot(R_ctrl[k], R_ctrl[k + 1], R_ctrl[k + 2]);
+      const Eigen::Matrix3d R_k = rotationAtKnot(R_ctrl[k], R_ctrl[k + 1], R_ctrl[k + 2]);
       residual[k] = so3::log(R_k.transpose() * R_knot[k]);
       max_res = std::max(max_res, residual[k].norm());
     }
@@ -130,23 +130,23 @@ Result<BSplineSE3> BSplineSE3::InterpolateKnots(double t0_s, double dt_s,
                    "pi/2 apart?"};
     }
     for (size_t k = 0; k < K; ++k) R_ctrl[k + 1] = R_ctrl[k + 1] * so3::exp(kRelax * residual[k]);
-    ApplyRotationEndConditions(&R_ctrl);
+    applyRotationEndConditions(&R_ctrl);
   }
-  return Create(t0_s, dt_s, std::move(R_ctrl), std::move(p_ctrl));
+  return create(t0_s, dt_s, std::move(R_ctrl), std::move(p_ctrl));
 }
 
-PoseDerivatives BSplineSE3::Evaluate(double t_s) const {
+PoseDerivatives BSplineSE3::evaluate(double t_s) const {
   const double t = std::clamp(t_s, t_min(), t_max());
   const double x = (t - t0_s_) / dt_s_;
   const int s = std::clamp(static_cast<int>(std::floor(x)), 0, num_segments() - 1);
-  PoseDerivatives out = EvaluateSegment(s, x - s);
+  PoseDerivatives out = evaluateSegment(s, x - s);
   out.t_s = t;
   return out;
 }
 
-PoseDerivatives BSplineSE3::EvaluateSegment(int segment, double u) const {
+PoseDerivatives BSplineSE3::evaluateSegment(int segment, double u) const {
   const int s = std::clamp(segment, 0, num_segments() - 1);
-  const CumulativeBasis b = EvaluateBasis(u);
+  const CumulativeBasis b = evaluateBasis(u);
   const double inv_dt = 1.0 / dt_s_;
 
   PoseDerivatives out;

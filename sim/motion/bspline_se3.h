@@ -33,23 +33,23 @@ struct PoseDerivatives {
 class BSplineSE3 {
  public:
   /// Control points as described above; needs R_ctrl.size() == p_ctrl.size() >= 4, dt > 0.
-  static Result<BSplineSE3> Create(double t0_s, double dt_s, std::vector<Eigen::Matrix3d> R_ctrl,
+  static Result<BSplineSE3> create(double t0_s, double dt_s, std::vector<Eigen::Matrix3d> R_ctrl,
                                    std::vector<Eigen::Vector3d> p_ctrl);
 
   /// Control points chosen so the spline passes through the given poses at the knot times
   /// t0 + k dt, k = 0..K-1 (K >= 2), with zero second difference at both ends (a "natural"
   /// end condition). Positions: exact banded solve. Rotations: relaxed fixed-point iteration on
   /// the knot residuals Log(R(t_k)^T R_k), to `rot_tol_rad` (default 1e-12).
-  static Result<BSplineSE3> InterpolateKnots(double t0_s, double dt_s,
+  static Result<BSplineSE3> interpolateKnots(double t0_s, double dt_s,
                                              const std::vector<Eigen::Matrix3d>& R_knot,
                                              const std::vector<Eigen::Vector3d>& p_knot,
                                              double rot_tol_rad = 1e-12);
 
   /// Pose and derivatives at t (clamped into [t_min, t_max]).
-  PoseDerivatives Evaluate(double t_s) const;
+  PoseDerivatives evaluate(double t_s) const;
   /// The same on segment `segment` (0..num_segments()-1) at u in [0, 1]: lets tests compare
   /// the two polynomial pieces meeting at a knot (C2 continuity).
-  PoseDerivatives EvaluateSegment(int segment, double u) const;
+  PoseDerivatives evaluateSegment(int segment, double u) const;
 
   int num_segments() const { return static_cast<int>(p_ctrl_.size()) - 3; }
   double t_min() const { return t0_s_; }

@@ -33,7 +33,7 @@ struct ImuSimConfig {
 };
 
 /// Noise-free specific force and angular rate of a trajectory state.
-ImuSample TrueImuSignal(const PoseDerivatives& state, const Eigen::Vector3d& gravity_w,
+ImuSample trueImuSignal(const PoseDerivatives& state, const Eigen::Vector3d& gravity_w,
                         int64_t t_ns);
 
 /// One emitted sample with the biases that were added to it.
@@ -52,9 +52,9 @@ class ImuSimulator {
                int64_t time_offset_ns = 0);
 
   /// The next sample, or nullopt past the trajectory's end.
-  std::optional<ImuSimSample> Next();
+  std::optional<ImuSimSample> next();
   /// All remaining samples with t_k <= t_end_s (trajectory seconds).
-  std::vector<ImuSimSample> GenerateUntil(double t_end_s);
+  std::vector<ImuSimSample> generateUntil(double t_end_s);
 
  private:
   const SplineTrajectory& trajectory_;

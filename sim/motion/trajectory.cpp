@@ -41,8 +41,8 @@ class NaturalCubic {
 
   double operator()(double t) const {
     const size_t n = t_.size();
-    if (t <= t_[0]) return y_[0] + Slope(0, 0.0) * (t - t_[0]);
-    if (t >= t_[n - 1]) return y_[n - 1] + Slope(n - 2, 1.0) * (t - t_[n - 1]);
+    if (t <= t_[0]) return y_[0] + slope(0, 0.0) * (t - t_[0]);
+    if (t >= t_[n - 1]) return y_[n - 1] + slope(n - 2, 1.0) * (t - t_[n - 1]);
     size_t i = static_cast<size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
     const double h = t_[i + 1] - t_[i];
     const double a = (t_[i + 1] - t) / h, b = (t - t_[i]) / h;
@@ -52,7 +52,7 @@ class NaturalCubic {
 
  private:
   /// dy/dt on interval i at fraction x (0: left end, 1: right end).
-  double Slope(size_t i, double x) const {
+  double slope(size_t i, double x) const {
     const double h = t_[i + 1] - t_[i];
     const double a = 1.0 - x, b = x;
     return (y_[i + 1] - y_[i]) / h +
@@ -62,11 +62,11 @@ class NaturalCubic {
   std::vector<double> t_, y_, m_;
 };
 
-double Unwrap(double angle, double reference) {
+double unwrap(double angle, double reference) {
   return angle - 2.0 * kPi * std::round((angle - reference) / (2.0 * kPi));
 }
 
-std::string WaypointError(size_t i, const std::string& what) {
+std::string waypointError(size_t i, const std::string& what) {
   std::ostringstream os;
   os << "SplineTrajectory: waypoint " << i << ": " << what;
   return os.str();
@@ -74,7 +74,7 @@ std::string WaypointError(size_t i, const std::string& what) {
 
 }  // namespace
 
-Eigen::Matrix3d RotationFromYpr(double yaw, double pitch, double roll) {
+Eigen::Matrix3d rotationFromYpr(double yaw, double pitch, double roll) {
   const double cy = std::cos(yaw), sy = std::sin(yaw);
   const double cp = std::cos(pitch), sp = std::sin(pitch);
   const double cr = std::cos(roll), sr = std::sin(roll);
@@ -85,17 +85,17 @@ Eigen::Matrix3d RotationFromYpr(double yaw, double pitch, double roll) {
   return Rz * Ry * Rx;
 }
 
-Eigen::Vector3d YprFromRotation(const Eigen::Matrix3d& R) {
+Eigen::Vector3d yprFromRotation(const Eigen::Matrix3d& R) {
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   return Eigen::Vector3d(std::atan2(R(1, 0), R(0, 0)), pitch, std::atan2(R(2, 1), R(2, 2)));
 }
 
-Waypoint WaypointFromYpr(double t_s, const Eigen::Vector3d& p_w, double yaw, double pitch,
+Waypoint waypointFromYpr(double t_s, const Eigen::Vector3d& p_w, double yaw, double pitch,
                          double roll) {
-  return Waypoint{t_s, p_w, RotationFromYpr(yaw, pitch, roll)};
+  return Waypoint{t_s, p_w, rotationFromYpr(yaw, pitch, roll)};
 }
 
-Result<SplineTrajectory> SplineTrajectory::FromWaypoints(const std::vector<Waypoint>& waypoints,
+Result<SplineTrajectory> SplineTrajectory::fromWaypoints(const std::vector<Waypoint>& waypoints,
                                                          double knot_dt_s) {
   if (!(knot_dt_s > 0.0) || !std::isfinite(knot_dt_s)) {
     return Error{"SplineTrajectory: knot_dt_s must be positive, got " + std::to_string(knot_dt_s)};
@@ -110,25 +110,25 @@ Result<SplineTrajectory> SplineTrajectory::FromWaypoints(const std::vector<Waypo
   for (size_t i = 0; i < n; ++i) {
     const Waypoint& w = waypoints[i];
     if (!std::isfinite(w.t_s) || !w.p_w.allFinite() || !w.R_w_b.allFinite()) {
-      return Error{WaypointError(i, "non-finite time, position or rotation")};
+      return Error{waypointError(i, "non-finite time, position or rotation")};
     }
     if (i > 0 && !(w.t_s > waypoints[i - 1].t_s)) {
-      return Error{WaypointError(i, "time " + std::to_string(w.t_s) +
+      return Error{waypointError(i, "time " + std::to_string(w.t_s) +
                                         " s is not after the previous waypoint's " +
                                         std::to_string(waypoints[i - 1].t_s) + " s")};
     }
     if ((w.R_w_b.transpose() * w.R_w_b - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
         w.R_w_b.determinant() < 0.0) {
-      return Error{WaypointError(i, "rotation is not orthonormal")};
+      return Error{waypointError(i, "rotation is not orthonormal")};
     }
-    Eigen::Vector3d ypr = YprFromRotation(w.R_w_b);
+    Eigen::Vector3d ypr = yprFromRotation(w.R_w_b);
     if (std::abs(ypr.y()) > 85.0 * kPi / 180.0) {
-      return Error{WaypointError(
+      return Error{waypointError(
           i, "|pitch| " + std::to_string(ypr.y() * 180.0 / kPi) + " deg exceeds 85 deg")};
     }
     if (i > 0) {
-      ypr.x() = Unwrap(ypr.x(), coord[3][i - 1]);
-      ypr.z() = Unwrap(ypr.z(), coord[5][i - 1]);
+      ypr.x() = unwrap(ypr.x(), coord[3][i - 1]);
+      ypr.z() = unwrap(ypr.z(), coord[5][i - 1]);
     }
     t[i] = w.t_s;
     for (int k = 0; k < 3; ++k) coord[k][i] = w.p_w[k];
@@ -146,9 +146,9 @@ Result<SplineTrajectory> SplineTrajectory::FromWaypoints(const std::vector<Waypo
     double v[6];
     for (int c = 0; c < 6; ++c) v[c] = reference[c](tk);
     p_knot[k] = Eigen::Vector3d(v[0], v[1], v[2]);
-    R_knot[k] = RotationFromYpr(v[3], v[4], v[5]);
+    R_knot[k] = rotationFromYpr(v[3], v[4], v[5]);
   }
-  Result<BSplineSE3> spline = BSplineSE3::InterpolateKnots(t[0], knot_dt_s, R_knot, p_knot);
+  Result<BSplineSE3> spline = BSplineSE3::interpolateKnots(t[0], knot_dt_s, R_knot, p_knot);
   if (!spline.ok()) return Error{"SplineTrajectory: " + spline.error()};
   return SplineTrajectory(std::move(spline).value());
 }

@@ -5,7 +5,7 @@
 // (a natural cubic spline per coordinate in position and in unwrapped Z-Y-X yaw/pitch/roll),
 // which passes through every waypoint exactly. The reference is sampled at the knot times
 // t_k = t_first + k * knot_dt, and the B-spline's control points are solved so the B-spline passes
-// through those samples (BSplineSE3::InterpolateKnots). Hence:
+// through those samples (BSplineSE3::interpolateKnots). Hence:
 //   * waypoints whose times lie on the knot grid are met to solver precision (< 1e-9 m, rad);
 //   * between knots the B-spline departs from the reference by O(knot_dt^4 * 4th derivative):
 //     for walking-like waypoints 0.5-2 s apart (steps <= 1 m, <= 45 deg) and knot_dt = 0.05 s
@@ -33,23 +33,23 @@ struct Waypoint {
 };
 
 /// R = Rz(yaw) * Ry(pitch) * Rx(roll) (radians; body x forward, y left, z up).
-Eigen::Matrix3d RotationFromYpr(double yaw, double pitch, double roll);
-/// Inverse of RotationFromYpr: (yaw, pitch, roll) with pitch in [-pi/2, pi/2].
-Eigen::Vector3d YprFromRotation(const Eigen::Matrix3d& R);
+Eigen::Matrix3d rotationFromYpr(double yaw, double pitch, double roll);
+/// Inverse of rotationFromYpr: (yaw, pitch, roll) with pitch in [-pi/2, pi/2].
+Eigen::Vector3d yprFromRotation(const Eigen::Matrix3d& R);
 /// Convenience: a waypoint from position and yaw/pitch/roll (radians).
-Waypoint WaypointFromYpr(double t_s, const Eigen::Vector3d& p_w, double yaw, double pitch,
+Waypoint waypointFromYpr(double t_s, const Eigen::Vector3d& p_w, double yaw, double pitch,
                          double roll);
 
 class SplineTrajectory {
  public:
   /// Needs >= 2 waypoints, strictly increasing finite times, rotations orthonormal with
   /// |pitch| < 85 deg, and knot_dt_s > 0. Errors name the offending waypoint index and value.
-  static Result<SplineTrajectory> FromWaypoints(const std::vector<Waypoint>& waypoints,
+  static Result<SplineTrajectory> fromWaypoints(const std::vector<Waypoint>& waypoints,
                                                 double knot_dt_s);
 
   /// Pose and derivatives at t (seconds), clamped into [t_begin, t_end].
-  PoseDerivatives State(double t_s) const { return spline_.Evaluate(t_s); }
-  PoseDerivatives StateAtNs(int64_t t_ns) const { return State(static_cast<double>(t_ns) * 1e-9); }
+  PoseDerivatives State(double t_s) const { return spline_.evaluate(t_s); }
+  PoseDerivatives stateAtNs(int64_t t_ns) const { return State(static_cast<double>(t_ns) * 1e-9); }
 
   double t_begin() const { return spline_.t_min(); }
   double t_end() const { return spline_.t_max(); }

@@ -14,15 +14,15 @@ namespace omnilivo {
 namespace {
 
 
-double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
 /// Cosine step 0 -> 1 on x in [0, 1].
-double Smooth(double x) { return 0.5 - 0.5 * std::cos(kPi * std::clamp(x, 0.0, 1.0)); }
+double smooth(double x) { return 0.5 - 0.5 * std::cos(kPi * std::clamp(x, 0.0, 1.0)); }
 
 /// Distance covered by a cosine speed ramp 0 -> v over ramp_s, after tau seconds.
-double RampDistance(double tau, double v, double ramp_s) {
+double rampDistance(double tau, double v, double ramp_s) {
   if (ramp_s <= 0.0) return v * tau;
   if (tau < ramp_s) return v * (0.5 * tau - ramp_s / (2.0 * kPi) * std::sin(kPi * tau / ramp_s));
   return v * (0.5 * ramp_s + (tau - ramp_s));
@@ -44,7 +44,7 @@ class FilletedPath {
       const Eigen::Vector2d& prev = pts[(i + n - 1) % n];
       const Eigen::Vector2d& next = pts[(i + 1) % n];
       const Eigen::Vector2d d0 = (pts[i] - prev).normalized(), d1 = (next - pts[i]).normalized();
-      const double phi = std::atan2(Cross(d0, d1), d0.dot(d1));
+      const double phi = std::atan2(cross(d0, d1), d0.dot(d1));
       if (std::abs(phi) < 1e-6) continue;
       const double max_len = 0.5 * std::min((pts[i] - prev).norm(), (next - pts[i]).norm());
       const double tan_half = std::tan(0.5 * std::abs(phi));
@@ -70,15 +70,15 @@ class FilletedPath {
       line.a = out_pt[e];
       line.b = in_pt[j];
       line.length = (line.b - line.a).norm();
-      if (line.length > 1e-9) Add(line);
-      if (has_arc[j]) Add(arcs[j]);
+      if (line.length > 1e-9) add(line);
+      if (has_arc[j]) add(arcs[j]);
     }
   }
 
   double length() const { return pieces_.empty() ? 0.0 : start_s_.back() + pieces_.back().length; }
 
   /// Position and heading at arc length s (wrapped for closed paths, clamped for open ones).
-  void At(double s, Eigen::Vector2d* p, double* heading) const {
+  void at(double s, Eigen::Vector2d* p, double* heading) const {
     const double L = length();
     s = closed_ ? s - L * std::floor(s / L) : std::clamp(s, 0.0, L);
     size_t k = static_cast<size_t>(std::upper_bound(start_s_.begin(), start_s_.end(), s) -
@@ -103,7 +103,7 @@ class FilletedPath {
     Eigen::Vector2d center = Eigen::Vector2d::Zero();
     double radius = 0.0, angle0 = 0.0, sweep = 0.0, length = 0.0;
   };
-  void Add(const Piece& p) {
+  void add(const Piece& p) {
     start_s_.push_back(length());
     pieces_.push_back(p);
   }
@@ -120,14 +120,14 @@ struct WalkPhase {
   double heading_offset = 0.0;
 };
 
-WalkPhase PhaseAt(double tau, const WalkParams& w, double L) {
+WalkPhase phaseAt(double tau, const WalkParams& w, double L) {
   WalkPhase ph;
   const double v = w.speed_mps;
   if (tau <= 0.0) return ph;
   const double ramp = w.ramp_s;
   if (w.closed) {
-    ph.s = RampDistance(tau, v, ramp);
-    ph.speed_fraction = tau < ramp ? Smooth(tau / ramp) : 1.0;
+    ph.s = rampDistance(tau, v, ramp);
+    ph.speed_fraction = tau < ramp ? smooth(tau / ramp) : 1.0;
     return ph;
   }
   const double leg_s = L / v + ramp;
@@ -139,19 +139,19 @@ WalkPhase PhaseAt(double tau, const WalkParams& w, double L) {
   double along = 0.0;  // distance from the leg's start
   if (r < leg_s) {
     const double half = 0.5 * leg_s;
-    along = r <= half ? RampDistance(r, v, ramp) : L - RampDistance(leg_s - r, v, ramp);
+    along = r <= half ? rampDistance(r, v, ramp) : L - rampDistance(leg_s - r, v, ramp);
     const double edge = std::min(r, leg_s - r);
-    ph.speed_fraction = edge < ramp ? Smooth(edge / ramp) : 1.0;
+    ph.speed_fraction = edge < ramp ? smooth(edge / ramp) : 1.0;
     ph.heading_offset = k * kPi;
   } else {
     along = L;
-    ph.heading_offset = k * kPi + kPi * Smooth((r - leg_s) / turn_s);
+    ph.heading_offset = k * kPi + kPi * smooth((r - leg_s) / turn_s);
   }
   ph.s = backward ? L - along : along;
   return ph;
 }
 
-double TurnOffset(double t_walk, const WalkTurns& turns) {
+double turnOffset(double t_walk, const WalkTurns& turns) {
   if (turns.angle_deg == 0.0 || t_walk <= 0.0) return 0.0;
   static constexpr std::array<double, 4> kSigns = {1.0, -1.0, -1.0, 1.0};
   const double a = turns.angle_deg * kDegToRad;
@@ -160,7 +160,7 @@ double TurnOffset(double t_walk, const WalkTurns& turns) {
   double offset = 0.0;
   for (int64_t k = (started - 1) / 4 * 4; k < started; ++k) {
     const double x = (t_walk - static_cast<double>(k) * turns.interval_s) / turns.duration_s;
-    offset += kSigns[k % 4] * a * Smooth(x);
+    offset += kSigns[k % 4] * a * smooth(x);
   }
   return offset;
 }
@@ -174,13 +174,13 @@ struct Sinusoids {
   }
 };
 
-std::string ParamError(const std::string& name, double value, const std::string& need) {
+std::string paramError(const std::string& name, double value, const std::string& need) {
   return "GenerateWalk: " + name + " = " + std::to_string(value) + ": " + need;
 }
 
 }  // namespace
 
-Result<std::vector<Waypoint>> GenerateWalk(const WalkParams& w, double duration_s, uint64_t seed) {
+Result<std::vector<Waypoint>> generateWalk(const WalkParams& w, double duration_s, uint64_t seed) {
   if (w.path_xy.size() < 2) {
     return Error{"GenerateWalk: path needs >= 2 points, got " + std::to_string(w.path_xy.size())};
   }
@@ -190,34 +190,34 @@ Result<std::vector<Waypoint>> GenerateWalk(const WalkParams& w, double duration_
                    " repeats the previous one or is not finite"};
     }
   }
-  if (!(duration_s > 0.0)) return Error{ParamError("duration_s", duration_s, "must be > 0")};
-  if (!(w.speed_mps > 0.0)) return Error{ParamError("speed_mps", w.speed_mps, "must be > 0")};
+  if (!(duration_s > 0.0)) return Error{paramError("duration_s", duration_s, "must be > 0")};
+  if (!(w.speed_mps > 0.0)) return Error{paramError("speed_mps", w.speed_mps, "must be > 0")};
   if (!(w.sample_dt_s > 0.0)) {
-    return Error{ParamError("sample_dt_s", w.sample_dt_s, "must be > 0")};
+    return Error{paramError("sample_dt_s", w.sample_dt_s, "must be > 0")};
   }
-  if (!(w.ramp_s >= 0.0)) return Error{ParamError("ramp_s", w.ramp_s, "must be >= 0")};
+  if (!(w.ramp_s >= 0.0)) return Error{paramError("ramp_s", w.ramp_s, "must be >= 0")};
   if (!(w.static_start_s >= 0.0)) {
-    return Error{ParamError("static_start_s", w.static_start_s, "must be >= 0")};
+    return Error{paramError("static_start_s", w.static_start_s, "must be >= 0")};
   }
   if (!(w.corner_radius_m > 0.0)) {
-    return Error{ParamError("corner_radius_m", w.corner_radius_m, "must be > 0")};
+    return Error{paramError("corner_radius_m", w.corner_radius_m, "must be > 0")};
   }
   if (!w.closed && !(w.end_turn_rate_dps > 0.0)) {
-    return Error{ParamError("end_turn_rate_dps", w.end_turn_rate_dps, "must be > 0")};
+    return Error{paramError("end_turn_rate_dps", w.end_turn_rate_dps, "must be > 0")};
   }
   if (w.turns.angle_deg != 0.0 &&
       !(w.turns.duration_s > 0.0 && w.turns.interval_s >= w.turns.duration_s)) {
-    return Error{ParamError("turns.interval_s", w.turns.interval_s,
+    return Error{paramError("turns.interval_s", w.turns.interval_s,
                             "needs turns.duration_s > 0 and interval_s >= duration_s")};
   }
   if (!(w.shake.freq_max_hz >= w.shake.freq_min_hz && w.shake.freq_min_hz > 0.0)) {
-    return Error{ParamError("shake.freq_min_hz", w.shake.freq_min_hz,
+    return Error{paramError("shake.freq_min_hz", w.shake.freq_min_hz,
                             "needs 0 < freq_min_hz <= freq_max_hz")};
   }
   const FilletedPath path(w.path_xy, w.closed, w.corner_radius_m);
   const double L = path.length();
   if (!w.closed && L < w.speed_mps * w.ramp_s) {
-    return Error{ParamError("ramp_s", w.ramp_s,
+    return Error{paramError("ramp_s", w.ramp_s,
                             "the open path (" + std::to_string(L) +
                                 " m) is shorter than speed * ramp_s; shorten the ramp")};
   }
@@ -247,21 +247,21 @@ Result<std::vector<Waypoint>> GenerateWalk(const WalkParams& w, double duration_
   for (size_t i = 0; i < num; ++i) {
     const double t = static_cast<double>(i) * w.sample_dt_s;
     const double tau = t - w.static_start_s;
-    const WalkPhase ph = PhaseAt(tau, w, L);
+    const WalkPhase ph = phaseAt(tau, w, L);
     Eigen::Vector2d xy;
     double heading = 0.0;
-    path.At(ph.s, &xy, &heading);
-    const double envelope = w.ramp_s > 0.0 ? Smooth(tau / w.ramp_s) : (tau > 0.0 ? 1.0 : 0.0);
+    path.at(ph.s, &xy, &heading);
+    const double envelope = w.ramp_s > 0.0 ? smooth(tau / w.ramp_s) : (tau > 0.0 ? 1.0 : 0.0);
     Eigen::Vector3d p(xy.x(), xy.y(), w.height_m);
     for (int c = 0; c < 3; ++c) p[c] += envelope * shake[c](t);
     p.z() += ph.speed_fraction * w.shake.bob_m * std::sin(2.0 * kPi * w.shake.step_hz * t);
     double yaw =
-        heading + ph.heading_offset + TurnOffset(tau - w.ramp_s, w.turns) + envelope * shake[5](t);
+        heading + ph.heading_offset + turnOffset(tau - w.ramp_s, w.turns) + envelope * shake[5](t);
     if (i > 0) yaw -= 2.0 * kPi * std::round((yaw - prev_yaw) / (2.0 * kPi));
     prev_yaw = yaw;
     const double pitch = w.pitch_deg * kDegToRad + envelope * shake[4](t);
     const double roll = envelope * shake[3](t);
-    out.push_back(WaypointFromYpr(t, p, yaw, pitch, roll));
+    out.push_back(waypointFromYpr(t, p, yaw, pitch, roll));
   }
   return out;
 }

@@ -2,7 +2,7 @@
 // A walking-person trajectory generator: the rig is carried along a polyline (corners rounded by
 // circular fillets) at a walking speed with smooth (cosine) speed ramps, facing the walking
 // direction, optionally with repeated fast look-around yaw turns and hand-held shake.
-// Output: waypoints every sample_dt_s for SplineTrajectory::FromWaypoints (use sample_dt_s equal to
+// Output: waypoints every sample_dt_s for SplineTrajectory::fromWaypoints (use sample_dt_s equal to
 // the knot spacing so the spline passes through every generated sample).
 //
 // Timeline: standing still for static_start_s (no shake, no turns: lets estimators initialise),
@@ -56,7 +56,7 @@ struct WalkParams {
 };
 
 /// Waypoints on [0, duration_s] every sample_dt_s. Errors name the parameter and its value.
-Result<std::vector<Waypoint>> GenerateWalk(const WalkParams& params, double duration_s,
+Result<std::vector<Waypoint>> generateWalk(const WalkParams& params, double duration_s,
                                            uint64_t seed);
 
 }  // namespace omnilivo

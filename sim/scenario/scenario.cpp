@@ -8,7 +8,7 @@ namespace omnilivo {
 namespace {
 
 
-uint64_t SplitMix64(uint64_t x) {
+uint64_t splitMix64(uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
@@ -17,7 +17,7 @@ uint64_t SplitMix64(uint64_t x) {
 
 }  // namespace
 
-double Schedule::At(double t_s, double default_value) const {
+double Schedule::at(double t_s, double default_value) const {
   if (keys.empty()) return default_value;
   double t = t_s;
   if (period_s > 0.0) t -= period_s * std::floor(t / period_s);
@@ -32,16 +32,16 @@ double Schedule::At(double t_s, double default_value) const {
   return lo.second + x * (hi.second - lo.second);
 }
 
-uint64_t SensorSeed(uint64_t scenario_seed, std::string_view sensor) {
+uint64_t sensorSeed(uint64_t scenario_seed, std::string_view sensor) {
   uint64_t h = 0xCBF29CE484222325ULL;  // FNV-1a
   for (const char c : sensor) {
     h ^= static_cast<unsigned char>(c);
     h *= 0x100000001B3ULL;
   }
-  return SplitMix64(SplitMix64(scenario_seed) ^ h);
+  return splitMix64(splitMix64(scenario_seed) ^ h);
 }
 
-Eigen::Isometry3d CameraMount(double yaw_deg, double pitch_deg, double radius_m, double height_m) {
+Eigen::Isometry3d cameraMount(double yaw_deg, double pitch_deg, double radius_m, double height_m) {
   const double y = yaw_deg * kDegToRad, p = pitch_deg * kDegToRad;
   const Eigen::Vector3d z_c(std::cos(p) * std::cos(y), std::cos(p) * std::sin(y), std::sin(p));
   const Eigen::Vector3d x_c(std::sin(y), -std::cos(y), 0.0);  // right
@@ -53,7 +53,7 @@ Eigen::Isometry3d CameraMount(double yaw_deg, double pitch_deg, double radius_m,
   return T_b_c;
 }
 
-Result<std::vector<ScenarioCamera>> MakeCameraLayout(const std::string& layout, int count,
+Result<std::vector<ScenarioCamera>> makeCameraLayout(const std::string& layout, int count,
                                                      const ScenarioCamera& prototype,
                                                      double mount_radius_m, double mount_height_m) {
   std::vector<std::pair<std::string, double>> named;
@@ -76,26 +76,26 @@ Result<std::vector<ScenarioCamera>> MakeCameraLayout(const std::string& layout, 
   for (const auto& [name, yaw] : named) {
     ScenarioCamera c = prototype;
     c.name = name;
-    c.T_b_c = CameraMount(yaw, 0.0, mount_radius_m, mount_height_m);
+    c.T_b_c = cameraMount(yaw, 0.0, mount_radius_m, mount_height_m);
     cams.push_back(c);
   }
   return cams;
 }
 
-Result<SplineTrajectory> BuildTrajectory(const Scenario& s) {
+Result<SplineTrajectory> buildTrajectory(const Scenario& s) {
   const ScenarioTrajectory& tr = s.trajectory;
   std::vector<Waypoint> waypoints;
   if (tr.kind == ScenarioTrajectory::Kind::kWalk) {
     WalkParams walk = tr.walk;
     walk.sample_dt_s = tr.knot_dt_s;
     Result<std::vector<Waypoint>> w =
-        GenerateWalk(walk, s.duration_s(), SensorSeed(s.seed, "trajectory"));
+        generateWalk(walk, s.duration_s(), sensorSeed(s.seed, "trajectory"));
     if (!w.ok()) return Error{"scenario '" + s.name + "': " + w.error()};
     waypoints = std::move(w).value();
   } else {
     waypoints = tr.waypoints;
   }
-  Result<SplineTrajectory> traj = SplineTrajectory::FromWaypoints(waypoints, tr.knot_dt_s);
+  Result<SplineTrajectory> traj = SplineTrajectory::fromWaypoints(waypoints, tr.knot_dt_s);
   if (!traj.ok()) return Error{"scenario '" + s.name + "': " + traj.error()};
   if (traj->t_begin() > 1e-9 || traj->t_end() < s.duration_s() - 1e-9) {
     return Error{"scenario '" + s.name + "': trajectory covers [" +
@@ -105,7 +105,7 @@ Result<SplineTrajectory> BuildTrajectory(const Scenario& s) {
   return traj;
 }
 
-RigCalib MakeRigCalib(const Scenario& s) {
+RigCalib makeRigCalib(const Scenario& s) {
   RigCalib rig;
   for (const ScenarioCamera& c : s.rig.cameras) {
     CameraCalib cal;

@@ -36,7 +36,7 @@ struct Schedule {
   double period_s = 0.0;
   bool step = false;
 
-  double At(double t_s, double default_value) const;
+  double at(double t_s, double default_value) const;
 };
 
 struct ScenarioCamera {
@@ -91,7 +91,7 @@ struct ScenarioTrajectory {
 
 /// A defect injected into the simulated stream (applied by sim/faults/sequence_faults.h; the ground
 /// truth stays the true trajectory). Windows are [start_s, start_s + duration_s) of scenario
-/// time; random choices are drawn from SensorSeed(seed, "fault_...") streams.
+/// time; random choices are drawn from sensorSeed(seed, "fault_...") streams.
 enum class FaultType {
   kCameraBlack,       // camera's images all 0 in the window
   kCameraSaturated,   // camera's images all 255 in the window
@@ -101,7 +101,7 @@ enum class FaultType {
   kCameraTimeOffset,  // camera's stamps = true exposure time + offset_ms
   kCorruptMessage,    // one extra, truncated message on `topic` at at_s (written bags only)
 };
-const char* FaultTypeName(FaultType type);
+const char* faultTypeName(FaultType type);
 
 struct ScenarioFault {
   FaultType type = FaultType::kCameraBlack;
@@ -113,7 +113,7 @@ struct ScenarioFault {
   std::string topic;                       // corrupt_message: a topic of the written bag
   double at_s = 0.0;                       // corrupt_message
 
-  bool InWindow(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
+  bool inWindow(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
 };
 
 struct Scenario {
@@ -135,23 +135,23 @@ struct Scenario {
 
 /// A per-sensor seed derived from the scenario seed (splitmix64 of seed and the name's hash), so
 /// each sensor's std::mt19937_64 is independent and adding a sensor changes no other stream.
-uint64_t SensorSeed(uint64_t scenario_seed, std::string_view sensor);
+uint64_t sensorSeed(uint64_t scenario_seed, std::string_view sensor);
 
 /// Camera pose in the body frame for an optical axis at yaw/pitch (deg; pitch > 0 looks up),
 /// mounted `radius_m` out along that axis and `height_m` above the body origin.
-Eigen::Isometry3d CameraMount(double yaw_deg, double pitch_deg, double radius_m, double height_m);
+Eigen::Isometry3d cameraMount(double yaw_deg, double pitch_deg, double radius_m, double height_m);
 
 /// Cameras for a layout preset (see ScenarioRig), each a copy of `prototype` with its name and
 /// mount. count is used by "ring" (1..6) and ignored otherwise; "custom" is not a preset.
-Result<std::vector<ScenarioCamera>> MakeCameraLayout(const std::string& layout, int count,
+Result<std::vector<ScenarioCamera>> makeCameraLayout(const std::string& layout, int count,
                                                      const ScenarioCamera& prototype,
                                                      double mount_radius_m, double mount_height_m);
 
 /// The body trajectory over [0, duration_s()]: the walk generator (seeded by
-/// SensorSeed(seed, "trajectory")) or the waypoints, fitted with knot spacing knot_dt_s.
-Result<SplineTrajectory> BuildTrajectory(const Scenario& scenario);
+/// sensorSeed(seed, "trajectory")) or the waypoints, fitted with knot spacing knot_dt_s.
+Result<SplineTrajectory> buildTrajectory(const Scenario& scenario);
 
 /// The rig calibration the estimator should be given for this scenario (exact, noise-free).
-RigCalib MakeRigCalib(const Scenario& scenario);
+RigCalib makeRigCalib(const Scenario& scenario);
 
 }  // namespace omnilivo

@@ -13,14 +13,14 @@ namespace omnilivo {
 
 /// Loads a scenario file. `size` overrides the file's `size:` key (default ci). A relative
 /// `scene:` path is resolved against the YAML file's directory.
-Result<Scenario> LoadScenarioYaml(const std::string& path,
+Result<Scenario> loadScenarioYaml(const std::string& path,
                                   std::optional<ScenarioSize> size = std::nullopt);
 
 /// Parses YAML text; `source` names it in errors, `base_dir` resolves a relative scene path.
-Result<Scenario> ParseScenarioYaml(const std::string& yaml_text, const std::string& source,
+Result<Scenario> parseScenarioYaml(const std::string& yaml_text, const std::string& source,
                                    const std::string& base_dir = "");
 
-/// Writes a scenario so that ParseScenarioYaml reads it back (cameras and mounts explicitly).
-std::string ScenarioToYaml(const Scenario& scenario);
+/// Writes a scenario so that parseScenarioYaml reads it back (cameras and mounts explicitly).
+std::string scenarioToYaml(const Scenario& scenario);
 
 }  // namespace omnilivo

@@ -25,61 +25,61 @@ const FaultKind kFaultKinds[] = {
     {"corrupt_message", FaultType::kCorruptMessage, {"type", "topic", "at_s"}},
 };
 
-double Required(const Reader& r, const YAML::Node& map, const std::string& path, const char* key,
+double required(const Reader& r, const YAML::Node& map, const std::string& path, const char* key,
                 double lo, double hi) {
-  if (!map[key].IsDefined()) r.Fail(Join(path, key), "is required", map);
-  return r.Double(map, path, key, 0.0, lo, hi);
+  if (!map[key].IsDefined()) r.fail(join(path, key), "is required", map);
+  return r.readDouble(map, path, key, 0.0, lo, hi);
 }
 
 }  // namespace
 
-std::vector<ScenarioFault> ReadFaults(const Reader& r, const YAML::Node& n, const std::string& path,
+std::vector<ScenarioFault> readFaults(const Reader& r, const YAML::Node& n, const std::string& path,
                                       int num_cameras) {
-  if (!n.IsSequence()) r.Fail(path, "expected a list of {type: ..., ...}", n);
+  if (!n.IsSequence()) r.fail(path, "expected a list of {type: ..., ...}", n);
   std::string known;
   for (const FaultKind& k : kFaultKinds) known += (known.empty() ? "" : ", ") + std::string(k.name);
   std::vector<ScenarioFault> faults;
   for (size_t i = 0; i < n.size(); ++i) {
     const YAML::Node f = n[i];
-    const std::string fp = Index(path, i);
-    if (!f.IsMap()) r.Fail(fp, "expected a mapping {type: ..., ...}", f);
-    const std::string type = r.String(f, fp, "type");
+    const std::string fp = index(path, i);
+    if (!f.IsMap()) r.fail(fp, "expected a mapping {type: ..., ...}", f);
+    const std::string type = r.readString(f, fp, "type");
     const FaultKind* kind = nullptr;
     for (const FaultKind& k : kFaultKinds) {
       if (type == k.name) kind = &k;
     }
     if (kind == nullptr)
-      r.Fail(Join(fp, "type"), "unknown fault type (one of: " + known + ")", f["type"]);
-    r.CheckKeys(f, fp, kind->keys);
+      r.fail(join(fp, "type"), "unknown fault type (one of: " + known + ")", f["type"]);
+    r.checkKeys(f, fp, kind->keys);
     ScenarioFault fault;
     fault.type = kind->type;
     for (const char* key : kind->keys) {
       const std::string k = key;
       if (k == "camera") {
-        if (!f["camera"].IsDefined()) r.Fail(Join(fp, "camera"), "is required", f);
-        fault.camera = r.Int(f, fp, "camera", 0, 0, 1000);
+        if (!f["camera"].IsDefined()) r.fail(join(fp, "camera"), "is required", f);
+        fault.camera = r.readInt(f, fp, "camera", 0, 0, 1000);
         if (fault.camera >= num_cameras) {
-          r.Fail(Join(fp, "camera"),
+          r.fail(join(fp, "camera"),
                  "no such camera (the rig has " + std::to_string(num_cameras) + ")", f["camera"]);
         }
       } else if (k == "start_s") {
-        fault.start_s = Required(r, f, fp, "start_s", 0.0, 1e5);
+        fault.start_s = required(r, f, fp, "start_s", 0.0, 1e5);
       } else if (k == "duration_s") {
-        fault.duration_s = Required(r, f, fp, "duration_s", 1e-3, 1e5);
+        fault.duration_s = required(r, f, fp, "duration_s", 1e-3, 1e5);
       } else if (k == "fraction") {
-        fault.fraction = Required(r, f, fp, "fraction", 0.0, 0.99);
+        fault.fraction = required(r, f, fp, "fraction", 0.0, 0.99);
       } else if (k == "std_ms") {
-        fault.std_ms = Required(r, f, fp, "std_ms", 1e-3, 100.0);
+        fault.std_ms = required(r, f, fp, "std_ms", 1e-3, 100.0);
       } else if (k == "offset_ms") {
-        fault.offset_ms = Required(r, f, fp, "offset_ms", -1000.0, 1000.0);
-        if (fault.offset_ms == 0.0) r.Fail(Join(fp, "offset_ms"), "must not be 0", f["offset_ms"]);
+        fault.offset_ms = required(r, f, fp, "offset_ms", -1000.0, 1000.0);
+        if (fault.offset_ms == 0.0) r.fail(join(fp, "offset_ms"), "must not be 0", f["offset_ms"]);
       } else if (k == "topic") {
-        fault.topic = r.String(f, fp, "topic");
+        fault.topic = r.readString(f, fp, "topic");
         if (fault.topic.front() != '/') {
-          r.Fail(Join(fp, "topic"), "expected a topic name starting with '/'", f["topic"]);
+          r.fail(join(fp, "topic"), "expected a topic name starting with '/'", f["topic"]);
         }
       } else if (k == "at_s") {
-        fault.at_s = Required(r, f, fp, "at_s", 0.0, 1e5);
+        fault.at_s = required(r, f, fp, "at_s", 0.0, 1e5);
       }
     }
     faults.push_back(fault);
@@ -87,24 +87,24 @@ std::vector<ScenarioFault> ReadFaults(const Reader& r, const YAML::Node& n, cons
   return faults;
 }
 
-YAML::Node MergeBase(const Reader& r, const YAML::Node& root, const std::string& base_dir) {
-  const std::string rel = r.String(root, "", "base");
+YAML::Node mergeBase(const Reader& r, const YAML::Node& root, const std::string& base_dir) {
+  const std::string rel = r.readString(root, "", "base");
   std::filesystem::path base = rel;
   if (base.is_relative() && !base_dir.empty()) base = std::filesystem::path(base_dir) / base;
   const std::string base_path = base.lexically_normal().string();
   std::ifstream in(base_path);
-  if (!in) r.Fail("base", "cannot open the base scenario file " + base_path, root["base"]);
+  if (!in) r.fail("base", "cannot open the base scenario file " + base_path, root["base"]);
   std::stringstream text;
   text << in.rdbuf();
   YAML::Node merged;
   try {
     merged = YAML::Load(text.str());
   } catch (const YAML::Exception& e) {
-    r.Fail("base", base_path + ": YAML error: " + e.what(), root["base"]);
+    r.fail("base", base_path + ": YAML error: " + e.what(), root["base"]);
   }
-  if (!merged.IsMap()) r.Fail("base", base_path + ": expected a YAML mapping", root["base"]);
+  if (!merged.IsMap()) r.fail("base", base_path + ": expected a YAML mapping", root["base"]);
   if (merged["base"])
-    r.Fail("base", base_path + " has a base itself (one level only)", root["base"]);
+    r.fail("base", base_path + " has a base itself (one level only)", root["base"]);
   // The base's own scene path is relative to the base file (made absolute, so that it is not
   // resolved again against the directory of the file holding `base`).
   if (merged["scene"] && merged["scene"].IsScalar()) {

@@ -1,7 +1,7 @@
 #pragma once
 // Internal to the scenario YAML loader (scenario_yaml*.cpp): typed, range-checked access to
 // yaml-cpp nodes whose failures name the file, the key path and the value. A failure is thrown
-// as LoadError and turned into a Result by ParseScenarioYaml; nothing here escapes the loader.
+// as LoadError and turned into a Result by parseScenarioYaml; nothing here escapes the loader.
 
 #include <cmath>
 #include <initializer_list>
@@ -27,11 +27,11 @@ struct LoadError {
   std::string message;
 };
 
-inline std::string Join(const std::string& path, const std::string& key) {
+inline std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-inline std::string Index(const std::string& path, size_t i) {
+inline std::string index(const std::string& path, size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
@@ -40,7 +40,7 @@ class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
-  [[noreturn]] void Fail(const std::string& path, const std::string& what,
+  [[noreturn]] void fail(const std::string& path, const std::string& what,
                          const YAML::Node& node = YAML::Node()) const {
     std::ostringstream os;
     os << source_;
@@ -50,85 +50,85 @@ class Reader {
     throw LoadError{os.str()};
   }
 
-  void CheckKeys(const YAML::Node& map, const std::string& path,
+  void checkKeys(const YAML::Node& map, const std::string& path,
                  std::initializer_list<const char*> allowed) const {
-    if (!map.IsMap()) Fail(path.empty() ? "<root>" : path, "expected a mapping", map);
+    if (!map.IsMap()) fail(path.empty() ? "<root>" : path, "expected a mapping", map);
     for (const auto& kv : map) {
       const std::string key = kv.first.as<std::string>();
       bool ok = false;
       for (const char* a : allowed) ok = ok || key == a;
-      if (!ok) Fail(Join(path, key), "unknown key", kv.first);
+      if (!ok) fail(join(path, key), "unknown key", kv.first);
     }
   }
 
-  double Number(const YAML::Node& n, const std::string& path, double lo, double hi) const {
-    if (!n.IsScalar()) Fail(path, "expected a number", n);
+  double number(const YAML::Node& n, const std::string& path, double lo, double hi) const {
+    if (!n.IsScalar()) fail(path, "expected a number", n);
     double v = 0.0;
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      Fail(path, "expected a number", n);
+      fail(path, "expected a number", n);
     }
-    if (!std::isfinite(v)) Fail(path, "must be finite", n);
+    if (!std::isfinite(v)) fail(path, "must be finite", n);
     if (v < lo || v > hi) {
       std::ostringstream os;
       os << "must be in [" << lo << ", " << hi << "]";
-      Fail(path, os.str(), n);
+      fail(path, os.str(), n);
     }
     return v;
   }
 
-  double Double(const YAML::Node& map, const std::string& path, const char* key, double def,
+  double readDouble(const YAML::Node& map, const std::string& path, const char* key, double def,
                 double lo = -kInf, double hi = kInf) const {
     const YAML::Node n = map[key];
-    return n.IsDefined() ? Number(n, Join(path, key), lo, hi) : def;
+    return n.IsDefined() ? number(n, join(path, key), lo, hi) : def;
   }
 
-  int Int(const YAML::Node& map, const std::string& path, const char* key, int def, int lo,
+  int readInt(const YAML::Node& map, const std::string& path, const char* key, int def, int lo,
           int hi) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return def;
-    const double v = Number(n, Join(path, key), lo, hi);
-    if (v != std::floor(v)) Fail(Join(path, key), "expected an integer", n);
+    const double v = number(n, join(path, key), lo, hi);
+    if (v != std::floor(v)) fail(join(path, key), "expected an integer", n);
     return static_cast<int>(v);
   }
 
-  bool Bool(const YAML::Node& map, const std::string& path, const char* key, bool def) const {
+  bool readBool(const YAML::Node& map, const std::string& path, const char* key, bool def) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return def;
     try {
       if (n.IsScalar()) return n.as<bool>();
     } catch (const YAML::Exception&) {
     }
-    Fail(Join(path, key), "expected true or false", n);
+    fail(join(path, key), "expected true or false", n);
   }
 
-  std::string String(const YAML::Node& map, const std::string& path, const char* key,
+  std::string readString(const YAML::Node& map, const std::string& path, const char* key,
                      const std::optional<std::string>& def = std::nullopt) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) {
       if (def) return *def;
-      Fail(Join(path, key), "is required", map);
+      fail(join(path, key), "is required", map);
     }
-    if (!n.IsScalar() || n.Scalar().empty()) Fail(Join(path, key), "expected a string", n);
+    if (!n.IsScalar() || n.Scalar().empty()) fail(join(path, key), "expected a string", n);
     return n.Scalar();
   }
 
-  std::vector<double> Numbers(const YAML::Node& n, const std::string& path, size_t count,
+  std::vector<double> numbers(const YAML::Node& n, const std::string& path, size_t count,
                               double lo = -kInf, double hi = kInf) const {
     if (!n.IsSequence() || n.size() != count) {
-      Fail(path, "expected a list of " + std::to_string(count) + " numbers", n);
+      fail(path, "expected a list of " + std::to_string(count) + " numbers", n);
     }
     std::vector<double> out;
-    for (size_t i = 0; i < count; ++i) out.push_back(Number(n[i], Index(path, i), lo, hi));
+    for (size_t i = 0; i < count; ++i) out.push_back(number(n[i], index(path, i), lo, hi));
     return out;
   }
 
-  Eigen::Vector3d Vec3(const YAML::Node& map, const std::string& path, const char* key,
+  Eigen::Vector3d vec3(const YAML::Node& map, const std::string& path, const char* key,
                        const Eigen::Vector3d& def) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return def;
-    const std::vector<double> v = Numbers(n, Join(path, key), 3);
+    const std::vector<double> v = numbers(n, join(path, key), 3);
     return Eigen::Vector3d(v[0], v[1], v[2]);
   }
 
@@ -136,20 +136,20 @@ class Reader {
   std::string source_;
 };
 
-Eigen::Isometry3d ReadPose(const Reader& r, const YAML::Node& n, const std::string& path);
+Eigen::Isometry3d readPose(const Reader& r, const YAML::Node& n, const std::string& path);
 
 /// {keys: [[t, v], ...], period_s, step}; `allowed` lists every key the caller's map may hold.
-Schedule ReadSchedule(const Reader& r, const YAML::Node& n, const std::string& path,
+Schedule readSchedule(const Reader& r, const YAML::Node& n, const std::string& path,
                       bool default_step, double min_value,
                       std::initializer_list<const char*> allowed);
 
-ScenarioRig ReadRig(const Reader& r, const YAML::Node& n, const std::string& path);
+ScenarioRig readRig(const Reader& r, const YAML::Node& n, const std::string& path);
 /// The `faults` list; camera indices must be < num_cameras (scenario_yaml_faults.cpp).
-std::vector<ScenarioFault> ReadFaults(const Reader& r, const YAML::Node& n, const std::string& path,
+std::vector<ScenarioFault> readFaults(const Reader& r, const YAML::Node& n, const std::string& path,
                                       int num_cameras);
 /// `root` with its `base: FILE` replaced by that file's keys (those of root win; the base's
 /// relative scene resolved against the base's directory). One level: a base has no base.
-YAML::Node MergeBase(const Reader& r, const YAML::Node& root, const std::string& base_dir);
-ScenarioLidar ReadLidar(const Reader& r, const YAML::Node& n, const std::string& path);
+YAML::Node mergeBase(const Reader& r, const YAML::Node& root, const std::string& base_dir);
+ScenarioLidar readLidar(const Reader& r, const YAML::Node& n, const std::string& path);
 
 }  // namespace omnilivo::scenario_yaml

@@ -1,4 +1,4 @@
-// ScenarioToYaml: the inverse of ParseScenarioYaml (cameras, mounts and waypoints explicit), so a
+// scenarioToYaml: the inverse of parseScenarioYaml (cameras, mounts and waypoints explicit), so a
 // scenario built in code (e.g. by a RapidCheck generator) can be printed and re-run.
 #include <cmath>
 #include <limits>
@@ -12,36 +12,36 @@ namespace omnilivo {
 namespace {
 
 
-void Vec(YAML::Emitter& out, std::initializer_list<double> v) {
+void vec(YAML::Emitter& out, std::initializer_list<double> v) {
   out << YAML::Flow << YAML::BeginSeq;
   for (double x : v) out << x;
   out << YAML::EndSeq;
 }
 
-void Vec3(YAML::Emitter& out, const Eigen::Vector3d& v) { Vec(out, {v.x(), v.y(), v.z()}); }
+void vec3(YAML::Emitter& out, const Eigen::Vector3d& v) { vec(out, {v.x(), v.y(), v.z()}); }
 
-void Pose(YAML::Emitter& out, const Eigen::Isometry3d& T) {
+void pose(YAML::Emitter& out, const Eigen::Isometry3d& T) {
   const Eigen::Quaterniond q(T.linear());
   out << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "xyz" << YAML::Value;
-  Vec3(out, T.translation());
+  vec3(out, T.translation());
   out << YAML::Key << "quat_xyzw" << YAML::Value;
-  Vec(out, {q.x(), q.y(), q.z(), q.w()});
+  vec(out, {q.x(), q.y(), q.z(), q.w()});
   out << YAML::EndMap;
 }
 
-void ScheduleBody(YAML::Emitter& out, const Schedule& s) {
+void scheduleBody(YAML::Emitter& out, const Schedule& s) {
   out << YAML::Key << "step" << YAML::Value << s.step;
   out << YAML::Key << "period_s" << YAML::Value << s.period_s;
   out << YAML::Key << "keys" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (const auto& [t, v] : s.keys) Vec(out, {t, v});
+  for (const auto& [t, v] : s.keys) vec(out, {t, v});
   out << YAML::EndSeq;
 }
 
-void Walk(YAML::Emitter& out, const WalkParams& w) {
+void walk(YAML::Emitter& out, const WalkParams& w) {
   out << YAML::BeginMap;
   out << YAML::Key << "path" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (const Eigen::Vector2d& p : w.path_xy) Vec(out, {p.x(), p.y()});
+  for (const Eigen::Vector2d& p : w.path_xy) vec(out, {p.x(), p.y()});
   out << YAML::EndSeq;
   out << YAML::Key << "closed" << YAML::Value << w.closed;
   out << YAML::Key << "corner_radius_m" << YAML::Value << w.corner_radius_m;
@@ -77,23 +77,23 @@ void Camera(YAML::Emitter& out, const ScenarioCamera& c) {
   out << YAML::Key << "cx" << YAML::Value << c.cx;
   out << YAML::Key << "cy" << YAML::Value << c.cy;
   out << YAML::Key << "T_b_c" << YAML::Value;
-  Pose(out, c.T_b_c);
+  pose(out, c.T_b_c);
   out << YAML::Key << "exposure_us" << YAML::Value << c.exposure_us;
   if (!c.exposure_us_schedule.keys.empty()) {
     out << YAML::Key << "exposure_us_schedule" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    ScheduleBody(out, c.exposure_us_schedule);
+    scheduleBody(out, c.exposure_us_schedule);
     out << YAML::EndMap;
   }
   out << YAML::Key << "vignetting_beta" << YAML::Value;
-  Vec(out, {c.vignetting_beta[0], c.vignetting_beta[1], c.vignetting_beta[2]});
+  vec(out, {c.vignetting_beta[0], c.vignetting_beta[1], c.vignetting_beta[2]});
   out << YAML::Key << "auto_exposure" << YAML::Value << c.auto_exposure;
   out << YAML::Key << "auto_exposure_target" << YAML::Value << c.auto_exposure_target;
   out << YAML::EndMap;
 }
 
-void Fault(YAML::Emitter& out, const ScenarioFault& f) {
+void fault(YAML::Emitter& out, const ScenarioFault& f) {
   out << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "type" << YAML::Value << FaultTypeName(f.type);
+  out << YAML::Key << "type" << YAML::Value << faultTypeName(f.type);
   switch (f.type) {
     case FaultType::kCameraBlack:
     case FaultType::kCameraSaturated:
@@ -123,7 +123,7 @@ void Fault(YAML::Emitter& out, const ScenarioFault& f) {
 
 }  // namespace
 
-std::string ScenarioToYaml(const Scenario& s) {
+std::string scenarioToYaml(const Scenario& s) {
   YAML::Emitter out;
   out.SetDoublePrecision(std::numeric_limits<double>::max_digits10);
   out << YAML::BeginMap;
@@ -138,12 +138,12 @@ std::string ScenarioToYaml(const Scenario& s) {
   out << YAML::Key << "knot_dt_s" << YAML::Value << s.trajectory.knot_dt_s;
   if (s.trajectory.kind == ScenarioTrajectory::Kind::kWalk) {
     out << YAML::Key << "walk" << YAML::Value;
-    Walk(out, s.trajectory.walk);
+    walk(out, s.trajectory.walk);
   } else {
     out << YAML::Key << "waypoints" << YAML::Value << YAML::BeginSeq;
     for (const Waypoint& w : s.trajectory.waypoints) {
-      const Eigen::Vector3d ypr = YprFromRotation(w.R_w_b) * kRadToDeg;
-      Vec(out, {w.t_s, w.p_w.x(), w.p_w.y(), w.p_w.z(), ypr.x(), ypr.y(), ypr.z()});
+      const Eigen::Vector3d ypr = yprFromRotation(w.R_w_b) * kRadToDeg;
+      vec(out, {w.t_s, w.p_w.x(), w.p_w.y(), w.p_w.z(), ypr.x(), ypr.y(), ypr.z()});
     }
     out << YAML::EndSeq;
   }
@@ -170,10 +170,10 @@ std::string ScenarioToYaml(const Scenario& s) {
   out << YAML::Key << "min_range_m" << YAML::Value << l.min_range_m;
   out << YAML::Key << "max_range_m" << YAML::Value << l.max_range_m;
   out << YAML::Key << "elevation_deg" << YAML::Value;
-  Vec(out, {l.min_elevation_deg, l.max_elevation_deg});
+  vec(out, {l.min_elevation_deg, l.max_elevation_deg});
   out << YAML::Key << "range_noise_m" << YAML::Value << l.range_noise_m;
   out << YAML::Key << "T_b_l" << YAML::Value;
-  Pose(out, l.T_b_l);
+  pose(out, l.T_b_l);
   out << YAML::EndMap;
 
   const ImuSimConfig& i = s.imu;
@@ -184,11 +184,11 @@ std::string ScenarioToYaml(const Scenario& s) {
   out << YAML::Key << "accelerometer_noise_density" << YAML::Value << i.accelerometer_noise_density;
   out << YAML::Key << "accelerometer_random_walk" << YAML::Value << i.accelerometer_random_walk;
   out << YAML::Key << "initial_gyro_bias" << YAML::Value;
-  Vec3(out, i.initial_gyro_bias);
+  vec3(out, i.initial_gyro_bias);
   out << YAML::Key << "initial_accel_bias" << YAML::Value;
-  Vec3(out, i.initial_accel_bias);
+  vec3(out, i.initial_accel_bias);
   out << YAML::Key << "gravity" << YAML::Value;
-  Vec3(out, i.gravity_w);
+  vec3(out, i.gravity_w);
   out << YAML::Key << "noise_enabled" << YAML::Value << i.noise_enabled;
   out << YAML::EndMap;
 
@@ -197,14 +197,14 @@ std::string ScenarioToYaml(const Scenario& s) {
     for (const LightSchedule& ls : s.lighting) {
       out << YAML::Flow << YAML::BeginMap;
       out << YAML::Key << "light" << YAML::Value << ls.light;
-      ScheduleBody(out, ls.factor);
+      scheduleBody(out, ls.factor);
       out << YAML::EndMap;
     }
     out << YAML::EndSeq;
   }
   if (!s.faults.empty()) {
     out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
-    for (const ScenarioFault& f : s.faults) Fault(out, f);
+    for (const ScenarioFault& f : s.faults) fault(out, f);
     out << YAML::EndSeq;
   }
   out << YAML::EndMap;

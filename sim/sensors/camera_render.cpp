@@ -10,10 +10,10 @@
 
 namespace omnilivo {
 namespace {
-constexpr double kMaxRangeOfFar = 0.69;  // skybox at 0.7 zfar, see Render()
+constexpr double kMaxRangeOfFar = 0.69;  // skybox at 0.7 zfar, see render()
 }  // namespace
 
-PinholeIntrinsics PinholeFromCalib(const CameraCalib& calib) {
+PinholeIntrinsics pinholeFromCalib(const CameraCalib& calib) {
   PinholeIntrinsics K;
   K.width = calib.width;
   K.height = calib.height;
@@ -24,7 +24,7 @@ PinholeIntrinsics PinholeFromCalib(const CameraCalib& calib) {
   return K;
 }
 
-PinholeIntrinsics PinholeFromFovy(int width, int height, double fovy_deg) {
+PinholeIntrinsics pinholeFromFovy(int width, int height, double fovy_deg) {
   PinholeIntrinsics K;
   K.width = width;
   K.height = height;
@@ -46,7 +46,7 @@ struct CameraRenderer::Impl {
   std::vector<unsigned char> rgb_buffer;
   std::vector<float> depth_buffer;
 
-  bool MakeCurrent() {
+  bool makeCurrent() {
     return OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, gl_width, gl_height) != 0;
   }
 };
@@ -55,14 +55,14 @@ CameraRenderer::CameraRenderer(MujocoWorld* world, const CameraRendererConfig& c
     : world_(world), config_(config), impl_(new Impl) {}
 
 CameraRenderer::~CameraRenderer() {
-  if (impl_->gl != nullptr && impl_->MakeCurrent()) {
+  if (impl_->gl != nullptr && impl_->makeCurrent()) {
     if (impl_->context_made) mjr_freeContext(&impl_->context);
   }
   if (impl_->scene_made) mjv_freeScene(&impl_->scene);
   if (impl_->gl != nullptr) OSMesaDestroyContext(impl_->gl);
 }
 
-Result<std::unique_ptr<CameraRenderer>> CameraRenderer::Create(MujocoWorld* world,
+Result<std::unique_ptr<CameraRenderer>> CameraRenderer::create(MujocoWorld* world,
                                                                const CameraRendererConfig& c) {
   if (world == nullptr) return Error{"camera renderer: no world"};
   if (!(c.znear_m > 0) || !(c.zfar_m > c.znear_m) || !std::isfinite(c.zfar_m)) {
@@ -87,7 +87,7 @@ Result<std::unique_ptr<CameraRenderer>> CameraRenderer::Create(MujocoWorld* worl
   im.gl_width = std::max(1, m->vis.global.offwidth);
   im.gl_height = std::max(1, m->vis.global.offheight);
   im.gl_buffer.assign(static_cast<size_t>(im.gl_width) * im.gl_height * 4, 0);
-  if (!im.MakeCurrent()) return Error{"camera renderer: OSMesaMakeCurrent failed"};
+  if (!im.makeCurrent()) return Error{"camera renderer: OSMesaMakeCurrent failed"};
 
   mjv_defaultScene(&im.scene);
   mjv_makeScene(m, &im.scene, std::max(1000, 2 * m->ngeom + 100));
@@ -109,7 +109,7 @@ Result<std::unique_ptr<CameraRenderer>> CameraRenderer::Create(MujocoWorld* worl
 int CameraRenderer::offscreen_width() const { return impl_->context.offWidth; }
 int CameraRenderer::offscreen_height() const { return impl_->context.offHeight; }
 
-Status CameraRenderer::CheckIntrinsics(const PinholeIntrinsics& K) const {
+Status CameraRenderer::checkIntrinsics(const PinholeIntrinsics& K) const {
   if (K.width <= 0 || K.height <= 0) {
     return Error{"camera renderer: image size " + std::to_string(K.width) + "x" +
                  std::to_string(K.height) + " must be positive"};
@@ -130,15 +130,15 @@ Status CameraRenderer::CheckIntrinsics(const PinholeIntrinsics& K) const {
     return Error{"camera renderer: MuJoCo renders square pixels only; fx (" + std::to_string(K.fx) +
                  ") must equal fy (" + std::to_string(K.fy) + ")"};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
-Result<RenderedView> CameraRenderer::Render(const PinholeIntrinsics& K,
+Result<RenderedView> CameraRenderer::render(const PinholeIntrinsics& K,
                                             const Eigen::Isometry3d& T_w_c, bool with_depth) {
-  if (Status s = CheckIntrinsics(K); !s.ok()) return Error{s.error()};
+  if (Status s = checkIntrinsics(K); !s.ok()) return Error{s.error()};
   if (!T_w_c.matrix().allFinite()) return Error{"camera renderer: non-finite camera pose"};
   Impl& im = *impl_;
-  if (!im.MakeCurrent()) return Error{"camera renderer: OSMesaMakeCurrent failed"};
+  if (!im.makeCurrent()) return Error{"camera renderer: OSMesaMakeCurrent failed"};
   mjr_setBuffer(mjFB_OFFSCREEN, &im.context);
   const mjModel* m = world_->model();
   mjData* d = world_->mutable_data();

@@ -31,9 +31,9 @@ struct PinholeIntrinsics {
 };
 
 /// Intrinsics of a calibrated camera (its distortion is ignored by the renderer).
-PinholeIntrinsics PinholeFromCalib(const CameraCalib& calib);
+PinholeIntrinsics pinholeFromCalib(const CameraCalib& calib);
 /// fx = fy = (H/2) / tan(fovy/2), principal point centred ((W-1)/2, (H-1)/2).
-PinholeIntrinsics PinholeFromFovy(int width, int height, double fovy_deg);
+PinholeIntrinsics pinholeFromFovy(int width, int height, double fovy_deg);
 
 struct RenderedView {
   cv::Mat rgb;  // CV_8UC3, RGB channel order, row 0 at the top
@@ -57,19 +57,19 @@ struct CameraRendererConfig {
 
 class CameraRenderer {
  public:
-  /// `world` must outlive the renderer. Scene changes (poses after Forward(), light colours) are
-  /// picked up at every Render(); textures and meshes are uploaded once here.
-  static Result<std::unique_ptr<CameraRenderer>> Create(MujocoWorld* world,
+  /// `world` must outlive the renderer. Scene changes (poses after forward(), light colours) are
+  /// picked up at every render(); textures and meshes are uploaded once here.
+  static Result<std::unique_ptr<CameraRenderer>> create(MujocoWorld* world,
                                                         const CameraRendererConfig& config = {});
   ~CameraRenderer();
   CameraRenderer(const CameraRenderer&) = delete;
   CameraRenderer& operator=(const CameraRenderer&) = delete;
 
-  Result<RenderedView> Render(const PinholeIntrinsics& K, const Eigen::Isometry3d& T_w_c,
+  Result<RenderedView> render(const PinholeIntrinsics& K, const Eigen::Isometry3d& T_w_c,
                               bool with_depth = true);
 
-  /// Checks what Render() would reject: sizes, fx == fy, finite values.
-  Status CheckIntrinsics(const PinholeIntrinsics& K) const;
+  /// Checks what render() would reject: sizes, fx == fy, finite values.
+  Status checkIntrinsics(const PinholeIntrinsics& K) const;
 
   int offscreen_width() const;
   int offscreen_height() const;

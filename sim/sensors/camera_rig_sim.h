@@ -1,7 +1,7 @@
 #pragma once
 // CameraRigSimulator: every camera of a scenario triggered at the same instant (paper Eq. 3).
 // For trigger k at scenario time t_s it (1) scales each scheduled light by its factor at t_s
-// (MujocoWorld::ScaleLight), (2) renders each camera from T_w_c = T_w_b(t_s) * T_b_c, (3) forms
+// (MujocoWorld::scaleLight), (2) renders each camera from T_w_c = T_w_b(t_s) * T_b_c, (3) forms
 // the image with the camera's exposure ratio t_c = exposure_us / nominal_exposure_us
 // (image_formation.h, Eq. 5-6 forwards). exposure_us is the camera's exposure_us_schedule at t_s
 // (or its fixed exposure_us); a camera with auto_exposure instead runs AutoExposure as a closed
@@ -39,14 +39,14 @@ class CameraRigSimulator {
  public:
   /// `world` must outlive the simulator; `rig.cameras[i]` is `scenario.rig.cameras[i]` (same
   /// order and sizes). Fails on unknown scheduled lights or intrinsics the renderer rejects.
-  static Result<std::unique_ptr<CameraRigSimulator>> Create(MujocoWorld* world,
+  static Result<std::unique_ptr<CameraRigSimulator>> create(MujocoWorld* world,
                                                             const Scenario& scenario,
                                                             const RigCalib& rig,
                                                             const CameraRigOptions& options);
 
   /// Trigger `k` at scenario time t_s (stamp t_ns) with the body at T_w_b: one frame per camera
   /// in cam_id order, and their truths.
-  Status Trigger(int64_t k, double t_s, int64_t t_ns, const Eigen::Isometry3d& T_w_b,
+  Status trigger(int64_t k, double t_s, int64_t t_ns, const Eigen::Isometry3d& T_w_b,
                  std::vector<CameraFrame>* frames, std::vector<CameraTruth>* truths);
 
   const std::vector<std::string>& light_names() const { return light_names_; }

@@ -7,7 +7,7 @@
 #include "estimator/vision/image/photometric.h"
 
 namespace omnilivo {
-Result<ImageFormation> ImageFormation::Create(const CameraCalib& calib,
+Result<ImageFormation> ImageFormation::create(const CameraCalib& calib,
                                               const ImageFormationConfig& config) {
   const std::string who = "image formation (camera '" + calib.name + "')";
   Result<VignettingModel> model = VignettingModel::create(calib);
@@ -35,7 +35,7 @@ ImageFormation::ImageFormation(const CameraCalib& calib, const ImageFormationCon
                                cv::Mat v_map)
     : calib_(calib), config_(config), v_map_(std::move(v_map)) {}
 
-Result<FormedImage> ImageFormation::Form(const cv::Mat& radiance_rgb, double t_c,
+Result<FormedImage> ImageFormation::form(const cv::Mat& radiance_rgb, double t_c,
                                          int64_t frame_index) const {
   if (radiance_rgb.type() != CV_8UC3 || radiance_rgb.rows != calib_.height ||
       radiance_rgb.cols != calib_.width) {
@@ -82,9 +82,9 @@ Result<FormedImage> ImageFormation::Form(const cv::Mat& radiance_rgb, double t_c
   return out;
 }
 
-Result<CameraFrame> ImageFormation::MakeFrame(int cam_id, int64_t t_ns, const cv::Mat& radiance_rgb,
+Result<CameraFrame> ImageFormation::makeFrame(int cam_id, int64_t t_ns, const cv::Mat& radiance_rgb,
                                               double t_c, int64_t frame_index) const {
-  Result<FormedImage> formed = Form(radiance_rgb, t_c, frame_index);
+  Result<FormedImage> formed = form(radiance_rgb, t_c, frame_index);
   if (!formed.ok()) return Error{formed.error()};
   CameraFrame frame;
   frame.cam_id = cam_id;
@@ -95,7 +95,7 @@ Result<CameraFrame> ImageFormation::MakeFrame(int cam_id, int64_t t_ns, const cv
   return frame;
 }
 
-double MeanIntensity(const cv::Mat& gray) {
+double meanIntensity(const cv::Mat& gray) {
   if (gray.empty() || gray.type() != CV_8UC1) return 0.0;
   double sum = 0.0;
   for (int v = 0; v < gray.rows; ++v) {
@@ -108,7 +108,7 @@ double MeanIntensity(const cv::Mat& gray) {
 AutoExposure::AutoExposure(const AutoExposureConfig& config, double initial_ratio)
     : config_(config), ratio_(std::clamp(initial_ratio, config.min_ratio, config.max_ratio)) {}
 
-double AutoExposure::Update(double measured_mean) {
+double AutoExposure::update(double measured_mean) {
   const double mean = std::isfinite(measured_mean) ? std::max(measured_mean, 1.0) : 1.0;
   const double gain = std::clamp(config_.gain, 0.0, 1.0);
   const double log_next =

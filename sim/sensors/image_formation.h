@@ -39,15 +39,15 @@ struct FormedImage {
 class ImageFormation {
  public:
   /// Needs calib.width/height > 0, a known vignetting_norm and V > 0 over the whole image.
-  static Result<ImageFormation> Create(const CameraCalib& calib,
+  static Result<ImageFormation> create(const CameraCalib& calib,
                                        const ImageFormationConfig& config);
 
   /// radiance_rgb: CV_8UC3 (RGB) of calib's size. exposure_ratio t_c > 0.
-  Result<FormedImage> Form(const cv::Mat& radiance_rgb, double exposure_ratio,
+  Result<FormedImage> form(const cv::Mat& radiance_rgb, double exposure_ratio,
                            int64_t frame_index) const;
 
-  /// Form() packed as the estimator's CameraFrame (exposure_us = t_c * nominal_exposure_us).
-  Result<CameraFrame> MakeFrame(int cam_id, int64_t t_ns, const cv::Mat& radiance_rgb,
+  /// form() packed as the estimator's CameraFrame (exposure_us = t_c * nominal_exposure_us).
+  Result<CameraFrame> makeFrame(int cam_id, int64_t t_ns, const cv::Mat& radiance_rgb,
                                 double exposure_ratio, int64_t frame_index) const;
 
   const cv::Mat& vignetting() const { return v_map_; }  // CV_32FC1, V(r^2) per pixel
@@ -61,7 +61,7 @@ class ImageFormation {
 };
 
 /// Mean of an 8-bit gray image (0 for an empty one).
-double MeanIntensity(const cv::Mat& gray);
+double meanIntensity(const cv::Mat& gray);
 
 struct AutoExposureConfig {
   double target_mean = 110.0;  // desired mean gray level
@@ -79,7 +79,7 @@ class AutoExposure {
   explicit AutoExposure(const AutoExposureConfig& config = {}, double initial_ratio = 1.0);
   double ratio() const { return ratio_; }
   /// Feeds the mean of the frame taken with ratio(); returns the ratio for the next frame.
-  double Update(double measured_mean);
+  double update(double measured_mean);
 
  private:
   AutoExposureConfig config_;

@@ -7,14 +7,14 @@ namespace omnilivo {
 namespace {
 
 
-double Frac(double x) { return x - std::floor(x); }
-double Triangle(double x) { return 1.0 - std::abs(2.0 * Frac(x) - 1.0); }
+double frac(double x) { return x - std::floor(x); }
+double triangle(double x) { return 1.0 - std::abs(2.0 * frac(x) - 1.0); }
 
-bool FinitePositive(double x) { return std::isfinite(x) && x > 0; }
+bool finitePositive(double x) { return std::isfinite(x) && x > 0; }
 
 }  // namespace
 
-Eigen::Vector3f LidarDirection(double azimuth_rad, double elevation_rad) {
+Eigen::Vector3f lidarDirection(double azimuth_rad, double elevation_rad) {
   const double ce = std::cos(elevation_rad);
   return Eigen::Vector3d(ce * std::cos(azimuth_rad), ce * std::sin(azimuth_rad),
                          std::sin(elevation_rad))
@@ -23,8 +23,8 @@ Eigen::Vector3f LidarDirection(double azimuth_rad, double elevation_rad) {
 
 // ---- Mid360Pattern --------------------------------------------------------------------------
 
-Result<std::unique_ptr<Mid360Pattern>> Mid360Pattern::Create(const Mid360PatternConfig& c) {
-  if (!FinitePositive(c.points_per_second) || !FinitePositive(c.frame_rate_hz)) {
+Result<std::unique_ptr<Mid360Pattern>> Mid360Pattern::create(const Mid360PatternConfig& c) {
+  if (!finitePositive(c.points_per_second) || !finitePositive(c.frame_rate_hz)) {
     return Error{"mid360 pattern: points_per_second and frame_rate_hz must be > 0"};
   }
   if (c.points_per_second > 1e9 || c.points_per_second < c.frame_rate_hz) {
@@ -46,7 +46,7 @@ Mid360Pattern::Mid360Pattern(const Mid360PatternConfig& config) : config_(config
   dt_ns_ = std::max<int64_t>(1, std::llround(1e9 / config_.points_per_second));
 }
 
-std::vector<LidarRay> Mid360Pattern::FrameRays(int64_t frame_index) const {
+std::vector<LidarRay> Mid360Pattern::frameRays(int64_t frame_index) const {
   const int64_t n = (period_ns_ + dt_ns_ - 1) / dt_ns_;  // i * dt < period
   const double el_min = config_.elevation_min_deg * kDegToRad;
   const double el_span = (config_.elevation_max_deg - config_.elevation_min_deg) * kDegToRad;
@@ -54,18 +54,18 @@ std::vector<LidarRay> Mid360Pattern::FrameRays(int64_t frame_index) const {
   // Phases at the frame start, reduced mod 1 in integer-safe steps so that long runs keep
   // full precision: frac(f * (k T + i dt)) = frac(frac(f k T) + f i dt).
   const double frame_s = static_cast<double>(period_ns_) * 1e-9;
-  const double az0 = Frac(config_.azimuth_rate_hz * frame_s * static_cast<double>(frame_index));
-  const double el0 = Frac(config_.elevation_rate_hz * frame_s * static_cast<double>(frame_index));
+  const double az0 = frac(config_.azimuth_rate_hz * frame_s * static_cast<double>(frame_index));
+  const double el0 = frac(config_.elevation_rate_hz * frame_s * static_cast<double>(frame_index));
   std::vector<LidarRay> rays(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) {
     const double t_s = static_cast<double>(i * dt_ns_) * 1e-9;
     const int l = static_cast<int>(i % L);
-    const double az = 2.0 * M_PI * Frac(az0 + config_.azimuth_rate_hz * t_s);
+    const double az = 2.0 * M_PI * frac(az0 + config_.azimuth_rate_hz * t_s);
     const double el =
-        el_min + el_span * Triangle(el0 + config_.elevation_rate_hz * t_s + double(l) / L);
+        el_min + el_span * triangle(el0 + config_.elevation_rate_hz * t_s + double(l) / L);
     LidarRay& r = rays[static_cast<size_t>(i)];
     r.t_offset_ns = i * dt_ns_;
-    r.dir_l = LidarDirection(az, el);
+    r.dir_l = lidarDirection(az, el);
     r.ring = static_cast<uint8_t>(l);
   }
   return rays;
@@ -73,12 +73,12 @@ std::vector<LidarRay> Mid360Pattern::FrameRays(int64_t frame_index) const {
 
 // ---- SpinningPattern ------------------------------------------------------------------------
 
-Result<std::unique_ptr<SpinningPattern>> SpinningPattern::Create(const SpinningPatternConfig& c) {
+Result<std::unique_ptr<SpinningPattern>> SpinningPattern::create(const SpinningPatternConfig& c) {
   if (c.rings < 1 || c.rings > 256) return Error{"spinning pattern: rings must be in [1, 256]"};
   if (c.columns_per_rev < 1 || c.columns_per_rev > 1 << 16) {
     return Error{"spinning pattern: columns_per_rev must be in [1, 65536]"};
   }
-  if (!FinitePositive(c.rotation_hz)) return Error{"spinning pattern: rotation_hz must be > 0"};
+  if (!finitePositive(c.rotation_hz)) return Error{"spinning pattern: rotation_hz must be > 0"};
   if (!c.ring_elevations_deg.empty()) {
     if (static_cast<int>(c.ring_elevations_deg.size()) != c.rings) {
       return Error{"spinning pattern: ring_elevations_deg has " +
@@ -120,7 +120,7 @@ SpinningPattern::SpinningPattern(const SpinningPatternConfig& config) : config_(
   }
 }
 
-std::vector<LidarRay> SpinningPattern::FrameRays(int64_t /*frame_index*/) const {
+std::vector<LidarRay> SpinningPattern::frameRays(int64_t /*frame_index*/) const {
   const int C = config_.columns_per_rev;
   std::vector<LidarRay> rays;
   rays.reserve(static_cast<size_t>(C) * elevations_rad_.size());
@@ -130,7 +130,7 @@ std::vector<LidarRay> SpinningPattern::FrameRays(int64_t /*frame_index*/) const 
     for (size_t r = 0; r < elevations_rad_.size(); ++r) {
       LidarRay ray;
       ray.t_offset_ns = t_col + static_cast<int64_t>(r) * config_.ring_stagger_ns;
-      ray.dir_l = LidarDirection(az, elevations_rad_[r]);
+      ray.dir_l = lidarDirection(az, elevations_rad_[r]);
       ray.ring = static_cast<uint8_t>(r);
       rays.push_back(ray);
     }

@@ -42,12 +42,12 @@ class ScanPattern {
   virtual ~ScanPattern() = default;
   virtual int64_t frame_period_ns() const = 0;
   /// Rays of frame `frame_index` (>= 0), sorted by t_offset_ns, all in [0, frame_period_ns()).
-  virtual std::vector<LidarRay> FrameRays(int64_t frame_index) const = 0;
+  virtual std::vector<LidarRay> frameRays(int64_t frame_index) const = 0;
   virtual std::string name() const = 0;
 };
 
 /// Unit direction in L from azimuth (about +z, from +x) and elevation (from the xy plane).
-Eigen::Vector3f LidarDirection(double azimuth_rad, double elevation_rad);
+Eigen::Vector3f lidarDirection(double azimuth_rad, double elevation_rad);
 
 struct Mid360PatternConfig {
   double points_per_second = 200000.0;
@@ -61,9 +61,9 @@ struct Mid360PatternConfig {
 
 class Mid360Pattern : public ScanPattern {
  public:
-  static Result<std::unique_ptr<Mid360Pattern>> Create(const Mid360PatternConfig& config);
+  static Result<std::unique_ptr<Mid360Pattern>> create(const Mid360PatternConfig& config);
   int64_t frame_period_ns() const override { return period_ns_; }
-  std::vector<LidarRay> FrameRays(int64_t frame_index) const override;
+  std::vector<LidarRay> frameRays(int64_t frame_index) const override;
   std::string name() const override { return "mid360"; }
   int64_t point_interval_ns() const { return dt_ns_; }
 
@@ -86,9 +86,9 @@ struct SpinningPatternConfig {
 
 class SpinningPattern : public ScanPattern {
  public:
-  static Result<std::unique_ptr<SpinningPattern>> Create(const SpinningPatternConfig& config);
+  static Result<std::unique_ptr<SpinningPattern>> create(const SpinningPatternConfig& config);
   int64_t frame_period_ns() const override { return period_ns_; }
-  std::vector<LidarRay> FrameRays(int64_t frame_index) const override;
+  std::vector<LidarRay> frameRays(int64_t frame_index) const override;
   std::string name() const override { return "spinning"; }
   const std::vector<double>& ring_elevations_rad() const { return elevations_rad_; }
 

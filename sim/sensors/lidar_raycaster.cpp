@@ -8,7 +8,7 @@
 namespace omnilivo {
 namespace {
 
-std::string DeviceErrorText(RTCDevice device) {
+std::string deviceErrorText(RTCDevice device) {
   switch (rtcGetDeviceError(device)) {
     case RTC_ERROR_NONE:
       return "";
@@ -29,7 +29,7 @@ std::string DeviceErrorText(RTCDevice device) {
 
 }  // namespace
 
-Result<std::unique_ptr<RayCaster>> RayCaster::Create(SceneMesh mesh,
+Result<std::unique_ptr<RayCaster>> RayCaster::create(SceneMesh mesh,
                                                      const std::string& embree_config) {
   if (mesh.triangles.size() != mesh.triangle_material.size()) {
     return Error{"ray caster: triangle_material size does not match triangles"};
@@ -70,7 +70,7 @@ Result<std::unique_ptr<RayCaster>> RayCaster::Create(SceneMesh mesh,
                                 3 * sizeof(unsigned), m.triangles.size()));
     if (vb == nullptr || ib == nullptr) {
       rtcReleaseGeometry(geom);
-      return Error{"ray caster: Embree buffer allocation failed: " + DeviceErrorText(device)};
+      return Error{"ray caster: Embree buffer allocation failed: " + deviceErrorText(device)};
     }
     for (size_t i = 0; i < m.vertices_w.size(); ++i) {
       std::memcpy(vb + 3 * i, m.vertices_w[i].data(), 3 * sizeof(float));
@@ -83,7 +83,7 @@ Result<std::unique_ptr<RayCaster>> RayCaster::Create(SceneMesh mesh,
     rtcReleaseGeometry(geom);
   }
   rtcCommitScene(scene);
-  const std::string err = DeviceErrorText(device);
+  const std::string err = deviceErrorText(device);
   if (!err.empty()) return Error{"ray caster: Embree scene build failed: " + err};
   return caster;
 }
@@ -93,7 +93,7 @@ RayCaster::~RayCaster() {
   if (device_ != nullptr) rtcReleaseDevice(device_);
 }
 
-RayHit RayCaster::MakeHit(float tfar, unsigned prim, float ngx, float ngy, float ngz) const {
+RayHit RayCaster::makeHit(float tfar, unsigned prim, float ngx, float ngy, float ngz) const {
   RayHit h;
   h.hit = true;
   h.distance = tfar;
@@ -105,7 +105,7 @@ RayHit RayCaster::MakeHit(float tfar, unsigned prim, float ngx, float ngy, float
   return h;
 }
 
-RayHit RayCaster::Intersect(const WorldRay& ray) const {
+RayHit RayCaster::intersect(const WorldRay& ray) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
@@ -125,10 +125,10 @@ RayHit RayCaster::Intersect(const WorldRay& ray) const {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return RayHit{};
-  return MakeHit(rh.ray.tfar, rh.hit.primID, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  return makeHit(rh.ray.tfar, rh.hit.primID, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
 }
 
-void RayCaster::IntersectPacket16(const WorldRay* rays, int n, RayHit* hits) const {
+void RayCaster::intersectPacket16(const WorldRay* rays, int n, RayHit* hits) const {
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
   for (int i = 0; i < 16; ++i) {
@@ -156,21 +156,21 @@ void RayCaster::IntersectPacket16(const WorldRay* rays, int n, RayHit* hits) con
   for (int i = 0; i < n; ++i) {
     hits[i] = rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID
                   ? RayHit{}
-                  : MakeHit(rh.ray.tfar[i], rh.hit.primID[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i],
+                  : makeHit(rh.ray.tfar[i], rh.hit.primID[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i],
                             rh.hit.Ng_z[i]);
   }
 }
 
-void RayCaster::Intersect(const std::vector<WorldRay>& rays, std::vector<RayHit>* hits,
+void RayCaster::intersect(const std::vector<WorldRay>& rays, std::vector<RayHit>* hits,
                           RayQuery query) const {
   hits->resize(rays.size());
   const int n = static_cast<int>(rays.size());
   if (query == RayQuery::kSingle) {
-    for (int i = 0; i < n; ++i) (*hits)[i] = Intersect(rays[i]);
+    for (int i = 0; i < n; ++i) (*hits)[i] = intersect(rays[i]);
     return;
   }
   for (int i = 0; i < n; i += 16) {
-    IntersectPacket16(rays.data() + i, std::min(16, n - i), hits->data() + i);
+    intersectPacket16(rays.data() + i, std::min(16, n - i), hits->data() + i);
   }
 }
 

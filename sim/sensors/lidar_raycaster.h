@@ -1,5 +1,5 @@
 #pragma once
-// RayCaster: an Embree 3 BVH over a SceneMesh (RAII over the device and scene). Intersect() is
+// RayCaster: an Embree 3 BVH over a SceneMesh (RAII over the device and scene). intersect() is
 // const and thread-safe once built. Rays are world-frame origin + unit direction; a hit reports
 // the distance along the ray, the triangle's material and its geometric normal.
 
@@ -37,23 +37,23 @@ enum class RayQuery { kSingle, kPacket16 };  // rtcIntersect1 per ray, or rtcInt
 class RayCaster {
  public:
   /// Builds the BVH. `embree_config` is Embree's device string (e.g. "threads=1").
-  static Result<std::unique_ptr<RayCaster>> Create(SceneMesh mesh,
+  static Result<std::unique_ptr<RayCaster>> create(SceneMesh mesh,
                                                    const std::string& embree_config = "threads=1");
   ~RayCaster();
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
 
   /// hits[i] for rays[i]; `hits` is resized.
-  void Intersect(const std::vector<WorldRay>& rays, std::vector<RayHit>* hits,
+  void intersect(const std::vector<WorldRay>& rays, std::vector<RayHit>* hits,
                  RayQuery query = RayQuery::kPacket16) const;
-  RayHit Intersect(const WorldRay& ray) const;
+  RayHit intersect(const WorldRay& ray) const;
 
   const SceneMesh& mesh() const { return mesh_; }
 
  private:
   RayCaster() = default;
-  void IntersectPacket16(const WorldRay* rays, int n, RayHit* hits) const;
-  RayHit MakeHit(float tfar, unsigned prim, float ngx, float ngy, float ngz) const;
+  void intersectPacket16(const WorldRay* rays, int n, RayHit* hits) const;
+  RayHit makeHit(float tfar, unsigned prim, float ngx, float ngy, float ngz) const;
 
   SceneMesh mesh_;
   RTCDeviceTy* device_ = nullptr;

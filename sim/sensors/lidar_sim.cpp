@@ -8,7 +8,7 @@
 
 namespace omnilivo {
 
-Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
+Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
                                   double s) {
   const Eigen::Quaterniond q_a(T_a.linear()), q_b(T_b.linear());
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -19,13 +19,13 @@ Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& T_a, const Eigen::Iso
 
 namespace {
 
-double ThreadCpuSeconds() {
+double threadCpuSeconds() {
   timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// Pose inside one block [T_a (s = 0), T_b (s = 1)], the same as InterpolatePose but with the
+// Pose inside one block [T_a (s = 0), T_b (s = 1)], the same as interpolatePose but with the
 // per-block work (quaternions, angle) done once and the direction rotated by the quaternion.
 class BlockInterpolator {
  public:
@@ -44,7 +44,7 @@ class BlockInterpolator {
     identity_rel_ = q_a_.coeffs() == q_b_.coeffs();
   }
 
-  void Ray(double s, const Eigen::Vector3d& dir_l, Eigen::Vector3d* origin_w,
+  void ray(double s, const Eigen::Vector3d& dir_l, Eigen::Vector3d* origin_w,
            Eigen::Vector3d* dir_w) const {
     *origin_w = p_a_ + s * dp_;
     if (s <= 0.0 || identity_rel_) {
@@ -75,7 +75,7 @@ class BlockInterpolator {
 
 }  // namespace
 
-Result<std::unique_ptr<LidarSimulator>> LidarSimulator::Create(
+Result<std::unique_ptr<LidarSimulator>> LidarSimulator::create(
     std::shared_ptr<const RayCaster> caster, std::shared_ptr<const ScanPattern> pattern,
     const LidarSimConfig& c) {
   if (caster == nullptr || pattern == nullptr) {
@@ -103,10 +103,10 @@ LidarSimulator::LidarSimulator(std::shared_ptr<const RayCaster> caster,
                                const LidarSimConfig& config)
     : caster_(std::move(caster)), pattern_(std::move(pattern)), config_(config) {}
 
-LidarScan LidarSimulator::Scan(int64_t frame_index, int64_t t_start_ns,
+LidarScan LidarSimulator::scan(int64_t frame_index, int64_t t_start_ns,
                                const PoseAtTime& T_w_l_at) {
   stats_ = LidarScanStats{};
-  const std::vector<LidarRay> rays_l = pattern_->FrameRays(frame_index);
+  const std::vector<LidarRay> rays_l = pattern_->frameRays(frame_index);
   const size_t n = rays_l.size();
 
   // World rays, each from the pose at its own time (pose interpolated inside short blocks).
@@ -138,7 +138,7 @@ LidarScan LidarSimulator::Scan(int64_t frame_index, int64_t t_start_ns,
     for (size_t i = begin; i < end; ++i) {
       const double s = double(rays_l[i].t_offset_ns - t_a) * inv_span;
       Eigen::Vector3d origin_w, dir_w;
-      interp.Ray(s, rays_l[i].dir_l.cast<double>(), &origin_w, &dir_w);
+      interp.ray(s, rays_l[i].dir_l.cast<double>(), &origin_w, &dir_w);
       WorldRay& r = rays_w[i];
       r.origin_w = origin_w.cast<float>();
       r.dir_w = dir_w.normalized().cast<float>();
@@ -150,9 +150,9 @@ LidarScan LidarSimulator::Scan(int64_t frame_index, int64_t t_start_ns,
 
   std::vector<RayHit>& hits = hits_;
   const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = ThreadCpuSeconds();
-  caster_->Intersect(rays_w, &hits, config_.query);
-  stats_.cast_cpu_seconds = ThreadCpuSeconds() - c0;
+  const double c0 = threadCpuSeconds();
+  caster_->intersect(rays_w, &hits, config_.query);
+  stats_.cast_cpu_seconds = threadCpuSeconds() - c0;
   stats_.cast_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats_.rays = static_cast<int64_t>(n);

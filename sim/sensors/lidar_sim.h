@@ -51,13 +51,13 @@ struct LidarScanStats {
 
 class LidarSimulator {
  public:
-  static Result<std::unique_ptr<LidarSimulator>> Create(std::shared_ptr<const RayCaster> caster,
+  static Result<std::unique_ptr<LidarSimulator>> create(std::shared_ptr<const RayCaster> caster,
                                                         std::shared_ptr<const ScanPattern> pattern,
                                                         const LidarSimConfig& config);
 
   /// Frame `frame_index` of the pattern, starting at t_start_ns (= scan.t_ns); points have
   /// t_offset_ns in [0, frame_period_ns()). A non-finite pose drops the rays at that time.
-  LidarScan Scan(int64_t frame_index, int64_t t_start_ns, const PoseAtTime& T_w_l_at);
+  LidarScan scan(int64_t frame_index, int64_t t_start_ns, const PoseAtTime& T_w_l_at);
 
   int64_t frame_period_ns() const { return pattern_->frame_period_ns(); }
   const LidarScanStats& last_stats() const { return stats_; }
@@ -77,7 +77,7 @@ class LidarSimulator {
 };
 
 /// Pose between T_a (s = 0) and T_b (s = 1): slerp of rotation, linear translation.
-Eigen::Isometry3d InterpolatePose(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
+Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b,
                                   double s);
 
 }  // namespace omnilivo

@@ -7,7 +7,7 @@
 
 namespace omnilivo {
 
-ScenarioCamera ScaleCamera(const ScenarioCamera& camera, double s) {
+ScenarioCamera scaleCamera(const ScenarioCamera& camera, double s) {
   ScenarioCamera c = camera;
   c.width = std::max(1, static_cast<int>(std::lround(camera.width * s)));
   c.height = std::max(1, static_cast<int>(std::lround(camera.height * s)));
@@ -18,7 +18,7 @@ ScenarioCamera ScaleCamera(const ScenarioCamera& camera, double s) {
   return c;
 }
 
-Result<Scenario> ResolveScenario(const Scenario& scenario, const SequenceOptions& o) {
+Result<Scenario> resolveScenario(const Scenario& scenario, const SequenceOptions& o) {
   Scenario s = scenario;
   if (o.size) s.size = *o.size;
   if (o.seed) s.seed = *o.seed;
@@ -41,7 +41,7 @@ Result<Scenario> ResolveScenario(const Scenario& scenario, const SequenceOptions
     if (o.max_image_width > 0 && c.width * scale > o.max_image_width) {
       scale = static_cast<double>(o.max_image_width) / c.width;
     }
-    if (scale != 1.0) c = ScaleCamera(c, scale);
+    if (scale != 1.0) c = scaleCamera(c, scale);
   }
   if (o.lidar_points_per_scan > 0) s.lidar.points_per_scan = o.lidar_points_per_scan;
   if (!s.scene.empty()) {
@@ -52,8 +52,8 @@ Result<Scenario> ResolveScenario(const Scenario& scenario, const SequenceOptions
   return s;
 }
 
-RigCalib SequenceRig(const Scenario& resolved, const SequenceOptions& options) {
-  RigCalib rig = MakeRigCalib(resolved);
+RigCalib sequenceRig(const Scenario& resolved, const SequenceOptions& options) {
+  RigCalib rig = makeRigCalib(resolved);
   if (!options.cameras) rig.cameras.clear();
   return rig;
 }

@@ -1,8 +1,8 @@
 #pragma once
 // How a Scenario is turned into one simulated sequence: overrides (size, seed, duration, image
-// size, LiDAR density), which sensors run, and the stamp origin. ResolveScenario applies the
+// size, LiDAR density), which sensors run, and the stamp origin. resolveScenario applies the
 // overrides and returns the scenario exactly as simulated (what DIR/scenario.yaml records);
-// SequenceRig is the calibration the estimator must be given for that sequence.
+// sequenceRig is the calibration the estimator must be given for that sequence.
 
 #include <cstdint>
 #include <optional>
@@ -39,12 +39,12 @@ struct SequenceOptions {
 
 /// The scenario with the options' overrides applied (size, seed, duration, scaled cameras,
 /// LiDAR density, absolute scene path). Errors name the bad option value.
-Result<Scenario> ResolveScenario(const Scenario& scenario, const SequenceOptions& options);
+Result<Scenario> resolveScenario(const Scenario& scenario, const SequenceOptions& options);
 
-/// MakeRigCalib of the resolved scenario, without cameras when options.cameras is false.
-RigCalib SequenceRig(const Scenario& resolved, const SequenceOptions& options);
+/// makeRigCalib of the resolved scenario, without cameras when options.cameras is false.
+RigCalib sequenceRig(const Scenario& resolved, const SequenceOptions& options);
 
 /// Camera intrinsics scaled by s (cx' = (cx + 0.5) s - 0.5: pixel centres at integers).
-ScenarioCamera ScaleCamera(const ScenarioCamera& camera, double s);
+ScenarioCamera scaleCamera(const ScenarioCamera& camera, double s);
 
 }  // namespace omnilivo

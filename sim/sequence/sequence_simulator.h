@@ -60,17 +60,17 @@ class SequenceSimulator {
  public:
   /// Resolves the scenario, builds its trajectory, loads the scene (a broken scene is an error
   /// carrying MuJoCo's message), the ray caster and the renderer as the options ask.
-  static Result<std::unique_ptr<SequenceSimulator>> Create(const Scenario& scenario,
+  static Result<std::unique_ptr<SequenceSimulator>> create(const Scenario& scenario,
                                                            const SequenceOptions& options = {});
   SequenceSimulator(const SequenceSimulator&) = delete;
   SequenceSimulator& operator=(const SequenceSimulator&) = delete;
 
   /// The next measurement and its truth; false at the end or on a failure (see error()).
-  bool Next(SimStep& step);
+  bool next(SimStep& step);
   /// The same without the truth: the shape of MeasurementSource (estimator_runner.h).
-  bool Next(SensorMeasurement& m);
+  bool next(SensorMeasurement& m);
   /// A MeasurementSource pulling from this simulator (which must outlive it).
-  MeasurementSource AsSource();
+  MeasurementSource asSource();
 
   const std::string& error() const { return error_; }
   const Scenario& scenario() const { return scenario_; }  // resolved
@@ -88,15 +88,15 @@ class SequenceSimulator {
   /// What the scenario's faults did so far.
   const FaultStats& fault_stats() const { return faults_->stats(); }
   /// Scenario time of a stamp.
-  double ToScenarioSeconds(int64_t t_ns) const;
+  double toScenarioSeconds(int64_t t_ns) const;
 
  private:
   SequenceSimulator() = default;
-  int64_t Stamp(double t_s) const;
-  bool FetchImu();
-  bool EmitScan(SimStep& step);
-  bool RunTrigger();
-  bool Fail(const std::string& message);
+  int64_t stamp(double t_s) const;
+  bool fetchImu();
+  bool emitScan(SimStep& step);
+  bool runTrigger();
+  bool fail(const std::string& message);
 
   Scenario scenario_;
   SequenceOptions options_;
@@ -131,7 +131,7 @@ struct SimulatedSequence {
   FaultStats fault_stats;
 };
 
-Result<SimulatedSequence> SimulateSequence(const Scenario& scenario,
+Result<SimulatedSequence> simulateSequence(const Scenario& scenario,
                                            const SequenceOptions& options = {});
 
 }  // namespace omnilivo

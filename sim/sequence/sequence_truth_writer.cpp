@@ -16,12 +16,12 @@ struct TruthWriter::Impl {
 
 namespace {
 
-std::vector<std::string> StateHeader() {
+std::vector<std::string> stateHeader() {
   return {"t_ns", "t_s", "px", "py", "pz",  "qx",  "qy",  "qz",  "qw",  "vx", "vy",
           "vz",   "wx",  "wy", "wz", "bgx", "bgy", "bgz", "bax", "bay", "baz"};
 }
 
-std::vector<std::string> ExposureHeader(const std::vector<std::string>& lights) {
+std::vector<std::string> exposureHeader(const std::vector<std::string>& lights) {
   std::vector<std::string> h = {"t_ns",          "t_s",           "camera",
                                 "cam_id",        "exposure_us",   "exposure_ratio",
                                 "auto_exposure", "mean_intensity"};
@@ -31,18 +31,18 @@ std::vector<std::string> ExposureHeader(const std::vector<std::string>& lights) 
 
 }  // namespace
 
-Result<std::unique_ptr<TruthWriter>> TruthWriter::Open(
+Result<std::unique_ptr<TruthWriter>> TruthWriter::open(
     const std::string& dir, std::vector<std::string> camera_names,
     const std::vector<std::string>& light_names) {
   auto impl = std::make_unique<Impl>();
   impl->camera_names = std::move(camera_names);
-  Result<TumWriter> tum = TumWriter::Open(dir + "/groundtruth.tum");
+  Result<TumWriter> tum = TumWriter::open(dir + "/groundtruth.tum");
   if (!tum.ok()) return Error{tum.error()};
   impl->tum.emplace(std::move(tum).value());
-  Result<CsvWriter> state = CsvWriter::Open(dir + "/groundtruth_state.csv", StateHeader());
+  Result<CsvWriter> state = CsvWriter::open(dir + "/groundtruth_state.csv", stateHeader());
   if (!state.ok()) return Error{state.error()};
   impl->state.emplace(std::move(state).value());
-  Result<CsvWriter> exposure = CsvWriter::Open(dir + "/exposure.csv", ExposureHeader(light_names));
+  Result<CsvWriter> exposure = CsvWriter::open(dir + "/exposure.csv", exposureHeader(light_names));
   if (!exposure.ok()) return Error{exposure.error()};
   impl->exposure.emplace(std::move(exposure).value());
   return std::unique_ptr<TruthWriter>(new TruthWriter(std::move(impl)));
@@ -50,14 +50,14 @@ Result<std::unique_ptr<TruthWriter>> TruthWriter::Open(
 
 TruthWriter::TruthWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-TruthWriter::~TruthWriter() { (void)Close(); }
+TruthWriter::~TruthWriter() { (void)close(); }
 
-Status TruthWriter::AppendImu(const ImuTruth& t) {
-  Status s = impl_->tum->Append(StampedPose{t.t_ns, t.T_w_b});
+Status TruthWriter::appendImu(const ImuTruth& t) {
+  Status s = impl_->tum->append(StampedPose{t.t_ns, t.T_w_b});
   if (!s.ok()) return s;
   const Eigen::Vector3d& p = t.T_w_b.translation();
   const Eigen::Quaterniond q(t.T_w_b.linear());
-  s = impl_->state->WriteRow({static_cast<long long>(t.t_ns),
+  s = impl_->state->writeRow({static_cast<long long>(t.t_ns),
                               static_cast<double>(t.t_ns) * 1e-9,
                               p.x(),
                               p.y(),
@@ -82,7 +82,7 @@ Status TruthWriter::AppendImu(const ImuTruth& t) {
   return s;
 }
 
-Status TruthWriter::AppendCamera(const CameraTruth& t) {
+Status TruthWriter::appendCamera(const CameraTruth& t) {
   const std::string name =
       t.cam_id >= 0 && static_cast<size_t>(t.cam_id) < impl_->camera_names.size()
           ? impl_->camera_names[static_cast<size_t>(t.cam_id)]
@@ -96,20 +96,20 @@ Status TruthWriter::AppendCamera(const CameraTruth& t) {
                               t.auto_exposure ? 1 : 0,
                               t.mean_intensity};
   for (double f : t.light_factors) row.emplace_back(f);
-  Status s = impl_->exposure->WriteRow(row);
+  Status s = impl_->exposure->writeRow(row);
   if (s.ok()) ++camera_rows_;
   return s;
 }
 
-Status TruthWriter::Close() {
-  if (!impl_) return Status::Ok();
+Status TruthWriter::close() {
+  if (!impl_) return Status::success();
   Status first;
   auto keep = [&first](Status s) {
     if (first.ok() && !s.ok()) first = std::move(s);
   };
-  if (impl_->tum) keep(impl_->tum->Close());
-  if (impl_->state) keep(impl_->state->Close());
-  if (impl_->exposure) keep(impl_->exposure->Close());
+  if (impl_->tum) keep(impl_->tum->close());
+  if (impl_->state) keep(impl_->state->close());
+  if (impl_->exposure) keep(impl_->exposure->close());
   return first;
 }
 

@@ -20,15 +20,15 @@ class TruthWriter {
  public:
   /// Creates the three files in `dir` (which must exist). camera_names[cam_id] names a camera;
   /// light_names are the columns of exposure.csv, in CameraTruth::light_factors order.
-  static Result<std::unique_ptr<TruthWriter>> Open(const std::string& dir,
+  static Result<std::unique_ptr<TruthWriter>> open(const std::string& dir,
                                                    std::vector<std::string> camera_names,
                                                    const std::vector<std::string>& light_names);
   ~TruthWriter();
 
-  Status AppendImu(const ImuTruth& truth);
-  Status AppendCamera(const CameraTruth& truth);
+  Status appendImu(const ImuTruth& truth);
+  Status appendCamera(const CameraTruth& truth);
   /// Flushes and closes every file (also done by the destructor).
-  Status Close();
+  Status close();
 
   std::vector<std::string> paths() const;
   int64_t imu_rows() const { return imu_rows_; }

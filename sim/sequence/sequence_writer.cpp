@@ -22,23 +22,23 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 
-Status WriteText(const std::string& path, const std::string& text) {
+Status writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return Error{path + ": cannot create the file"};
   out << text;
   out.flush();
   if (!out) return Error{path + ": write failed"};
-  return Status::Ok();
+  return Status::success();
 }
 
-std::string ScenarioFileText(const Scenario& s, const SequenceOptions& o) {
+std::string scenarioFileText(const Scenario& s, const SequenceOptions& o) {
   std::ostringstream os;
   os << "# The scenario exactly as simulated by `omnilivo simulate` (overrides applied): seed "
      << s.seed << ", size " << (s.size == ScenarioSize::kCi ? "ci" : "full") << ", "
      << s.duration_s() << " s.\n";
   if (!o.cameras) os << "# Simulated without cameras (--no-cameras): calib.yaml has none.\n";
   if (!o.lidar) os << "# Simulated without the LiDAR.\n";
-  os << ScenarioToYaml(s) << "\n";
+  os << scenarioToYaml(s) << "\n";
   return os.str();
 }
 
@@ -49,13 +49,13 @@ class BagSink {
           std::map<std::string, int64_t>* counts)
       : bag_(bag), rig_(rig), rgb_topics_(rgb_topics), counts_(counts) {}
 
-  Status Write(const SensorMeasurement& m) {
+  Status write(const SensorMeasurement& m) {
     if (const auto* imu = std::get_if<ImuSample>(&m)) {
-      return Count(rig_.imu.topic, bag_->WriteImu(rig_.imu.topic, *imu, "imu"));
+      return count(rig_.imu.topic, bag_->writeImu(rig_.imu.topic, *imu, "imu"));
     }
     if (const auto* scan = std::get_if<LidarScan>(&m)) {
-      return Count(rig_.lidar.topic,
-                   bag_->WriteLidar(rig_.lidar.topic, *scan, rig_.lidar.type, "lidar"));
+      return count(rig_.lidar.topic,
+                   bag_->writeLidar(rig_.lidar.topic, *scan, rig_.lidar.type, "lidar"));
     }
     const CameraFrame& frame = std::get<CameraFrame>(m);
     if (frame.cam_id < 0 || static_cast<size_t>(frame.cam_id) >= rig_.cameras.size()) {
@@ -63,14 +63,14 @@ class BagSink {
     }
     const CameraCalib& cam = rig_.cameras[static_cast<size_t>(frame.cam_id)];
     Status s =
-        Count(cam.topic, bag_->WriteImage(cam.topic, frame, RawImageEncoding::kMono8, cam.name));
+        count(cam.topic, bag_->writeImage(cam.topic, frame, RawImageEncoding::kMono8, cam.name));
     if (!s.ok() || !rgb_topics_ || frame.rgb.empty()) return s;
     const std::string rgb_topic = cam.topic + "_rgb";
-    return Count(rgb_topic, bag_->WriteImage(rgb_topic, frame, RawImageEncoding::kRgb8, cam.name));
+    return count(rgb_topic, bag_->writeImage(rgb_topic, frame, RawImageEncoding::kRgb8, cam.name));
   }
 
  private:
-  Status Count(const std::string& topic, Status s) {
+  Status count(const std::string& topic, Status s) {
     if (s.ok()) ++(*counts_)[topic];
     return s;
   }
@@ -81,7 +81,7 @@ class BagSink {
 };
 
 /// Every corrupt_message fault names a topic of the bag.
-Status CheckCorruptTopics(const Scenario& s, const RigCalib& rig) {
+Status checkCorruptTopics(const Scenario& s, const RigCalib& rig) {
   std::vector<std::string> topics{rig.imu.topic, rig.lidar.topic};
   for (const CameraCalib& c : rig.cameras) topics.push_back(c.topic);
   for (size_t i = 0; i < s.faults.size(); ++i) {
@@ -93,10 +93,10 @@ Status CheckCorruptTopics(const Scenario& s, const RigCalib& rig) {
     return Error{"scenario '" + s.name + "', faults[" + std::to_string(i) + "].topic: '" + f.topic +
                  "' is not a topic of the sequence (topics: " + known + ")"};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
-uintmax_t FileSize(const std::string& path) {
+uintmax_t fileSize(const std::string& path) {
   std::error_code ec;
   const uintmax_t n = std::filesystem::file_size(path, ec);
   return ec ? 0 : n;
@@ -104,7 +104,7 @@ uintmax_t FileSize(const std::string& path) {
 
 }  // namespace
 
-RigCalib RigForBagFormat(RigCalib rig, LidarPattern pattern, LidarBagFormat format) {
+RigCalib rigForBagFormat(RigCalib rig, LidarPattern pattern, LidarBagFormat format) {
   if (format == LidarBagFormat::kLivoxCustom) {
     rig.lidar.type = LidarType::kLivoxCustom;
   } else {
@@ -114,7 +114,7 @@ RigCalib RigForBagFormat(RigCalib rig, LidarPattern pattern, LidarBagFormat form
   return rig;
 }
 
-Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
+Result<SequenceWriteSummary> writeSequence(const Scenario& scenario,
                                            const SequenceOptions& sim_options,
                                            const SequenceWriterOptions& options,
                                            const std::string& dir,
@@ -125,7 +125,7 @@ Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
   SequenceOptions effective = sim_options;
   effective.rgb = sim_options.rgb && options.rgb_topics;
   Result<std::unique_ptr<SequenceSimulator>> created =
-      SequenceSimulator::Create(scenario, effective);
+      SequenceSimulator::create(scenario, effective);
   if (!created.ok()) return Error{created.error()};
   SequenceSimulator& sim = **created;
   const double setup_seconds = secondsSince(t_start);
@@ -140,35 +140,35 @@ Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
   summary.dir = dir;
   summary.setup_seconds = setup_seconds;
   summary.sim_seconds = sim.duration_s();
-  summary.rig = RigForBagFormat(sim.rig(), sim.scenario().lidar.pattern, options.lidar_format);
-  Status topics = CheckCorruptTopics(sim.scenario(), summary.rig);
+  summary.rig = rigForBagFormat(sim.rig(), sim.scenario().lidar.pattern, options.lidar_format);
+  Status topics = checkCorruptTopics(sim.scenario(), summary.rig);
   if (!topics.ok()) return Error{topics.error()};
 
   const std::string scenario_path = dir + "/scenario.yaml";
-  Status s = WriteText(scenario_path, ScenarioFileText(sim.scenario(), sim_options));
+  Status s = writeText(scenario_path, scenarioFileText(sim.scenario(), sim_options));
   if (!s.ok()) return Error{s.error()};
   const std::string calib_path = dir + "/calib.yaml";
-  s = WriteRigCalib(summary.rig, calib_path);
+  s = writeRigCalib(summary.rig, calib_path);
   if (!s.ok()) return Error{s.error()};
 
   std::vector<std::string> camera_names;
   for (const CameraCalib& c : summary.rig.cameras) camera_names.push_back(c.name);
   Result<std::unique_ptr<TruthWriter>> truth =
-      TruthWriter::Open(dir, camera_names, sim.light_names());
+      TruthWriter::open(dir, camera_names, sim.light_names());
   if (!truth.ok()) return Error{truth.error()};
   const std::string bag_path = dir + "/sequence.bag";
   BagWriterOptions bag_options;
   bag_options.compression = options.compression;
-  Result<BagWriter> bag = BagWriter::Open(bag_path, bag_options);
+  Result<BagWriter> bag = BagWriter::open(bag_path, bag_options);
   if (!bag.ok()) return Error{bag.error()};
   BagSink sink(&bag.value(), summary.rig, options.rgb_topics, &summary.messages);
 
   SimStep step;
-  while (sim.Next(step)) {
+  while (sim.next(step)) {
     const Clock::time_point t_write = Clock::now();
-    s = sink.Write(step.measurement);
-    if (s.ok() && step.imu) s = (*truth)->AppendImu(*step.imu);
-    if (s.ok() && step.camera) s = (*truth)->AppendCamera(*step.camera);
+    s = sink.write(step.measurement);
+    if (s.ok() && step.imu) s = (*truth)->appendImu(*step.imu);
+    if (s.ok() && step.camera) s = (*truth)->appendCamera(*step.camera);
     summary.write_seconds += secondsSince(t_write);
     if (!s.ok()) return Error{s.error()};
     if (progress && !progress(sim.done_s(), sim.duration_s())) {
@@ -179,24 +179,24 @@ Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
   }
   if (!sim.error().empty()) return Error{sim.error()};
   const Clock::time_point t_close = Clock::now();
-  s = bag->Close();
+  s = bag->close();
   if (!s.ok()) return Error{s.error()};
   for (const ScenarioFault& f : sim.scenario().faults) {
     if (f.type != FaultType::kCorruptMessage || f.at_s > sim.done_s()) continue;
-    s = AppendTruncatedMessage(
+    s = appendTruncatedMessage(
         bag_path, f.topic, sim_options.t0_ns + static_cast<int64_t>(std::llround(f.at_s * 1e9)));
     if (!s.ok()) return Error{s.error()};
     ++summary.corrupt_messages;
   }
-  s = (*truth)->Close();
+  s = (*truth)->close();
   if (!s.ok()) return Error{s.error()};
   summary.write_seconds += secondsSince(t_close);
 
   summary.files = {bag_path, calib_path};
   for (const std::string& p : (*truth)->paths()) summary.files.push_back(p);
   summary.files.push_back(scenario_path);
-  for (const std::string& f : summary.files) summary.total_bytes += FileSize(f);
-  summary.bag_bytes = FileSize(bag_path);
+  for (const std::string& f : summary.files) summary.total_bytes += fileSize(f);
+  summary.bag_bytes = fileSize(bag_path);
   summary.sensors = sim.stats();
   summary.imu_samples = summary.sensors.imu_samples;
   summary.scans = summary.sensors.scans;

@@ -61,10 +61,10 @@ struct SequenceWriteSummary {
 using SequenceProgress = std::function<bool(double done_s, double total_s)>;
 
 /// The rig of a written sequence: `rig` with the LiDAR type of the chosen bag format.
-RigCalib RigForBagFormat(RigCalib rig, LidarPattern pattern, LidarBagFormat format);
+RigCalib rigForBagFormat(RigCalib rig, LidarPattern pattern, LidarBagFormat format);
 
 /// Simulates `scenario` and writes it to `dir` (created if missing; files in it are replaced).
-Result<SequenceWriteSummary> WriteSequence(const Scenario& scenario,
+Result<SequenceWriteSummary> writeSequence(const Scenario& scenario,
                                            const SequenceOptions& sim_options,
                                            const SequenceWriterOptions& options,
                                            const std::string& dir,

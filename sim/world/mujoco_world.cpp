@@ -6,7 +6,7 @@
 
 namespace omnilivo {
 
-Eigen::Isometry3d IsometryFromMj(const double pos[3], const double quat_wxyz[4]) {
+Eigen::Isometry3d isometryFromMj(const double pos[3], const double quat_wxyz[4]) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::Quaterniond(quat_wxyz[0], quat_wxyz[1], quat_wxyz[2], quat_wxyz[3])
                    .normalized()
@@ -15,7 +15,7 @@ Eigen::Isometry3d IsometryFromMj(const double pos[3], const double quat_wxyz[4])
   return T;
 }
 
-Eigen::Isometry3d IsometryFromMjMat(const double pos[3], const double mat_rowmajor[9]) {
+Eigen::Isometry3d isometryFromMjMat(const double pos[3], const double mat_rowmajor[9]) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) T.linear()(r, c) = mat_rowmajor[3 * r + c];
@@ -24,7 +24,7 @@ Eigen::Isometry3d IsometryFromMjMat(const double pos[3], const double mat_rowmaj
   return T;
 }
 
-Result<std::unique_ptr<MujocoWorld>> MujocoWorld::Load(const std::string& xml_path) {
+Result<std::unique_ptr<MujocoWorld>> MujocoWorld::load(const std::string& xml_path) {
   if (!std::ifstream(xml_path).good()) {
     return Error{"MuJoCo scene '" + xml_path + "': cannot open file"};
   }
@@ -40,7 +40,7 @@ Result<std::unique_ptr<MujocoWorld>> MujocoWorld::Load(const std::string& xml_pa
     return Error{"MuJoCo scene '" + xml_path + "': mj_makeData failed (out of memory?)"};
   }
   std::unique_ptr<MujocoWorld> world(new MujocoWorld(xml_path, model, data));
-  world->Forward();
+  world->forward();
   return world;
 }
 
@@ -62,13 +62,13 @@ MujocoWorld::~MujocoWorld() {
   if (model_ != nullptr) mj_deleteModel(model_);
 }
 
-void MujocoWorld::Forward() { mj_forward(model_, data_); }
+void MujocoWorld::forward() { mj_forward(model_, data_); }
 
-bool MujocoWorld::HasBody(const std::string& body_name) const {
+bool MujocoWorld::hasBody(const std::string& body_name) const {
   return mj_name2id(model_, mjOBJ_BODY, body_name.c_str()) >= 0;
 }
 
-Status MujocoWorld::SetMocapPose(const std::string& body_name, const Eigen::Isometry3d& T_w_b) {
+Status MujocoWorld::setMocapPose(const std::string& body_name, const Eigen::Isometry3d& T_w_b) {
   const int body = mj_name2id(model_, mjOBJ_BODY, body_name.c_str());
   if (body < 0) return Error{"scene '" + path_ + "': no body named '" + body_name + "'"};
   const int mocap = model_->body_mocapid[body];
@@ -85,51 +85,51 @@ Status MujocoWorld::SetMocapPose(const std::string& body_name, const Eigen::Isom
   data_->mocap_quat[4 * mocap + 1] = q.x();
   data_->mocap_quat[4 * mocap + 2] = q.y();
   data_->mocap_quat[4 * mocap + 3] = q.z();
-  return Status::Ok();
+  return Status::success();
 }
 
-std::vector<std::string> MujocoWorld::LightNames() const {
+std::vector<std::string> MujocoWorld::lightNames() const {
   std::vector<std::string> names;
   for (int i = 0; i < model_->nlight; ++i)
     names.emplace_back(model_->names + model_->name_lightadr[i]);
   return names;
 }
 
-Result<int> MujocoWorld::LightId(const std::string& light_name) const {
+Result<int> MujocoWorld::lightId(const std::string& light_name) const {
   const int id = mj_name2id(model_, mjOBJ_LIGHT, light_name.c_str());
   if (id < 0) return Error{"scene '" + path_ + "': no light named '" + light_name + "'"};
   return id;
 }
 
 namespace {
-bool ValidColour(const Eigen::Vector3f& rgb) { return rgb.allFinite() && rgb.minCoeff() >= 0.f; }
+bool validColour(const Eigen::Vector3f& rgb) { return rgb.allFinite() && rgb.minCoeff() >= 0.f; }
 }  // namespace
 
-Status MujocoWorld::SetLightDiffuse(const std::string& light_name, const Eigen::Vector3f& rgb) {
-  auto id = LightId(light_name);
+Status MujocoWorld::setLightDiffuse(const std::string& light_name, const Eigen::Vector3f& rgb) {
+  auto id = lightId(light_name);
   if (!id.ok()) return Error{id.error()};
-  if (!ValidColour(rgb)) return Error{"light '" + light_name + "': diffuse must be finite, >= 0"};
+  if (!validColour(rgb)) return Error{"light '" + light_name + "': diffuse must be finite, >= 0"};
   for (int k = 0; k < 3; ++k) model_->light_diffuse[3 * *id + k] = rgb[k];
-  return Status::Ok();
+  return Status::success();
 }
 
-Status MujocoWorld::SetLightAmbient(const std::string& light_name, const Eigen::Vector3f& rgb) {
-  auto id = LightId(light_name);
+Status MujocoWorld::setLightAmbient(const std::string& light_name, const Eigen::Vector3f& rgb) {
+  auto id = lightId(light_name);
   if (!id.ok()) return Error{id.error()};
-  if (!ValidColour(rgb)) return Error{"light '" + light_name + "': ambient must be finite, >= 0"};
+  if (!validColour(rgb)) return Error{"light '" + light_name + "': ambient must be finite, >= 0"};
   for (int k = 0; k < 3; ++k) model_->light_ambient[3 * *id + k] = rgb[k];
-  return Status::Ok();
+  return Status::success();
 }
 
-Status MujocoWorld::SetLightActive(const std::string& light_name, bool active) {
-  auto id = LightId(light_name);
+Status MujocoWorld::setLightActive(const std::string& light_name, bool active) {
+  auto id = lightId(light_name);
   if (!id.ok()) return Error{id.error()};
   model_->light_active[*id] = active ? 1 : 0;
-  return Status::Ok();
+  return Status::success();
 }
 
-Status MujocoWorld::ScaleLight(const std::string& light_name, double factor) {
-  auto id = LightId(light_name);
+Status MujocoWorld::scaleLight(const std::string& light_name, double factor) {
+  auto id = lightId(light_name);
   if (!id.ok()) return Error{id.error()};
   if (!std::isfinite(factor) || factor < 0) {
     return Error{"light '" + light_name + "': scale factor must be finite and >= 0"};
@@ -141,10 +141,10 @@ Status MujocoWorld::ScaleLight(const std::string& light_name, double factor) {
     model_->light_ambient[i] = f * light_ambient0_[i];
     model_->light_specular[i] = f * light_specular0_[i];
   }
-  return Status::Ok();
+  return Status::success();
 }
 
-Status MujocoWorld::ScaleHeadlight(double factor) {
+Status MujocoWorld::scaleHeadlight(double factor) {
   if (!std::isfinite(factor) || factor < 0) {
     return Error{"headlight: scale factor must be finite and >= 0"};
   }
@@ -154,10 +154,10 @@ Status MujocoWorld::ScaleHeadlight(double factor) {
     model_->vis.headlight.diffuse[k] = f * headlight0_[3 + k];
     model_->vis.headlight.specular[k] = f * headlight0_[6 + k];
   }
-  return Status::Ok();
+  return Status::success();
 }
 
-Eigen::Vector3f MujocoWorld::LightDiffuse(const std::string& light_name) const {
+Eigen::Vector3f MujocoWorld::lightDiffuse(const std::string& light_name) const {
   const int id = mj_name2id(model_, mjOBJ_LIGHT, light_name.c_str());
   if (id < 0) return Eigen::Vector3f::Zero();
   return Eigen::Vector3f(model_->light_diffuse[3 * id], model_->light_diffuse[3 * id + 1],

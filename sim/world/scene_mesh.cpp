@@ -5,7 +5,7 @@
 namespace omnilivo {
 namespace {
 
-Eigen::Vector3f TextureMean(const mjModel* m, int tex) {
+Eigen::Vector3f textureMean(const mjModel* m, int tex) {
   const int64_t n = static_cast<int64_t>(m->tex_width[tex]) * m->tex_height[tex];
   if (n <= 0) return Eigen::Vector3f::Ones();
   const mjtByte* rgb = m->tex_rgb + m->tex_adr[tex];
@@ -16,29 +16,29 @@ Eigen::Vector3f TextureMean(const mjModel* m, int tex) {
   return (sum / (255.0 * static_cast<double>(n))).cast<float>();
 }
 
-Result<LocalMesh> GeomLocalMesh(const mjModel* m, int g, const SceneMeshOptions& o) {
+Result<LocalMesh> geomLocalMesh(const mjModel* m, int g, const SceneMeshOptions& o) {
   const mjtNum* s = m->geom_size + 3 * g;
   switch (m->geom_type[g]) {
     case mjGEOM_PLANE: {
       const double inf = o.infinite_plane_half_size_m;
-      return TessellatePlane(s[0] > 0 ? s[0] : inf, s[1] > 0 ? s[1] : inf);
+      return tessellatePlane(s[0] > 0 ? s[0] : inf, s[1] > 0 ? s[1] : inf);
     }
     case mjGEOM_BOX:
-      return TessellateBox(Eigen::Vector3d(s[0], s[1], s[2]));
+      return tessellateBox(Eigen::Vector3d(s[0], s[1], s[2]));
     case mjGEOM_SPHERE:
-      return TessellateEllipsoid(Eigen::Vector3d::Constant(s[0]), o.sphere_slices, o.sphere_stacks);
+      return tessellateEllipsoid(Eigen::Vector3d::Constant(s[0]), o.sphere_slices, o.sphere_stacks);
     case mjGEOM_ELLIPSOID:
-      return TessellateEllipsoid(Eigen::Vector3d(s[0], s[1], s[2]), o.sphere_slices,
+      return tessellateEllipsoid(Eigen::Vector3d(s[0], s[1], s[2]), o.sphere_slices,
                                  o.sphere_stacks);
     case mjGEOM_CYLINDER:
-      return TessellateCylinder(s[0], s[1], o.cylinder_slices);
+      return tessellateCylinder(s[0], s[1], o.cylinder_slices);
     case mjGEOM_CAPSULE:
-      return TessellateCapsule(s[0], s[1], o.cylinder_slices, o.sphere_stacks);
+      return tessellateCapsule(s[0], s[1], o.cylinder_slices, o.sphere_stacks);
     case mjGEOM_HFIELD: {
       const int h = m->geom_dataid[g];
       if (h < 0 || h >= m->nhfield) return Error{"hfield geom without height field"};
       const mjtNum* hs = m->hfield_size + 4 * h;
-      return TessellateHeightField(m->hfield_data + m->hfield_adr[h], m->hfield_nrow[h],
+      return tessellateHeightField(m->hfield_data + m->hfield_adr[h], m->hfield_nrow[h],
                                    m->hfield_ncol[h], hs[0], hs[1], hs[2]);
     }
     case mjGEOM_MESH: {
@@ -67,7 +67,7 @@ Result<LocalMesh> GeomLocalMesh(const mjModel* m, int g, const SceneMeshOptions&
 
 }  // namespace
 
-Eigen::Vector4f GeomColour(const mjModel* m, int g) {
+Eigen::Vector4f geomColour(const mjModel* m, int g) {
   const float* geom_rgba = m->geom_rgba + 4 * g;
   const int mat = m->geom_matid[g];
   const bool geom_rgba_is_default =
@@ -78,23 +78,23 @@ Eigen::Vector4f GeomColour(const mjModel* m, int g) {
     rgba = Eigen::Vector4f(mr[0], mr[1], mr[2], mr[3]);
   }
   if (mat >= 0 && m->mat_texid[mat] >= 0) {
-    rgba.head<3>() = rgba.head<3>().cwiseProduct(TextureMean(m, m->mat_texid[mat]));
+    rgba.head<3>() = rgba.head<3>().cwiseProduct(textureMean(m, m->mat_texid[mat]));
   }
   return rgba;
 }
 
-Result<SceneMesh> BuildSceneMesh(const mjModel* m, const mjData* d,
+Result<SceneMesh> buildSceneMesh(const mjModel* m, const mjData* d,
                                  const SceneMeshOptions& options) {
   SceneMesh out;
   for (int g = 0; g < m->ngeom; ++g) {
     const int group = m->geom_group[g];
     const bool group_on = group >= 0 && group < mjNGROUP && options.geom_groups[group];
-    const Eigen::Vector4f rgba = GeomColour(m, g);
+    const Eigen::Vector4f rgba = geomColour(m, g);
     if (!group_on || (options.skip_transparent && rgba[3] <= 0.f)) {
       out.skipped_geoms.push_back(g);
       continue;
     }
-    Result<LocalMesh> local = GeomLocalMesh(m, g, options);
+    Result<LocalMesh> local = geomLocalMesh(m, g, options);
     if (!local.ok()) {
       const char* name = m->names + m->name_geomadr[g];
       return Error{"geom " + std::to_string(g) + " '" + name + "': " + local.error()};

@@ -45,10 +45,10 @@ struct SceneMeshOptions {
 /// Colour of geom `g` as MuJoCo's renderer uses it: the geom rgba if it differs from the default
 /// (0.5, 0.5, 0.5, 1) or there is no material, else the material rgba; times the mean texel of
 /// the material's texture, if any.
-Eigen::Vector4f GeomColour(const mjModel* m, int g);
+Eigen::Vector4f geomColour(const mjModel* m, int g);
 
 /// Builds the triangles of all included geoms from the current mjData poses.
-Result<SceneMesh> BuildSceneMesh(const mjModel* m, const mjData* d,
+Result<SceneMesh> buildSceneMesh(const mjModel* m, const mjData* d,
                                  const SceneMeshOptions& options = {});
 
 }  // namespace omnilivo

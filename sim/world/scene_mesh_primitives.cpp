@@ -6,14 +6,14 @@
 namespace omnilivo {
 namespace {
 
-void AddQuad(LocalMesh* m, int a, int b, int c, int d) {  // a-b-c-d counter-clockwise
+void addQuad(LocalMesh* m, int a, int b, int c, int d) {  // a-b-c-d counter-clockwise
   m->triangles.emplace_back(a, b, c);
   m->triangles.emplace_back(a, c, d);
 }
 
 // Surface of revolution around z from a profile (rho_k, z_k), k = 0..K-1 from bottom to top.
 // Profile points with rho == 0 become single pole vertices.
-LocalMesh Revolve(const std::vector<Eigen::Vector2d>& profile, int slices) {
+LocalMesh revolve(const std::vector<Eigen::Vector2d>& profile, int slices) {
   LocalMesh m;
   std::vector<std::vector<int>> ring_ids;
   for (const auto& pz : profile) {
@@ -45,30 +45,30 @@ LocalMesh Revolve(const std::vector<Eigen::Vector2d>& profile, int slices) {
 
 }  // namespace
 
-LocalMesh TessellatePlane(double half_x, double half_y) {
+LocalMesh tessellatePlane(double half_x, double half_y) {
   LocalMesh m;
   m.vertices = {
       {-half_x, -half_y, 0}, {half_x, -half_y, 0}, {half_x, half_y, 0}, {-half_x, half_y, 0}};
-  AddQuad(&m, 0, 1, 2, 3);
+  addQuad(&m, 0, 1, 2, 3);
   return m;
 }
 
-LocalMesh TessellateBox(const Eigen::Vector3d& h) {
+LocalMesh tessellateBox(const Eigen::Vector3d& h) {
   LocalMesh m;
   for (int i = 0; i < 8; ++i) {
     m.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
                             (i & 4) ? h.z() : -h.z());
   }
-  AddQuad(&m, 0, 2, 3, 1);  // -z
-  AddQuad(&m, 4, 5, 7, 6);  // +z
-  AddQuad(&m, 0, 1, 5, 4);  // -y
-  AddQuad(&m, 2, 6, 7, 3);  // +y
-  AddQuad(&m, 0, 4, 6, 2);  // -x
-  AddQuad(&m, 1, 3, 7, 5);  // +x
+  addQuad(&m, 0, 2, 3, 1);  // -z
+  addQuad(&m, 4, 5, 7, 6);  // +z
+  addQuad(&m, 0, 1, 5, 4);  // -y
+  addQuad(&m, 2, 6, 7, 3);  // +y
+  addQuad(&m, 0, 4, 6, 2);  // -x
+  addQuad(&m, 1, 3, 7, 5);  // +x
   return m;
 }
 
-LocalMesh TessellateEllipsoid(const Eigen::Vector3d& radii, int slices, int stacks) {
+LocalMesh tessellateEllipsoid(const Eigen::Vector3d& radii, int slices, int stacks) {
   slices = std::max(slices, 3);
   stacks = std::max(stacks, 2);
   std::vector<Eigen::Vector2d> profile;
@@ -76,18 +76,18 @@ LocalMesh TessellateEllipsoid(const Eigen::Vector3d& radii, int slices, int stac
     const double theta = M_PI * k / stacks;  // 0 = south pole
     profile.emplace_back(k == 0 || k == stacks ? 0.0 : std::sin(theta), -std::cos(theta));
   }
-  LocalMesh m = Revolve(profile, slices);
+  LocalMesh m = revolve(profile, slices);
   for (auto& v : m.vertices) v = v.cwiseProduct(radii);
   return m;
 }
 
-LocalMesh TessellateCylinder(double radius, double half_length, int slices) {
-  return Revolve(
+LocalMesh tessellateCylinder(double radius, double half_length, int slices) {
+  return revolve(
       {{0.0, -half_length}, {radius, -half_length}, {radius, half_length}, {0.0, half_length}},
       std::max(slices, 3));
 }
 
-LocalMesh TessellateCapsule(double radius, double half_length, int slices, int stacks) {
+LocalMesh tessellateCapsule(double radius, double half_length, int slices, int stacks) {
   const int half_stacks = std::max(stacks / 2, 1);
   std::vector<Eigen::Vector2d> profile;
   for (int k = 0; k <= half_stacks; ++k) {  // bottom hemisphere, pole to equator
@@ -100,10 +100,10 @@ LocalMesh TessellateCapsule(double radius, double half_length, int slices, int s
     profile.emplace_back(k == 0 ? 0.0 : radius * std::sin(theta),
                          half_length + radius * std::cos(theta));
   }
-  return Revolve(profile, std::max(slices, 3));
+  return revolve(profile, std::max(slices, 3));
 }
 
-LocalMesh TessellateHeightField(const float* elevation, int nrow, int ncol, double half_x,
+LocalMesh tessellateHeightField(const float* elevation, int nrow, int ncol, double half_x,
                                 double half_y, double z_scale) {
   LocalMesh m;
   if (nrow < 2 || ncol < 2 || elevation == nullptr) return m;
@@ -117,7 +117,7 @@ LocalMesh TessellateHeightField(const float* elevation, int nrow, int ncol, doub
   for (int r = 0; r + 1 < nrow; ++r) {
     for (int c = 0; c + 1 < ncol; ++c) {
       const int a = r * ncol + c;
-      AddQuad(&m, a, a + 1, a + 1 + ncol, a + ncol);
+      addQuad(&m, a, a + 1, a + 1 + ncol, a + ncol);
     }
   }
   return m;

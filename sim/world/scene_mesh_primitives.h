@@ -15,17 +15,17 @@ struct LocalMesh {
   std::vector<Eigen::Vector3i> triangles;  // counter-clockwise seen from outside
 };
 
-LocalMesh TessellatePlane(double half_x, double half_y);
-LocalMesh TessellateBox(const Eigen::Vector3d& half_extents);
+LocalMesh tessellatePlane(double half_x, double half_y);
+LocalMesh tessellateBox(const Eigen::Vector3d& half_extents);
 /// Ellipsoid with radii (a, b, c); a sphere is (r, r, r). `slices` around z, `stacks` pole-to-pole.
-LocalMesh TessellateEllipsoid(const Eigen::Vector3d& radii, int slices, int stacks);
+LocalMesh tessellateEllipsoid(const Eigen::Vector3d& radii, int slices, int stacks);
 /// Cylinder of radius r from z = -half_length to +half_length, with both caps.
-LocalMesh TessellateCylinder(double radius, double half_length, int slices);
+LocalMesh tessellateCylinder(double radius, double half_length, int slices);
 /// Capsule: cylinder of radius r and half-length h plus two hemispherical caps.
-LocalMesh TessellateCapsule(double radius, double half_length, int slices, int stacks);
+LocalMesh tessellateCapsule(double radius, double half_length, int slices, int stacks);
 /// Height field top surface: a grid of nrow x ncol elevations (row-major, row index along y),
 /// spanning [-half_x, half_x] x [-half_y, half_y], z = elevation[r * ncol + c] * z_scale.
-LocalMesh TessellateHeightField(const float* elevation, int nrow, int ncol, double half_x,
+LocalMesh tessellateHeightField(const float* elevation, int nrow, int ncol, double half_x,
                                 double half_y, double z_scale);
 
 }  // namespace omnilivo

@@ -87,13 +87,13 @@ std::vector<MeasurementPacket> packetsOf(const SimulatedSequence& seq) {
 
 TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
   const std::string path = std::string(OMNILIVO_SOURCE_DIR) + "/scenes/scenarios/turning.yaml";
-  Result<Scenario> scenario = LoadScenarioYaml(path);
+  Result<Scenario> scenario = loadScenarioYaml(path);
   ASSERT_TRUE(scenario.ok()) << scenario.error();
   SequenceOptions options;
   options.cameras = false;
   options.duration_s = 8.0;
   options.lidar_points_per_scan = 20000;
-  Result<SimulatedSequence> seq = SimulateSequence(*scenario, options);
+  Result<SimulatedSequence> seq = simulateSequence(*scenario, options);
   ASSERT_TRUE(seq.ok()) << seq.error();
   const std::vector<MeasurementPacket> packets = packetsOf(*seq);
   ASSERT_GT(packets.size(), 50u);

@@ -17,7 +17,7 @@ namespace {
 class Bytes {
  public:
   template <typename T>
-  Bytes& Put(T v) {
+  Bytes& put(T v) {
     const size_t at = data.size();
     data.resize(at + sizeof(T));
     std::memcpy(data.data() + at, &v, sizeof(T));
@@ -29,12 +29,12 @@ class Bytes {
 /// A CustomMsg with `points` points in its array and `point_num` in its field.
 std::vector<uint8_t> CustomMsg(uint32_t point_num, uint32_t points, uint32_t array_count) {
   Bytes b;
-  b.Put<uint32_t>(7).Put<uint32_t>(1700000000).Put<uint32_t>(5).Put<uint32_t>(0);  // header
-  b.Put<uint64_t>(1700000000000000005ull).Put<uint32_t>(point_num).Put<uint8_t>(1);
-  b.Put<uint8_t>(0).Put<uint8_t>(0).Put<uint8_t>(0).Put<uint32_t>(array_count);
+  b.put<uint32_t>(7).put<uint32_t>(1700000000).put<uint32_t>(5).put<uint32_t>(0);  // header
+  b.put<uint64_t>(1700000000000000005ull).put<uint32_t>(point_num).put<uint8_t>(1);
+  b.put<uint8_t>(0).put<uint8_t>(0).put<uint8_t>(0).put<uint32_t>(array_count);
   for (uint32_t i = 0; i < points; ++i) {
-    b.Put<uint32_t>(1000 * i).Put<float>(1.f + i).Put<float>(2.f).Put<float>(3.f);
-    b.Put<uint8_t>(10).Put<uint8_t>(0).Put<uint8_t>(static_cast<uint8_t>(i));
+    b.put<uint32_t>(1000 * i).put<float>(1.f + i).put<float>(2.f).put<float>(3.f);
+    b.put<uint8_t>(10).put<uint8_t>(0).put<uint8_t>(static_cast<uint8_t>(i));
   }
   return b.data;
 }
@@ -42,7 +42,7 @@ std::vector<uint8_t> CustomMsg(uint32_t point_num, uint32_t points, uint32_t arr
 TEST(BadInput, LivoxPointNumDisagreeingWithThePointsArrayDecodesTheArray) {
   for (const uint32_t point_num : {0u, 2u, 3u, 99u, 0xffffffffu}) {
     const auto bytes = CustomMsg(point_num, 3, 3);
-    auto d = DecodeLivoxCustomMessage(bytes.data(), bytes.size());
+    auto d = decodeLivoxCustomMessage(bytes.data(), bytes.size());
     ASSERT_TRUE(d.ok()) << d.error();
     ASSERT_EQ(d->scan.points.size(), 3u) << "point_num " << point_num;
     EXPECT_EQ(d->scan.points[2].t_offset_ns, 2000);
@@ -53,7 +53,7 @@ TEST(BadInput, LivoxPointNumDisagreeingWithThePointsArrayDecodesTheArray) {
 TEST(BadInput, LivoxArrayCountPastTheBytesIsAnError) {
   for (const uint32_t count : {4u, 1000u, 0xffffffffu}) {
     const auto bytes = CustomMsg(count, 3, count);
-    auto d = DecodeLivoxCustomMessage(bytes.data(), bytes.size());
+    auto d = decodeLivoxCustomMessage(bytes.data(), bytes.size());
     ASSERT_FALSE(d.ok());
     EXPECT_NE(d.error().find("livox_ros_driver/CustomMsg"), std::string::npos) << d.error();
     EXPECT_NE(d.error().find("truncated or corrupt"), std::string::npos) << d.error();

@@ -16,28 +16,28 @@
 namespace omnilivo {
 namespace {
 
-using fuzz_regressions::Replay;
+using fuzz_regressions::replay;
 
-TEST(FuzzReplay, Bag) { EXPECT_GT(Replay("bag", fuzz::FuzzBag), 0u); }
-TEST(FuzzReplay, Decoders) { EXPECT_GT(Replay("decoders", fuzz::FuzzDecoders), 0u); }
-TEST(FuzzReplay, CalibYaml) { EXPECT_GT(Replay("calib_yaml", fuzz::FuzzCalibYaml), 0u); }
-TEST(FuzzReplay, ConfigYaml) { EXPECT_GT(Replay("config_yaml", fuzz::FuzzConfigYaml), 0u); }
-TEST(FuzzReplay, Tum) { EXPECT_GT(Replay("tum", fuzz::FuzzTum), 0u); }
-TEST(FuzzReplay, Csv) { EXPECT_GT(Replay("csv", fuzz::FuzzCsv), 0u); }
-TEST(FuzzReplay, Estimator) { EXPECT_GT(Replay("estimator", fuzz::FuzzEstimator), 0u); }
+TEST(FuzzReplay, Bag) { EXPECT_GT(replay("bag", fuzz::fuzzBag), 0u); }
+TEST(FuzzReplay, Decoders) { EXPECT_GT(replay("decoders", fuzz::fuzzDecoders), 0u); }
+TEST(FuzzReplay, CalibYaml) { EXPECT_GT(replay("calib_yaml", fuzz::fuzzCalibYaml), 0u); }
+TEST(FuzzReplay, ConfigYaml) { EXPECT_GT(replay("config_yaml", fuzz::fuzzConfigYaml), 0u); }
+TEST(FuzzReplay, Tum) { EXPECT_GT(replay("tum", fuzz::fuzzTum), 0u); }
+TEST(FuzzReplay, Csv) { EXPECT_GT(replay("csv", fuzz::fuzzCsv), 0u); }
+TEST(FuzzReplay, Estimator) { EXPECT_GT(replay("estimator", fuzz::fuzzEstimator), 0u); }
 
 // The empty input and a few degenerate ones reach every entry point too.
 TEST(FuzzReplay, DegenerateInputs) {
   const std::vector<std::vector<uint8_t>> inputs = {
       {}, {0}, {0xff}, std::vector<uint8_t>(64, 0), std::vector<uint8_t>(64, 0xff)};
   for (const auto& in : inputs) {
-    fuzz::FuzzBag(in.data(), in.size());
-    fuzz::FuzzDecoders(in.data(), in.size());
-    fuzz::FuzzCalibYaml(in.data(), in.size());
-    fuzz::FuzzConfigYaml(in.data(), in.size());
-    fuzz::FuzzTum(in.data(), in.size());
-    fuzz::FuzzCsv(in.data(), in.size());
-    fuzz::FuzzEstimator(in.data(), in.size());
+    fuzz::fuzzBag(in.data(), in.size());
+    fuzz::fuzzDecoders(in.data(), in.size());
+    fuzz::fuzzCalibYaml(in.data(), in.size());
+    fuzz::fuzzConfigYaml(in.data(), in.size());
+    fuzz::fuzzTum(in.data(), in.size());
+    fuzz::fuzzCsv(in.data(), in.size());
+    fuzz::fuzzEstimator(in.data(), in.size());
   }
 }
 

@@ -16,7 +16,7 @@
 namespace omnilivo::fuzz_regressions {
 
 /// Every regular file under the corpus and regression directories of `target`, sorted.
-inline std::vector<std::string> ReplayFiles(const std::string& target) {
+inline std::vector<std::string> replayFiles(const std::string& target) {
   std::vector<std::string> files;
   for (const std::string& dir :
        {std::string(OMNILIVO_SOURCE_DIR) + "/fuzz/corpus/" + target,
@@ -30,17 +30,17 @@ inline std::vector<std::string> ReplayFiles(const std::string& target) {
   return files;
 }
 
-inline std::vector<uint8_t> ReadBytes(const std::string& path) {
+inline std::vector<uint8_t> readBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 /// Runs `entry` on every file of `target`; returns how many were replayed.
 template <typename Entry>
-size_t Replay(const std::string& target, Entry entry) {
+size_t replay(const std::string& target, Entry entry) {
   size_t n = 0;
-  for (const std::string& path : ReplayFiles(target)) {
-    const std::vector<uint8_t> bytes = ReadBytes(path);
+  for (const std::string& path : replayFiles(target)) {
+    const std::vector<uint8_t> bytes = readBytes(path);
     std::fprintf(stderr, "replay %s (%zu bytes)\n", path.c_str(), bytes.size());
     entry(bytes.data(), bytes.size());
     ++n;

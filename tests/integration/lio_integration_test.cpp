@@ -24,19 +24,19 @@ namespace {
 
 using integration::SimLioSequence;
 
-double PeakRssMb() {
+double peakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: kB
 }
 
-MeasurementSource SourceOf(SimLioSequence& sim) {
+MeasurementSource sourceOf(SimLioSequence& sim) {
   return [&sim](SensorMeasurement& m) { return sim.next(m); };
 }
 
-EstimatorConfig DefaultPreset() {
+EstimatorConfig defaultPreset() {
   Result<EstimatorConfig> config =
-      LoadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/default.yaml");
+      loadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/default.yaml");
   EXPECT_TRUE(config.ok()) << config.error();
   EstimatorConfig c = config.ok() ? *config : EstimatorConfig{};
   c.vision.enabled = false;
@@ -48,10 +48,10 @@ struct Figures {
 };
 
 /// Runs the estimator over the sequence and prints ATE, RPE, timings and the peak RSS.
-Figures RunAndEvaluate(SimLioSequence& sim, RunSummary* out) {
+Figures runAndEvaluate(SimLioSequence& sim, RunSummary* out) {
   Figures fig;
   RunSummary& s = *out;
-  s = runEstimator(SourceOf(sim), sim.rig(), DefaultPreset());
+  s = runEstimator(sourceOf(sim), sim.rig(), defaultPreset());
   EXPECT_TRUE(sim.error().empty()) << sim.error();
   std::printf("%s", formatReport(s.estimator).c_str());
   if (s.trajectory.size() < 20) {
@@ -60,7 +60,7 @@ Figures RunAndEvaluate(SimLioSequence& sim, RunSummary* out) {
   }
   Trajectory gt;
   for (const StampedPose& p : s.trajectory) gt.push_back(StampedPose{p.t_ns, sim.truthAt(p.t_ns)});
-  auto eval = Evaluate(gt, s.trajectory);
+  auto eval = evaluate(gt, s.trajectory);
   if (!eval.ok()) {
     ADD_FAILURE() << eval.error();
     return fig;
@@ -76,7 +76,7 @@ Figures RunAndEvaluate(SimLioSequence& sim, RunSummary* out) {
       "[ %s ] per frame: mean %.2f ms, p95 %.2f ms; LiDAR update mean %.2f ms, p95 %.2f "
       "ms (wall); peak RSS of the process %.1f MB\n",
       name.c_str(), RunSummary::mean(s.frame_ms), RunSummary::percentile(s.frame_ms, 0.95),
-      RunSummary::mean(s.update_ms), RunSummary::percentile(s.update_ms, 0.95), PeakRssMb());
+      RunSummary::mean(s.update_ms), RunSummary::percentile(s.update_ms, 0.95), peakRssMb());
   fig.ate_rmse_m = eval->ate.translation_m.rmse;
   return fig;
 }
@@ -84,13 +84,13 @@ Figures RunAndEvaluate(SimLioSequence& sim, RunSummary* out) {
 class LioIntegration : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(LioIntegration, CiSequenceLioOnlyAteUnder5cm) {
-  auto seq = SimLioSequence::Create(GetParam());
+  auto seq = SimLioSequence::create(GetParam());
   ASSERT_TRUE(seq.ok()) << seq.error();
   SimLioSequence& sim = **seq;
   ASSERT_TRUE(sim.rig().cameras.empty());
   std::printf("[ %s ] simulated in %.1f s\n", sim.name().c_str(), sim.simulation_seconds());
   RunSummary s;
-  const Figures fig = RunAndEvaluate(sim, &s);
+  const Figures fig = runAndEvaluate(sim, &s);
   EXPECT_LT(fig.ate_rmse_m, 0.05);
   // Every packet after the IMU initialisation gets a pose.
   EXPECT_EQ(s.estimator.count(FrameOutcome::kTooFewResiduals), 0);
@@ -113,10 +113,10 @@ TEST(LioIntegrationFullSize, StreamedFromTheSimulator) {
     integration::SimLioOptions options;
     options.full_size = true;
     options.keep_measurements = false;
-    auto seq = SimLioSequence::Create(name, options);
+    auto seq = SimLioSequence::create(name, options);
     ASSERT_TRUE(seq.ok()) << seq.error();
     RunSummary s;
-    const Figures fig = RunAndEvaluate(**seq, &s);
+    const Figures fig = runAndEvaluate(**seq, &s);
     EXPECT_LT(fig.ate_rmse_m, 0.10) << name;
   }
 }

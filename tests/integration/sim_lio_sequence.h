@@ -35,7 +35,7 @@ struct SimLioOptions {
 class SimLioSequence {
  public:
   /// Simulates the whole sequence (errors: unknown scenario, broken scene, simulator failure).
-  static Result<std::unique_ptr<SimLioSequence>> Create(const std::string& scenario_name,
+  static Result<std::unique_ptr<SimLioSequence>> create(const std::string& scenario_name,
                                                         const SimLioOptions& options = {});
   ~SimLioSequence();
 

@@ -23,19 +23,19 @@ struct SimLivoSequence::Impl {
 SimLivoSequence::SimLivoSequence(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SimLivoSequence::~SimLivoSequence() = default;
 
-Result<std::unique_ptr<SimLivoSequence>> SimLivoSequence::Create(const std::string& scenario_name,
+Result<std::unique_ptr<SimLivoSequence>> SimLivoSequence::create(const std::string& scenario_name,
                                                                  const SimLivoOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string path =
       std::string(OMNILIVO_SOURCE_DIR) + "/scenes/scenarios/" + scenario_name + ".yaml";
-  Result<Scenario> scenario = LoadScenarioYaml(path, ScenarioSize::kCi);
+  Result<Scenario> scenario = loadScenarioYaml(path, ScenarioSize::kCi);
   if (!scenario.ok()) return Error{scenario.error()};
   SequenceOptions sequence;
   sequence.cameras = true;
   sequence.duration_s = options.duration_s;
   sequence.max_image_width = options.max_image_width;
   sequence.lidar_points_per_scan = options.points_per_scan;
-  Result<std::unique_ptr<SequenceSimulator>> sim = SequenceSimulator::Create(*scenario, sequence);
+  Result<std::unique_ptr<SequenceSimulator>> sim = SequenceSimulator::create(*scenario, sequence);
   if (!sim.ok()) return Error{scenario_name + ": " + sim.error()};
   auto impl = std::make_unique<Impl>();
   impl->name = scenario_name;
@@ -45,7 +45,7 @@ Result<std::unique_ptr<SimLivoSequence>> SimLivoSequence::Create(const std::stri
   impl->t0_ns = simulator.t_begin_ns();
   impl->duration_s = simulator.duration_s();
   SimStep step;
-  while (simulator.Next(step)) {
+  while (simulator.next(step)) {
     if (step.camera) {
       impl->exposures.push_back(
           ExposureTruth{step.camera->cam_id, step.camera->t_ns, step.camera->exposure_ratio});

@@ -38,7 +38,7 @@ struct ExposureTruth {
 class SimLivoSequence {
  public:
   /// Simulates the whole sequence (errors: unknown scenario, broken scene, simulator failure).
-  static Result<std::unique_ptr<SimLivoSequence>> Create(const std::string& scenario_name,
+  static Result<std::unique_ptr<SimLivoSequence>> create(const std::string& scenario_name,
                                                          const SimLivoOptions& options = {});
   ~SimLivoSequence();
 

@@ -57,7 +57,7 @@ constexpr int kFrontCamera = 1;  // three_lrf layout: left, front, right
 
 enum class Variant { kLioOnly, kFrontCamera, kThreeCameras };
 
-const char* NameOf(Variant v) {
+const char* nameOf(Variant v) {
   switch (v) {
     case Variant::kLioOnly:
       return "LIO only";
@@ -81,10 +81,10 @@ struct VariantRun {
   double wall_s = 0.0;
 };
 
-EstimatorConfig ConfigFor(Variant v) {
+EstimatorConfig configFor(Variant v) {
   // OMNILIVO_LIVO_CONFIG: another preset (ablations), default estimator/config/livo_sim.yaml.
   const char* path = std::getenv("OMNILIVO_LIVO_CONFIG");
-  Result<EstimatorConfig> config = LoadEstimatorConfig(
+  Result<EstimatorConfig> config = loadEstimatorConfig(
       path != nullptr ? std::string(path)
                       : std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/livo_sim.yaml");
   EXPECT_TRUE(config.ok()) << config.error();
@@ -96,7 +96,7 @@ EstimatorConfig ConfigFor(Variant v) {
   return c;
 }
 
-VariantRun RunVariant(const SimLivoSequence& seq, Variant v) {
+VariantRun runVariant(const SimLivoSequence& seq, Variant v) {
   VariantRun run;
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<SensorMeasurement>& all = seq.measurements();
@@ -114,7 +114,7 @@ VariantRun RunVariant(const SimLivoSequence& seq, Variant v) {
   };
   RunOptions options;
   options.keep_map_cloud = false;
-  const RunSummary s = runEstimator(source, seq.rig(), ConfigFor(v), on_frame, options);
+  const RunSummary s = runEstimator(source, seq.rig(), configFor(v), on_frame, options);
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_TRUE(s.config_warning.empty()) << s.config_warning;
   run.poses = s.trajectory.size();
@@ -133,14 +133,14 @@ VariantRun RunVariant(const SimLivoSequence& seq, Variant v) {
     EXPECT_EQ(colored->droppedAtCap(), 0);
   }
   if (s.trajectory.size() < 20) {
-    ADD_FAILURE() << seq.name() << " / " << NameOf(v) << ": only " << s.trajectory.size()
+    ADD_FAILURE() << seq.name() << " / " << nameOf(v) << ": only " << s.trajectory.size()
                   << " poses\n"
                   << formatReport(s.estimator);
     return run;
   }
   Trajectory gt;
   for (const StampedPose& p : s.trajectory) gt.push_back(StampedPose{p.t_ns, seq.truthAt(p.t_ns)});
-  Result<EvaluationResult> eval = Evaluate(gt, s.trajectory);
+  Result<EvaluationResult> eval = evaluate(gt, s.trajectory);
   if (!eval.ok()) {
     ADD_FAILURE() << eval.error();
     return run;
@@ -154,7 +154,7 @@ VariantRun RunVariant(const SimLivoSequence& seq, Variant v) {
       "[ %s / %s ] %zu poses over %.1f m: ATE (SE3) rmse %.4f m, max %.4f m, rot rmse %.3f deg; "
       "vision frames %lld, mean inlier points %.1f, migrations %lld, cross-view rows %lld, "
       "colored points %lld; run %.1f s wall\n",
-      seq.name().c_str(), NameOf(v), run.poses, run.path_m, run.ate_rmse_m, run.ate_max_m,
+      seq.name().c_str(), nameOf(v), run.poses, run.path_m, run.ate_rmse_m, run.ate_max_m,
       run.rot_rmse_deg, static_cast<long long>(run.vision_frames), run.mean_points,
       static_cast<long long>(run.migrations), static_cast<long long>(run.cross_view_rows),
       static_cast<long long>(run.colored_points), run.wall_s);
@@ -165,7 +165,7 @@ VariantRun RunVariant(const SimLivoSequence& seq, Variant v) {
 /// Each scenario is simulated once per process and each variant run once on it.
 class LivoCache {
  public:
-  static LivoCache& Get() {
+  static LivoCache& get() {
     static LivoCache cache;
     return cache;
   }
@@ -178,7 +178,7 @@ class LivoCache {
       SimLivoOptions options;
       options.duration_s = size.duration_s;
       options.max_image_width = size.max_image_width;
-      auto seq = SimLivoSequence::Create(name, options);
+      auto seq = SimLivoSequence::create(name, options);
       std::unique_ptr<SimLivoSequence> p;
       if (seq.ok()) {
         p = std::move(*seq);
@@ -201,7 +201,7 @@ class LivoCache {
     if (seq == nullptr) return nullptr;
     auto key = std::make_pair(name + "@" + size.key(), v);
     auto it = runs_.find(key);
-    if (it == runs_.end()) it = runs_.emplace(key, RunVariant(*seq, v)).first;
+    if (it == runs_.end()) it = runs_.emplace(key, runVariant(*seq, v)).first;
     return &it->second;
   }
 
@@ -212,8 +212,8 @@ class LivoCache {
 };
 
 TEST(VioIntegration, CorridorThreeCamerasBeatLioOnly) {
-  const VariantRun* lio = LivoCache::Get().run("corridor", Variant::kLioOnly);
-  const VariantRun* livo = LivoCache::Get().run("corridor", Variant::kThreeCameras);
+  const VariantRun* lio = LivoCache::get().run("corridor", Variant::kLioOnly);
+  const VariantRun* livo = LivoCache::get().run("corridor", Variant::kThreeCameras);
   ASSERT_TRUE(lio && livo && lio->ok && livo->ok);
   std::printf("[ corridor ] ATE rmse: LIO only %.4f m, 3 cameras %.4f m (ratio %.3f)\n",
               lio->ate_rmse_m, livo->ate_rmse_m, livo->ate_rmse_m / lio->ate_rmse_m);
@@ -227,8 +227,8 @@ TEST(VioIntegration, CorridorThreeCamerasBeatLioOnly) {
 // covers an alignment-level difference well below the 1-cm range noise of the simulated LiDAR.
 // The runs are deterministic (seeded simulator, single-threaded estimator): no flakiness margin.
 TEST(VioIntegration, TurningThreeCamerasNotWorseThanOne) {
-  const VariantRun* one = LivoCache::Get().run("turning", Variant::kFrontCamera);
-  const VariantRun* three = LivoCache::Get().run("turning", Variant::kThreeCameras);
+  const VariantRun* one = LivoCache::get().run("turning", Variant::kFrontCamera);
+  const VariantRun* three = LivoCache::get().run("turning", Variant::kThreeCameras);
   ASSERT_TRUE(one && three && one->ok && three->ok);
   std::printf("[ turning ] ATE rmse: 1 camera %.4f m, 3 cameras %.4f m (ratio %.3f)\n",
               one->ate_rmse_m, three->ate_rmse_m, three->ate_rmse_m / one->ate_rmse_m);
@@ -236,8 +236,8 @@ TEST(VioIntegration, TurningThreeCamerasNotWorseThanOne) {
 }
 
 TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
-  const VariantRun* one = LivoCache::Get().run("turning", Variant::kFrontCamera);
-  const VariantRun* three = LivoCache::Get().run("turning", Variant::kThreeCameras);
+  const VariantRun* one = LivoCache::get().run("turning", Variant::kFrontCamera);
+  const VariantRun* three = LivoCache::get().run("turning", Variant::kThreeCameras);
   ASSERT_TRUE(one && three && one->ok && three->ok);
   std::printf("[ turning ] colored map points: 1 camera %lld, 3 cameras %lld (ratio %.2f)\n",
               static_cast<long long>(one->colored_points),
@@ -272,8 +272,8 @@ TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
 // The per-frame table is printed on stdout.
 TEST(VioIntegration, IlluminationTauRatiosMatchExposureRatios) {
   const SequenceSize size{kSuiteCiDurationS, kSuiteCiImageWidth};
-  const SimLivoSequence* seq = LivoCache::Get().sequence("illumination", size);
-  const VariantRun* run = LivoCache::Get().run("illumination", Variant::kThreeCameras, size);
+  const SimLivoSequence* seq = LivoCache::get().sequence("illumination", size);
+  const VariantRun* run = LivoCache::get().run("illumination", Variant::kThreeCameras, size);
   ASSERT_TRUE(seq && run && run->ok);
   const int num_cams = static_cast<int>(seq->rig().cameras.size());
   ASSERT_EQ(num_cams, 3);
@@ -289,7 +289,7 @@ TEST(VioIntegration, IlluminationTauRatiosMatchExposureRatios) {
     frames.push_back({f.t_ns, f.vision.tau_per_cam, f.vision.tau_ratio_log_std_per_cam});
     stats_at[f.t_ns] = &f;
   }
-  const ExposureRatioResult result = EvaluateExposureRatios(frames, truth);
+  const ExposureRatioResult result = evaluateExposureRatios(frames, truth);
   const int64_t t0 = seq->exposures().front().t_ns;
   for (const RatioCheck& k : result.checks) {
     const FrameStats& f = *stats_at.at(k.t_ns);

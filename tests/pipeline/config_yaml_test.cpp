@@ -14,11 +14,11 @@ const std::string kConfigDir = std::string(OMNILIVO_SOURCE_DIR) + "/estimator/co
 
 TEST(EstimatorConfigYaml, PresetsLoad) {
   for (const char* name : {"default.yaml", "lio_mid360.yaml"}) {
-    const auto c = LoadEstimatorConfig(kConfigDir + name);
+    const auto c = loadEstimatorConfig(kConfigDir + name);
     ASSERT_TRUE(c.ok()) << c.error();
     EXPECT_FALSE(c->vision.enabled) << name;
   }
-  const auto mid360 = LoadEstimatorConfig(kConfigDir + "lio_mid360.yaml");
+  const auto mid360 = loadEstimatorConfig(kConfigDir + "lio_mid360.yaml");
   ASSERT_TRUE(mid360.ok());
   EXPECT_EQ(mid360->packets.trigger_source, TriggerSource::kLidarScanEnd);
   EXPECT_DOUBLE_EQ(mid360->preprocess.downsample_voxel_m, 0.5);
@@ -29,7 +29,7 @@ TEST(EstimatorConfigYaml, PresetsLoad) {
 TEST(EstimatorConfigYaml, EmptyTextGivesTheDefaults) {
   const EstimatorConfig defaults;
   for (const char* text : {"", "# only a comment\n", "{}"}) {
-    const auto c = ParseEstimatorConfig(text, "empty.yaml");
+    const auto c = parseEstimatorConfig(text, "empty.yaml");
     ASSERT_TRUE(c.ok()) << c.error();
     EXPECT_EQ(c->preprocess.max_points, defaults.preprocess.max_points);
     EXPECT_EQ(c->robustness.max_imu_gap_ns, defaults.robustness.max_imu_gap_ns);
@@ -38,7 +38,7 @@ TEST(EstimatorConfigYaml, EmptyTextGivesTheDefaults) {
 }
 
 TEST(EstimatorConfigYaml, ValuesAndUnitsAreRead) {
-  const auto c = ParseEstimatorConfig(
+  const auto c = parseEstimatorConfig(
       "packets: {trigger_source: cameras, max_point_to_trigger_ms: 50.5}\n"
       "imu_init:\n  fallback: assume_level\n  prior: {vel_std_m_s: 0.2}\n"
       "lidar:\n  sigma_bearing_deg: 0.2\n  max_iterations: 7\n  gate_with_pose_covariance: false\n"
@@ -111,7 +111,7 @@ TEST(EstimatorConfigYaml, ErrorsNameFileLineKeyAndValue) {
        {"bad.yaml:1", "map.map_error_epochs", "map_error_whole_state"}},
   };
   for (const BadCase& c : cases) {
-    const auto r = ParseEstimatorConfig(c.text, "bad.yaml");
+    const auto r = parseEstimatorConfig(c.text, "bad.yaml");
     ASSERT_FALSE(r.ok()) << c.text;
     for (const char* e : c.expect) {
       EXPECT_NE(r.error().find(e), std::string::npos) << "'" << e << "' not in: " << r.error();
@@ -120,7 +120,7 @@ TEST(EstimatorConfigYaml, ErrorsNameFileLineKeyAndValue) {
 }
 
 TEST(EstimatorConfigYaml, MissingFileIsAnError) {
-  const auto r = LoadEstimatorConfig("/nonexistent/preset.yaml");
+  const auto r = loadEstimatorConfig("/nonexistent/preset.yaml");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("/nonexistent/preset.yaml"), std::string::npos);
 }

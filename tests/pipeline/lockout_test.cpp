@@ -52,7 +52,7 @@ struct FrameRecord {
 constexpr double kShiftAt = 3.0;
 
 /// The box room jumps by (1.3, -1.1, 0.9) m at 3 s, after 0.15 s without LiDAR returns.
-SyntheticScene JumpSequence() {
+SyntheticScene jumpSequence() {
   SyntheticSceneOptions o;
   o.duration_s = 6.0;
   o.range_noise_m = 0.005;
@@ -65,14 +65,14 @@ SyntheticScene JumpSequence() {
   return SyntheticScene(testing_lio::boxRoomScene(), roomWalk, o);
 }
 
-EstimatorConfig LockoutConfig() {
+EstimatorConfig lockoutConfig() {
   EstimatorConfig c;
   c.imu_init.window_s = 0.5;
   c.imu_init.min_samples = 50;
   return c;
 }
 
-std::vector<FrameRecord> RunJump(const SyntheticScene& seq, const EstimatorConfig& config,
+std::vector<FrameRecord> runJump(const SyntheticScene& seq, const EstimatorConfig& config,
                                  RunSummary* summary) {
   std::vector<FrameRecord> frames;
   const FrameCallback cb = [&](const FrameResult& f) {
@@ -103,7 +103,7 @@ std::vector<FrameRecord> RunJump(const SyntheticScene& seq, const EstimatorConfi
 
 /// Recovery: from 0.5 s after the jump every frame updates with most points matched, and the
 /// error never leaves a few centimetres.
-void ExpectRecovered(const std::vector<FrameRecord>& frames) {
+void expectRecovered(const std::vector<FrameRecord>& frames) {
   double max_error = 0.0;
   int late_frames = 0;
   for (const FrameRecord& r : frames) {
@@ -119,9 +119,9 @@ void ExpectRecovered(const std::vector<FrameRecord>& frames) {
 }
 
 TEST(LioLockout, RecoversAfterAJumpIntoUnmappedSpace) {
-  const SyntheticScene seq = JumpSequence();
+  const SyntheticScene seq = jumpSequence();
   RunSummary s;
-  const std::vector<FrameRecord> frames = RunJump(seq, LockoutConfig(), &s);
+  const std::vector<FrameRecord> frames = runJump(seq, lockoutConfig(), &s);
   ASSERT_FALSE(frames.empty());
   // The jump happens: the first packet after it finds (almost) no plane.
   int min_matched = 1 << 30;
@@ -131,18 +131,18 @@ TEST(LioLockout, RecoversAfterAJumpIntoUnmappedSpace) {
     }
   }
   EXPECT_LT(min_matched, 100);
-  ExpectRecovered(frames);
+  expectRecovered(frames);
 }
 
 TEST(LioLockout, LockedOutScansAreCountedAndStillBuildTheMap) {
   // With min_residuals well above the chance matches of the jump (~20 of ~2000 points), the
   // first packets after it are locked out: the update is skipped and counted, the scan is still
   // inserted at the propagated pose, and the next packets match it and update again.
-  const SyntheticScene seq = JumpSequence();
-  EstimatorConfig config = LockoutConfig();
+  const SyntheticScene seq = jumpSequence();
+  EstimatorConfig config = lockoutConfig();
   config.lidar.min_residuals = 300;
   RunSummary s;
-  const std::vector<FrameRecord> frames = RunJump(seq, config, &s);
+  const std::vector<FrameRecord> frames = runJump(seq, config, &s);
   ASSERT_FALSE(frames.empty());
   EXPECT_GE(s.estimator.count(FrameOutcome::kTooFewResiduals), 1);
   int64_t voxels_before = -1;
@@ -158,7 +158,7 @@ TEST(LioLockout, LockedOutScansAreCountedAndStillBuildTheMap) {
   // A locked-out scan is inserted at the propagated pose, so the map grows into the new area
   // (without that the map freezes and every later frame is locked out too).
   EXPECT_TRUE(grew) << "the first locked-out frame did not grow the map";
-  ExpectRecovered(frames);
+  expectRecovered(frames);
 }
 
 }  // namespace

@@ -159,7 +159,7 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
   EXPECT_GT(static_cast<double>(voxels_unpruned.back()), bound);
 
   // And the run stays accurate while the old map is dropped.
-  auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
+  auto eval = evaluate(seq.truthAt(s.trajectory), s.trajectory);
   ASSERT_TRUE(eval.ok()) << eval.error();
   std::printf(
       "[ long run ] ATE (SE3-aligned) rmse %.3f m, final position error %.3f m\n",
@@ -201,7 +201,7 @@ void corridorInBothTiltGauges(const char* label,
     config.map.prune_radius_m = 20.0;
     configure(&config);
     const RunSummary s = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config);
-    auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
+    auto eval = evaluate(seq.truthAt(s.trajectory), s.trajectory);
     ASSERT_TRUE(eval.ok()) << eval.error();
     const double final_error = (s.trajectory.back().T_w_b.translation() -
                                 seq.poseAt(s.trajectory.back().t_ns).translation())

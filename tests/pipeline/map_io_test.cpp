@@ -16,13 +16,13 @@
 namespace omnilivo {
 namespace {
 
-std::string TempDirFor(const std::string& name) {
+std::string tempDirFor(const std::string& name) {
   std::string pattern = testing::TempDir() + "map_io_" + name + "_XXXXXX";
   char* dir = mkdtemp(pattern.data());
   return dir == nullptr ? testing::TempDir() : std::string(dir);
 }
 
-MapCloud MakeCloud(int n, bool with_rgb) {
+MapCloud makeCloud(int n, bool with_rgb) {
   MapCloud cloud;
   for (int i = 0; i < n; ++i) {
     cloud.p_w.emplace_back(0.5f * i, -0.25f * i, 1.0f + 0.125f * i);
@@ -35,7 +35,7 @@ MapCloud MakeCloud(int n, bool with_rgb) {
   return cloud;
 }
 
-bool HasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
+bool hasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
   for (const auto& f : blob.fields) {
     if (f.name == name) return true;
   }
@@ -43,15 +43,15 @@ bool HasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
 }
 
 TEST(MapIo, PcdXyziReadsBackExactly) {
-  const std::string path = TempDirFor("pcd") + "/map.pcd";
-  const MapCloud cloud = MakeCloud(100, false);
-  const Status s = WriteMapPcd(path, cloud);
+  const std::string path = tempDirFor("pcd") + "/map.pcd";
+  const MapCloud cloud = makeCloud(100, false);
+  const Status s = writeMapPcd(path, cloud);
   ASSERT_TRUE(s.ok()) << s.error();
 
   pcl::PCLPointCloud2 blob;
   ASSERT_EQ(pcl::io::loadPCDFile(path, blob), 0);
-  EXPECT_TRUE(HasField(blob, "intensity"));
-  EXPECT_FALSE(HasField(blob, "rgb"));
+  EXPECT_TRUE(hasField(blob, "intensity"));
+  EXPECT_FALSE(hasField(blob, "rgb"));
   pcl::PointCloud<pcl::PointXYZI> back;
   ASSERT_EQ(pcl::io::loadPCDFile(path, back), 0);
   ASSERT_EQ(back.size(), cloud.size());
@@ -64,9 +64,9 @@ TEST(MapIo, PcdXyziReadsBackExactly) {
 }
 
 TEST(MapIo, PcdWithRgbKeepsIntensityAndColour) {
-  const std::string path = TempDirFor("pcdrgb") + "/map.pcd";
-  const MapCloud cloud = MakeCloud(50, true);
-  const Status s = WriteMapPcd(path, cloud);
+  const std::string path = tempDirFor("pcdrgb") + "/map.pcd";
+  const MapCloud cloud = makeCloud(50, true);
+  const Status s = writeMapPcd(path, cloud);
   ASSERT_TRUE(s.ok()) << s.error();
   pcl::PointCloud<pcl::PointXYZRGB> rgb;
   ASSERT_EQ(pcl::io::loadPCDFile(path, rgb), 0);
@@ -84,16 +84,16 @@ TEST(MapIo, PcdWithRgbKeepsIntensityAndColour) {
 }
 
 TEST(MapIo, PlyReadsBack) {
-  const std::string dir = TempDirFor("ply");
+  const std::string dir = tempDirFor("ply");
   for (bool with_rgb : {false, true}) {
     const std::string path = dir + (with_rgb ? "/rgb.ply" : "/xyzi.ply");
-    const MapCloud cloud = MakeCloud(64, with_rgb);
-    const Status s = WriteMapPly(path, cloud);
+    const MapCloud cloud = makeCloud(64, with_rgb);
+    const Status s = writeMapPly(path, cloud);
     ASSERT_TRUE(s.ok()) << s.error();
     pcl::PCLPointCloud2 blob;
     ASSERT_EQ(pcl::io::loadPLYFile(path, blob), 0);
     EXPECT_EQ(blob.width * blob.height, cloud.size());
-    EXPECT_TRUE(HasField(blob, "intensity"));
+    EXPECT_TRUE(hasField(blob, "intensity"));
     pcl::PointCloud<pcl::PointXYZI> xyzi;
     ASSERT_EQ(pcl::io::loadPLYFile(path, xyzi), 0);
     ASSERT_EQ(xyzi.size(), cloud.size());
@@ -116,8 +116,8 @@ TEST(MapIo, PlyReadsBack) {
 }
 
 TEST(MapIo, EmptyCloudGivesReadableFile) {
-  const std::string path = TempDirFor("empty") + "/map.pcd";
-  const Status s = WriteMapPcd(path, MapCloud{});
+  const std::string path = tempDirFor("empty") + "/map.pcd";
+  const Status s = writeMapPcd(path, MapCloud{});
   ASSERT_TRUE(s.ok()) << s.error();
   pcl::PCLPointCloud2 blob;
   ASSERT_EQ(pcl::io::loadPCDFile(path, blob), 0);
@@ -126,18 +126,18 @@ TEST(MapIo, EmptyCloudGivesReadableFile) {
 
 TEST(MapIo, ErrorsNameTheFile) {
   const std::string bad = "/nonexistent_dir_for_omnilivo/sub/map.pcd";
-  const Status pcd = WriteMapPcd(bad, MakeCloud(3, false));
+  const Status pcd = writeMapPcd(bad, makeCloud(3, false));
   ASSERT_FALSE(pcd.ok());
   EXPECT_NE(pcd.error().find(bad), std::string::npos) << pcd.error();
   const std::string bad_ply = "/nonexistent_dir_for_omnilivo/sub/map.ply";
-  const Status ply = WriteMapPly(bad_ply, MakeCloud(3, true));
+  const Status ply = writeMapPly(bad_ply, makeCloud(3, true));
   ASSERT_FALSE(ply.ok());
   EXPECT_NE(ply.error().find(bad_ply), std::string::npos) << ply.error();
 
-  MapCloud mismatched = MakeCloud(3, false);
+  MapCloud mismatched = makeCloud(3, false);
   mismatched.intensity.pop_back();
-  const std::string ok_path = TempDirFor("mismatch") + "/map.pcd";
-  const Status m = WriteMapPcd(ok_path, mismatched);
+  const std::string ok_path = tempDirFor("mismatch") + "/map.pcd";
+  const Status m = writeMapPcd(ok_path, mismatched);
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.error().find(ok_path), std::string::npos);
   EXPECT_NE(m.error().find("intensities"), std::string::npos) << m.error();

@@ -38,25 +38,25 @@ TEST(ChiSquare, QuantilesMatchTables) {
                         {0.975, 30, 46.9792422437}, {0.95, 6, 12.5915872437},
                         {0.001, 2, 0.0020010003},   {0.975, 3000, 3153.7034936}};
   for (const Case& c : cases) {
-    EXPECT_NEAR(ChiSquareQuantile(c.p, c.dof), c.x, 1e-6 * std::max(1.0, c.x))
+    EXPECT_NEAR(chiSquareQuantile(c.p, c.dof), c.x, 1e-6 * std::max(1.0, c.x))
         << "p " << c.p << " dof " << c.dof;
   }
-  EXPECT_TRUE(std::isnan(ChiSquareQuantile(0.0, 3)));
-  EXPECT_TRUE(std::isnan(ChiSquareQuantile(0.5, -1)));
-  EXPECT_NEAR(ChiSquareCdf(2.0, 2), 1.0 - std::exp(-1.0), 1e-12);  // chi2(2) is exponential
+  EXPECT_TRUE(std::isnan(chiSquareQuantile(0.0, 3)));
+  EXPECT_TRUE(std::isnan(chiSquareQuantile(0.5, -1)));
+  EXPECT_NEAR(chiSquareCdf(2.0, 2), 1.0 - std::exp(-1.0), 1e-12);  // chi2(2) is exponential
 }
 
 RC_GTEST_PROP(ChiSquare, QuantileInvertsTheCdf, ()) {
   const double p = *rc::gen::inRange(1, 999) / 1000.0;
   const double dof = *rc::gen::inRange(1, 5000);
-  const double x = ChiSquareQuantile(p, dof);
+  const double x = chiSquareQuantile(p, dof);
   RC_ASSERT(std::isfinite(x));
-  RC_ASSERT(std::abs(ChiSquareCdf(x, dof) - p) < 1e-9);
+  RC_ASSERT(std::abs(chiSquareCdf(x, dof) - p) < 1e-9);
 }
 
 TEST(ChiSquare, AverageBandShrinksWithSamples) {
-  const NeesBand one = AverageNeesBand(1, 3);
-  const NeesBand ten = AverageNeesBand(10, 3);
+  const NeesBand one = averageNeesBand(1, 3);
+  const NeesBand ten = averageNeesBand(10, 3);
   EXPECT_NEAR(one.lo, 0.2157952826, 1e-6);
   EXPECT_NEAR(one.hi, 9.3484036045, 1e-6);
   EXPECT_NEAR(ten.lo, 16.7907722656 / 10, 1e-8);
@@ -76,7 +76,7 @@ TEST(Nees, ErrorFramesFollowTheErrorState) {
   layout.rot().of(dx) = Eigen::Vector3d(0.01, -0.02, 0.03);
   layout.pos().of(dx) = Eigen::Vector3d(-0.1, 0.05, 0.2);
   const NavState truth = boxplus(est, dx, layout);
-  const Eigen::Matrix<double, 6, 1> e = PoseError(est, truth.R_w_b, truth.p_w);
+  const Eigen::Matrix<double, 6, 1> e = poseError(est, truth.R_w_b, truth.p_w);
   EXPECT_LT((e.head<3>() - layout.rot().of(dx)).norm(), 1e-12);
   EXPECT_LT((e.tail<3>() - layout.pos().of(dx)).norm(), 1e-12);
   // And matches boxminus(truth, est).
@@ -105,15 +105,15 @@ RC_GTEST_PROP(Nees, AveragesToTheDofForConsistentDraws, ()) {
     Eigen::VectorXd z(layout.dim());
     for (int i = 0; i < z.size(); ++i) z(i) = g(rng);
     const NavState truth = boxplus(est, L * z, layout);
-    const PoseNees n = ComputePoseNees(est, P, layout, truth.R_w_b, truth.p_w);
+    const PoseNees n = computePoseNees(est, P, layout, truth.R_w_b, truth.p_w);
     sum_pos += n.position;
     sum_rot += n.orientation;
     sum_pose += n.pose;
   }
   // 4000 draws of chi2(3): the average leaves [2.78, 3.23] with probability 1e-8 (about 5.7
   // sigma), so 100 cases x 3 checks do not fail by chance; a wrong block or frame is far outside.
-  const NeesBand b3 = AverageNeesBand(kDraws, 3, 1.0 - 1e-8);
-  const NeesBand b6 = AverageNeesBand(kDraws, 6, 1.0 - 1e-8);
+  const NeesBand b3 = averageNeesBand(kDraws, 3, 1.0 - 1e-8);
+  const NeesBand b6 = averageNeesBand(kDraws, 6, 1.0 - 1e-8);
   RC_ASSERT(b3.contains(sum_pos / kDraws));
   RC_ASSERT(b3.contains(sum_rot / kDraws));
   RC_ASSERT(b6.contains(sum_pose / kDraws));
@@ -125,7 +125,7 @@ TEST(Nees, NonPositiveCovarianceGivesNaN) {
   Eigen::MatrixXd P = Eigen::MatrixXd::Identity(layout.dim(), layout.dim());
   P.block(layout.pos().offset, layout.pos().offset, 3, 3).setZero();
   const PoseNees n =
-      ComputePoseNees(est, P, layout, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, 0, 0));
+      computePoseNees(est, P, layout, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, 0, 0));
   EXPECT_TRUE(std::isnan(n.position));
   EXPECT_TRUE(std::isnan(n.pose));
   EXPECT_NEAR(n.orientation, 0.0, 1e-15);
@@ -133,7 +133,7 @@ TEST(Nees, NonPositiveCovarianceGivesNaN) {
 
 TEST(Nees, SummaryAveragesOverRunsThenSteps) {
   const std::vector<std::vector<double>> nees = {{1.0, 2.0, 3.0, 7.0}, {3.0, 4.0, NAN}};
-  const NeesSummary s = SummarizeNees(nees, 3);
+  const NeesSummary s = summarizeNees(nees, 3);
   EXPECT_EQ(s.runs, 2);
   EXPECT_EQ(s.steps, 2);  // the third common step has a NaN, the fourth is not common
   EXPECT_EQ(s.steps_skipped, 1);
@@ -155,7 +155,7 @@ struct RunNees {
 /// (gravity tilt gauge), or, in the initial_frame gauge (the first pose is the origin of the
 /// error, imu_init.h), that motion aligned 6-DoF to the estimate at the first pose, as the
 /// suites do (validation/metrics/nees_series.h).
-RunNees RunOneSeed(const SyntheticLio& seq, const EstimatorConfig& config) {
+RunNees runOneSeed(const SyntheticLio& seq, const EstimatorConfig& config) {
   RunNees out;
   const StateLayout layout(static_cast<int>(seq.rig().cameras.size()));
   const bool align = config.imu_init.prior.tilt_gauge == TiltGauge::kInitialFrame;
@@ -173,7 +173,7 @@ RunNees RunOneSeed(const SyntheticLio& seq, const EstimatorConfig& config) {
       T_gt = *T_est_gt * T_gt;
     }
     const PoseNees n =
-        ComputePoseNees(f.state, f.covariance, layout, T_gt.linear(), T_gt.translation());
+        computePoseNees(f.state, f.covariance, layout, T_gt.linear(), T_gt.translation());
     out.position.push_back(n.position);
     out.orientation.push_back(n.orientation);
     out.t_ns.push_back(f.state.t_ns);
@@ -188,7 +188,7 @@ struct NeesOverSeeds {
 };
 
 /// The box room (synthetic_lio.h, 3.5 s) over 10 seeds with `config`'s map-error model.
-NeesOverSeeds RunNeesOverSeeds(const EstimatorConfig& base, const char* label) {
+NeesOverSeeds runNeesOverSeeds(const EstimatorConfig& base, const char* label) {
   constexpr int kSeeds = 10;
   EstimatorConfig config = base;
   config.imu_init.window_s = 0.5;
@@ -206,7 +206,7 @@ NeesOverSeeds RunNeesOverSeeds(const EstimatorConfig& base, const char* label) {
     o.accel_noise_std = 2e-2;
     o.seed = static_cast<uint64_t>(seed);
     const SyntheticLio seq(o);
-    RunNees r = RunOneSeed(seq, config);
+    RunNees r = runOneSeed(seq, config);
     EXPECT_GE(r.position.size(), 20u) << "seed " << seed;
     if (stamps.empty()) stamps = r.t_ns;
     // Same frames in every run (the generator's timing does not depend on the seed).
@@ -214,11 +214,11 @@ NeesOverSeeds RunNeesOverSeeds(const EstimatorConfig& base, const char* label) {
     pos.push_back(std::move(r.position));
     rot.push_back(std::move(r.orientation));
   }
-  NeesOverSeeds out{SummarizeNees(pos, 3), SummarizeNees(rot, 3)};
+  NeesOverSeeds out{summarizeNees(pos, 3), summarizeNees(rot, 3)};
   std::printf("[ NEES ] %s: %s\n", label,
-              FormatNeesSummary("position (3 dof, world)", out.position).c_str());
+              formatNeesSummary("position (3 dof, world)", out.position).c_str());
   std::printf("[ NEES ] %s: %s\n", label,
-              FormatNeesSummary("orientation (3 dof, body)", out.orientation).c_str());
+              formatNeesSummary("orientation (3 dof, body)", out.orientation).c_str());
   for (size_t k = 0; k < out.position.average_by_step.size() && !stamps.empty(); k += 5) {
     std::printf("[ NEES ] %s: step %2zu  t %.1f s  position %.2f  orientation %.2f\n", label, k,
                 (stamps[k] - stamps.front()) * 1e-9, out.position.average_by_step[k],
@@ -230,7 +230,7 @@ NeesOverSeeds RunNeesOverSeeds(const EstimatorConfig& base, const char* label) {
 }
 
 TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
-  const NeesOverSeeds s = RunNeesOverSeeds(EstimatorConfig{}, "built-in default");
+  const NeesOverSeeds s = runNeesOverSeeds(EstimatorConfig{}, "built-in default");
   // Measured (issue 4): with the map treated as exact the filter was overconfident by two orders
   // of magnitude (ANEES 172.9 position, 191.3 orientation): a pose error made while the map was
   // young was written into the map and locked in, while the pose covariance kept shrinking
@@ -256,7 +256,7 @@ TEST(LioConsistency, TrackedMapEpochsInTheInitialFrameGauge) {
   EstimatorConfig config;
   config.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
   config.map.map_error_epochs = true;
-  const NeesOverSeeds s = RunNeesOverSeeds(config, "initial_frame + map epochs");
+  const NeesOverSeeds s = runNeesOverSeeds(config, "initial_frame + map epochs");
   EXPECT_GT(s.position.mean, 1.0);
   EXPECT_LT(s.position.mean, 70.0);
   EXPECT_GT(s.orientation.mean, 1.0);
@@ -282,9 +282,9 @@ TEST(LioConsistency, TraceOneSeed) {
   const FrameCallback cb = [&](const FrameResult& f) {
     if (!f.hasPose()) return true;
     const Eigen::Isometry3d T_gt = seq.poseAt(f.state.t_ns);
-    const Eigen::Matrix<double, 6, 1> e = PoseError(f.state, T_gt.linear(), T_gt.translation());
+    const Eigen::Matrix<double, 6, 1> e = poseError(f.state, T_gt.linear(), T_gt.translation());
     const PoseNees n =
-        ComputePoseNees(f.state, f.covariance, layout, T_gt.linear(), T_gt.translation());
+        computePoseNees(f.state, f.covariance, layout, T_gt.linear(), T_gt.translation());
     const auto sd = [&](const StateBlock& b, int i) {
       return std::sqrt(f.covariance(b.offset + i, b.offset + i));
     };

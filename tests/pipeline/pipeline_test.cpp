@@ -23,7 +23,7 @@ using testing_lio::MotionSample;
 using testing_lio::SyntheticLio;
 using testing_lio::SyntheticLioOptions;
 
-SyntheticLioOptions LowNoise() {
+SyntheticLioOptions lowNoise() {
   SyntheticLioOptions o;
   o.range_noise_m = 0.005;
   o.gyro_noise_std = 2e-3;
@@ -31,14 +31,14 @@ SyntheticLioOptions LowNoise() {
   return o;
 }
 
-EstimatorConfig TestConfig() {
+EstimatorConfig testConfig() {
   EstimatorConfig c;
   c.imu_init.window_s = 0.5;
   c.imu_init.min_samples = 50;
   return c;
 }
 
-double FinalPositionError(const SyntheticLio& seq, const Trajectory& est) {
+double finalPositionError(const SyntheticLio& seq, const Trajectory& est) {
   if (est.empty()) return std::numeric_limits<double>::infinity();
   const StampedPose& last = est.back();
   return (last.T_w_b.translation() - seq.poseAt(last.t_ns).translation()).norm();
@@ -70,7 +70,7 @@ struct StageMeans {
   }
 };
 
-void PrintTimings(const char* label, const RunSummary& s, const StageMeans* stages = nullptr) {
+void printTimings(const char* label, const RunSummary& s, const StageMeans* stages = nullptr) {
   std::printf(
       "[ %s ] frames with pose %zu, per frame: mean %.2f ms, p95 %.2f ms; "
       "LiDAR update: mean %.2f ms, p95 %.2f ms\n",
@@ -121,12 +121,12 @@ TEST(SyntheticLio, PointsLieOnTheScene) {
 }
 
 TEST(EstimatorPipeline, LioOnSyntheticRoomIsAccurate) {
-  const SyntheticLio seq(LowNoise());
+  const SyntheticLio seq(lowNoise());
   StageMeans stages;
   const RunSummary s =
-      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), TestConfig(), stages.callback());
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), testConfig(), stages.callback());
   std::printf("%s", formatReport(s.estimator).c_str());
-  PrintTimings("synthetic room, low noise", s, &stages);
+  printTimings("synthetic room, low noise", s, &stages);
   EXPECT_TRUE(s.config_warning.empty()) << s.config_warning;
 
   // 60 scans; the first ~0.5 s go to the IMU initialisation, every later frame gets a pose.
@@ -136,11 +136,11 @@ TEST(EstimatorPipeline, LioOnSyntheticRoomIsAccurate) {
   EXPECT_EQ(s.estimator.count(FrameOutcome::kImuGap), 0);
   EXPECT_EQ(static_cast<int64_t>(s.trajectory.size()), s.estimator.poses());
 
-  const double final_error = FinalPositionError(seq, s.trajectory);
+  const double final_error = finalPositionError(seq, s.trajectory);
   std::printf("[ synthetic room ] final position error %.4f m\n", final_error);
   EXPECT_LT(final_error, 0.05);
 
-  auto eval = Evaluate(seq.truthAt(s.trajectory), s.trajectory);
+  auto eval = evaluate(seq.truthAt(s.trajectory), s.trajectory);
   ASSERT_TRUE(eval.ok()) << eval.error();
   std::printf("[ synthetic room ] ATE (SE3-aligned) rmse %.4f m, max %.4f m, rot rmse %.3f deg\n",
               eval->ate.translation_m.rmse, eval->ate.translation_m.max,
@@ -153,32 +153,32 @@ TEST(EstimatorPipeline, LioOnSyntheticRoomIsAccurate) {
 
 TEST(EstimatorPipeline, NoiseFreeSequenceIsNearlyExact) {
   const SyntheticLio seq;
-  const RunSummary s = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), TestConfig());
-  PrintTimings("synthetic room, noise free", s);
+  const RunSummary s = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), testConfig());
+  printTimings("synthetic room, noise free", s);
   ASSERT_GE(s.trajectory.size(), 50u);
-  const double final_error = FinalPositionError(seq, s.trajectory);
+  const double final_error = finalPositionError(seq, s.trajectory);
   std::printf("[ synthetic room, noise free ] final position error %.4f m\n", final_error);
   EXPECT_LT(final_error, 0.03);
 }
 
 TEST(EstimatorPipeline, Mid360SizedScans) {
   // About 20k points per scan, as the benchmark asks (figures printed, not asserted).
-  SyntheticLioOptions o = LowNoise();
+  SyntheticLioOptions o = lowNoise();
   o.points_per_scan = 20000;
   o.duration_s = 4.0;
   const SyntheticLio seq(o);
   StageMeans stages;
   const RunSummary s =
-      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), TestConfig(), stages.callback());
-  PrintTimings("synthetic room, 20k points", s, &stages);
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), testConfig(), stages.callback());
+  printTimings("synthetic room, 20k points", s, &stages);
   ASSERT_GE(s.trajectory.size(), 30u);
-  EXPECT_LT(FinalPositionError(seq, s.trajectory), 0.05);
+  EXPECT_LT(finalPositionError(seq, s.trajectory), 0.05);
 }
 
 TEST(EstimatorPipeline, TwoRunsAreBitIdentical) {
-  const SyntheticLio seq(LowNoise());
-  const RunSummary a = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), TestConfig());
-  const RunSummary b = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), TestConfig());
+  const SyntheticLio seq(lowNoise());
+  const RunSummary a = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), testConfig());
+  const RunSummary b = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), testConfig());
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
   ASSERT_GT(a.trajectory.size(), 10u);
   for (size_t i = 0; i < a.trajectory.size(); ++i) {
@@ -192,7 +192,7 @@ TEST(EstimatorPipeline, TwoRunsAreBitIdentical) {
 }
 
 TEST(EstimatorPipeline, BadInputIsSkippedAndCounted) {
-  const SyntheticLio seq(LowNoise());
+  const SyntheticLio seq(lowNoise());
   std::vector<SensorMeasurement> stream;
   int scan_index = 0;
   LidarScan older;
@@ -216,7 +216,7 @@ TEST(EstimatorPipeline, BadInputIsSkippedAndCounted) {
     if (scan_index == 22) stream.push_back(older);                         // time going backwards
     if (scan_index == 40) stream.push_back(LidarScan{scan.t_ns + 1, {}});  // an empty scan
   }
-  const RunSummary s = runEstimator(testing_lio::sourceOf(stream), seq.rig(), TestConfig());
+  const RunSummary s = runEstimator(testing_lio::sourceOf(stream), seq.rig(), testConfig());
   std::printf("%s", formatReport(s.estimator).c_str());
   EXPECT_EQ(s.packets.scans_backwards, 1);
   EXPECT_GE(s.packets.dropped(PointDropReason::kNonFinite), nan_points);
@@ -224,7 +224,7 @@ TEST(EstimatorPipeline, BadInputIsSkippedAndCounted) {
   EXPECT_FALSE(s.packets.imu_gaps.empty());
   // The run went on after each of them and still tracks.
   EXPECT_GE(s.estimator.count(FrameOutcome::kUpdated), 40);
-  EXPECT_LT(FinalPositionError(seq, s.trajectory), 0.10);
+  EXPECT_LT(finalPositionError(seq, s.trajectory), 0.10);
 }
 
 // Packets handed to the Estimator directly (no packet builder in between).
@@ -239,12 +239,12 @@ class EstimatorPackets : public ::testing::Test {
     packets_ = buildPackets(in, pc);
     ASSERT_GT(packets_.size(), 40u);
   }
-  SyntheticLio seq_{LowNoise()};
+  SyntheticLio seq_{lowNoise()};
   std::vector<MeasurementPacket> packets_;
 };
 
 TEST_F(EstimatorPackets, FirstFrameInitialisesTheMapAndBadPacketsAreSkipped) {
-  Estimator estimator(TestConfig(), seq_.rig());
+  Estimator estimator(testConfig(), seq_.rig());
   size_t k = 0;
   // Until the IMU is initialised nothing produces a pose; then the first frame builds the map.
   for (; k < packets_.size(); ++k) {
@@ -321,7 +321,7 @@ TEST_F(EstimatorPackets, FirstFrameInitialisesTheMapAndBadPacketsAreSkipped) {
 }
 
 TEST_F(EstimatorPackets, CovarianceStaysSymmetricPositiveDefinite) {
-  Estimator estimator(TestConfig(), seq_.rig());
+  Estimator estimator(testConfig(), seq_.rig());
   for (const MeasurementPacket& p : packets_) {
     const FrameResult f = estimator.processPacket(p);
     if (!f.hasPose()) continue;
@@ -334,7 +334,7 @@ TEST_F(EstimatorPackets, CovarianceStaysSymmetricPositiveDefinite) {
 }
 
 TEST_F(EstimatorPackets, ImuInitFailureIsReportedNotCrashed) {
-  EstimatorConfig c = TestConfig();
+  EstimatorConfig c = testConfig();
   c.imu_init.fallback = ImuInitFallback::kFail;
   c.imu_init.max_gyro_norm_std = 1e-9;  // nothing is ever static enough
   c.imu_init.max_accel_norm_std = 1e-9;

@@ -17,7 +17,7 @@
 namespace omnilivo {
 namespace {
 
-TimedPoint At(float x, float y, float z) {
+TimedPoint at(float x, float y, float z) {
   TimedPoint p;
   p.point.p_l = Eigen::Vector3f(x, y, z);
   return p;
@@ -26,8 +26,8 @@ TimedPoint At(float x, float y, float z) {
 TEST(LioPreprocess, SelectValidPointsDropsNonFiniteAndOutOfRange) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
-  const std::vector<TimedPoint> pts = {At(1, 0, 0),   At(nan, 0, 0), At(0.1f, 0, 0), At(0, 50, 0),
-                                       At(0, inf, 0), At(0, 0, 3),   At(200, 0, 0)};
+  const std::vector<TimedPoint> pts = {at(1, 0, 0),   at(nan, 0, 0), at(0.1f, 0, 0), at(0, 50, 0),
+                                       at(0, inf, 0), at(0, 0, 3),   at(200, 0, 0)};
   EXPECT_EQ(selectValidPoints(pts, 0.5, 100.0, 1), (std::vector<int>{0, 3, 5}));
   EXPECT_EQ(selectValidPoints(pts, 0.5, 100.0, 3), (std::vector<int>{0, 3}));
   EXPECT_TRUE(selectValidPoints({}, 0.5, 100.0, 1).empty());
@@ -101,7 +101,7 @@ RC_GTEST_PROP(LioPreprocess, OnePassSelectionEqualsGateThenDownsample, ()) {
   const bool far = *rc::gen::arbitrary<bool>();
   std::vector<TimedPoint> pts;
   for (int i = 0; i < n; ++i) {
-    TimedPoint p = At(g(rng), g(rng), 0.3f * g(rng));
+    TimedPoint p = at(g(rng), g(rng), 0.3f * g(rng));
     const int k = kind(rng);
     if (k == 0) p.point.p_l.x() = std::numeric_limits<float>::quiet_NaN();
     if (k == 1) p.point.p_l *= 0.01f;  // inside the minimum range

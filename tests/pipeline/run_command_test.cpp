@@ -24,10 +24,10 @@ namespace {
 
 using testing_lio::SyntheticLio;
 
-const std::string kBinary = test_cli::OmnilivoBinary();
-using test_cli::Quote;
-using test_cli::ReadAll;
-using test_cli::RunOmnilivo;
+const std::string kBinary = test_cli::omnilivoBinary();
+using test_cli::quote;
+using test_cli::readAll;
+using test_cli::runOmnilivo;
 
 class RunCommand : public ::testing::Test {
  protected:
@@ -41,9 +41,9 @@ class RunCommand : public ::testing::Test {
     o.duration_s = 4.0;
     seq_ = new SyntheticLio(o);
     const Status bag =
-        testing_lio::WriteSequenceBag(seq_->stream(), seq_->rig(), *dir_ + "/seq.bag");
+        testing_lio::writeSequenceBag(seq_->stream(), seq_->rig(), *dir_ + "/seq.bag");
     ASSERT_TRUE(bag.ok()) << bag.error();
-    const Status calib = WriteRigCalib(seq_->rig(), *dir_ + "/calib.yaml");
+    const Status calib = writeRigCalib(seq_->rig(), *dir_ + "/calib.yaml");
     ASSERT_TRUE(calib.ok()) << calib.error();
     std::ofstream(*dir_ + "/preset.yaml") << "imu_init: {window_s: 0.5, min_samples: 50}\n";
   }
@@ -52,7 +52,7 @@ class RunCommand : public ::testing::Test {
     delete dir_;
   }
   void SetUp() override {
-    if (!test_cli::OmnilivoBuilt())
+    if (!test_cli::omnilivoBuilt())
       GTEST_SKIP() << kBinary << " not built (cmake --build ... --target omnilivo)";
   }
   static std::string* dir_;
@@ -64,16 +64,16 @@ SyntheticLio* RunCommand::seq_ = nullptr;
 TEST_F(RunCommand, WritesTrajectoryFrameLogAndMap) {
   const std::string out = *dir_ + "/out";
   const std::string log = *dir_ + "/run.log";
-  const int code = RunOmnilivo("run " + Quote(*dir_ + "/seq.bag") + " --calib " +
-                                   Quote(*dir_ + "/calib.yaml") + " --config " +
-                                   Quote(*dir_ + "/preset.yaml") + " --vision off -o " + Quote(out),
+  const int code = runOmnilivo("run " + quote(*dir_ + "/seq.bag") + " --calib " +
+                                   quote(*dir_ + "/calib.yaml") + " --config " +
+                                   quote(*dir_ + "/preset.yaml") + " --vision off -o " + quote(out),
                                log);
-  const std::string text = ReadAll(log);
+  const std::string text = readAll(log);
   ASSERT_EQ(code, 0) << text;
   EXPECT_NE(text.find("summary"), std::string::npos) << text;
   EXPECT_NE(text.find("p95"), std::string::npos) << text;
 
-  auto est = ReadTum(out + "/trajectory.tum");
+  auto est = readTum(out + "/trajectory.tum");
   ASSERT_TRUE(est.ok()) << est.error();
   ASSERT_GE(est->size(), 30u);
   const StampedPose& last = est->back();
@@ -92,40 +92,40 @@ TEST_F(RunCommand, WritesTrajectoryFrameLogAndMap) {
               1e-9);
   }
 
-  auto csv = ReadCsv(out + "/frames.csv");
+  auto csv = readCsv(out + "/frames.csv");
   ASSERT_TRUE(csv.ok()) << csv.error();
-  EXPECT_TRUE(csv->Has("update_ms"));
-  EXPECT_TRUE(csv->Has("residual_mean_m"));
-  auto outcomes = csv->Strings("outcome");
+  EXPECT_TRUE(csv->has("update_ms"));
+  EXPECT_TRUE(csv->has("residual_mean_m"));
+  auto outcomes = csv->strings("outcome");
   ASSERT_TRUE(outcomes.ok());
   size_t updated = 0;
   for (const std::string& o : *outcomes) updated += o == "updated";
   EXPECT_EQ(updated + 1, est->size());  // + the frame that initialised the map
 
-  const std::string pcd = ReadAll(out + "/map.pcd");
+  const std::string pcd = readAll(out + "/map.pcd");
   EXPECT_NE(pcd.find("FIELDS x y z intensity"), std::string::npos);
   EXPECT_NE(pcd.find("DATA binary"), std::string::npos);
-  const std::string ply = ReadAll(out + "/map.ply");
+  const std::string ply = readAll(out + "/map.ply");
   EXPECT_EQ(ply.rfind("ply", 0), 0u);
   EXPECT_NE(ply.find("binary_little_endian"), std::string::npos);
 }
 
 TEST_F(RunCommand, BadArgumentsFailWithAMessage) {
   const std::string log = *dir_ + "/bad.log";
-  const std::string calib = " --calib " + Quote(*dir_ + "/calib.yaml");
-  const std::string out = " -o " + Quote(*dir_ + "/bad_out");
-  EXPECT_NE(RunOmnilivo("run " + Quote(*dir_ + "/missing.bag") + calib + out, log), 0);
-  EXPECT_NE(ReadAll(log).find("missing.bag"), std::string::npos) << ReadAll(log);
+  const std::string calib = " --calib " + quote(*dir_ + "/calib.yaml");
+  const std::string out = " -o " + quote(*dir_ + "/bad_out");
+  EXPECT_NE(runOmnilivo("run " + quote(*dir_ + "/missing.bag") + calib + out, log), 0);
+  EXPECT_NE(readAll(log).find("missing.bag"), std::string::npos) << readAll(log);
 
-  EXPECT_NE(RunOmnilivo("run " + Quote(*dir_ + "/seq.bag") + calib + out + " --vision on", log), 0);
-  EXPECT_NE(ReadAll(log).find("vision"), std::string::npos) << ReadAll(log);
+  EXPECT_NE(runOmnilivo("run " + quote(*dir_ + "/seq.bag") + calib + out + " --vision on", log), 0);
+  EXPECT_NE(readAll(log).find("vision"), std::string::npos) << readAll(log);
 
   std::ofstream(*dir_ + "/bad_preset.yaml") << "lidar: {max_iterations: 0}\n";
-  EXPECT_NE(RunOmnilivo("run " + Quote(*dir_ + "/seq.bag") + calib + out + " --config " +
-                            Quote(*dir_ + "/bad_preset.yaml"),
+  EXPECT_NE(runOmnilivo("run " + quote(*dir_ + "/seq.bag") + calib + out + " --config " +
+                            quote(*dir_ + "/bad_preset.yaml"),
                         log),
             0);
-  EXPECT_NE(ReadAll(log).find("lidar.max_iterations"), std::string::npos) << ReadAll(log);
+  EXPECT_NE(readAll(log).find("lidar.max_iterations"), std::string::npos) << readAll(log);
 }
 
 }  // namespace

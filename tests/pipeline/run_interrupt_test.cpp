@@ -33,10 +33,10 @@ namespace {
 
 using testing_lio::SyntheticLio;
 
-const std::string kBinary = test_cli::OmnilivoBinary();
-using test_cli::ReadAll;
+const std::string kBinary = test_cli::omnilivoBinary();
+using test_cli::readAll;
 
-size_t CountPoseLines(const std::string& path) {
+size_t countPoseLines(const std::string& path) {
   std::ifstream in(path);
   std::string line;
   size_t n = 0;
@@ -53,11 +53,11 @@ class RunInterrupt : public ::testing::Test {
     o.duration_s = 20.0;
     o.range_noise_m = 0.005;
     seq_ = new SyntheticLio(o);
-    WriteBag(*dir_ + "/seq.bag", BagWriterOptions{});
+    writeBag(*dir_ + "/seq.bag", BagWriterOptions{});
     BagWriterOptions bz2;
     bz2.compression = BagCompression::kBz2;
     bz2.chunk_threshold_bytes = 256 * 1024;
-    WriteBag(*dir_ + "/corrupt.bag", bz2);
+    writeBag(*dir_ + "/corrupt.bag", bz2);
     // Flip bytes in the middle of the file: inside a compressed chunk, whose bz2 CRC fails when
     // the reader gets there (the record structure, checked at open, stays intact).
     std::fstream f(*dir_ + "/corrupt.bag", std::ios::in | std::ios::out | std::ios::binary);
@@ -66,11 +66,11 @@ class RunInterrupt : public ::testing::Test {
     f.seekp(size / 2);
     const char garbage[64] = {'\x5a', '\x13', '\x77'};
     f.write(garbage, sizeof(garbage));
-    ASSERT_TRUE(WriteRigCalib(seq_->rig(), *dir_ + "/calib.yaml").ok());
+    ASSERT_TRUE(writeRigCalib(seq_->rig(), *dir_ + "/calib.yaml").ok());
     std::ofstream(*dir_ + "/preset.yaml") << "imu_init: {window_s: 0.5, min_samples: 50}\n";
   }
-  static void WriteBag(const std::string& path, const BagWriterOptions& options) {
-    const Status bag = testing_lio::WriteSequenceBag(seq_->stream(), seq_->rig(), path, options);
+  static void writeBag(const std::string& path, const BagWriterOptions& options) {
+    const Status bag = testing_lio::writeSequenceBag(seq_->stream(), seq_->rig(), path, options);
     ASSERT_TRUE(bag.ok()) << bag.error();
   }
   static void TearDownTestSuite() {
@@ -83,7 +83,7 @@ class RunInterrupt : public ::testing::Test {
 
   /// Starts the run, sends `signal` once trajectory.tum has `poses_before_signal` poses, and
   /// returns the exit status (-1 if it did not exit normally); `poses_at_signal` gets the count.
-  static int RunAndSignal(const std::string& out, int signal, size_t poses_before_signal,
+  static int runAndSignal(const std::string& out, int signal, size_t poses_before_signal,
                           size_t* poses_at_signal) {
     const std::string log = out + ".log";
     const pid_t pid = fork();
@@ -102,10 +102,10 @@ class RunInterrupt : public ::testing::Test {
     int status = 0;
     for (;;) {
       if (waitpid(pid, &status, WNOHANG) == pid) {  // finished before the signal went out
-        ADD_FAILURE() << "the run ended before it was signalled:\n" << ReadAll(log);
+        ADD_FAILURE() << "the run ended before it was signalled:\n" << readAll(log);
         return -1;
       }
-      *poses_at_signal = CountPoseLines(out + "/trajectory.tum");
+      *poses_at_signal = countPoseLines(out + "/trajectory.tum");
       if (*poses_at_signal >= poses_before_signal) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -114,8 +114,8 @@ class RunInterrupt : public ::testing::Test {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
 
-  static void ExpectValidPartialOutputs(const std::string& out, size_t poses_at_signal) {
-    auto est = ReadTum(out + "/trajectory.tum");
+  static void expectValidPartialOutputs(const std::string& out, size_t poses_at_signal) {
+    auto est = readTum(out + "/trajectory.tum");
     ASSERT_TRUE(est.ok()) << est.error();
     EXPECT_GE(est->size(), poses_at_signal);
     // The sequence has 200 scans; far fewer were processed.
@@ -123,11 +123,11 @@ class RunInterrupt : public ::testing::Test {
     for (const StampedPose& p : *est) {
       EXPECT_LT((p.T_w_b.translation() - seq_->poseAt(p.t_ns).translation()).norm(), 0.1);
     }
-    auto csv = ReadCsv(out + "/frames.csv");
+    auto csv = readCsv(out + "/frames.csv");
     ASSERT_TRUE(csv.ok()) << csv.error();
     EXPECT_GE(csv->rows(), est->size());
-    EXPECT_NE(ReadAll(out + "/map.pcd").find("DATA binary"), std::string::npos);
-    EXPECT_EQ(ReadAll(out + "/map.ply").rfind("ply", 0), 0u);
+    EXPECT_NE(readAll(out + "/map.pcd").find("DATA binary"), std::string::npos);
+    EXPECT_EQ(readAll(out + "/map.ply").rfind("ply", 0), 0u);
   }
 
   static std::string* dir_;
@@ -139,22 +139,22 @@ SyntheticLio* RunInterrupt::seq_ = nullptr;
 TEST_F(RunInterrupt, SigintLeavesValidOutputsAndExits130) {
   const std::string out = *dir_ + "/sigint";
   size_t poses_at_signal = 0;
-  const int code = RunAndSignal(out, SIGINT, 3, &poses_at_signal);
-  const std::string log = ReadAll(out + ".log");
+  const int code = runAndSignal(out, SIGINT, 3, &poses_at_signal);
+  const std::string log = readAll(out + ".log");
   EXPECT_EQ(code, 130) << log;
   EXPECT_NE(log.find("interrupted by SIGINT"), std::string::npos) << log;
   EXPECT_NE(log.find("summary"), std::string::npos) << log;
-  ExpectValidPartialOutputs(out, poses_at_signal);
+  expectValidPartialOutputs(out, poses_at_signal);
 }
 
 TEST_F(RunInterrupt, SigtermLeavesValidOutputsAndExits143) {
   const std::string out = *dir_ + "/sigterm";
   size_t poses_at_signal = 0;
-  const int code = RunAndSignal(out, SIGTERM, 3, &poses_at_signal);
-  const std::string log = ReadAll(out + ".log");
+  const int code = runAndSignal(out, SIGTERM, 3, &poses_at_signal);
+  const std::string log = readAll(out + ".log");
   EXPECT_EQ(code, 143) << log;
   EXPECT_NE(log.find("interrupted by SIGTERM"), std::string::npos) << log;
-  ExpectValidPartialOutputs(out, poses_at_signal);
+  expectValidPartialOutputs(out, poses_at_signal);
 }
 
 TEST_F(RunInterrupt, ReadErrorHalfwayStopsWithValidPartialOutputs) {
@@ -163,12 +163,12 @@ TEST_F(RunInterrupt, ReadErrorHalfwayStopsWithValidPartialOutputs) {
                           "/calib.yaml' --config '" + *dir_ + "/preset.yaml' -q -o '" + out +
                           "' > '" + out + ".log' 2>&1";
   const int status = std::system(cmd.c_str());
-  const std::string log = ReadAll(out + ".log");
+  const std::string log = readAll(out + ".log");
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_EQ(WEXITSTATUS(status), 1) << log;
   EXPECT_NE(log.find("corrupt.bag"), std::string::npos) << log;
   EXPECT_NE(log.find("(run stopped)"), std::string::npos) << log;
-  ExpectValidPartialOutputs(out, 3);
+  expectValidPartialOutputs(out, 3);
 }
 
 }  // namespace

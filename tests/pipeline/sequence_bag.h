@@ -15,23 +15,23 @@ namespace omnilivo {
 namespace testing_lio {
 
 /// Writes `stream` to `path`; the first failing write's error, or ok.
-inline Status WriteSequenceBag(
+inline Status writeSequenceBag(
     const std::vector<std::variant<ImuSample, LidarScan, CameraFrame>>& stream, const RigCalib& rig,
     const std::string& path, const BagWriterOptions& options = BagWriterOptions{}) {
-  auto bag = BagWriter::Open(path, options);
+  auto bag = BagWriter::open(path, options);
   if (!bag.ok()) return Error{bag.error()};
   for (const auto& m : stream) {
     Status s;
-    if (const auto* imu = std::get_if<ImuSample>(&m)) s = bag->WriteImu("/livox/imu", *imu);
+    if (const auto* imu = std::get_if<ImuSample>(&m)) s = bag->writeImu("/livox/imu", *imu);
     if (const auto* scan = std::get_if<LidarScan>(&m))
-      s = bag->WriteLivoxCustom("/livox/lidar", *scan);
+      s = bag->writeLivoxCustom("/livox/lidar", *scan);
     if (const auto* img = std::get_if<CameraFrame>(&m)) {
-      s = bag->WriteImage(rig.cameras[static_cast<size_t>(img->cam_id)].topic, *img,
+      s = bag->writeImage(rig.cameras[static_cast<size_t>(img->cam_id)].topic, *img,
                           RawImageEncoding::kRgb8);
     }
     if (!s.ok()) return s;
   }
-  return bag->Close();
+  return bag->close();
 }
 
 }  // namespace testing_lio

@@ -26,7 +26,7 @@ namespace omnilivo {
 namespace {
 
 // One camera at the body origin looking along body +x (x_c = -y_b, y_c = -z_b, z_c = x_b).
-RigCalib FrontCameraRig(const Eigen::Vector3d& t_b_l) {
+RigCalib frontCameraRig(const Eigen::Vector3d& t_b_l) {
   CameraCalib cam;
   cam.name = "cam_front";
   cam.width = 320;
@@ -41,7 +41,7 @@ RigCalib FrontCameraRig(const Eigen::Vector3d& t_b_l) {
   return rig;
 }
 
-cv::Mat RandomTexture(int width, int height, uint64_t seed) {
+cv::Mat randomTexture(int width, int height, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> gray(20, 235);
   cv::Mat image(height, width, CV_8UC1);
@@ -55,7 +55,7 @@ TEST(VioModuleNewPoints, PointsAreScanPointsThroughTheLidarExtrinsic) {
   // In-plane LiDAR offset: with T_b_l's translation dropped the points would slide along the
   // wall (and still find its plane), so only their positions show the error.
   const Eigen::Vector3d t_b_l(0.0, 0.13, 0.21);
-  const RigCalib rig = FrontCameraRig(t_b_l);
+  const RigCalib rig = frontCameraRig(t_b_l);
   VisionConfig config;
   config.enabled = true;
   VioModule vio(config, rig);
@@ -84,7 +84,7 @@ TEST(VioModuleNewPoints, PointsAreScanPointsThroughTheLidarExtrinsic) {
   CameraFrame frame;
   frame.cam_id = 0;
   frame.t_ns = packet.t_sync_ns;
-  frame.gray = RandomTexture(320, 240, 7);
+  frame.gray = randomTexture(320, 240, 7);
   cv::merge(std::vector<cv::Mat>{frame.gray, frame.gray, frame.gray}, frame.rgb);
   packet.images.push_back(frame);
 

@@ -21,7 +21,7 @@ namespace {
 using testing_lio::SyntheticLivo;
 using testing_lio::SyntheticLivoOptions;
 
-SyntheticLivoOptions ShortSequence(int cams) {
+SyntheticLivoOptions shortSequence(int cams) {
   SyntheticLivoOptions o;
   o.lio.duration_s = 4.0;
   o.lio.range_noise_m = 0.01;
@@ -32,7 +32,7 @@ SyntheticLivoOptions ShortSequence(int cams) {
   return o;
 }
 
-EstimatorConfig Config(bool vision) {
+EstimatorConfig config(bool vision) {
   EstimatorConfig c;
   c.imu_init.window_s = 0.5;
   c.imu_init.min_samples = 50;
@@ -65,27 +65,27 @@ struct VisionTotals {
   }
 };
 
-double Ate(const SyntheticLivo& seq, const RunSummary& s) {
-  auto ev = Evaluate(seq.lio().truthAt(s.trajectory), s.trajectory);
+double ate(const SyntheticLivo& seq, const RunSummary& s) {
+  auto ev = evaluate(seq.lio().truthAt(s.trajectory), s.trajectory);
   return ev.ok() ? ev->ate.translation_m.rmse : 1e9;
 }
 
 TEST(VioPipeline, VisionOnIsNotWorseThanLioOnly) {
-  const SyntheticLivo seq(ShortSequence(3));
+  const SyntheticLivo seq(shortSequence(3));
   ASSERT_GT(seq.images(), 90);
   const RunSummary lio =
-      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(false));
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(false));
   VisionTotals totals;
   std::shared_ptr<const ColoredMap> colored;
   FrameCallback cb = totals.callback();
   const RunSummary vis = runEstimator(
-      testing_lio::sourceOf(seq.stream()), seq.rig(), Config(true), [&](const FrameResult& f) {
+      testing_lio::sourceOf(seq.stream()), seq.rig(), config(true), [&](const FrameResult& f) {
         if (f.colored_map) colored = f.colored_map;
         EXPECT_EQ(frameLogRow(f, StateLayout(3)).size(), frameLogHeader().size());
         return cb(f);
       });
   ASSERT_TRUE(vis.config_warning.empty()) << vis.config_warning;
-  const double ate_lio = Ate(seq, lio), ate_vis = Ate(seq, vis);
+  const double ate_lio = ate(seq, lio), ate_vis = ate(seq, vis);
   std::printf(
       "[ vio pipeline ] ATE LIO %.4f m, LIVO %.4f m; vision frames %d, points/frame %.1f, "
       "cross-view %d, migrations %d, new points %d, vision %.2f ms/frame, "
@@ -129,12 +129,12 @@ struct PositionStd {
 // the LiDAR update's map error Σ_m, so with it the pose covariance stays near the LiDAR one;
 // without it the photometric rows shrink the whole of it.
 TEST(VioPipeline, MapErrorIsKeptThroughTheVisionUpdate) {
-  const SyntheticLivo seq(ShortSequence(2));
+  const SyntheticLivo seq(shortSequence(2));
   const StateLayout layout(2);
   PositionStd lio_std, on_std, off_std;
-  const RunSummary lio = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(false),
+  const RunSummary lio = runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(false),
                                       lio_std.callback(layout));
-  EstimatorConfig on = Config(true), off = Config(true);
+  EstimatorConfig on = config(true), off = config(true);
   off.vision.model_map_error = false;
   const RunSummary vis_on =
       runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), on, on_std.callback(layout));
@@ -143,36 +143,36 @@ TEST(VioPipeline, MapErrorIsKeptThroughTheVisionUpdate) {
   std::printf(
       "[ vio map error ] mean position std: LIO %.3f mm, vision with map error %.3f mm, "
       "without %.3f mm; ATE %.4f / %.4f / %.4f m\n",
-      1e3 * lio_std.mean(), 1e3 * on_std.mean(), 1e3 * off_std.mean(), Ate(seq, lio),
-      Ate(seq, vis_on), Ate(seq, vis_off));
+      1e3 * lio_std.mean(), 1e3 * on_std.mean(), 1e3 * off_std.mean(), ate(seq, lio),
+      ate(seq, vis_on), ate(seq, vis_off));
   ASSERT_GT(on_std.frames, 20);
   ASSERT_EQ(on_std.frames, off_std.frames);
   EXPECT_LE(on_std.mean(), 1.05 * lio_std.mean());  // the vision update never adds uncertainty
   EXPECT_LT(off_std.mean(), 0.9 * on_std.mean());   // and without Σ_m it shrinks below the map's
-  EXPECT_LE(Ate(seq, vis_on), Ate(seq, lio) * 1.05 + 0.002);
+  EXPECT_LE(ate(seq, vis_on), ate(seq, lio) * 1.05 + 0.002);
 }
 
 TEST(VioPipeline, ExposureRatioAndAblations) {
-  SyntheticLivoOptions o = ShortSequence(2);
+  SyntheticLivoOptions o = shortSequence(2);
   o.exposure = {1.0, 0.5};
   const SyntheticLivo seq(o);
   VisionTotals pinned, on, no_cross, no_ac, subset;
-  // The default: the paper's exposure model (estimator_config.h, DefaultEstimatorVioUpdate).
-  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), Config(true), on.callback());
+  // The default: the paper's exposure model (estimator_config.h, defaultEstimatorVioUpdate).
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(true), on.callback());
   // The earlier default: tau_0 pinned, Eq. (9)'s and Eq. (10)'s reference tau from the state.
-  EstimatorConfig c = Config(true);
+  EstimatorConfig c = config(true);
   c.vision.update = VioUpdateConfig();
-  c.vision.update.max_warp_scale = DefaultEstimatorVioUpdate().max_warp_scale;
+  c.vision.update.max_warp_scale = defaultEstimatorVioUpdate().max_warp_scale;
   c.propagation.noise.tau_random_walk = 0.0;
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, pinned.callback());
-  c = Config(true);
+  c = config(true);
   c.vision.migration.enabled = false;
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_cross.callback());
-  c = Config(true);
+  c = config(true);
   c.vision.covariance.enabled = false;
   c.vision.covariance.fixed_sigma = 250.0;
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_ac.callback());
-  c = Config(true);
+  c = config(true);
   c.vision.camera_names = {"cam_left"};
   const RunSummary s =
       runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, subset.callback());
@@ -201,7 +201,7 @@ TEST(VioPipeline, ExposureRatioAndAblations) {
 }
 
 TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
-  const auto c = ParseEstimatorConfig(
+  const auto c = parseEstimatorConfig(
       "vision:\n  enabled: true\n  cameras: [0, cam_left]\n  patch_size: 6\n"
       "  pyramid_levels: 2\n  grid_cell_px: 24\n  adaptive_covariance: false\n"
       "  fixed_sigma: 300\n  cross_view: false\n  outlier_mean_sq: 500\n"
@@ -228,14 +228,14 @@ TEST(VioConfigYaml, VisionKeysParseAndErrorsNameTheKey) {
         "vision: {sigma_min: 500, sigma_max: 200}\n", "vision: {lambda: 0}\n",
         "vision: {colored_map: {voxel: 1}}\n", "vision: {patch_shift_sigma_px: -1}\n",
         "vision: {max_warp_scale: 0.5}\n", "vision: {max_warp_scale: -2}\n"}) {
-    const auto r = ParseEstimatorConfig(bad, "bad.yaml");
+    const auto r = parseEstimatorConfig(bad, "bad.yaml");
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.error().find("bad.yaml"), std::string::npos) << r.error();
     EXPECT_NE(r.error().find("vision."), std::string::npos) << r.error();
   }
   for (const char* preset : {"default.yaml", "lio_mid360.yaml", "livo_sim.yaml"}) {
     const auto p =
-        LoadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/" + preset);
+        loadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/" + preset);
     ASSERT_TRUE(p.ok()) << p.error();
   }
 }

@@ -21,12 +21,12 @@
 namespace omnilivo {
 namespace {
 
-using test_cli::Quote;
-using test_cli::ReadAll;
-using test_cli::RunOmnilivo;
+using test_cli::quote;
+using test_cli::readAll;
+using test_cli::runOmnilivo;
 
 TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
-  if (!test_cli::OmnilivoBuilt()) GTEST_SKIP() << test_cli::OmnilivoBinary() << " not built";
+  if (!test_cli::omnilivoBuilt()) GTEST_SKIP() << test_cli::omnilivoBinary() << " not built";
   std::string pattern = ::testing::TempDir() + "omnilivo_vio_run_XXXXXX";
   const std::string dir = mkdtemp(pattern.data());
   testing_lio::SyntheticLivoOptions o;
@@ -34,32 +34,32 @@ TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
   o.lio.range_noise_m = 0.005;
   o.num_cameras = 3;
   const testing_lio::SyntheticLivo seq(o);
-  const Status bag = testing_lio::WriteSequenceBag(seq.stream(), seq.rig(), dir + "/seq.bag");
+  const Status bag = testing_lio::writeSequenceBag(seq.stream(), seq.rig(), dir + "/seq.bag");
   ASSERT_TRUE(bag.ok()) << bag.error();
-  ASSERT_TRUE(WriteRigCalib(seq.rig(), dir + "/calib.yaml").ok());
+  ASSERT_TRUE(writeRigCalib(seq.rig(), dir + "/calib.yaml").ok());
   std::ofstream(dir + "/preset.yaml")
       << "imu_init: {window_s: 0.5, min_samples: 50}\nvision: {grid_cell_px: 20}\n";
   const std::string out = dir + "/out", log = dir + "/run.log";
-  ASSERT_EQ(RunOmnilivo("run " + Quote(dir + "/seq.bag") + " --calib " +
-                            Quote(dir + "/calib.yaml") + " --config " +
-                            Quote(dir + "/preset.yaml") + " --vision on -q -o " + Quote(out),
+  ASSERT_EQ(runOmnilivo("run " + quote(dir + "/seq.bag") + " --calib " +
+                            quote(dir + "/calib.yaml") + " --config " +
+                            quote(dir + "/preset.yaml") + " --vision on -q -o " + quote(out),
                         log),
             0)
-      << ReadAll(log);
-  EXPECT_NE(ReadAll(log).find("vision on"), std::string::npos) << ReadAll(log);
-  const std::string pcd = ReadAll(out + "/colored_map.pcd");
+      << readAll(log);
+  EXPECT_NE(readAll(log).find("vision on"), std::string::npos) << readAll(log);
+  const std::string pcd = readAll(out + "/colored_map.pcd");
   EXPECT_NE(pcd.find("rgb"), std::string::npos);
   EXPECT_EQ(pcd.find("POINTS 0\n"), std::string::npos) << "empty colored map";
-  EXPECT_EQ(ReadAll(out + "/colored_map.ply").rfind("ply", 0), 0u);
-  auto csv = ReadCsv(out + "/frames.csv");
+  EXPECT_EQ(readAll(out + "/colored_map.ply").rfind("ply", 0), 0u);
+  auto csv = readCsv(out + "/frames.csv");
   ASSERT_TRUE(csv.ok()) << csv.error();
-  auto tau = csv->Strings("tau_per_cam");
+  auto tau = csv->strings("tau_per_cam");
   ASSERT_TRUE(tau.ok()) << tau.error();
   // Three cameras; the first frame fixes the exposure scale and nothing changes the exposure.
   const std::string& last = tau->back();
   EXPECT_EQ(std::count(last.begin(), last.end(), ';'), 2) << last;
   EXPECT_NEAR(std::stod(last.substr(0, last.find(';'))), 1.0, 0.05) << last;
-  auto points = csv->Doubles("vis_points");
+  auto points = csv->doubles("vis_points");
   ASSERT_TRUE(points.ok());
   double total = 0;
   for (double p : *points) total += p;

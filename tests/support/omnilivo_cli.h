@@ -14,25 +14,25 @@ namespace omnilivo {
 namespace test_cli {
 
 /// <build>/bin/omnilivo.
-inline std::string OmnilivoBinary() { return std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo"; }
+inline std::string omnilivoBinary() { return std::string(OMNILIVO_BINARY_DIR) + "/bin/omnilivo"; }
 
 /// True when the binary has been built (tests skip otherwise).
-inline bool OmnilivoBuilt() { return std::ifstream(OmnilivoBinary()).good(); }
+inline bool omnilivoBuilt() { return std::ifstream(omnilivoBinary()).good(); }
 
 /// Single-quotes `s` for the shell (paths here never hold a quote).
-inline std::string Quote(const std::string& s) { return "'" + s + "'"; }
+inline std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 /// Runs `omnilivo ARGS` with stdout and stderr into `log`; the exit code, or -1 when the process
 /// did not exit normally (killed by a signal) or could not be started.
-inline int RunOmnilivo(const std::string& args, const std::string& log) {
-  const std::string cmd = Quote(OmnilivoBinary()) + " " + args + " > " + Quote(log) + " 2>&1";
+inline int runOmnilivo(const std::string& args, const std::string& log) {
+  const std::string cmd = quote(omnilivoBinary()) + " " + args + " > " + quote(log) + " 2>&1";
   const int status = std::system(cmd.c_str());
   if (status == -1 || !WIFEXITED(status)) return -1;
   return WEXITSTATUS(status);
 }
 
 /// The whole file (empty when it cannot be opened).
-inline std::string ReadAll(const std::string& path) {
+inline std::string readAll(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();

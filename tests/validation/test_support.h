@@ -38,7 +38,7 @@ class ScratchDir {
   ScratchDir(const ScratchDir&) = delete;
   ScratchDir& operator=(const ScratchDir&) = delete;
 
-  std::string File(const std::string& name) const { return dir_ + "/" + name; }
+  std::string file(const std::string& name) const { return dir_ + "/" + name; }
   const std::string& path() const { return dir_; }
 
  private:
@@ -46,14 +46,14 @@ class ScratchDir {
   bool owned_ = false;
 };
 
-inline void WriteText(const std::string& path, const std::string& text) {
+inline void writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
 }
 
 /// A smooth, well spread 3D trajectory with irregular stamps (10-40 ms apart) and rotations of
 /// up to ~pi, fully determined by `seed`.
-inline Trajectory MakeRandomTrajectory(uint64_t seed, size_t n) {
+inline Trajectory makeRandomTrajectory(uint64_t seed, size_t n) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   auto uni = [&](double lo, double hi) { return lo + (hi - lo) * u01(rng); };
@@ -93,29 +93,29 @@ inline Trajectory MakeRandomTrajectory(uint64_t seed, size_t n) {
 }
 
 /// Uniform real in [lo, hi] on a grid of 1e6 steps (shrinks towards lo).
-inline double GenReal(double lo, double hi) {
+inline double genReal(double lo, double hi) {
   const int64_t k = *rc::gen::inRange<int64_t>(0, 1'000'001);
   return lo + (hi - lo) * static_cast<double>(k) * 1e-6;
 }
 
 /// A rotation with a random axis; the angle includes the edge cases 0, ~1e-9 and pi.
-inline Eigen::Matrix3d GenRotation() {
-  Eigen::Vector3d axis(GenReal(-1, 1), GenReal(-1, 1), GenReal(-1, 1));
+inline Eigen::Matrix3d genRotation() {
+  Eigen::Vector3d axis(genReal(-1, 1), genReal(-1, 1), genReal(-1, 1));
   if (axis.norm() < 1e-3) {
     axis = Eigen::Vector3d::UnitX();
   }
   const int kind = *rc::gen::inRange(0, 5);
-  const double angle = kind == 0 ? 0.0 : kind == 1 ? 1e-9 : kind == 2 ? M_PI : GenReal(0.0, M_PI);
+  const double angle = kind == 0 ? 0.0 : kind == 1 ? 1e-9 : kind == 2 ? M_PI : genReal(0.0, M_PI);
   return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
 }
 
-inline Eigen::Vector3d GenTranslation(double max_abs) {
-  return Eigen::Vector3d(GenReal(-max_abs, max_abs), GenReal(-max_abs, max_abs),
-                         GenReal(-max_abs, max_abs));
+inline Eigen::Vector3d genTranslation(double max_abs) {
+  return Eigen::Vector3d(genReal(-max_abs, max_abs), genReal(-max_abs, max_abs),
+                         genReal(-max_abs, max_abs));
 }
 
 /// Moves every pose into another world frame: T_new = A * T with A = (R, t), positions scaled.
-inline Trajectory TransformTrajectory(const Trajectory& in, const Eigen::Matrix3d& R,
+inline Trajectory transformTrajectory(const Trajectory& in, const Eigen::Matrix3d& R,
                                       const Eigen::Vector3d& t, double scale = 1.0) {
   Trajectory out = in;
   for (StampedPose& p : out) {
@@ -125,7 +125,7 @@ inline Trajectory TransformTrajectory(const Trajectory& in, const Eigen::Matrix3
   return out;
 }
 
-inline std::string SharedFile(const std::string& name) {
+inline std::string sharedFile(const std::string& name) {
   return std::string(OMNILIVO_SHARED_DIR) + "/testdata/" + name;
 }
 

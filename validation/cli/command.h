@@ -24,14 +24,14 @@ constexpr int kExitFailure = 1;  // bad input file, evaluation not possible, out
 constexpr int kExitThresholdsMissed = 2;  // suite: some run missed its declared thresholds
 
 /// Prints "omnilivo <command>: error: <message>" to stderr and returns kExitFailure.
-inline int ReportFailure(const char* command, const std::string& message) {
+inline int reportFailure(const char* command, const std::string& message) {
   std::fprintf(stderr, "omnilivo %s: error: %s\n", command, message.c_str());
   return kExitFailure;
 }
 
-Command AddEvaluateCommand(CLI::App& parent);
-Command AddRunCommand(CLI::App& parent);
-Command AddSimulateCommand(CLI::App& parent);
-Command AddSuiteCommand(CLI::App& parent);
+Command addEvaluateCommand(CLI::App& parent);
+Command addRunCommand(CLI::App& parent);
+Command addSimulateCommand(CLI::App& parent);
+Command addSuiteCommand(CLI::App& parent);
 
 }  // namespace omnilivo::cli

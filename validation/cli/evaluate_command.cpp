@@ -28,9 +28,9 @@ struct EvaluateArgs {
   std::string json_path;
 };
 
-int64_t SecondsToNs(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
+int64_t secondsToNs(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 
-std::string Fixed(double v, int decimals = 6) {
+std::string fixed(double v, int decimals = 6) {
   if (!std::isfinite(v)) {
     return "n/a";
   }
@@ -39,13 +39,13 @@ std::string Fixed(double v, int decimals = 6) {
   return buf;
 }
 
-void PrintStatsRow(const char* label, const ErrorStats& s) {
-  std::printf("  %-22s %10s %10s %10s %10s %10s %10s\n", label, Fixed(s.rmse).c_str(),
-              Fixed(s.mean).c_str(), Fixed(s.median).c_str(), Fixed(s.std).c_str(),
-              Fixed(s.min).c_str(), Fixed(s.max).c_str());
+void printStatsRow(const char* label, const ErrorStats& s) {
+  std::printf("  %-22s %10s %10s %10s %10s %10s %10s\n", label, fixed(s.rmse).c_str(),
+              fixed(s.mean).c_str(), fixed(s.median).c_str(), fixed(s.std).c_str(),
+              fixed(s.min).c_str(), fixed(s.max).c_str());
 }
 
-void PrintTable(const EvaluateArgs& args, const EvaluationResult& r) {
+void printTable(const EvaluateArgs& args, const EvaluationResult& r) {
   std::printf("omnilivo evaluate\n");
   std::printf("  ground truth   %s  (%zu poses, %.3f s)\n", args.gt_path.c_str(), r.gt_poses,
               r.gt_duration_s);
@@ -53,32 +53,32 @@ void PrintTable(const EvaluateArgs& args, const EvaluationResult& r) {
   std::printf("  matched pairs  %zu  (|dt| <= %.6f s, offset %.6f s)\n", r.pairs.size(),
               args.max_dt_s, args.offset_s);
   std::printf("  gt path        %.3f m over the matched poses\n", r.gt_path_length_m);
-  std::printf("  alignment      %s  (scale %.6f)\n", AlignmentModeName(r.options.alignment),
+  std::printf("  alignment      %s  (scale %.6f)\n", alignmentModeName(r.options.alignment),
               r.S_gt_est.scale);
   std::printf("\n  %-22s %10s %10s %10s %10s %10s %10s\n", "", "rmse", "mean", "median", "std",
               "min", "max");
-  PrintStatsRow("ATE trans [m]", r.ate.translation_m);
-  PrintStatsRow("ATE rot [deg]", r.ate.rotation_deg);
+  printStatsRow("ATE trans [m]", r.ate.translation_m);
+  printStatsRow("ATE rot [deg]", r.ate.rotation_deg);
   for (const RpeResult& rpe : r.rpe) {
     char label[64];
     std::snprintf(label, sizeof(label), "RPE %g %s (n=%zu)", rpe.options.delta,
-                  RpeUnitName(rpe.options.unit), rpe.segments.size());
+                  rpeUnitName(rpe.options.unit), rpe.segments.size());
     std::printf("  %s%s\n", label, rpe.options.all_pairs ? ", all pairs" : "");
-    PrintStatsRow("  trans [m]", rpe.translation_m);
-    PrintStatsRow("  rot [deg]", rpe.rotation_deg);
+    printStatsRow("  trans [m]", rpe.translation_m);
+    printStatsRow("  rot [deg]", rpe.rotation_deg);
   }
 }
 
-int RunEvaluate(const EvaluateArgs& args) {
+int runEvaluate(const EvaluateArgs& args) {
   EvaluationOptions options;
-  const auto mode = ParseAlignmentMode(args.align);
+  const auto mode = parseAlignmentMode(args.align);
   if (!mode) {
-    return ReportFailure("evaluate",
+    return reportFailure("evaluate",
                          "--align must be se3, sim3, 4dof or none, got '" + args.align + "'");
   }
   options.alignment = *mode;
-  options.association.max_dt_ns = SecondsToNs(args.max_dt_s);
-  options.association.offset_ns = SecondsToNs(args.offset_s);
+  options.association.max_dt_ns = secondsToNs(args.max_dt_s);
+  options.association.offset_ns = secondsToNs(args.offset_s);
   options.rpe.clear();
   for (double delta : args.rpe_deltas) {
     RpeOptions rpe;
@@ -88,26 +88,26 @@ int RunEvaluate(const EvaluateArgs& args) {
     options.rpe.push_back(rpe);
   }
 
-  auto gt = ReadTum(args.gt_path);
+  auto gt = readTum(args.gt_path);
   if (!gt) {
-    return ReportFailure("evaluate", gt.error());
+    return reportFailure("evaluate", gt.error());
   }
   if (gt->empty()) {
-    return ReportFailure("evaluate", args.gt_path + ": no poses in file");
+    return reportFailure("evaluate", args.gt_path + ": no poses in file");
   }
-  auto est = ReadTum(args.est_path);
+  auto est = readTum(args.est_path);
   if (!est) {
-    return ReportFailure("evaluate", est.error());
+    return reportFailure("evaluate", est.error());
   }
   if (est->empty()) {
-    return ReportFailure("evaluate", args.est_path + ": no poses in file");
+    return reportFailure("evaluate", args.est_path + ": no poses in file");
   }
 
-  auto result = Evaluate(*gt, *est, options);
+  auto result = evaluate(*gt, *est, options);
   if (!result) {
-    return ReportFailure("evaluate", args.est_path + " vs " + args.gt_path + ": " + result.error());
+    return reportFailure("evaluate", args.est_path + " vs " + args.gt_path + ": " + result.error());
   }
-  PrintTable(args, *result);
+  printTable(args, *result);
 
   if (!args.json_path.empty()) {
     nlohmann::json j = *result;
@@ -115,12 +115,12 @@ int RunEvaluate(const EvaluateArgs& args) {
     j["est_file"] = args.est_path;
     std::ofstream out(args.json_path);
     if (!out) {
-      return ReportFailure("evaluate", args.json_path + ": cannot open for writing");
+      return reportFailure("evaluate", args.json_path + ": cannot open for writing");
     }
     out << j.dump(2) << "\n";
     out.close();
     if (!out) {
-      return ReportFailure("evaluate", args.json_path + ": write failed");
+      return reportFailure("evaluate", args.json_path + ": write failed");
     }
     std::printf("\n  json           %s\n", args.json_path.c_str());
   }
@@ -129,7 +129,7 @@ int RunEvaluate(const EvaluateArgs& args) {
 
 }  // namespace
 
-Command AddEvaluateCommand(CLI::App& parent) {
+Command addEvaluateCommand(CLI::App& parent) {
   auto args = std::make_shared<EvaluateArgs>();
   CLI::App* app = parent.add_subcommand(
       "evaluate", "ATE and RPE of an estimated TUM trajectory against ground truth (as evo)");
@@ -156,7 +156,7 @@ Command AddEvaluateCommand(CLI::App& parent) {
   app->add_flag("--rpe-all-pairs", args->rpe_all_pairs,
                 "RPE from every pose instead of consecutive segments");
   app->add_option("--json", args->json_path, "write the results as JSON to this file");
-  return Command{app, [args] { return RunEvaluate(*args); }};
+  return Command{app, [args] { return runEvaluate(*args); }};
 }
 
 }  // namespace omnilivo::cli

@@ -11,14 +11,14 @@ volatile std::sig_atomic_t g_received_signal = 0;
 
 struct sigaction g_previous_int, g_previous_term;
 
-extern "C" void RecordSignal(int signal) { g_received_signal = signal; }
+extern "C" void recordSignal(int signal) { g_received_signal = signal; }
 
 }  // namespace
 
 InterruptGuard::InterruptGuard() {
   g_received_signal = 0;
   struct sigaction action = {};
-  action.sa_handler = RecordSignal;
+  action.sa_handler = recordSignal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESETHAND;  // a second signal takes the default action (terminates)
   sigaction(SIGINT, &action, &g_previous_int);
@@ -32,7 +32,7 @@ InterruptGuard::~InterruptGuard() {
 
 int InterruptGuard::signal() const { return g_received_signal; }
 
-const char* SignalName(int signal) {
+const char* signalName(int signal) {
   switch (signal) {
     case SIGINT:
       return "SIGINT";

@@ -3,7 +3,7 @@
 // or SIGTERM only records the signal; the command polls interrupted() between measurements,
 // stops reading, and flushes and closes what it has written. A second signal terminates the
 // process as usual (the handler resets itself). After an interrupted run the command exits with
-// InterruptExitCode(signal) = 128 + signal (130 for SIGINT, 143 for SIGTERM, as shells report).
+// interruptExitCode(signal) = 128 + signal (130 for SIGINT, 143 for SIGTERM, as shells report).
 
 namespace omnilivo::cli {
 
@@ -22,7 +22,7 @@ class InterruptGuard {
 };
 
 /// "SIGINT", "SIGTERM" (else "a signal").
-const char* SignalName(int signal);
-inline int InterruptExitCode(int signal) { return 128 + signal; }
+const char* signalName(int signal);
+inline int interruptExitCode(int signal) { return 128 + signal; }
 
 }  // namespace omnilivo::cli

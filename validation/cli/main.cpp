@@ -15,10 +15,10 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
 
     std::vector<omnilivo::cli::Command> commands;
-    commands.push_back(omnilivo::cli::AddEvaluateCommand(app));
-    commands.push_back(omnilivo::cli::AddRunCommand(app));
-    commands.push_back(omnilivo::cli::AddSimulateCommand(app));
-    commands.push_back(omnilivo::cli::AddSuiteCommand(app));
+    commands.push_back(omnilivo::cli::addEvaluateCommand(app));
+    commands.push_back(omnilivo::cli::addRunCommand(app));
+    commands.push_back(omnilivo::cli::addSimulateCommand(app));
+    commands.push_back(omnilivo::cli::addSuiteCommand(app));
     // simulate, run, suite: add their Add*Command here.
 
     try {

@@ -9,7 +9,7 @@
 namespace omnilivo::cli {
 namespace {
 
-std::string Duration(double s) {
+std::string duration(double s) {
   char buf[32];
   if (!std::isfinite(s) || s < 0) return "?";
   if (s < 60) {
@@ -33,7 +33,7 @@ ProgressBar::ProgressBar(std::string label, bool enabled, std::FILE* out, int tt
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
-std::string ProgressBar::Format(const std::string& label, double done, double total,
+std::string ProgressBar::format(const std::string& label, double done, double total,
                                 double wall_seconds, int bar_width) {
   const double frac = total > 0 ? std::clamp(done / total, 0.0, 1.0) : 0.0;
   const int filled = static_cast<int>(std::lround(frac * bar_width));
@@ -44,14 +44,14 @@ std::string ProgressBar::Format(const std::string& label, double done, double to
   char buf[256];
   std::snprintf(buf, sizeof(buf), "%s [%s] %3.0f%%  %.1f/%.1f s  %.2fx real time  ETA %s",
                 label.c_str(), bar.c_str(), 100.0 * frac, done, total, rate,
-                done >= total ? "0 s" : Duration(eta).c_str());
+                done >= total ? "0 s" : duration(eta).c_str());
   return buf;
 }
 
-void ProgressBar::Draw(double done, double total, bool final_line) {
+void ProgressBar::draw(double done, double total, bool final_line) {
   const auto now = std::chrono::steady_clock::now();
   const double wall = std::chrono::duration<double>(now - start_).count();
-  std::string line = Format(label_, done, total, wall);
+  std::string line = format(label_, done, total, wall);
   if (!count_unit_.empty()) {
     char buf[96];
     std::snprintf(buf, sizeof(buf), "  %s %lld  %.1f/s", count_unit_.c_str(),
@@ -70,9 +70,9 @@ void ProgressBar::Draw(double done, double total, bool final_line) {
   drawn_ = true;
 }
 
-void ProgressBar::ShowCount(std::string unit) { count_unit_ = std::move(unit); }
+void ProgressBar::showCount(std::string unit) { count_unit_ = std::move(unit); }
 
-void ProgressBar::Update(double done, double total, int64_t count) {
+void ProgressBar::update(double done, double total, int64_t count) {
   if (!enabled_ || finished_ || !(total > 0)) return;
   done_ = done;
   total_ = total;
@@ -80,26 +80,26 @@ void ProgressBar::Update(double done, double total, int64_t count) {
   if (tty_) {
     const auto now = std::chrono::steady_clock::now();
     if (drawn_ && now - last_draw_ < std::chrono::milliseconds(200)) return;
-    Draw(done, total, false);
+    draw(done, total, false);
     return;
   }
   const int decile = static_cast<int>(std::floor(10.0 * std::clamp(done / total, 0.0, 1.0)));
-  if (decile <= last_decile_ || decile >= 10) return;  // 100 % is Finish()'s line
+  if (decile <= last_decile_ || decile >= 10) return;  // 100 % is finish()'s line
   last_decile_ = decile;
-  Draw(done, total, false);
+  draw(done, total, false);
 }
 
-void ProgressBar::Break() {
+void ProgressBar::endLine() {
   if (!line_open_) return;
   std::fprintf(out_, "\n");
   std::fflush(out_);
   line_open_ = false;
 }
 
-void ProgressBar::Finish() {
+void ProgressBar::finish() {
   if (!enabled_ || finished_) return;
   finished_ = true;
-  if (total_ > 0) Draw(done_, total_, true);
+  if (total_ > 0) draw(done_, total_, true);
 }
 
 }  // namespace omnilivo::cli

@@ -3,8 +3,8 @@
 // (simulated seconds, frames...), the rate against wall time ("1.25x real time" when the unit is
 // seconds of data) and the ETA. On a terminal it redraws one line with '\r' at most every
 // 200 ms; otherwise (a log file, a pipe) it prints a line at every further 10 % of the total,
-// so logs stay short. Finish() ends the line (and prints the 100 % line if none was). With
-// ShowCount the line also shows a count (frames...) and its rate against wall time.
+// so logs stay short. finish() ends the line (and prints the 100 % line if none was). With
+// showCount the line also shows a count (frames...) and its rate against wall time.
 
 #include <chrono>
 #include <cstdint>
@@ -20,21 +20,21 @@ class ProgressBar {
                        int tty = -1);
 
   /// Appends "  <unit> <count>  <count per wall second>/s" to every line (count: Update's).
-  void ShowCount(std::string unit);
-  /// `done` of `total` (same unit; total > 0); `count` for ShowCount. Cheap when nothing is drawn.
-  void Update(double done, double total, int64_t count = 0);
+  void showCount(std::string unit);
+  /// `done` of `total` (same unit; total > 0); `count` for showCount. Cheap when nothing is drawn.
+  void update(double done, double total, int64_t count = 0);
   /// Ends the terminal line now (before other output on the same stream); the next Update draws
   /// on a new line. Nothing to do in a log.
-  void Break();
+  void endLine();
   /// Draws the final state and ends the line.
-  void Finish();
+  void finish();
 
   /// The text of one progress line (no carriage return or newline).
-  static std::string Format(const std::string& label, double done, double total,
+  static std::string format(const std::string& label, double done, double total,
                             double wall_seconds, int bar_width = 24);
 
  private:
-  void Draw(double done, double total, bool final_line);
+  void draw(double done, double total, bool final_line);
 
   std::string label_;
   bool enabled_;

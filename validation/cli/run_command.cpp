@@ -48,13 +48,13 @@ struct RunArgs {
   bool quiet = false;
 };
 
-CsvCell ToCell(const FrameLogValue& v) {
+CsvCell toCell(const FrameLogValue& v) {
   if (const auto* i = std::get_if<int64_t>(&v)) return CsvCell(static_cast<long long>(*i));
   if (const auto* d = std::get_if<double>(&v)) return CsvCell(*d);
   return CsvCell(std::get<std::string>(v));
 }
 
-void PrintPacketReport(const PacketReport& r) {
+void printPacketReport(const PacketReport& r) {
   auto line = [](const char* label, int64_t v) {
     if (v != 0) std::printf("  %-28s %lld\n", label, static_cast<long long>(v));
   };
@@ -88,44 +88,44 @@ void PrintPacketReport(const PacketReport& r) {
   line("triggers non-monotonic", r.triggers_non_monotonic);
 }
 
-int RunRun(const RunArgs& args) {
-  const auto rig = LoadRigCalib(args.calib_path);
-  if (!rig) return ReportFailure("run", rig.error());
+int runRun(const RunArgs& args) {
+  const auto rig = loadRigCalib(args.calib_path);
+  if (!rig) return reportFailure("run", rig.error());
   EstimatorConfig config;
   if (!args.config_path.empty()) {
-    auto loaded = LoadEstimatorConfig(args.config_path);
-    if (!loaded) return ReportFailure("run", loaded.error());
+    auto loaded = loadEstimatorConfig(args.config_path);
+    if (!loaded) return reportFailure("run", loaded.error());
     config = *loaded;
   }
   if (!args.vision.empty()) config.vision.enabled = args.vision == "on";
   if (config.vision.enabled && rig->cameras.empty()) {
-    return ReportFailure(
+    return reportFailure(
         "run", args.calib_path + ": --vision on needs cameras in the calibration (it has none)");
   }
 
   std::error_code ec;
   std::filesystem::create_directories(args.out_dir, ec);
   if (ec || !std::filesystem::is_directory(args.out_dir)) {
-    return ReportFailure("run", args.out_dir + ": cannot create the output directory" +
+    return reportFailure("run", args.out_dir + ": cannot create the output directory" +
                                     (ec ? " (" + ec.message() + ")" : ""));
   }
   const std::string dir = args.out_dir + "/";
 
-  auto reader = BagReader::Open(args.bag_path);
-  if (!reader) return ReportFailure("run", reader.error());
+  auto reader = BagReader::open(args.bag_path);
+  if (!reader) return reportFailure("run", reader.error());
   BagReadOptions read_options;  // vision off: IMU and LiDAR only, no image decoding
   read_options.topics = {rig->imu.topic, rig->lidar.topic};
   if (rig->imu.topic == rig->lidar.topic) read_options.topics.pop_back();
-  if (config.vision.enabled) read_options = ReadOptionsForRig(*rig);  // + every camera topic
-  auto stream = reader->Read(read_options);
-  if (!stream) return ReportFailure("run", reader->path() + ": " + stream.error());
+  if (config.vision.enabled) read_options = readOptionsForRig(*rig);  // + every camera topic
+  auto stream = reader->read(read_options);
+  if (!stream) return reportFailure("run", reader->path() + ": " + stream.error());
 
-  auto tum = TumWriter::Open(dir + "trajectory.tum");
-  if (!tum) return ReportFailure("run", tum.error());
-  auto csv = CsvWriter::Open(dir + "frames.csv", frameLogHeader());
-  if (!csv) return ReportFailure("run", csv.error());
-  auto cov_csv = CsvWriter::Open(dir + "covariance.csv", covarianceLogHeader());
-  if (!cov_csv) return ReportFailure("run", cov_csv.error());
+  auto tum = TumWriter::open(dir + "trajectory.tum");
+  if (!tum) return reportFailure("run", tum.error());
+  auto csv = CsvWriter::open(dir + "frames.csv", frameLogHeader());
+  if (!csv) return reportFailure("run", csv.error());
+  auto cov_csv = CsvWriter::open(dir + "covariance.csv", covarianceLogHeader());
+  if (!cov_csv) return reportFailure("run", cov_csv.error());
 
   std::printf(
       "omnilivo run\n  bag          %s  (%.1f s)\n  calibration  %s\n  preset       %s\n"
@@ -139,7 +139,7 @@ int RunRun(const RunArgs& args) {
 
   // Seconds of the bag done (the last frame's stamp) and frames per wall second, on stderr.
   ProgressBar progress("  running", !args.quiet);
-  progress.ShowCount("frames");
+  progress.showCount("frames");
   const double total_s =
       std::max(0.0, static_cast<double>(reader->end_ns() - reader->begin_ns()) * 1e-9);
   const auto bag_seconds = [&](int64_t t_ns) {
@@ -154,7 +154,7 @@ int RunRun(const RunArgs& args) {
   const InterruptGuard interrupt;  // SIGINT/SIGTERM: stop reading, then flush as at the end
   const MeasurementSource source = [&](SensorMeasurement& m) {
     if (interrupt.interrupted()) return false;
-    std::optional<BagMessage> msg = stream->Next();
+    std::optional<BagMessage> msg = stream->next();
     if (!msg) return false;
     m = std::move(msg->measurement);
     return true;
@@ -163,31 +163,31 @@ int RunRun(const RunArgs& args) {
     ++frames;
     if (frame.colored_map) colored = frame.colored_map;
     if (!frame.warning.empty() && warned[frame.stats.outcome]++ < args.max_warnings) {
-      progress.Break();
+      progress.endLine();
       std::fprintf(stderr, "  warning: frame %lld skipped (%s): %s\n",
                    static_cast<long long>(frame.stats.frame), toString(frame.stats.outcome),
                    frame.warning.c_str());
     }
     std::vector<CsvCell> row;
-    for (const FrameLogValue& v : frameLogRow(frame, layout)) row.push_back(ToCell(v));
-    Status s = csv->WriteRow(row);
+    for (const FrameLogValue& v : frameLogRow(frame, layout)) row.push_back(toCell(v));
+    Status s = csv->writeRow(row);
     if (s.ok() && frame.hasPose()) {
       StampedPose pose;
       pose.t_ns = frame.state.t_ns;
       pose.T_w_b.linear() = frame.state.R_w_b;
       pose.T_w_b.translation() = frame.state.p_w;
-      s = tum->Append(pose);
+      s = tum->append(pose);
       if (s.ok()) {
         std::vector<CsvCell> cov_row;
-        for (const FrameLogValue& v : covarianceLogRow(frame, layout)) cov_row.push_back(ToCell(v));
-        s = cov_csv->WriteRow(cov_row);
+        for (const FrameLogValue& v : covarianceLogRow(frame, layout)) cov_row.push_back(toCell(v));
+        s = cov_csv->writeRow(cov_row);
       }
     }
     if (!s.ok()) {
       write_error = s.error();
       return false;
     }
-    progress.Update(bag_seconds(frame.stats.t_ns), total_s, frames);
+    progress.update(bag_seconds(frame.stats.t_ns), total_s, frames);
     return true;
   };
 
@@ -196,8 +196,8 @@ int RunRun(const RunArgs& args) {
   const Clock::time_point t_start = Clock::now();
   const RunSummary summary = runEstimator(source, *rig, config, on_frame, run_options);
   const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
-  progress.Update(total_s, total_s, frames);
-  progress.Finish();
+  progress.update(total_s, total_s, frames);
+  progress.finish();
   if (!summary.config_warning.empty()) {
     std::fprintf(stderr, "  warning: %s\n", summary.config_warning.c_str());
   }
@@ -206,8 +206,8 @@ int RunRun(const RunArgs& args) {
   MapCloud map;
   map.p_w = summary.map_cloud.points();
   map.intensity = summary.map_cloud.intensities();
-  const Status pcd = WriteMapPcd(dir + "map.pcd", map);
-  const Status ply = WriteMapPly(dir + "map.ply", map);
+  const Status pcd = writeMapPcd(dir + "map.pcd", map);
+  const Status ply = writeMapPly(dir + "map.ply", map);
   Status colored_pcd, colored_ply;
   MapCloud colored_cloud;
   if (config.vision.enabled) {
@@ -216,12 +216,12 @@ int RunRun(const RunArgs& args) {
       colored_cloud.intensity = colored->intensities();
       colored_cloud.rgb = colored->colors();
     }
-    colored_pcd = WriteMapPcd(dir + "colored_map.pcd", colored_cloud);
-    colored_ply = WriteMapPly(dir + "colored_map.ply", colored_cloud);
+    colored_pcd = writeMapPcd(dir + "colored_map.pcd", colored_cloud);
+    colored_ply = writeMapPly(dir + "colored_map.ply", colored_cloud);
   }
-  const Status tum_closed = tum->Close();
-  const Status csv_closed = csv->Close();
-  const Status cov_closed = cov_csv->Close();
+  const Status tum_closed = tum->close();
+  const Status csv_closed = csv->close();
+  const Status cov_closed = cov_csv->close();
 
   std::printf("\nsummary (%.1f s wall, %lld measurements)\n", wall_s,
               static_cast<long long>(summary.measurements));
@@ -232,7 +232,7 @@ int RunRun(const RunArgs& args) {
                   static_cast<long long>(n - args.max_warnings), toString(outcome));
     }
   }
-  PrintPacketReport(summary.packets);
+  printPacketReport(summary.packets);
   const BagReadStats& bag_stats = stream->stats();
   std::printf("bag\n  %-28s %llu\n", "messages decoded",
               static_cast<unsigned long long>(bag_stats.decoded()));
@@ -258,20 +258,20 @@ int RunRun(const RunArgs& args) {
   int code = kExitOk;
   for (const Status* s : std::initializer_list<const Status*>{
            &pcd, &ply, &colored_pcd, &colored_ply, &tum_closed, &csv_closed, &cov_closed}) {
-    if (!s->ok()) code = ReportFailure("run", s->error());
+    if (!s->ok()) code = reportFailure("run", s->error());
   }
-  if (!write_error.empty()) code = ReportFailure("run", write_error + " (run stopped)");
+  if (!write_error.empty()) code = reportFailure("run", write_error + " (run stopped)");
   if (stream->failed())
-    code = ReportFailure("run", args.bag_path + ": " + stream->error() + " (run stopped)");
+    code = reportFailure("run", args.bag_path + ": " + stream->error() + " (run stopped)");
   if (interrupt.interrupted()) {
     std::fprintf(stderr,
                  "omnilivo run: interrupted by %s after %lld frames; the outputs hold what was "
                  "processed\n",
-                 SignalName(interrupt.signal()), static_cast<long long>(frames));
-    return InterruptExitCode(interrupt.signal());
+                 signalName(interrupt.signal()), static_cast<long long>(frames));
+    return interruptExitCode(interrupt.signal());
   }
   if (summary.estimator.poses() == 0) {
-    code = ReportFailure(
+    code = reportFailure(
         "run", "no pose was estimated" + (summary.estimator.imu_init_message.empty()
                                               ? std::string()
                                               : ": " + summary.estimator.imu_init_message));
@@ -281,7 +281,7 @@ int RunRun(const RunArgs& args) {
 
 }  // namespace
 
-Command AddRunCommand(CLI::App& parent) {
+Command addRunCommand(CLI::App& parent) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* app = parent.add_subcommand(
       "run", "run the estimator on a ROS1 bag: trajectory.tum, frames.csv, map.pcd/.ply");
@@ -298,7 +298,7 @@ Command AddRunCommand(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("-q,--quiet", args->quiet, "no progress line");
-  return Command{app, [args] { return RunRun(*args); }};
+  return Command{app, [args] { return runRun(*args); }};
 }
 
 }  // namespace omnilivo::cli

@@ -47,21 +47,21 @@ struct SimulateArgs {
 
 #ifdef OMNILIVO_HAVE_SIM
 
-std::string Megabytes(uintmax_t bytes) {
+std::string megabytes(uintmax_t bytes) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f MB", static_cast<double>(bytes) / 1e6);
   return buf;
 }
 
-void PrintSummary(const SequenceWriteSummary& s, const std::string& compression) {
+void printSummary(const SequenceWriteSummary& s, const std::string& compression) {
   std::printf("%s %s\n", s.stopped ? "stopped early, wrote" : "wrote", s.dir.c_str());
-  std::printf("  %-24s %s (%s)\n", "sequence.bag", Megabytes(s.bag_bytes).c_str(),
+  std::printf("  %-24s %s (%s)\n", "sequence.bag", megabytes(s.bag_bytes).c_str(),
               compression.c_str());
   for (const auto& [topic, n] : s.messages) {
     std::printf("    %-28s %8lld messages\n", topic.c_str(), static_cast<long long>(n));
   }
   std::printf("  %-24s %zu cameras, LiDAR %s on %s, IMU on %s\n", "calib.yaml",
-              s.rig.cameras.size(), LidarTypeName(s.rig.lidar.type), s.rig.lidar.topic.c_str(),
+              s.rig.cameras.size(), lidarTypeName(s.rig.lidar.type), s.rig.lidar.topic.c_str(),
               s.rig.imu.topic.c_str());
   std::printf("  %-24s %lld poses (IMU rate)\n", "groundtruth.tum",
               static_cast<long long>(s.imu_samples));
@@ -70,7 +70,7 @@ void PrintSummary(const SequenceWriteSummary& s, const std::string& compression)
   std::printf("  %-24s %lld rows (per camera frame)\n", "exposure.csv",
               static_cast<long long>(s.images));
   std::printf("  %-24s the resolved scenario\n", "scenario.yaml");
-  std::printf("  total %s in %zu files\n", Megabytes(s.total_bytes).c_str(), s.files.size());
+  std::printf("  total %s in %zu files\n", megabytes(s.total_bytes).c_str(), s.files.size());
   std::printf("counts: %lld IMU samples, %lld scans (%lld points), %lld images\n",
               static_cast<long long>(s.imu_samples), static_cast<long long>(s.scans),
               static_cast<long long>(s.points), static_cast<long long>(s.images));
@@ -90,12 +90,12 @@ void PrintSummary(const SequenceWriteSummary& s, const std::string& compression)
       s.write_seconds);
 }
 
-int RunSimulate(const SimulateArgs& args) {
+int runSimulate(const SimulateArgs& args) {
   std::optional<ScenarioSize> size;
   if (args.size == "ci") size = ScenarioSize::kCi;
   if (args.size == "full") size = ScenarioSize::kFull;
-  Result<Scenario> scenario = LoadScenarioYaml(args.scenario_path, size);
-  if (!scenario.ok()) return ReportFailure("simulate", scenario.error());
+  Result<Scenario> scenario = loadScenarioYaml(args.scenario_path, size);
+  if (!scenario.ok()) return reportFailure("simulate", scenario.error());
 
   SequenceOptions sim;
   sim.seed = args.seed;
@@ -127,24 +127,24 @@ int RunSimulate(const SimulateArgs& args) {
   InterruptGuard interrupt;
   ProgressBar bar("  simulating", !args.quiet);
   const SequenceProgress progress = [&](double done_s, double total_s) {
-    bar.Update(done_s, total_s);
+    bar.update(done_s, total_s);
     return !interrupt.interrupted();
   };
-  Result<SequenceWriteSummary> summary = WriteSequence(sc, sim, out, args.out_dir, progress);
-  bar.Finish();
-  if (!summary.ok()) return ReportFailure("simulate", summary.error());
-  PrintSummary(*summary, args.compression);
+  Result<SequenceWriteSummary> summary = writeSequence(sc, sim, out, args.out_dir, progress);
+  bar.finish();
+  if (!summary.ok()) return reportFailure("simulate", summary.error());
+  printSummary(*summary, args.compression);
   if (summary->stopped && interrupt.interrupted()) {
-    std::fprintf(stderr, "omnilivo simulate: stopped by %s\n", SignalName(interrupt.signal()));
-    return InterruptExitCode(interrupt.signal());
+    std::fprintf(stderr, "omnilivo simulate: stopped by %s\n", signalName(interrupt.signal()));
+    return interruptExitCode(interrupt.signal());
   }
   return kExitOk;
 }
 
 #else
 
-int RunSimulate(const SimulateArgs&) {
-  return ReportFailure("simulate",
+int runSimulate(const SimulateArgs&) {
+  return reportFailure("simulate",
                        "this omnilivo was built without the simulator (OMNILIVO_BUILD_SIM=OFF)");
 }
 
@@ -152,7 +152,7 @@ int RunSimulate(const SimulateArgs&) {
 
 }  // namespace
 
-Command AddSimulateCommand(CLI::App& parent) {
+Command addSimulateCommand(CLI::App& parent) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* app = parent.add_subcommand(
       "simulate", "render a scenario into a ROS1 bag, calibration and ground truth");
@@ -179,7 +179,7 @@ Command AddSimulateCommand(CLI::App& parent) {
   app->add_option("--msaa", args->msaa, "render multisamples (default: the scene's, MuJoCo 4)")
       ->check(CLI::Range(0, 16));
   app->add_flag("-q,--quiet", args->quiet, "no progress bar");
-  return Command{app, [args] { return RunSimulate(*args); }};
+  return Command{app, [args] { return runSimulate(*args); }};
 }
 
 }  // namespace omnilivo::cli

@@ -37,13 +37,13 @@ struct SuiteArgs {
       std::string(OMNILIVO_SOURCE_DIR) + "/validation/report/make_report.py";
 };
 
-int RunSuiteCommand(const SuiteArgs& args) {
-  auto spec = LoadSuiteYaml(args.suite_path);
-  if (!spec) return ReportFailure("suite", spec.error());
+int runSuiteCommand(const SuiteArgs& args) {
+  auto spec = loadSuiteYaml(args.suite_path);
+  if (!spec) return reportFailure("suite", spec.error());
   if (!args.size.empty()) spec->size = args.size;
   if (!args.seeds.empty()) spec->seeds = args.seeds;
-  auto self = SelfExecutable();
-  if (!self) return ReportFailure("suite", self.error());
+  auto self = selfExecutable();
+  if (!self) return reportFailure("suite", self.error());
 
   SuiteRunOptions options;
   options.out_dir = args.out_dir;
@@ -62,17 +62,17 @@ int RunSuiteCommand(const SuiteArgs& args) {
               spec->size.c_str(), args.evaluate_only ? ", evaluate only" : "");
   std::fflush(stdout);
 
-  auto result = RunSuite(*spec, options);
-  if (!result) return ReportFailure("suite", result.error());
-  const Status tables = WriteSuiteTables(*result, args.out_dir);
-  if (!tables.ok()) return ReportFailure("suite", tables.error());
-  std::printf("\n%s\n", SuiteMarkdown(*result).c_str());
+  auto result = runSuite(*spec, options);
+  if (!result) return reportFailure("suite", result.error());
+  const Status tables = writeSuiteTables(*result, args.out_dir);
+  if (!tables.ok()) return reportFailure("suite", tables.error());
+  std::printf("\n%s\n", suiteMarkdown(*result).c_str());
 
   std::string report_line = "  report       (skipped: --no-report)";
   if (!args.no_report) {
     const std::string report = args.out_dir + "/report.html";
     auto child =
-        RunChild({args.python, args.report_script, args.out_dir + "/results.json", "-o", report},
+        runChild({args.python, args.report_script, args.out_dir + "/results.json", "-o", report},
                  args.out_dir + "/report.log", args.out_dir + "/report.err");
     if (child && child->ok()) {
       report_line = "  report       " + report;
@@ -97,7 +97,7 @@ int RunSuiteCommand(const SuiteArgs& args) {
 
 }  // namespace
 
-Command AddSuiteCommand(CLI::App& parent) {
+Command addSuiteCommand(CLI::App& parent) {
   auto args = std::make_shared<SuiteArgs>();
   CLI::App* app = parent.add_subcommand(
       "suite", "run a validation suite: scenarios x variants x seeds, tables, HTML report");
@@ -118,7 +118,7 @@ Command AddSuiteCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--report-script", args->report_script, "the report program")
       ->capture_default_str();
-  return Command{app, [args] { return RunSuiteCommand(*args); }};
+  return Command{app, [args] { return runSuiteCommand(*args); }};
 }
 
 }  // namespace omnilivo::cli

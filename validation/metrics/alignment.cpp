@@ -7,7 +7,7 @@
 namespace omnilivo {
 namespace {
 
-Status CheckSizes(const std::vector<Eigen::Vector3d>& p_est,
+Status checkSizes(const std::vector<Eigen::Vector3d>& p_est,
                   const std::vector<Eigen::Vector3d>& p_gt, size_t min_points) {
   if (p_est.size() != p_gt.size()) {
     return Error{"alignment: " + std::to_string(p_est.size()) + " estimated vs " +
@@ -22,10 +22,10 @@ Status CheckSizes(const std::vector<Eigen::Vector3d>& p_est,
       return Error{"alignment: non-finite position at pair " + std::to_string(i)};
     }
   }
-  return Status::Ok();
+  return Status::success();
 }
 
-Eigen::Vector3d Mean(const std::vector<Eigen::Vector3d>& p) {
+Eigen::Vector3d mean(const std::vector<Eigen::Vector3d>& p) {
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
   for (const auto& x : p) {
     m += x;
@@ -35,7 +35,7 @@ Eigen::Vector3d Mean(const std::vector<Eigen::Vector3d>& p) {
 
 }  // namespace
 
-const char* AlignmentModeName(AlignmentMode mode) {
+const char* alignmentModeName(AlignmentMode mode) {
   switch (mode) {
     case AlignmentMode::kNone:
       return "none";
@@ -49,33 +49,33 @@ const char* AlignmentModeName(AlignmentMode mode) {
   return "unknown";
 }
 
-std::optional<AlignmentMode> ParseAlignmentMode(const std::string& name) {
+std::optional<AlignmentMode> parseAlignmentMode(const std::string& name) {
   for (AlignmentMode m :
        {AlignmentMode::kNone, AlignmentMode::kSe3, AlignmentMode::kSim3, AlignmentMode::kFourDof}) {
-    if (name == AlignmentModeName(m)) {
+    if (name == alignmentModeName(m)) {
       return m;
     }
   }
   return std::nullopt;
 }
 
-Eigen::Isometry3d SimilarityTransform::ApplyToPose(const Eigen::Isometry3d& T_w_b) const {
+Eigen::Isometry3d SimilarityTransform::applyToPose(const Eigen::Isometry3d& T_w_b) const {
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   out.linear() = R * T_w_b.linear();
-  out.translation() = Apply(T_w_b.translation());
+  out.translation() = apply(T_w_b.translation());
   return out;
 }
 
-Result<SimilarityTransform> AlignUmeyama(const std::vector<Eigen::Vector3d>& p_est,
+Result<SimilarityTransform> alignUmeyama(const std::vector<Eigen::Vector3d>& p_est,
                                          const std::vector<Eigen::Vector3d>& p_gt,
                                          bool with_scale) {
-  Status ok = CheckSizes(p_est, p_gt, 3);
+  Status ok = checkSizes(p_est, p_gt, 3);
   if (!ok) {
     return Error{ok.error()};
   }
   const double n = static_cast<double>(p_est.size());
-  const Eigen::Vector3d mean_x = Mean(p_est);        // Eq. 34
-  const Eigen::Vector3d mean_y = Mean(p_gt);         // Eq. 35
+  const Eigen::Vector3d mean_x = mean(p_est);        // Eq. 34
+  const Eigen::Vector3d mean_y = mean(p_gt);         // Eq. 35
   double sigma_x2 = 0.0;                             // Eq. 36
   Eigen::Matrix3d cov_xy = Eigen::Matrix3d::Zero();  // Eq. 38
   for (size_t i = 0; i < p_est.size(); ++i) {
@@ -107,14 +107,14 @@ Result<SimilarityTransform> AlignUmeyama(const std::vector<Eigen::Vector3d>& p_e
   return T;
 }
 
-Result<SimilarityTransform> AlignFourDof(const std::vector<Eigen::Vector3d>& p_est,
+Result<SimilarityTransform> alignFourDof(const std::vector<Eigen::Vector3d>& p_est,
                                          const std::vector<Eigen::Vector3d>& p_gt) {
-  Status ok = CheckSizes(p_est, p_gt, 2);
+  Status ok = checkSizes(p_est, p_gt, 2);
   if (!ok) {
     return Error{ok.error()};
   }
-  const Eigen::Vector3d mean_x = Mean(p_est);
-  const Eigen::Vector3d mean_y = Mean(p_gt);
+  const Eigen::Vector3d mean_x = mean(p_est);
+  const Eigen::Vector3d mean_y = mean(p_gt);
   // With R = Rz(yaw) the cost is constant - 2 [cos(yaw) A + sin(yaw) B] with
   // A = sum(gx ex + gy ey), B = sum(gy ex - gx ey) over centred points: yaw = atan2(B, A).
   double a = 0.0, b = 0.0, ex2 = 0.0, gx2 = 0.0;
@@ -135,18 +135,18 @@ Result<SimilarityTransform> AlignFourDof(const std::vector<Eigen::Vector3d>& p_e
   return T;
 }
 
-Result<SimilarityTransform> AlignPositions(AlignmentMode mode,
+Result<SimilarityTransform> alignPositions(AlignmentMode mode,
                                            const std::vector<Eigen::Vector3d>& p_est,
                                            const std::vector<Eigen::Vector3d>& p_gt) {
   switch (mode) {
     case AlignmentMode::kNone:
       return SimilarityTransform{};
     case AlignmentMode::kSe3:
-      return AlignUmeyama(p_est, p_gt, false);
+      return alignUmeyama(p_est, p_gt, false);
     case AlignmentMode::kSim3:
-      return AlignUmeyama(p_est, p_gt, true);
+      return alignUmeyama(p_est, p_gt, true);
     case AlignmentMode::kFourDof:
-      return AlignFourDof(p_est, p_gt);
+      return alignFourDof(p_est, p_gt);
   }
   return Error{"alignment: unknown mode"};
 }

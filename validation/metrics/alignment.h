@@ -20,31 +20,31 @@ namespace omnilivo {
 enum class AlignmentMode { kNone, kSe3, kSim3, kFourDof };
 
 /// "none", "se3", "sim3", "4dof".
-const char* AlignmentModeName(AlignmentMode mode);
-std::optional<AlignmentMode> ParseAlignmentMode(const std::string& name);
+const char* alignmentModeName(AlignmentMode mode);
+std::optional<AlignmentMode> parseAlignmentMode(const std::string& name);
 
 struct SimilarityTransform {
   double scale = 1.0;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 
-  Eigen::Vector3d Apply(const Eigen::Vector3d& p) const { return scale * (R * p) + t; }
-  /// Moves a pose into the target world: rotation R * R_w_b, position Apply(p_w).
-  Eigen::Isometry3d ApplyToPose(const Eigen::Isometry3d& T_w_b) const;
+  Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return scale * (R * p) + t; }
+  /// Moves a pose into the target world: rotation R * R_w_b, position apply(p_w).
+  Eigen::Isometry3d applyToPose(const Eigen::Isometry3d& T_w_b) const;
 };
 
 /// Umeyama: minimises sum |p_gt - (s R p_est + t)|^2 with s = 1 unless `with_scale`.
 /// Errors on fewer than 3 points or a degenerate (collinear / coincident) point set.
-Result<SimilarityTransform> AlignUmeyama(const std::vector<Eigen::Vector3d>& p_est,
+Result<SimilarityTransform> alignUmeyama(const std::vector<Eigen::Vector3d>& p_est,
                                          const std::vector<Eigen::Vector3d>& p_gt, bool with_scale);
 
 /// 4-DoF: minimises the same cost over R = Rz(yaw) only (closed form), s = 1.
 /// Errors on fewer than 2 points or when the horizontal spread gives no yaw.
-Result<SimilarityTransform> AlignFourDof(const std::vector<Eigen::Vector3d>& p_est,
+Result<SimilarityTransform> alignFourDof(const std::vector<Eigen::Vector3d>& p_est,
                                          const std::vector<Eigen::Vector3d>& p_gt);
 
 /// Dispatches on the mode; kNone gives the identity.
-Result<SimilarityTransform> AlignPositions(AlignmentMode mode,
+Result<SimilarityTransform> alignPositions(AlignmentMode mode,
                                            const std::vector<Eigen::Vector3d>& p_est,
                                            const std::vector<Eigen::Vector3d>& p_gt);
 

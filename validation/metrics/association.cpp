@@ -7,11 +7,11 @@
 namespace omnilivo {
 namespace {
 
-int64_t AbsDiff(int64_t a, int64_t b) { return a > b ? a - b : b - a; }
+int64_t absDiff(int64_t a, int64_t b) { return a > b ? a - b : b - a; }
 
 }  // namespace
 
-std::vector<MatchedPair> Associate(const Trajectory& gt, const Trajectory& est,
+std::vector<MatchedPair> associate(const Trajectory& gt, const Trajectory& est,
                                    const AssociationOptions& options) {
   std::vector<MatchedPair> pairs;
   if (gt.empty() || est.empty() || options.max_dt_ns < 0) {
@@ -40,10 +40,10 @@ std::vector<MatchedPair> Associate(const Trajectory& gt, const Trajectory& est,
     int64_t best_abs = 0;
     if (it != gt_order.begin()) {
       best = *(it - 1);
-      best_abs = AbsDiff(t, gt[best].t_ns);
+      best_abs = absDiff(t, gt[best].t_ns);
     }
     if (it != gt_order.end()) {
-      const int64_t d = AbsDiff(t, gt[*it].t_ns);
+      const int64_t d = absDiff(t, gt[*it].t_ns);
       if (best == kNone || d < best_abs) {
         best = *it;
         best_abs = d;
@@ -52,7 +52,7 @@ std::vector<MatchedPair> Associate(const Trajectory& gt, const Trajectory& est,
     if (best == kNone || best_abs > options.max_dt_ns) {
       continue;
     }
-    if (claimant[best] == kNone || best_abs < AbsDiff(claim_dt[best], 0)) {
+    if (claimant[best] == kNone || best_abs < absDiff(claim_dt[best], 0)) {
       claimant[best] = e;
       claim_dt[best] = t - gt[best].t_ns;
     }
@@ -68,7 +68,7 @@ std::vector<MatchedPair> Associate(const Trajectory& gt, const Trajectory& est,
   return pairs;
 }
 
-MatchedTrajectories SelectMatched(const Trajectory& gt, const Trajectory& est,
+MatchedTrajectories selectMatched(const Trajectory& gt, const Trajectory& est,
                                   const std::vector<MatchedPair>& pairs) {
   MatchedTrajectories m;
   m.pairs = pairs;

@@ -24,7 +24,7 @@ struct MatchedPair {
 };
 
 /// Pairs sorted by est_index. Empty when nothing matches (callers turn that into an error).
-std::vector<MatchedPair> Associate(const Trajectory& gt, const Trajectory& est,
+std::vector<MatchedPair> associate(const Trajectory& gt, const Trajectory& est,
                                    const AssociationOptions& options = {});
 
 /// The matched poses side by side: gt[k] and est[k] belong to pairs[k].
@@ -34,7 +34,7 @@ struct MatchedTrajectories {
   std::vector<MatchedPair> pairs;
 };
 
-MatchedTrajectories SelectMatched(const Trajectory& gt, const Trajectory& est,
+MatchedTrajectories selectMatched(const Trajectory& gt, const Trajectory& est,
                                   const std::vector<MatchedPair>& pairs);
 
 }  // namespace omnilivo

@@ -5,13 +5,13 @@
 
 namespace omnilivo {
 
-double RotationAngleDeg(const Eigen::Matrix3d& R) {
+double rotationAngleDeg(const Eigen::Matrix3d& R) {
   const Eigen::Quaterniond q(R);
   const double angle_rad = 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
   return angle_rad * 180.0 / M_PI;
 }
 
-AteResult ComputeAte(const Trajectory& gt, const Trajectory& est) {
+AteResult computeAte(const Trajectory& gt, const Trajectory& est) {
   AteResult r;
   const size_t n = std::min(gt.size(), est.size());
   r.translation_errors_m.reserve(n);
@@ -20,10 +20,10 @@ AteResult ComputeAte(const Trajectory& gt, const Trajectory& est) {
     const Eigen::Isometry3d& T_gt = gt[k].T_w_b;
     const Eigen::Isometry3d& T_est = est[k].T_w_b;
     r.translation_errors_m.push_back((T_est.translation() - T_gt.translation()).norm());
-    r.rotation_errors_deg.push_back(RotationAngleDeg(T_gt.linear().transpose() * T_est.linear()));
+    r.rotation_errors_deg.push_back(rotationAngleDeg(T_gt.linear().transpose() * T_est.linear()));
   }
-  r.translation_m = ComputeErrorStats(r.translation_errors_m);
-  r.rotation_deg = ComputeErrorStats(r.rotation_errors_deg);
+  r.translation_m = computeErrorStats(r.translation_errors_m);
+  r.rotation_deg = computeErrorStats(r.rotation_errors_deg);
   return r;
 }
 

@@ -18,9 +18,9 @@ struct AteResult {
 };
 
 /// gt[k] and est[k] are a matched pair; the shorter length is used if they differ.
-AteResult ComputeAte(const Trajectory& gt, const Trajectory& est);
+AteResult computeAte(const Trajectory& gt, const Trajectory& est);
 
 /// Rotation angle of R in degrees, in [0, 180] (robust near 0 and near 180).
-double RotationAngleDeg(const Eigen::Matrix3d& R);
+double rotationAngleDeg(const Eigen::Matrix3d& R);
 
 }  // namespace omnilivo

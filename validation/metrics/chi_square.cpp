@@ -43,21 +43,21 @@ double gammaQContinuedFraction(double a, double x) {
 
 }  // namespace
 
-double RegularizedGammaP(double a, double x) {
+double regularizedGammaP(double a, double x) {
   if (!(a > 0.0) || !(x >= 0.0) || !std::isfinite(a)) return kNaN;
   if (x == 0.0) return 0.0;
   if (std::isinf(x)) return 1.0;
   return x < a + 1.0 ? gammaPSeries(a, x) : 1.0 - gammaQContinuedFraction(a, x);
 }
 
-double ChiSquareCdf(double x, double dof) {
+double chiSquareCdf(double x, double dof) {
   if (!(dof > 0.0)) return kNaN;
   if (std::isnan(x)) return kNaN;
   if (x <= 0.0) return 0.0;
-  return RegularizedGammaP(0.5 * dof, 0.5 * x);
+  return regularizedGammaP(0.5 * dof, 0.5 * x);
 }
 
-double ChiSquareQuantile(double p, double dof) {
+double chiSquareQuantile(double p, double dof) {
   if (!(p > 0.0 && p < 1.0) || !(dof > 0.0) || !std::isfinite(dof)) return kNaN;
   // Start from the Wilson-Hilferty approximation, then Newton on the CDF inside a bracket.
   // The normal quantile z it needs: Newton on Phi(z) = p from 0 (steps clamped to 1).
@@ -75,10 +75,10 @@ double ChiSquareQuantile(double p, double dof) {
   const double h = 2.0 / (9.0 * dof);
   double x = dof * std::pow(std::max(1.0 - h + z * std::sqrt(h), 1e-3), 3.0);
   double lo = 0.0, hi = std::max(2.0 * x, dof + 20.0 * std::sqrt(2.0 * dof) + 50.0);
-  while (ChiSquareCdf(hi, dof) < p) hi *= 2.0;
+  while (chiSquareCdf(hi, dof) < p) hi *= 2.0;
   const double k = 0.5 * dof;
   for (int i = 0; i < 200; ++i) {
-    const double f = ChiSquareCdf(x, dof) - p;
+    const double f = chiSquareCdf(x, dof) - p;
     if (f > 0.0)
       hi = x;
     else

@@ -6,12 +6,12 @@
 namespace omnilivo {
 
 /// P(a, x), the regularised lower incomplete gamma function (a > 0, x >= 0); NaN otherwise.
-double RegularizedGammaP(double a, double x);
+double regularizedGammaP(double a, double x);
 
 /// CDF of the chi-square distribution with `dof` degrees of freedom at x (0 for x <= 0).
-double ChiSquareCdf(double x, double dof);
+double chiSquareCdf(double x, double dof);
 
-/// The x with ChiSquareCdf(x, dof) = p, for p in (0, 1) and dof > 0; NaN otherwise.
-double ChiSquareQuantile(double p, double dof);
+/// The x with chiSquareCdf(x, dof) = p, for p in (0, 1) and dof > 0; NaN otherwise.
+double chiSquareQuantile(double p, double dof);
 
 }  // namespace omnilivo

@@ -27,9 +27,9 @@ using PoseCovarianceLog = std::vector<PoseCovarianceSample>;
 /// Reads covariance.csv. Non-finite cells are allowed (a frame whose covariance broke: its NEES
 /// is NaN and is left out later); text that is not a number, a missing column, stamps that do
 /// not increase and blocks that are not symmetric (beyond 1e-6 of their largest entry) are errors.
-Result<PoseCovarianceLog> ReadCovarianceCsv(const std::string& path);
+Result<PoseCovarianceLog> readCovarianceCsv(const std::string& path);
 
 /// Writes a log in the same format (what `omnilivo run` writes row by row).
-Status WriteCovarianceCsv(const std::string& path, const PoseCovarianceLog& log);
+Status writeCovarianceCsv(const std::string& path, const PoseCovarianceLog& log);
 
 }  // namespace omnilivo

@@ -34,7 +34,7 @@ struct EvaluationResult {
 
 /// Errors: an empty trajectory, no matched pairs (the message gives both time spans), an
 /// alignment that is not determined by the matched positions, invalid RPE options.
-Result<EvaluationResult> Evaluate(const Trajectory& gt, const Trajectory& est,
+Result<EvaluationResult> evaluate(const Trajectory& gt, const Trajectory& est,
                                   const EvaluationOptions& options = {});
 
 }  // namespace omnilivo

@@ -10,7 +10,7 @@
 
 namespace omnilivo {
 
-ExposureRatioResult EvaluateExposureRatios(const std::vector<ExposureFrame>& frames,
+ExposureRatioResult evaluateExposureRatios(const std::vector<ExposureFrame>& frames,
                                            const std::vector<ExposureTruthSample>& truth,
                                            const ExposureRatioCriteria& criteria) {
   std::map<std::pair<int, int64_t>, double> t_of;  // (cam, t_ns) -> t_c
@@ -75,9 +75,9 @@ ExposureRatioResult EvaluateExposureRatios(const std::vector<ExposureFrame>& fra
 namespace {
 
 /// "1;2.5;nan" -> {1, 2.5, NaN}; an empty cell gives {}. Errors name the file and line.
-Result<std::vector<double>> SplitDoubles(const CsvTable& t, size_t row, int column) {
+Result<std::vector<double>> splitDoubles(const CsvTable& t, size_t row, int column) {
   std::vector<double> out;
-  const std::string& cell = t.Cell(row, column);
+  const std::string& cell = t.cell(row, column);
   size_t start = 0;
   while (start <= cell.size() && !cell.empty()) {
     const size_t end = std::min(cell.find(';', start), cell.size());
@@ -85,7 +85,7 @@ Result<std::vector<double>> SplitDoubles(const CsvTable& t, size_t row, int colu
     char* stop = nullptr;
     const double v = std::strtod(item.c_str(), &stop);
     if (item.empty() || stop == item.c_str() || *stop != '\0') {
-      return Error{t.source() + ":" + std::to_string(t.LineOf(row)) + ": column '" +
+      return Error{t.source() + ":" + std::to_string(t.lineOf(row)) + ": column '" +
                    t.names()[static_cast<size_t>(column)] + "': not a number list: '" + cell +
                    "'"};
     }
@@ -97,24 +97,24 @@ Result<std::vector<double>> SplitDoubles(const CsvTable& t, size_t row, int colu
 
 }  // namespace
 
-Result<std::vector<ExposureFrame>> ReadExposureFrames(const std::string& path) {
-  auto table = ReadCsv(path);
+Result<std::vector<ExposureFrame>> readExposureFrames(const std::string& path) {
+  auto table = readCsv(path);
   if (!table) return Error{table.error()};
-  auto t_ns = table->Int64s("t_ns");
+  auto t_ns = table->int64s("t_ns");
   if (!t_ns) return Error{t_ns.error()};
-  const int tau_col = table->Index("tau_per_cam");
+  const int tau_col = table->index("tau_per_cam");
   if (tau_col < 0) return Error{path + ": no column 'tau_per_cam'"};
-  const int std_col = table->Index("tau_ratio_log_std_per_cam");  // -1 for older runs
+  const int std_col = table->index("tau_ratio_log_std_per_cam");  // -1 for older runs
   std::vector<ExposureFrame> out;
   for (size_t i = 0; i < table->rows(); ++i) {
     ExposureFrame f;
     f.t_ns = (*t_ns)[i];
-    auto tau = SplitDoubles(*table, i, tau_col);
+    auto tau = splitDoubles(*table, i, tau_col);
     if (!tau) return Error{tau.error()};
     if (tau->empty()) continue;
     f.tau = std::move(*tau);
     if (std_col >= 0) {
-      auto s = SplitDoubles(*table, i, std_col);
+      auto s = splitDoubles(*table, i, std_col);
       if (!s) return Error{s.error()};
       f.ratio_log_std = std::move(*s);
     }
@@ -123,19 +123,19 @@ Result<std::vector<ExposureFrame>> ReadExposureFrames(const std::string& path) {
   return out;
 }
 
-Result<std::vector<ExposureTruthSample>> ReadExposureTruth(const std::string& path) {
-  auto table = ReadCsv(path);
+Result<std::vector<ExposureTruthSample>> readExposureTruth(const std::string& path) {
+  auto table = readCsv(path);
   if (!table) return Error{table.error()};
-  auto cam = table->Int64s("cam_id");
+  auto cam = table->int64s("cam_id");
   if (!cam) return Error{cam.error()};
-  auto t_ns = table->Int64s("t_ns");
+  auto t_ns = table->int64s("t_ns");
   if (!t_ns) return Error{t_ns.error()};
-  auto ratio = table->Doubles("exposure_ratio");
+  auto ratio = table->doubles("exposure_ratio");
   if (!ratio) return Error{ratio.error()};
   std::vector<ExposureTruthSample> out;
   for (size_t i = 0; i < table->rows(); ++i) {
     if ((*cam)[i] < 0 || !((*ratio)[i] > 0.0)) {
-      return Error{path + ":" + std::to_string(table->LineOf(i)) +
+      return Error{path + ":" + std::to_string(table->lineOf(i)) +
                    ": cam_id must be >= 0 and exposure_ratio > 0"};
     }
     out.push_back({static_cast<int>((*cam)[i]), (*t_ns)[i], (*ratio)[i]});

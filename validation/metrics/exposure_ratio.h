@@ -72,16 +72,16 @@ struct ExposureRatioResult {
 };
 
 /// Frames without a camera-0 truth at their time, or with fewer than two taus, are skipped.
-ExposureRatioResult EvaluateExposureRatios(const std::vector<ExposureFrame>& frames,
+ExposureRatioResult evaluateExposureRatios(const std::vector<ExposureFrame>& frames,
                                            const std::vector<ExposureTruthSample>& truth,
                                            const ExposureRatioCriteria& criteria = {});
 
 /// frames.csv of `omnilivo run`: t_ns, tau_per_cam and (when present)
 /// tau_ratio_log_std_per_cam; rows with an empty tau list (vision off, not yet running) are
 /// left out. Errors name the file, line and value.
-Result<std::vector<ExposureFrame>> ReadExposureFrames(const std::string& path);
+Result<std::vector<ExposureFrame>> readExposureFrames(const std::string& path);
 
 /// exposure.csv of `omnilivo simulate`: cam_id, t_ns, exposure_ratio.
-Result<std::vector<ExposureTruthSample>> ReadExposureTruth(const std::string& path);
+Result<std::vector<ExposureTruthSample>> readExposureTruth(const std::string& path);
 
 }  // namespace omnilivo

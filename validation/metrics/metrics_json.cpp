@@ -5,15 +5,15 @@
 namespace omnilivo {
 namespace {
 
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 }  // namespace
 
 void to_json(nlohmann::json& j, const ErrorStats& s) {
-  j = nlohmann::json{{"count", s.count},       {"rmse", Number(s.rmse)},
-                     {"mean", Number(s.mean)}, {"median", Number(s.median)},
-                     {"std", Number(s.std)},   {"min", Number(s.min)},
-                     {"max", Number(s.max)},   {"sse", Number(s.sse)}};
+  j = nlohmann::json{{"count", s.count},       {"rmse", number(s.rmse)},
+                     {"mean", number(s.mean)}, {"median", number(s.median)},
+                     {"std", number(s.std)},   {"min", number(s.min)},
+                     {"max", number(s.max)},   {"sse", number(s.sse)}};
 }
 
 void to_json(nlohmann::json& j, const SimilarityTransform& s) {
@@ -30,7 +30,7 @@ void to_json(nlohmann::json& j, const AteResult& r) {
 }
 
 void to_json(nlohmann::json& j, const RpeResult& r) {
-  j = nlohmann::json{{"delta", r.options.delta},         {"unit", RpeUnitName(r.options.unit)},
+  j = nlohmann::json{{"delta", r.options.delta},         {"unit", rpeUnitName(r.options.unit)},
                      {"all_pairs", r.options.all_pairs}, {"segments", r.segments.size()},
                      {"translation_m", r.translation_m}, {"rotation_deg", r.rotation_deg}};
 }
@@ -45,7 +45,7 @@ void to_json(nlohmann::json& j, const EvaluationResult& r) {
         {"matched_pairs", r.pairs.size()}}},
       {"gt_duration_s", r.gt_duration_s},
       {"gt_path_length_m", r.gt_path_length_m},
-      {"alignment", {{"mode", AlignmentModeName(r.options.alignment)}, {"S_gt_est", r.S_gt_est}}},
+      {"alignment", {{"mode", alignmentModeName(r.options.alignment)}, {"S_gt_est", r.S_gt_est}}},
       {"ate", r.ate},
       {"rpe", r.rpe}};
 }

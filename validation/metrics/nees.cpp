@@ -16,7 +16,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-Eigen::Matrix<double, 6, 1> PoseError(const NavState& est, const Eigen::Matrix3d& R_w_b_gt,
+Eigen::Matrix<double, 6, 1> poseError(const NavState& est, const Eigen::Matrix3d& R_w_b_gt,
                                       const Eigen::Vector3d& p_w_gt) {
   Eigen::Matrix<double, 6, 1> e;
   e.head<3>() = so3::log(est.R_w_b.transpose() * R_w_b_gt);  // R_gt = R_est Exp(dθ)
@@ -24,7 +24,7 @@ Eigen::Matrix<double, 6, 1> PoseError(const NavState& est, const Eigen::Matrix3d
   return e;
 }
 
-double NormalizedSquaredError(const Eigen::VectorXd& e, const Eigen::MatrixXd& S) {
+double normalizedSquaredError(const Eigen::VectorXd& e, const Eigen::MatrixXd& S) {
   if (S.rows() != e.size() || S.cols() != e.size() || !e.allFinite() || !S.allFinite()) {
     return kNaN;
   }
@@ -35,11 +35,11 @@ double NormalizedSquaredError(const Eigen::VectorXd& e, const Eigen::MatrixXd& S
   return w.squaredNorm();
 }
 
-PoseNees ComputePoseNees(const NavState& est, const Eigen::MatrixXd& P, const StateLayout& layout,
+PoseNees computePoseNees(const NavState& est, const Eigen::MatrixXd& P, const StateLayout& layout,
                          const Eigen::Matrix3d& R_w_b_gt, const Eigen::Vector3d& p_w_gt) {
   PoseNees n;
   if (P.rows() != layout.dim() || P.cols() != layout.dim()) return n;
-  const Eigen::Matrix<double, 6, 1> e = PoseError(est, R_w_b_gt, p_w_gt);
+  const Eigen::Matrix<double, 6, 1> e = poseError(est, R_w_b_gt, p_w_gt);
   const StateBlock& rot = layout.rot();
   const StateBlock& pos = layout.pos();
   const Eigen::MatrixXd P_rr = P.block(rot.offset, rot.offset, rot.size, rot.size);
@@ -49,22 +49,22 @@ PoseNees ComputePoseNees(const NavState& est, const Eigen::MatrixXd& P, const St
   P_pose.bottomRightCorner(3, 3) = P_pp;
   P_pose.topRightCorner(3, 3) = P.block(rot.offset, pos.offset, rot.size, pos.size);
   P_pose.bottomLeftCorner(3, 3) = P.block(pos.offset, rot.offset, pos.size, rot.size);
-  n.orientation = NormalizedSquaredError(e.head<3>(), P_rr);
-  n.position = NormalizedSquaredError(e.tail<3>(), P_pp);
-  n.pose = NormalizedSquaredError(e, P_pose);
+  n.orientation = normalizedSquaredError(e.head<3>(), P_rr);
+  n.position = normalizedSquaredError(e.tail<3>(), P_pp);
+  n.pose = normalizedSquaredError(e, P_pose);
   return n;
 }
 
-NeesBand AverageNeesBand(int samples, int dof, double confidence) {
+NeesBand averageNeesBand(int samples, int dof, double confidence) {
   NeesBand b{kNaN, kNaN};
   if (samples < 1 || dof < 1 || !(confidence > 0.0 && confidence < 1.0)) return b;
   const double k = static_cast<double>(samples) * dof;
-  b.lo = ChiSquareQuantile(0.5 * (1.0 - confidence), k) / samples;
-  b.hi = ChiSquareQuantile(0.5 * (1.0 + confidence), k) / samples;
+  b.lo = chiSquareQuantile(0.5 * (1.0 - confidence), k) / samples;
+  b.hi = chiSquareQuantile(0.5 * (1.0 + confidence), k) / samples;
   return b;
 }
 
-NeesSummary SummarizeNees(const std::vector<std::vector<double>>& nees, int dof,
+NeesSummary summarizeNees(const std::vector<std::vector<double>>& nees, int dof,
                           double confidence) {
   NeesSummary s;
   s.runs = static_cast<int>(nees.size());
@@ -87,7 +87,7 @@ NeesSummary SummarizeNees(const std::vector<std::vector<double>>& nees, int dof,
     s.average_by_step.push_back(sum / s.runs);
   }
   s.steps = static_cast<int>(s.average_by_step.size());
-  s.step_band = AverageNeesBand(s.runs, dof, confidence);
+  s.step_band = averageNeesBand(s.runs, dof, confidence);
   if (s.steps == 0) return s;
   s.mean = 0.0;
   int inside = 0;
@@ -100,11 +100,11 @@ NeesSummary SummarizeNees(const std::vector<std::vector<double>>& nees, int dof,
   std::sort(sorted.begin(), sorted.end());
   const size_t m = sorted.size() / 2;
   s.median = sorted.size() % 2 == 1 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
-  s.mean_band_independent = AverageNeesBand(s.runs * s.steps, dof, confidence);
+  s.mean_band_independent = averageNeesBand(s.runs * s.steps, dof, confidence);
   return s;
 }
 
-std::string FormatNeesSummary(const std::string& label, const NeesSummary& s) {
+std::string formatNeesSummary(const std::string& label, const NeesSummary& s) {
   char buf[512];
   std::snprintf(buf, sizeof(buf),
                 "%s: ANEES over %d runs x %d steps (dof %d): mean %.3f, median %.3f; %.0f%% band "

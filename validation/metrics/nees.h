@@ -25,16 +25,16 @@ struct PoseNees {
 };
 
 /// The pose error [dθ; dp] of `est` w.r.t. the truth (R_w_b_gt, p_w_gt), frames as above.
-Eigen::Matrix<double, 6, 1> PoseError(const NavState& est, const Eigen::Matrix3d& R_w_b_gt,
+Eigen::Matrix<double, 6, 1> poseError(const NavState& est, const Eigen::Matrix3d& R_w_b_gt,
                                       const Eigen::Vector3d& p_w_gt);
 
 /// NEES of `est` with covariance P (layout.dim() square) against the truth.
-PoseNees ComputePoseNees(const NavState& est, const Eigen::MatrixXd& P, const StateLayout& layout,
+PoseNees computePoseNees(const NavState& est, const Eigen::MatrixXd& P, const StateLayout& layout,
                          const Eigen::Matrix3d& R_w_b_gt, const Eigen::Vector3d& p_w_gt);
 
 /// e^T S^-1 e through an LDLT of S; NaN when S is not symmetric positive definite or e, S are not
 /// finite.
-double NormalizedSquaredError(const Eigen::VectorXd& e, const Eigen::MatrixXd& S);
+double normalizedSquaredError(const Eigen::VectorXd& e, const Eigen::MatrixXd& S);
 
 /// A two-sided probability region [lo, hi] for an average of chi-square draws.
 struct NeesBand {
@@ -44,7 +44,7 @@ struct NeesBand {
 
 /// The band holding the average of `samples` independent chi2(dof) draws with probability
 /// `confidence`: [Q((1-c)/2; samples dof), Q((1+c)/2; samples dof)] / samples.
-NeesBand AverageNeesBand(int samples, int dof, double confidence = 0.95);
+NeesBand averageNeesBand(int samples, int dof, double confidence = 0.95);
 
 /// Monte Carlo NEES over runs x steps (Bar-Shalom's ANEES): at each step the average over runs,
 /// which is chi2(runs dof) / runs for a consistent filter.
@@ -57,19 +57,19 @@ struct NeesSummary {
   std::vector<double> average_by_step;                     // over runs, one per step used
   double mean = std::numeric_limits<double>::quiet_NaN();  // over steps of average_by_step
   double median = std::numeric_limits<double>::quiet_NaN();
-  NeesBand step_band;             // AverageNeesBand(runs, dof): where one step's average lies
+  NeesBand step_band;             // averageNeesBand(runs, dof): where one step's average lies
   double fraction_in_band = 0.0;  // of the steps whose average lies in step_band
-  // AverageNeesBand(runs * steps, dof): the band of `mean` if every draw were independent; draws
+  // averageNeesBand(runs * steps, dof): the band of `mean` if every draw were independent; draws
   // of one run are correlated in time, so this is narrower than the real spread of `mean`.
   NeesBand mean_band_independent;
 };
 
 /// nees[run][step] (runs are cut to the shortest one); dof of each draw.
-NeesSummary SummarizeNees(const std::vector<std::vector<double>>& nees, int dof,
+NeesSummary summarizeNees(const std::vector<std::vector<double>>& nees, int dof,
                           double confidence = 0.95);
 
 /// One line: "<label>: ANEES mean 2.91 (dof 3), median ..., 95% band per step [.., ..], 93% of
 /// 40 steps inside".
-std::string FormatNeesSummary(const std::string& label, const NeesSummary& s);
+std::string formatNeesSummary(const std::string& label, const NeesSummary& s);
 
 }  // namespace omnilivo

@@ -14,7 +14,7 @@ namespace {
 constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();  // NaN
 
 // Index of the covariance row nearest to t_ns within max_dt_ns, -1 when none (rows sorted).
-int64_t NearestRow(const PoseCovarianceLog& log, int64_t t_ns, int64_t max_dt_ns) {
+int64_t nearestRow(const PoseCovarianceLog& log, int64_t t_ns, int64_t max_dt_ns) {
   auto it = std::lower_bound(log.begin(), log.end(), t_ns,
                              [](const PoseCovarianceSample& s, int64_t t) { return s.t_ns < t; });
   int64_t best = -1;
@@ -31,7 +31,7 @@ int64_t NearestRow(const PoseCovarianceLog& log, int64_t t_ns, int64_t max_dt_ns
 }
 
 // Stamps and values of the steps every run has with a finite value.
-void CommonSteps(const std::vector<std::map<int64_t, double>>& runs, std::vector<double>* t_s,
+void commonSteps(const std::vector<std::map<int64_t, double>>& runs, std::vector<double>* t_s,
                  std::vector<std::vector<double>>* matrix) {
   matrix->assign(runs.size(), {});
   if (runs.empty()) return;
@@ -49,7 +49,7 @@ void CommonSteps(const std::vector<std::map<int64_t, double>>& runs, std::vector
 
 }  // namespace
 
-SimilarityTransform AlignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
+SimilarityTransform alignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
                                            const Eigen::Isometry3d& T_est_b0) {
   // The Rz(yaw) closest (Frobenius) to R_rel maximises tr(Rz^T R_rel): tan(yaw) = (R10 - R01) /
   // (R00 + R11).
@@ -61,7 +61,7 @@ SimilarityTransform AlignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
   return S;
 }
 
-SimilarityTransform AlignPoseAtPose(const Eigen::Isometry3d& T_gt_b0,
+SimilarityTransform alignPoseAtPose(const Eigen::Isometry3d& T_gt_b0,
                                     const Eigen::Isometry3d& T_est_b0) {
   SimilarityTransform S;
   S.R = T_gt_b0.linear() * T_est_b0.linear().transpose();
@@ -74,7 +74,7 @@ const char* describe(NeesAlignment alignment) {
                                            : "4-DoF (yaw + position) at the first estimated pose";
 }
 
-std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& traj, int64_t t_ns,
+std::optional<Eigen::Isometry3d> interpolatePose(const Trajectory& traj, int64_t t_ns,
                                                  int64_t max_gap_ns) {
   auto it = std::lower_bound(traj.begin(), traj.end(), t_ns,
                              [](const StampedPose& p, int64_t t) { return p.t_ns < t; });
@@ -92,7 +92,7 @@ std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& traj, int64_t
   return T;
 }
 
-Result<NeesSeries> ComputeNeesSeries(const Trajectory& gt, const Trajectory& est,
+Result<NeesSeries> computeNeesSeries(const Trajectory& gt, const Trajectory& est,
                                      const PoseCovarianceLog& covariance,
                                      const NeesOptions& options) {
   if (gt.empty()) return Error{"ground truth has no poses"};
@@ -105,22 +105,22 @@ Result<NeesSeries> ComputeNeesSeries(const Trajectory& gt, const Trajectory& est
   size_t with_covariance = 0;
   for (const StampedPose& pose : est) {
     const std::optional<Eigen::Isometry3d> T_gt =
-        InterpolatePose(gt, pose.t_ns, options.gt_max_gap_ns);
+        interpolatePose(gt, pose.t_ns, options.gt_max_gap_ns);
     if (!T_gt) {
       ++series.without_truth;
       continue;
     }
     if (!aligned) {  // the alignment pose: zero yaw/position error by construction, left out
       series.S_gt_est = options.alignment == NeesAlignment::kPose
-                            ? AlignPoseAtPose(*T_gt, pose.T_w_b)
-                            : AlignYawPositionAtPose(*T_gt, pose.T_w_b);
+                            ? alignPoseAtPose(*T_gt, pose.T_w_b)
+                            : alignYawPositionAtPose(*T_gt, pose.T_w_b);
       series.aligned_at_t_ns = pose.t_ns;
       R_est_gt = series.S_gt_est.R.transpose();
       t_est_gt = -R_est_gt * series.S_gt_est.t;
       aligned = true;
       continue;
     }
-    const int64_t row = NearestRow(covariance, pose.t_ns, options.cov_max_dt_ns);
+    const int64_t row = nearestRow(covariance, pose.t_ns, options.cov_max_dt_ns);
     if (row < 0) {
       ++series.without_covariance;
       continue;
@@ -132,11 +132,11 @@ Result<NeesSeries> ComputeNeesSeries(const Trajectory& gt, const Trajectory& est
     x.p_w = pose.T_w_b.translation();
     const Eigen::Matrix3d R_gt_in_est = R_est_gt * T_gt->linear();
     const Eigen::Vector3d p_gt_in_est = R_est_gt * T_gt->translation() + t_est_gt;
-    const Eigen::Matrix<double, 6, 1> e = PoseError(x, R_gt_in_est, p_gt_in_est);  // [dθ; dp]
+    const Eigen::Matrix<double, 6, 1> e = poseError(x, R_gt_in_est, p_gt_in_est);  // [dθ; dp]
     NeesSample s;
     s.t_ns = pose.t_ns;
-    s.orientation = NormalizedSquaredError(e.head<3>(), cov.P_rot);
-    s.position = NormalizedSquaredError(e.tail<3>(), cov.P_pos);
+    s.orientation = normalizedSquaredError(e.head<3>(), cov.P_rot);
+    s.position = normalizedSquaredError(e.tail<3>(), cov.P_pos);
     series.samples.push_back(s);
   }
   if (!aligned) return Error{"no estimated pose lies inside the ground truth's time span"};
@@ -147,33 +147,33 @@ Result<NeesSeries> ComputeNeesSeries(const Trajectory& gt, const Trajectory& est
   return series;
 }
 
-Status WriteNeesCsv(const std::string& path, const std::vector<NeesSample>& samples) {
-  auto csv = CsvWriter::Open(path, {"t_ns", "t_s", "nees_position", "nees_orientation"});
+Status writeNeesCsv(const std::string& path, const std::vector<NeesSample>& samples) {
+  auto csv = CsvWriter::open(path, {"t_ns", "t_s", "nees_position", "nees_orientation"});
   if (!csv) return Error{csv.error()};
   for (const NeesSample& s : samples) {
-    Status st = csv->WriteRow({CsvCell(static_cast<long long>(s.t_ns)),
+    Status st = csv->writeRow({CsvCell(static_cast<long long>(s.t_ns)),
                                CsvCell(static_cast<double>(s.t_ns) * 1e-9), CsvCell(s.position),
                                CsvCell(s.orientation)});
     if (!st.ok()) return st;
   }
-  return csv->Close();
+  return csv->close();
 }
 
-Result<std::vector<NeesSample>> ReadNeesCsv(const std::string& path) {
-  auto table = ReadCsv(path);
+Result<std::vector<NeesSample>> readNeesCsv(const std::string& path) {
+  auto table = readCsv(path);
   if (!table) return Error{table.error()};
-  auto t = table->Int64s("t_ns");
+  auto t = table->int64s("t_ns");
   if (!t) return Error{t.error()};
-  auto pos = table->Doubles("nees_position", true);
+  auto pos = table->doubles("nees_position", true);
   if (!pos) return Error{pos.error()};
-  auto ori = table->Doubles("nees_orientation", true);
+  auto ori = table->doubles("nees_orientation", true);
   if (!ori) return Error{ori.error()};
   std::vector<NeesSample> out(t->size());
   for (size_t i = 0; i < out.size(); ++i) out[i] = {(*t)[i], (*pos)[i], (*ori)[i]};
   return out;
 }
 
-MonteCarloNees AggregateNees(const std::vector<std::vector<NeesSample>>& runs, int64_t step_ns,
+MonteCarloNees aggregateNees(const std::vector<std::vector<NeesSample>>& runs, int64_t step_ns,
                              double confidence) {
   MonteCarloNees mc;
   mc.runs = static_cast<int>(runs.size());
@@ -189,10 +189,10 @@ MonteCarloNees AggregateNees(const std::vector<std::vector<NeesSample>>& runs, i
     }
   }
   std::vector<std::vector<double>> matrix;
-  CommonSteps(pos, &mc.position_t_s, &matrix);
-  mc.position = SummarizeNees(matrix, 3, confidence);
-  CommonSteps(ori, &mc.orientation_t_s, &matrix);
-  mc.orientation = SummarizeNees(matrix, 3, confidence);
+  commonSteps(pos, &mc.position_t_s, &matrix);
+  mc.position = summarizeNees(matrix, 3, confidence);
+  commonSteps(ori, &mc.orientation_t_s, &matrix);
+  mc.orientation = summarizeNees(matrix, 3, confidence);
   if (runs.empty()) {
     mc.position.step_band = mc.orientation.step_band = NeesBand{kNoValue, kNoValue};
   }

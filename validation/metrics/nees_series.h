@@ -33,11 +33,11 @@ namespace omnilivo {
 
 /// The 4-DoF S_gt_est (p_gt = R p_est + t, R = Rz(yaw)) with S * T_est_b0 = T_gt_b0 in yaw and
 /// position: yaw is the z-rotation closest to R_gt_b0 R_est_b0^T.
-SimilarityTransform AlignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
+SimilarityTransform alignYawPositionAtPose(const Eigen::Isometry3d& T_gt_b0,
                                            const Eigen::Isometry3d& T_est_b0);
 
 /// The 6-DoF S_gt_est with S * T_est_b0 = T_gt_b0 exactly.
-SimilarityTransform AlignPoseAtPose(const Eigen::Isometry3d& T_gt_b0,
+SimilarityTransform alignPoseAtPose(const Eigen::Isometry3d& T_gt_b0,
                                     const Eigen::Isometry3d& T_est_b0);
 
 enum class NeesAlignment { kPose, kYawPosition };
@@ -45,7 +45,7 @@ const char* describe(NeesAlignment alignment);  // for the reports
 
 /// The pose of `traj` at t_ns: linear in position, slerp in rotation between the neighbours,
 /// when they are at most max_gap_ns apart (or a sample lies exactly at t_ns); nullopt outside.
-std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& traj, int64_t t_ns,
+std::optional<Eigen::Isometry3d> interpolatePose(const Trajectory& traj, int64_t t_ns,
                                                  int64_t max_gap_ns);
 
 struct NeesSample {
@@ -71,13 +71,13 @@ struct NeesOptions {
 
 /// NEES of every estimated pose after the alignment pose. Errors: empty inputs, no estimated
 /// pose inside the ground truth, no covariance row matching any pose.
-Result<NeesSeries> ComputeNeesSeries(const Trajectory& gt, const Trajectory& est,
+Result<NeesSeries> computeNeesSeries(const Trajectory& gt, const Trajectory& est,
                                      const PoseCovarianceLog& covariance,
                                      const NeesOptions& options = {});
 
 /// nees.csv: t_ns, t_s, nees_position, nees_orientation.
-Status WriteNeesCsv(const std::string& path, const std::vector<NeesSample>& samples);
-Result<std::vector<NeesSample>> ReadNeesCsv(const std::string& path);
+Status writeNeesCsv(const std::string& path, const std::vector<NeesSample>& samples);
+Result<std::vector<NeesSample>> readNeesCsv(const std::string& path);
 
 /// Monte Carlo ANEES of N runs at the time steps they share (stamps matched to step_ns bins):
 /// at each step the average over runs, chi2(3N)/N for a consistent filter (nees.h).
@@ -87,7 +87,7 @@ struct MonteCarloNees {
   NeesSummary position, orientation;                  // 3 dof each
 };
 
-MonteCarloNees AggregateNees(const std::vector<std::vector<NeesSample>>& runs,
+MonteCarloNees aggregateNees(const std::vector<std::vector<NeesSample>>& runs,
                              int64_t step_ns = 1'000'000, double confidence = 0.95);
 
 }  // namespace omnilivo

@@ -8,7 +8,7 @@
 namespace omnilivo {
 namespace {
 
-std::vector<double> AccumulatedPath(const Trajectory& t) {
+std::vector<double> accumulatedPath(const Trajectory& t) {
   std::vector<double> acc(t.size(), 0.0);
   for (size_t i = 1; i < t.size(); ++i) {
     acc[i] = acc[i - 1] + (t[i].T_w_b.translation() - t[i - 1].T_w_b.translation()).norm();
@@ -18,13 +18,13 @@ std::vector<double> AccumulatedPath(const Trajectory& t) {
 
 }  // namespace
 
-const char* RpeUnitName(RpeUnit unit) { return unit == RpeUnit::kMeters ? "m" : "frames"; }
+const char* rpeUnitName(RpeUnit unit) { return unit == RpeUnit::kMeters ? "m" : "frames"; }
 
-double PathLength(const Trajectory& trajectory) {
-  return trajectory.empty() ? 0.0 : AccumulatedPath(trajectory).back();
+double pathLength(const Trajectory& trajectory) {
+  return trajectory.empty() ? 0.0 : accumulatedPath(trajectory).back();
 }
 
-Result<std::vector<std::pair<size_t, size_t>>> SelectRpeSegments(const Trajectory& gt,
+Result<std::vector<std::pair<size_t, size_t>>> selectRpeSegments(const Trajectory& gt,
                                                                  const RpeOptions& options) {
   using Segments = std::vector<std::pair<size_t, size_t>>;
   if (!(options.delta > 0.0) || !std::isfinite(options.delta)) {
@@ -45,7 +45,7 @@ Result<std::vector<std::pair<size_t, size_t>>> SelectRpeSegments(const Trajector
     return segments;
   }
 
-  const std::vector<double> acc = AccumulatedPath(gt);
+  const std::vector<double> acc = accumulatedPath(gt);
   if (!options.all_pairs) {
     size_t start = 0;
     for (size_t i = 1; i < n; ++i) {
@@ -84,13 +84,13 @@ Result<std::vector<std::pair<size_t, size_t>>> SelectRpeSegments(const Trajector
   return segments;
 }
 
-Result<RpeResult> ComputeRpe(const Trajectory& gt, const Trajectory& est,
+Result<RpeResult> computeRpe(const Trajectory& gt, const Trajectory& est,
                              const RpeOptions& options) {
   if (gt.size() != est.size()) {
     return Error{"RPE: " + std::to_string(gt.size()) + " ground-truth vs " +
                  std::to_string(est.size()) + " estimated poses; pass matched trajectories"};
   }
-  auto segments = SelectRpeSegments(gt, options);
+  auto segments = selectRpeSegments(gt, options);
   if (!segments) {
     return Error{segments.error()};
   }
@@ -102,10 +102,10 @@ Result<RpeResult> ComputeRpe(const Trajectory& gt, const Trajectory& est,
     const Eigen::Isometry3d delta_est = est[i].T_w_b.inverse() * est[j].T_w_b;
     const Eigen::Isometry3d E = delta_gt.inverse() * delta_est;
     r.translation_errors_m.push_back(E.translation().norm());
-    r.rotation_errors_deg.push_back(RotationAngleDeg(E.linear()));
+    r.rotation_errors_deg.push_back(rotationAngleDeg(E.linear()));
   }
-  r.translation_m = ComputeErrorStats(r.translation_errors_m);
-  r.rotation_deg = ComputeErrorStats(r.rotation_errors_deg);
+  r.translation_m = computeErrorStats(r.translation_errors_m);
+  r.rotation_deg = computeErrorStats(r.rotation_errors_deg);
   return r;
 }
 

@@ -29,7 +29,7 @@ struct RpeOptions {
   double rel_tol = 0.1;  // all_pairs in metres: accepted |path - delta| / delta
 };
 
-const char* RpeUnitName(RpeUnit unit);  // "m", "frames"
+const char* rpeUnitName(RpeUnit unit);  // "m", "frames"
 
 struct RpeResult {
   RpeOptions options;
@@ -41,15 +41,15 @@ struct RpeResult {
 };
 
 /// Travelled path length of a trajectory (sum of consecutive position distances).
-double PathLength(const Trajectory& trajectory);
+double pathLength(const Trajectory& trajectory);
 
 /// Segment selection on the ground truth, as described above.
-Result<std::vector<std::pair<size_t, size_t>>> SelectRpeSegments(const Trajectory& gt,
+Result<std::vector<std::pair<size_t, size_t>>> selectRpeSegments(const Trajectory& gt,
                                                                  const RpeOptions& options);
 
 /// gt[k] and est[k] are a matched pair (equal sizes required). Too short a trajectory gives zero
 /// segments (count 0, NaN statistics), not an error; invalid options are an error.
-Result<RpeResult> ComputeRpe(const Trajectory& gt, const Trajectory& est,
+Result<RpeResult> computeRpe(const Trajectory& gt, const Trajectory& est,
                              const RpeOptions& options);
 
 }  // namespace omnilivo

@@ -6,7 +6,7 @@
 
 namespace omnilivo {
 
-ErrorStats ComputeErrorStats(std::vector<double> values) {
+ErrorStats computeErrorStats(std::vector<double> values) {
   ErrorStats s;
   s.count = values.size();
   if (values.empty()) {

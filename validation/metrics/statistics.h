@@ -18,6 +18,6 @@ struct ErrorStats {
   double sse = 0.0;  // sum of squared errors
 };
 
-ErrorStats ComputeErrorStats(std::vector<double> values);
+ErrorStats computeErrorStats(std::vector<double> values);
 
 }  // namespace omnilivo

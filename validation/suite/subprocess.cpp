@@ -25,7 +25,7 @@ std::string ChildResult::describe() const {
 namespace {
 
 // Adds "redirect fd to path" to the spawn actions; false when the path is unusable.
-bool AddRedirect(posix_spawn_file_actions_t* actions, int fd, const std::string& path) {
+bool addRedirect(posix_spawn_file_actions_t* actions, int fd, const std::string& path) {
   if (path.empty()) return true;
   return posix_spawn_file_actions_addopen(actions, fd, path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                           0644) == 0;
@@ -33,7 +33,7 @@ bool AddRedirect(posix_spawn_file_actions_t* actions, int fd, const std::string&
 
 }  // namespace
 
-Result<ChildResult> RunChild(const std::vector<std::string>& argv, const std::string& stdout_path,
+Result<ChildResult> runChild(const std::vector<std::string>& argv, const std::string& stdout_path,
                              const std::string& stderr_path) {
   if (argv.empty()) return Error{"RunChild: no program given"};
   for (const std::string* path : {&stdout_path, &stderr_path}) {
@@ -48,8 +48,8 @@ Result<ChildResult> RunChild(const std::vector<std::string>& argv, const std::st
 
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  const bool redirected = AddRedirect(&actions, STDOUT_FILENO, stdout_path) &&
-                          AddRedirect(&actions, STDERR_FILENO, stderr_path);
+  const bool redirected = addRedirect(&actions, STDOUT_FILENO, stdout_path) &&
+                          addRedirect(&actions, STDERR_FILENO, stderr_path);
   if (!redirected) {
     posix_spawn_file_actions_destroy(&actions);
     return Error{"RunChild: cannot set up the output redirection"};
@@ -80,7 +80,7 @@ Result<ChildResult> RunChild(const std::vector<std::string>& argv, const std::st
   return result;
 }
 
-Result<std::string> SelfExecutable() {
+Result<std::string> selfExecutable() {
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) return Error{"/proc/self/exe: cannot resolve the running program (" + ec.message() + ")"};

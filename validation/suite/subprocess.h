@@ -24,10 +24,10 @@ struct ChildResult {
 /// Runs argv[0] (a path, not searched in PATH) with argv. stdout/stderr go to the given files
 /// (truncated; "" keeps the parent's). Errors: empty argv, a log file that cannot be opened, a
 /// program that cannot be started.
-Result<ChildResult> RunChild(const std::vector<std::string>& argv, const std::string& stdout_path,
+Result<ChildResult> runChild(const std::vector<std::string>& argv, const std::string& stdout_path,
                              const std::string& stderr_path);
 
 /// The running program's own executable (/proc/self/exe), or an error.
-Result<std::string> SelfExecutable();
+Result<std::string> selfExecutable();
 
 }  // namespace omnilivo

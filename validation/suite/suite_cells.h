@@ -38,7 +38,7 @@ using SuiteCells = std::map<std::string, std::map<std::string, SuiteCell>>;
 
 /// cells[scenario][variant] of figure(run) over the runs (NaN figures are left out).
 template <typename Fn>
-SuiteCells CollectSuiteCells(const SuiteResult& result, Fn figure) {
+SuiteCells collectSuiteCells(const SuiteResult& result, Fn figure) {
   SuiteCells cells;
   for (const SuiteRunResult& run : result.runs) {
     SuiteCell& c = cells[run.id.scenario][run.id.variant];
@@ -51,7 +51,7 @@ SuiteCells CollectSuiteCells(const SuiteResult& result, Fn figure) {
 }
 
 /// The mean of cells[scenario][variant]; NaN when that cell is missing or has no figure.
-inline double CellMean(const SuiteCells& cells, const std::string& scenario,
+inline double cellMean(const SuiteCells& cells, const std::string& scenario,
                        const std::string& variant) {
   const auto row = cells.find(scenario);
   if (row == cells.end()) return std::numeric_limits<double>::quiet_NaN();

@@ -15,7 +15,7 @@ struct Pooled {
   int checked = 0, within = 0;
 };
 
-std::string Percent(const char* fmt, double fraction) {
+std::string percent(const char* fmt, double fraction) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), fmt, 100.0 * fraction);
   return buf;
@@ -23,7 +23,7 @@ std::string Percent(const char* fmt, double fraction) {
 
 }  // namespace
 
-std::string ExposureMarkdown(const SuiteResult& result) {
+std::string exposureMarkdown(const SuiteResult& result) {
   // (scenario, variant) -> cam_id -> pooled figures
   std::map<std::pair<std::string, std::string>, std::map<int, Pooled>> cells;
   bool any = false;
@@ -60,8 +60,8 @@ std::string ExposureMarkdown(const SuiteResult& result) {
           if (!text.empty()) text += " · ";
           text += "c" + std::to_string(cam) + " ";
           text += p.runs > 0
-                      ? Percent("%.2f %%", p.sum_mean / p.runs) + " (" +
-                            Percent("%.0f %%", static_cast<double>(p.within) / p.checked) + ")"
+                      ? percent("%.2f %%", p.sum_mean / p.runs) + " (" +
+                            percent("%.0f %%", static_cast<double>(p.within) / p.checked) + ")"
                       : "–";
         }
       }
@@ -72,7 +72,7 @@ std::string ExposureMarkdown(const SuiteResult& result) {
   return md.str();
 }
 
-nlohmann::json ExposureRunJson(const SuiteRunResult& run) {
+nlohmann::json exposureRunJson(const SuiteRunResult& run) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json a = nlohmann::json::array();
   for (const CameraRatioError& e : run.exposure_ratio) {

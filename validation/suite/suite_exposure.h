@@ -12,9 +12,9 @@
 
 namespace omnilivo {
 
-std::string ExposureMarkdown(const SuiteResult& result);
+std::string exposureMarkdown(const SuiteResult& result);
 
 /// One run's exposure figures (results.json, the runs' "exposure_ratio").
-nlohmann::json ExposureRunJson(const SuiteRunResult& run);
+nlohmann::json exposureRunJson(const SuiteRunResult& run);
 
 }  // namespace omnilivo

@@ -7,39 +7,39 @@
 namespace omnilivo {
 namespace {
 
-std::string Fmt(const char* fmt, double v) {
+std::string formatNumber(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), fmt, v);
   return buf;
 }
 
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
-nlohmann::json SummaryJson(const NeesSummary& s, const std::vector<double>& t_s) {
+nlohmann::json summaryJson(const NeesSummary& s, const std::vector<double>& t_s) {
   nlohmann::json anees = nlohmann::json::array();
-  for (double a : s.average_by_step) anees.push_back(Number(a));
+  for (double a : s.average_by_step) anees.push_back(number(a));
   return {{"dof", s.dof},
           {"steps", s.steps},
-          {"mean", Number(s.mean)},
-          {"median", Number(s.median)},
-          {"band", {Number(s.step_band.lo), Number(s.step_band.hi)}},
+          {"mean", number(s.mean)},
+          {"median", number(s.median)},
+          {"band", {number(s.step_band.lo), number(s.step_band.hi)}},
           {"fraction_in_band", s.fraction_in_band},
           {"mean_band_independent",
-           {Number(s.mean_band_independent.lo), Number(s.mean_band_independent.hi)}},
+           {number(s.mean_band_independent.lo), number(s.mean_band_independent.hi)}},
           {"t_s", t_s},
           {"anees", anees}};
 }
 
 std::string Row(const std::string& quantity, const NeesSummary& s) {
   if (s.steps == 0) return "| " + quantity + " | – | – | – | – |\n";
-  return "| " + quantity + " | " + Fmt("%.3f", s.mean) + " | " + Fmt("%.3f", s.median) + " | [" +
-         Fmt("%.3f", s.step_band.lo) + ", " + Fmt("%.3f", s.step_band.hi) + "] | " +
-         Fmt("%.0f%%", 100.0 * s.fraction_in_band) + " |\n";
+  return "| " + quantity + " | " + formatNumber("%.3f", s.mean) + " | " + formatNumber("%.3f", s.median) + " | [" +
+         formatNumber("%.3f", s.step_band.lo) + ", " + formatNumber("%.3f", s.step_band.hi) + "] | " +
+         formatNumber("%.0f%%", 100.0 * s.fraction_in_band) + " |\n";
 }
 
 }  // namespace
 
-std::vector<SuiteNeesCell> SuiteNees(const SuiteResult& result) {
+std::vector<SuiteNeesCell> suiteNees(const SuiteResult& result) {
   std::vector<SuiteNeesCell> cells;
   for (const SuiteScenario& scenario : result.spec.scenarios) {
     for (const std::string& variant : scenario.variants) {
@@ -60,14 +60,14 @@ std::vector<SuiteNeesCell> SuiteNees(const SuiteResult& result) {
           cell.alignment = r.nees_alignment;
         }
       }
-      cell.mc = AggregateNees(runs);
+      cell.mc = aggregateNees(runs);
       cells.push_back(cell);
     }
   }
   return cells;
 }
 
-std::string SuiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells) {
+std::string suiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells) {
   std::ostringstream md;
   md << "## NEES (Monte Carlo ANEES over seeds, 3 dof each; truth aligned to the estimate at "
         "the first estimated pose: 4-DoF yaw + position for the default tilt gauge, 6-DoF for "
@@ -86,7 +86,7 @@ std::string SuiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells) {
   return md.str();
 }
 
-nlohmann::json SuiteNeesJson(const std::vector<SuiteNeesCell>& cells) {
+nlohmann::json suiteNeesJson(const std::vector<SuiteNeesCell>& cells) {
   nlohmann::json j = nlohmann::json::array();
   for (const SuiteNeesCell& c : cells) {
     j.push_back({{"scenario", c.scenario},
@@ -96,8 +96,8 @@ nlohmann::json SuiteNeesJson(const std::vector<SuiteNeesCell>& cells) {
                  {"left_out", c.left_out},
                  {"confidence", c.mc.position.confidence},
                  {"alignment", describe(c.alignment)},
-                 {"position", SummaryJson(c.mc.position, c.mc.position_t_s)},
-                 {"orientation", SummaryJson(c.mc.orientation, c.mc.orientation_t_s)}});
+                 {"position", summaryJson(c.mc.position, c.mc.position_t_s)},
+                 {"orientation", summaryJson(c.mc.orientation, c.mc.orientation_t_s)}});
   }
   return j;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The Monte Carlo consistency part of a suite's results: per (scenario, variant) the ANEES over
-// time across the seeds' runs (validation/metrics/nees_series.h AggregateNees) with its chi-square band,
+// time across the seeds' runs (validation/metrics/nees_series.h aggregateNees) with its chi-square band,
 // as a Markdown table and as JSON (the per-step series, for the report's plot).
 
 #include <string>
@@ -24,9 +24,9 @@ struct SuiteNeesCell {
 };
 
 /// One cell per (scenario, variant) in the spec's order.
-std::vector<SuiteNeesCell> SuiteNees(const SuiteResult& result);
+std::vector<SuiteNeesCell> suiteNees(const SuiteResult& result);
 
-std::string SuiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells);
-nlohmann::json SuiteNeesJson(const std::vector<SuiteNeesCell>& cells);
+std::string suiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells);
+nlohmann::json suiteNeesJson(const std::vector<SuiteNeesCell>& cells);
 
 }  // namespace omnilivo

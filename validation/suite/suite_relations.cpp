@@ -10,7 +10,7 @@
 namespace omnilivo {
 namespace {
 
-std::string Mm(double ate_m) {
+std::string mm(double ate_m) {
   if (!std::isfinite(ate_m)) return "–";
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.2f", ate_m * 1e3);
@@ -31,11 +31,11 @@ int RelationCheck::holding() const {
   return n;
 }
 
-std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
+std::vector<RelationCheck> checkRelations(const SuiteResult& result) {
   std::vector<RelationCheck> checks;
   // The table's cells (suite_cells.h): the relation compares the means the ATE table prints.
   const SuiteCells ate =
-      CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+      collectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
   for (const SuiteRelation& rel : result.spec.relations) {
     RelationCheck check;
     check.relation = rel;
@@ -47,7 +47,7 @@ std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
       row.scene = sc.scene;
       row.evaluated = true;
       for (const std::string& v : rel.order) {
-        row.ate.push_back(CellMean(ate, sc.name, v));
+        row.ate.push_back(cellMean(ate, sc.name, v));
         row.evaluated = row.evaluated && std::isfinite(row.ate.back());
       }
       row.holds = row.evaluated;
@@ -61,7 +61,7 @@ std::vector<RelationCheck> CheckRelations(const SuiteResult& result) {
   return checks;
 }
 
-std::string RelationsMarkdown(const std::vector<RelationCheck>& checks) {
+std::string relationsMarkdown(const std::vector<RelationCheck>& checks) {
   if (checks.empty()) return "";
   std::ostringstream md;
   md << "\n## Expected relations (mean ATE over seeds, mm; reported, never a failure)\n";
@@ -78,14 +78,14 @@ std::string RelationsMarkdown(const std::vector<RelationCheck>& checks) {
     md << ":---:|\n";
     for (const RelationRow& r : c.rows) {
       md << "| " << r.motion << " | " << (r.scene.empty() ? "–" : r.scene) << " |";
-      for (double a : r.ate) md << " " << Mm(a) << " |";
+      for (double a : r.ate) md << " " << mm(a) << " |";
       md << " " << (!r.evaluated ? "–" : r.holds ? "yes" : "**no**") << " |\n";
     }
   }
   return md.str();
 }
 
-nlohmann::json RelationsJson(const std::vector<RelationCheck>& checks) {
+nlohmann::json relationsJson(const std::vector<RelationCheck>& checks) {
   nlohmann::json j = nlohmann::json::array();
   for (const RelationCheck& c : checks) {
     nlohmann::json rows = nlohmann::json::array();

@@ -31,10 +31,10 @@ struct RelationCheck {
 };
 
 /// One check per SuiteSpec::relations entry, in order.
-std::vector<RelationCheck> CheckRelations(const SuiteResult& result);
+std::vector<RelationCheck> checkRelations(const SuiteResult& result);
 
 /// "## Expected relations" with one table per relation ("" when the suite declares none).
-std::string RelationsMarkdown(const std::vector<RelationCheck>& checks);
-nlohmann::json RelationsJson(const std::vector<RelationCheck>& checks);
+std::string relationsMarkdown(const std::vector<RelationCheck>& checks);
+nlohmann::json relationsJson(const std::vector<RelationCheck>& checks);
 
 }  // namespace omnilivo

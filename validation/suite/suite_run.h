@@ -22,7 +22,7 @@ namespace omnilivo {
 /// The NEES alignment that matches the estimator config of a run (its config.yaml, as given to
 /// `omnilivo run`): kPose when imu_init.prior.tilt_gauge is initial_frame, else kYawPosition;
 /// an unreadable config gives the error.
-Result<NeesAlignment> NeesAlignmentFor(const std::string& config_yaml_path);
+Result<NeesAlignment> neesAlignmentFor(const std::string& config_yaml_path);
 
 struct SuiteRunId {
   std::string scenario;
@@ -39,7 +39,7 @@ struct SuiteRunResult {
   std::string error;  // why the run or its evaluation failed ("" when it produced a result)
   double wall_s = 0.0;
   double peak_rss_mb = 0.0;       // NaN when unknown (an evaluate-only pass of an older run)
-  std::string build = "unknown";  // BuildId of the omnilivo that ran it (kept when not recorded)
+  std::string build = "unknown";  // buildId of the omnilivo that ran it (kept when not recorded)
   // Accuracy (NaN when not evaluated).
   double ate_rmse_m = 0.0;
   double ate_max_m = 0.0;
@@ -56,7 +56,7 @@ struct SuiteRunResult {
   double nees_position_mean = std::numeric_limits<double>::quiet_NaN();  // over the run's steps
   double nees_orientation_mean = std::numeric_limits<double>::quiet_NaN();
   std::string nees_error;  // why there is no NEES ("" when computed)
-  // The run's imu_init.prior.tilt_gauge decides it (NeesAlignmentFor): 4-DoF for the default
+  // The run's imu_init.prior.tilt_gauge decides it (neesAlignmentFor): 4-DoF for the default
   // gravity gauge, 6-DoF for initial_frame.
   NeesAlignment nees_alignment = NeesAlignment::kYawPosition;
   // Exposure: tau_c / tau_0 against t_0 / t_c (validation/metrics/exposure_ratio.h), cameras 1..n-1;
@@ -78,15 +78,15 @@ struct SuiteRunResult {
 };
 
 /// Frames whose outcome counts as a failure of the estimator.
-bool IsFailedOutcome(const std::string& outcome);
+bool isFailedOutcome(const std::string& outcome);
 
 /// Fills the accuracy, frame and map fields of `result` from result->run_dir and
 /// result->sequence_dir, writes the evaluation files into the run directory, and sets the
 /// verdict. Problems (missing or unreadable files, no matched poses) go to result->error.
-void EvaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* result);
+void evaluateSuiteRun(const SuiteThresholds& thresholds, SuiteRunResult* result);
 
 /// The run time, peak memory and build recorded in run_dir/metrics.json by an earlier
-/// EvaluateSuiteRun (for an evaluate-only pass); an error when there is none.
-Status ReadRecordedRun(SuiteRunResult* result);
+/// evaluateSuiteRun (for an evaluate-only pass); an error when there is none.
+Status readRecordedRun(SuiteRunResult* result);
 
 }  // namespace omnilivo

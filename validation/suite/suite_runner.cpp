@@ -26,7 +26,7 @@ namespace {
 constexpr const char* kCompleteMarker = ".complete";
 constexpr const char* kSimulateTimeFile = "simulate_wall_s.txt";  // for the real-time factor
 
-Result<std::string> ReadText(const std::string& path) {
+Result<std::string> readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{path + ": cannot read"};
   std::stringstream s;
@@ -35,7 +35,7 @@ Result<std::string> ReadText(const std::string& path) {
 }
 
 // FNV-1a, 64 bit: a stable content hash (std::hash is not stable across builds).
-uint64_t Fnv1a(const std::string& data, uint64_t h = 1469598103934665603ull) {
+uint64_t fnv1a(const std::string& data, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : data) {
     h ^= c;
     h *= 1099511628211ull;
@@ -44,7 +44,7 @@ uint64_t Fnv1a(const std::string& data, uint64_t h = 1469598103934665603ull) {
 }
 
 // The file a scenario's `key` (scene, base) names, resolved against the scenario's directory.
-std::string ReferencedPath(const std::string& scenario_path, const std::string& scenario_text,
+std::string referencedPath(const std::string& scenario_path, const std::string& scenario_text,
                            const char* key) {
   try {
     const YAML::Node root = YAML::Load(scenario_text);
@@ -58,18 +58,18 @@ std::string ReferencedPath(const std::string& scenario_path, const std::string& 
 }
 
 // Hashes a scenario file and its scene file into h.
-uint64_t HashScenarioFile(const std::string& path, const std::string& text, uint64_t h) {
-  h = Fnv1a(text, h);
-  const std::string scene = ReferencedPath(path, text, "scene");
+uint64_t hashScenarioFile(const std::string& path, const std::string& text, uint64_t h) {
+  h = fnv1a(text, h);
+  const std::string scene = referencedPath(path, text, "scene");
   if (!scene.empty()) {
-    auto scene_text = ReadText(scene);
-    if (scene_text) h = Fnv1a(*scene_text, h);
+    auto scene_text = readText(scene);
+    if (scene_text) h = fnv1a(*scene_text, h);
   }
   return h;
 }
 
 // Work items run by a pool of `jobs` threads; each item returns its log line.
-void RunPool(size_t count, int jobs, const std::function<std::string(size_t)>& item,
+void runPool(size_t count, int jobs, const std::function<std::string(size_t)>& item,
              const std::function<void(const std::string&)>& log) {
   std::atomic<size_t> next{0};
   std::atomic<size_t> done{0};
@@ -99,7 +99,7 @@ struct SequenceJob {
   bool cached = false;
 };
 
-std::string Format(const char* fmt, double v) {
+std::string format(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), fmt, v);
   return buf;
@@ -107,40 +107,40 @@ std::string Format(const char* fmt, double v) {
 
 }  // namespace
 
-Result<std::string> SequenceCacheName(const SuiteScenario& scenario, const std::string& size,
+Result<std::string> sequenceCacheName(const SuiteScenario& scenario, const std::string& size,
                                       uint64_t seed, const std::vector<std::string>& sim_args) {
-  auto text = ReadText(scenario.path);
+  auto text = readText(scenario.path);
   if (!text) return Error{text.error()};
-  uint64_t h = HashScenarioFile(scenario.path, *text, 1469598103934665603ull);
+  uint64_t h = hashScenarioFile(scenario.path, *text, 1469598103934665603ull);
   // A `base:` scenario (and its scene) is part of the scenario too.
-  const std::string base = ReferencedPath(scenario.path, *text, "base");
+  const std::string base = referencedPath(scenario.path, *text, "base");
   if (!base.empty()) {
-    auto base_text = ReadText(base);
+    auto base_text = readText(base);
     if (!base_text) return Error{scenario.path + ": key 'base': " + base_text.error()};
-    h = HashScenarioFile(base, *base_text, h);
+    h = hashScenarioFile(base, *base_text, h);
   }
-  h = Fnv1a(size + "/" + std::to_string(seed) + "/" + kSimulatorVersion, h);
-  for (const std::string& a : sim_args) h = Fnv1a("/" + a, h);
+  h = fnv1a(size + "/" + std::to_string(seed) + "/" + kSimulatorVersion, h);
+  for (const std::string& a : sim_args) h = fnv1a("/" + a, h);
   char key[32];
   std::snprintf(key, sizeof(key), "%016" PRIx64, h);
   return scenario.name + "-" + size + "-seed" + std::to_string(seed) + "-" +
          std::string(key).substr(0, 12);
 }
 
-std::string BuildId(const std::string& path) {
-  auto bytes = ReadText(path);
+std::string buildId(const std::string& path) {
+  auto bytes = readText(path);
   if (!bytes) return "unknown";
   char key[32];
-  std::snprintf(key, sizeof(key), "%016" PRIx64, Fnv1a(*bytes));
+  std::snprintf(key, sizeof(key), "%016" PRIx64, fnv1a(*bytes));
   return std::string(key).substr(0, 12);
 }
 
-Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& options) {
+Result<SuiteResult> runSuite(const SuiteSpec& spec, const SuiteRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (!options.evaluate_only && !fs::exists(options.omnilivo_exe)) {
     return Error{options.omnilivo_exe + ": the omnilivo executable does not exist"};
   }
-  const std::string build = options.evaluate_only ? "" : BuildId(options.omnilivo_exe);
+  const std::string build = options.evaluate_only ? "" : buildId(options.omnilivo_exe);
   const std::string cache_dir =
       options.cache_dir.empty() ? options.out_dir + "/cache" : options.cache_dir;
   std::error_code ec;
@@ -159,13 +159,13 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
   std::map<std::pair<std::string, uint64_t>, size_t> sequence_of;
   for (const SuiteScenario& scenario : spec.scenarios) {
     for (uint64_t seed : spec.seeds) {
-      auto name = SequenceCacheName(scenario, spec.size, seed, spec.simulate_args);
+      auto name = sequenceCacheName(scenario, spec.size, seed, spec.simulate_args);
       if (!name) return Error{name.error()};
       sequence_of[{scenario.name, seed}] = sequences.size();
       sequences.push_back({&scenario, seed, cache_dir + "/" + *name, ""});
     }
   }
-  RunPool(
+  runPool(
       sequences.size(), result.jobs,
       [&](size_t i) {
         SequenceJob& job = sequences[i];
@@ -193,7 +193,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
                                       std::to_string(job.seed),
                                       "--quiet"};
         argv.insert(argv.end(), spec.simulate_args.begin(), spec.simulate_args.end());
-        auto child = RunChild(argv, job.dir + "/simulate.log", job.dir + "/simulate.err");
+        auto child = runChild(argv, job.dir + "/simulate.log", job.dir + "/simulate.err");
         if (!child || !child->ok()) {
           job.error =
               "simulation failed (" +
@@ -204,7 +204,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         job.wall_s = child->wall_s;
         std::ofstream(job.dir + "/" + kSimulateTimeFile) << child->wall_s << "\n";
         std::ofstream(job.dir + "/" + kCompleteMarker) << kSimulatorVersion << "\n";
-        return label + "  " + Format("%.1f s", child->wall_s) + "  " + job.dir;
+        return label + "  " + format("%.1f s", child->wall_s) + "  " + job.dir;
       },
       options.log);
 
@@ -225,7 +225,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
       }
     }
   }
-  RunPool(
+  runPool(
       result.runs.size(), result.jobs,
       [&](size_t i) {
         SuiteRunResult& r = result.runs[i];
@@ -235,7 +235,7 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         }
         if (options.evaluate_only) {
           if (r.error.empty()) {
-            const Status recorded = ReadRecordedRun(&r);
+            const Status recorded = readRecordedRun(&r);
             if (!recorded.ok()) r.error = recorded.error();
           }
         } else {
@@ -245,12 +245,12 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
         }
         if (r.error.empty() && !options.evaluate_only) {
           auto config =
-              MergeVariantConfig(spec.base_config, spec.variant(r.id.variant)->config_overlay_yaml);
+              mergeVariantConfig(spec.base_config, spec.variant(r.id.variant)->config_overlay_yaml);
           if (!config) {
             r.error = config.error();
           } else {
             std::ofstream(r.run_dir + "/config.yaml") << *config << "\n";
-            auto child = RunChild({options.omnilivo_exe, "run", r.sequence_dir + "/sequence.bag",
+            auto child = runChild({options.omnilivo_exe, "run", r.sequence_dir + "/sequence.bag",
                                    "--calib", r.sequence_dir + "/calib.yaml", "--config",
                                    r.run_dir + "/config.yaml", "-o", r.run_dir, "--quiet"},
                                   r.run_dir + "/run.log", r.run_dir + "/run.err");
@@ -265,11 +265,11 @@ Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
             }
           }
         }
-        EvaluateSuiteRun(scenario->thresholdsFor(r.id.variant), &r);
+        evaluateSuiteRun(scenario->thresholdsFor(r.id.variant), &r);
         std::string line = r.id.label() + "  " + (r.passed ? "ok" : "FAILED: " + r.verdict);
-        if (!std::isnan(r.ate_rmse_m)) line += "  ATE " + Format("%.4f m", r.ate_rmse_m);
-        line += "  " + Format("%.1f s", r.wall_s);
-        if (std::isfinite(r.rtf_run)) line += "  RTF run " + Format("%.2f", r.rtf_run);
+        if (!std::isnan(r.ate_rmse_m)) line += "  ATE " + format("%.4f m", r.ate_rmse_m);
+        line += "  " + format("%.1f s", r.wall_s);
+        if (std::isfinite(r.rtf_run)) line += "  RTF run " + format("%.2f", r.rtf_run);
         return line;
       },
       options.log);

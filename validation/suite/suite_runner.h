@@ -54,15 +54,15 @@ struct SuiteResult {
 /// The cache directory name of a sequence (stable across runs; changes with the scenario file,
 /// its scene file, its `base:` scenario file and that one's scene, the seed, the size, the
 /// simulate arguments or kSimulatorVersion).
-Result<std::string> SequenceCacheName(const SuiteScenario& scenario, const std::string& size,
+Result<std::string> sequenceCacheName(const SuiteScenario& scenario, const std::string& size,
                                       uint64_t seed, const std::vector<std::string>& sim_args = {});
 
 /// A content hash of a file (the omnilivo executable: which build made a run), 12 hex digits;
 /// "unknown" when unreadable.
-std::string BuildId(const std::string& path);
+std::string buildId(const std::string& path);
 
 /// Runs the whole suite. Errors only for problems that stop everything (output directory not
 /// writable, executable missing); a run that fails is a failed entry of the result.
-Result<SuiteResult> RunSuite(const SuiteSpec& spec, const SuiteRunOptions& options);
+Result<SuiteResult> runSuite(const SuiteSpec& spec, const SuiteRunOptions& options);
 
 }  // namespace omnilivo

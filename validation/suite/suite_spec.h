@@ -1,7 +1,7 @@
 #pragma once
 // A validation suite as plain data: scenarios x estimator variants x seeds, each run being
 // simulate (or reuse the cached sequence) -> `omnilivo run` -> evaluate against ground truth,
-// with pass/fail thresholds declared per scenario. Filled from YAML by LoadSuiteYaml.
+// with pass/fail thresholds declared per scenario. Filled from YAML by loadSuiteYaml.
 //
 // Suite file (paths relative to the suite file):
 //   name: smoke
@@ -106,13 +106,13 @@ struct SuiteSpec {
 
 /// Reads a suite file. Errors name the file, the key and the value (unknown variant in a
 /// scenario's list, empty seeds, duplicate names, a size other than ci/full, unknown keys).
-Result<SuiteSpec> LoadSuiteYaml(const std::string& path);
-Result<SuiteSpec> ParseSuiteYaml(const std::string& yaml_text, const std::string& source,
+Result<SuiteSpec> loadSuiteYaml(const std::string& path);
+Result<SuiteSpec> parseSuiteYaml(const std::string& yaml_text, const std::string& source,
                                  const std::string& base_dir);
 
 /// The base preset with the variant's overlay merged in (maps merged key by key, any other
 /// value replaced), as YAML text ready to be written as the run's preset.
-Result<std::string> MergeVariantConfig(const std::string& base_config_path,
+Result<std::string> mergeVariantConfig(const std::string& base_config_path,
                                        const std::string& overlay_yaml);
 
 }  // namespace omnilivo

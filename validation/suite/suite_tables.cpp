@@ -16,7 +16,7 @@
 namespace omnilivo {
 namespace {
 
-std::string Fmt(const char* fmt, double v) {
+std::string formatNumber(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), fmt, v);
   return buf;
@@ -24,11 +24,11 @@ std::string Fmt(const char* fmt, double v) {
 
 // Mean over the suite's scenarios of a variant's per-scenario mean; NaN when a scenario has no
 // figure for it (a column with a gap is not comparable to a full one).
-double MeanOverScenarios(const SuiteSpec& spec, const SuiteCells& cells,
+double meanOverScenarios(const SuiteSpec& spec, const SuiteCells& cells,
                          const std::string& variant) {
   double sum = 0.0;
   for (const SuiteScenario& sc : spec.scenarios) {
-    const double m = CellMean(cells, sc.name, variant);
+    const double m = cellMean(cells, sc.name, variant);
     if (!std::isfinite(m)) return m;
     sum += m;
   }
@@ -36,36 +36,36 @@ double MeanOverScenarios(const SuiteSpec& spec, const SuiteCells& cells,
                                 : sum / static_cast<double>(spec.scenarios.size());
 }
 
-std::string MarkdownRow(const std::vector<std::string>& cells) {
+std::string markdownRow(const std::vector<std::string>& cells) {
   std::string s = "|";
   for (const std::string& c : cells) s += " " + c + " |";
   return s + "\n";
 }
 
 // The row label of a scenario: its motion ("turning" of "turning_construction") and its scene.
-std::vector<std::string> ScenarioCells(const SuiteScenario& sc) {
+std::vector<std::string> scenarioCells(const SuiteScenario& sc) {
   return {sc.motion(), sc.scene.empty() ? "–" : sc.scene};
 }
 
-double MeanOf(const std::vector<double>& v) {
+double meanOf(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
   return v.empty() ? std::numeric_limits<double>::quiet_NaN() : s / v.size();
 }
 
-double MaxOf(const std::vector<double>& v) {
+double maxOf(const std::vector<double>& v) {
   double m = std::numeric_limits<double>::quiet_NaN();
   for (double x : v) m = std::isnan(m) ? x : std::max(m, x);
   return m;
 }
 
-std::string FmtOrDash(const char* fmt, double v) { return std::isfinite(v) ? Fmt(fmt, v) : "–"; }
+std::string fmtOrDash(const char* fmt, double v) { return std::isfinite(v) ? formatNumber(fmt, v) : "–"; }
 
-std::string Separator(size_t n, size_t left_columns = 1);
+std::string separator(size_t n, size_t left_columns = 1);
 
-// Which omnilivo builds made the runs (BuildId of the executable): one when a suite ran in one
+// Which omnilivo builds made the runs (buildId of the executable): one when a suite ran in one
 // go; several when an evaluate-only pass gathered runs of different invocations.
-std::string BuildsLine(const SuiteResult& result) {
+std::string buildsLine(const SuiteResult& result) {
   std::map<std::string, int> builds;
   for (const SuiteRunResult& r : result.runs) ++builds[r.build];
   if (builds.empty()) return "";
@@ -82,14 +82,14 @@ std::string BuildsLine(const SuiteResult& result) {
 }
 
 // Real-time factor per variant: wall time / sequence duration (< 1: faster than real time).
-std::string RtfMarkdown(const SuiteResult& result) {
+std::string rtfMarkdown(const SuiteResult& result) {
   std::ostringstream md;
   md << "\n## Real-time factor (wall time / sequence duration; < 1 is faster than real time)\n\n"
      << "Chain = simulate + run + evaluate of one run (a cached sequence counts the simulation "
         "time recorded when it was made). Mean (max) over runs.\n\n";
-  md << MarkdownRow({"variant", "sequence s", "simulate s", "run s", "evaluate s", "RTF run",
+  md << markdownRow({"variant", "sequence s", "simulate s", "run s", "evaluate s", "RTF run",
                      "RTF chain", "runs"})
-     << Separator(8);
+     << separator(8);
   for (const SuiteVariant& v : result.spec.variants) {
     std::vector<double> dur, sim, run, eval, rtf_run, rtf_chain;
     for (const SuiteRunResult& r : result.runs) {
@@ -102,17 +102,17 @@ std::string RtfMarkdown(const SuiteResult& result) {
       if (std::isfinite(r.rtf_chain)) rtf_chain.push_back(r.rtf_chain);
     }
     if (run.empty()) continue;
-    md << MarkdownRow({v.name, Fmt("%.1f", MeanOf(dur)), FmtOrDash("%.1f", MeanOf(sim)),
-                       Fmt("%.1f", MeanOf(run)), Fmt("%.2f", MeanOf(eval)),
-                       Fmt("%.2f", MeanOf(rtf_run)) + " (" + Fmt("%.2f", MaxOf(rtf_run)) + ")",
-                       FmtOrDash("%.2f", MeanOf(rtf_chain)) +
-                           (rtf_chain.empty() ? "" : " (" + Fmt("%.2f", MaxOf(rtf_chain)) + ")"),
+    md << markdownRow({v.name, formatNumber("%.1f", meanOf(dur)), fmtOrDash("%.1f", meanOf(sim)),
+                       formatNumber("%.1f", meanOf(run)), formatNumber("%.2f", meanOf(eval)),
+                       formatNumber("%.2f", meanOf(rtf_run)) + " (" + formatNumber("%.2f", maxOf(rtf_run)) + ")",
+                       fmtOrDash("%.2f", meanOf(rtf_chain)) +
+                           (rtf_chain.empty() ? "" : " (" + formatNumber("%.2f", maxOf(rtf_chain)) + ")"),
                        std::to_string(run.size())});
   }
   return md.str();
 }
 
-std::string Separator(size_t n, size_t left_columns) {
+std::string separator(size_t n, size_t left_columns) {
   std::string s = "|";
   for (size_t i = 0; i < n; ++i) s += i < left_columns ? ":---|" : "---:|";
   return s + "\n";
@@ -120,7 +120,7 @@ std::string Separator(size_t n, size_t left_columns) {
 
 }  // namespace
 
-std::string SuiteMarkdown(const SuiteResult& result) {
+std::string suiteMarkdown(const SuiteResult& result) {
   const SuiteSpec& spec = result.spec;
   std::ostringstream md;
   md << "# Suite `" << spec.name << "` (" << spec.size << " size, seeds";
@@ -129,24 +129,24 @@ std::string SuiteMarkdown(const SuiteResult& result) {
   md << (result.passed() ? "All " + std::to_string(result.runs.size()) + " runs passed"
                          : std::to_string(result.failed.size()) + " of " +
                                std::to_string(result.runs.size()) + " runs FAILED")
-     << "; wall time " << Fmt("%.1f", result.wall_s) << " s with " << result.jobs << " jobs"
+     << "; wall time " << formatNumber("%.1f", result.wall_s) << " s with " << result.jobs << " jobs"
      << (result.evaluate_only ? " (an evaluate-only pass: nothing was simulated or run)" : "")
      << ".\n";
-  md << BuildsLine(result) << "\n";
+  md << buildsLine(result) << "\n";
 
   std::vector<std::string> header{"scenario", "scene"};
   for (const SuiteVariant& v : spec.variants) header.push_back(v.name);
 
   md << "## ATE RMSE (m, SE3-aligned; mean ± std over seeds; best per row in bold)\n\n";
-  md << MarkdownRow(header) << Separator(header.size(), 2);
-  const auto ate = CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+  md << markdownRow(header) << separator(header.size(), 2);
+  const auto ate = collectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
   for (const SuiteScenario& sc : spec.scenarios) {
     const auto& row = ate.at(sc.name);
     double best = std::numeric_limits<double>::infinity();
     for (const auto& [variant, cell] : row) {
       if (!cell.values.empty() && cell.failed == 0) best = std::min(best, cell.mean());
     }
-    std::vector<std::string> cells = ScenarioCells(sc);
+    std::vector<std::string> cells = scenarioCells(sc);
     for (const SuiteVariant& v : spec.variants) {
       auto it = row.find(v.name);
       if (it == row.end()) {
@@ -154,27 +154,27 @@ std::string SuiteMarkdown(const SuiteResult& result) {
         continue;
       }
       const SuiteCell& c = it->second;
-      std::string text = c.values.empty() ? "fail" : Fmt("%.4f", c.mean());
-      if (c.values.size() > 1) text += " ± " + Fmt("%.4f", c.spread());
+      std::string text = c.values.empty() ? "fail" : formatNumber("%.4f", c.mean());
+      if (c.values.size() > 1) text += " ± " + formatNumber("%.4f", c.spread());
       if (c.failed > 0 && !c.values.empty()) text += " (" + std::to_string(c.failed) + " fail)";
       if (!c.values.empty() && c.failed == 0 && c.mean() == best) text = "**" + text + "**";
       cells.push_back(text);
     }
-    md << MarkdownRow(cells);
+    md << markdownRow(cells);
   }
   if (spec.scenarios.size() > 1) {
     // One figure per variant to compare columns by (the mean of the row means above).
     std::vector<std::string> cells{"mean over scenarios", ""};
     for (const SuiteVariant& v : spec.variants) {
-      const double m = MeanOverScenarios(spec, ate, v.name);
-      cells.push_back(std::isfinite(m) ? Fmt("%.4f", m) : "–");
+      const double m = meanOverScenarios(spec, ate, v.name);
+      cells.push_back(std::isfinite(m) ? formatNumber("%.4f", m) : "–");
     }
-    md << MarkdownRow(cells);
+    md << markdownRow(cells);
   }
 
   md << "\n## Time and memory per variant (frames with a pose)\n\n";
-  md << MarkdownRow({"variant", "frame ms (mean)", "frame ms (p95)", "peak MB", "runs"})
-     << Separator(5);
+  md << markdownRow({"variant", "frame ms (mean)", "frame ms (p95)", "peak MB", "runs"})
+     << separator(5);
   for (const SuiteVariant& v : spec.variants) {
     double mean = 0.0, p95 = 0.0;
     double peak = std::numeric_limits<double>::quiet_NaN();  // NaN: no run recorded it
@@ -188,29 +188,29 @@ std::string SuiteMarkdown(const SuiteResult& result) {
       ++n;
     }
     if (n == 0) continue;
-    md << MarkdownRow({v.name, Fmt("%.2f", mean / n), Fmt("%.2f", p95), FmtOrDash("%.1f", peak),
+    md << markdownRow({v.name, formatNumber("%.2f", mean / n), formatNumber("%.2f", p95), fmtOrDash("%.1f", peak),
                        std::to_string(n)});
   }
 
   md << "\n## Colored map points (mean over seeds)\n\n";
-  md << MarkdownRow(header) << Separator(header.size(), 2);
-  const auto colored = CollectSuiteCells(
+  md << markdownRow(header) << separator(header.size(), 2);
+  const auto colored = collectSuiteCells(
       result, [](const SuiteRunResult& r) { return static_cast<double>(r.colored_points); });
   for (const SuiteScenario& sc : spec.scenarios) {
-    std::vector<std::string> cells = ScenarioCells(sc);
+    std::vector<std::string> cells = scenarioCells(sc);
     for (const SuiteVariant& v : spec.variants) {
       auto it = colored.at(sc.name).find(v.name);
       cells.push_back(it == colored.at(sc.name).end() || it->second.values.empty()
                           ? "–"
-                          : Fmt("%.0f", it->second.mean()));
+                          : formatNumber("%.0f", it->second.mean()));
     }
-    md << MarkdownRow(cells);
+    md << markdownRow(cells);
   }
 
-  md << ExposureMarkdown(result);
-  md << RelationsMarkdown(CheckRelations(result));
-  md << RtfMarkdown(result);
-  if (spec.nees) md << "\n" << SuiteNeesMarkdown(SuiteNees(result));
+  md << exposureMarkdown(result);
+  md << relationsMarkdown(checkRelations(result));
+  md << rtfMarkdown(result);
+  if (spec.nees) md << "\n" << suiteNeesMarkdown(suiteNees(result));
 
   if (!result.failed.empty()) {
     md << "\n## Failed runs\n\n";
@@ -219,7 +219,7 @@ std::string SuiteMarkdown(const SuiteResult& result) {
   return md.str();
 }
 
-nlohmann::json SuiteJson(const SuiteResult& result) {
+nlohmann::json suiteJson(const SuiteResult& result) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json j;
   j["suite"] = result.spec.name;
@@ -276,28 +276,28 @@ nlohmann::json SuiteJson(const SuiteResult& result) {
                          {"nees_position_mean", num(r.nees_position_mean)},
                          {"nees_orientation_mean", num(r.nees_orientation_mean)},
                          {"nees_error", r.nees_error},
-                         {"exposure_ratio", ExposureRunJson(r)},
+                         {"exposure_ratio", exposureRunJson(r)},
                          {"exposure_error", r.exposure_error}});
   }
   const SuiteCells ate =
-      CollectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
+      collectSuiteCells(result, [](const SuiteRunResult& r) { return r.ate_rmse_m; });
   j["ate_rmse_m_mean_over_scenarios"] = nlohmann::json::object();
   for (const SuiteVariant& v : result.spec.variants) {
-    j["ate_rmse_m_mean_over_scenarios"][v.name] = num(MeanOverScenarios(result.spec, ate, v.name));
+    j["ate_rmse_m_mean_over_scenarios"][v.name] = num(meanOverScenarios(result.spec, ate, v.name));
   }
-  j["relations"] = RelationsJson(CheckRelations(result));
-  if (result.spec.nees) j["nees_montecarlo"] = SuiteNeesJson(SuiteNees(result));
+  j["relations"] = relationsJson(checkRelations(result));
+  if (result.spec.nees) j["nees_montecarlo"] = suiteNeesJson(suiteNees(result));
   return j;
 }
 
-Status WriteSuiteTables(const SuiteResult& result, const std::string& out_dir) {
+Status writeSuiteTables(const SuiteResult& result, const std::string& out_dir) {
   std::ofstream md(out_dir + "/results.md");
-  md << SuiteMarkdown(result);
+  md << suiteMarkdown(result);
   if (!md) return Error{out_dir + "/results.md: cannot write"};
   std::ofstream json(out_dir + "/results.json");
-  json << SuiteJson(result).dump(2) << "\n";
+  json << suiteJson(result).dump(2) << "\n";
   if (!json) return Error{out_dir + "/results.json: cannot write"};
-  return Status::Ok();
+  return Status::success();
 }
 
 }  // namespace omnilivo

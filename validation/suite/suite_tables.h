@@ -13,10 +13,10 @@
 
 namespace omnilivo {
 
-std::string SuiteMarkdown(const SuiteResult& result);
-nlohmann::json SuiteJson(const SuiteResult& result);
+std::string suiteMarkdown(const SuiteResult& result);
+nlohmann::json suiteJson(const SuiteResult& result);
 
 /// Writes DIR/results.md and DIR/results.json.
-Status WriteSuiteTables(const SuiteResult& result, const std::string& out_dir);
+Status writeSuiteTables(const SuiteResult& result, const std::string& out_dir);
 
 }  // namespace omnilivo

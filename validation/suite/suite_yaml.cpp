@@ -17,19 +17,19 @@ namespace {
 using yaml_io::YamlErrors;
 using yaml_io::YamlMap;
 
-std::string Resolve(const std::string& base_dir, const std::string& path) {
+std::string resolve(const std::string& base_dir, const std::string& path) {
   if (path.empty() || std::filesystem::path(path).is_absolute() || base_dir.empty()) return path;
   return (std::filesystem::path(base_dir) / path).lexically_normal().string();
 }
 
-std::string Emit(const YAML::Node& node) {
+std::string emit(const YAML::Node& node) {
   YAML::Emitter out;
   out << node;
   return out.c_str();
 }
 
 // The `name:` of a scenario file, read without the simulator (validation must not need it).
-Result<std::string> ScenarioName(const std::string& path) {
+Result<std::string> scenarioName(const std::string& path) {
   try {
     const YAML::Node root = YAML::LoadFile(path);
     if (root.IsMap() && root["name"] && root["name"].IsScalar()) {
@@ -45,7 +45,7 @@ Result<std::string> ScenarioName(const std::string& path) {
 
 // The stem of the `scene:` file a scenario names ("../cupola.xml" -> "cupola"), or its `base:`
 // scenario's; "" when neither names one.
-std::string ScenarioScene(const std::string& path, int depth = 0) {
+std::string scenarioScene(const std::string& path, int depth = 0) {
   try {
     const YAML::Node root = YAML::LoadFile(path);
     if (!root.IsMap()) return "";
@@ -54,7 +54,7 @@ std::string ScenarioScene(const std::string& path, int depth = 0) {
     }
     if (root["base"] && root["base"].IsScalar() && depth < 4) {
       const std::filesystem::path base = root["base"].as<std::string>();
-      return ScenarioScene(base.is_absolute()
+      return scenarioScene(base.is_absolute()
                                ? base.string()
                                : (std::filesystem::path(path).parent_path() / base).string(),
                            depth + 1);
@@ -64,95 +64,95 @@ std::string ScenarioScene(const std::string& path, int depth = 0) {
   return "";
 }
 
-void ReadSimulate(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
-  YamlMap sim(root.Child("simulate"), "simulate", errors, root.Mark("simulate"));
+void readSimulate(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
+  YamlMap sim(root.child("simulate"), "simulate", errors, root.mark("simulate"));
   if (!sim.valid()) return;
   auto add = [&](const char* flag, const std::string& value) {
     spec->simulate_args.push_back(flag);
     spec->simulate_args.push_back(value);
   };
-  if (sim.Has("max_width")) {
-    const int w = sim.Int("max_width");
-    if (w < 16) sim.Fail("max_width", "must be >= 16");
+  if (sim.has("max_width")) {
+    const int w = sim.readInt("max_width");
+    if (w < 16) sim.fail("max_width", "must be >= 16");
     add("--max-width", std::to_string(w));
   }
-  if (sim.Has("image_scale")) {
-    const double s = sim.Double("image_scale");
-    if (!(s > 0.0 && s <= 1.0)) sim.Fail("image_scale", "must be in (0, 1]");
-    add("--image-scale", yaml_io::FormatDouble(s));
+  if (sim.has("image_scale")) {
+    const double s = sim.readDouble("image_scale");
+    if (!(s > 0.0 && s <= 1.0)) sim.fail("image_scale", "must be in (0, 1]");
+    add("--image-scale", yaml_io::formatDouble(s));
   }
-  if (sim.Has("lidar_points")) {
-    const int n = sim.Int("lidar_points");
-    if (n < 100) sim.Fail("lidar_points", "must be >= 100");
+  if (sim.has("lidar_points")) {
+    const int n = sim.readInt("lidar_points");
+    if (n < 100) sim.fail("lidar_points", "must be >= 100");
     add("--lidar-points", std::to_string(n));
   }
-  if (sim.Has("duration_s")) {
-    const double d = sim.Double("duration_s");
-    if (!(d > 0.0)) sim.Fail("duration_s", "must be > 0");
-    add("--duration", yaml_io::FormatDouble(d));
+  if (sim.has("duration_s")) {
+    const double d = sim.readDouble("duration_s");
+    if (!(d > 0.0)) sim.fail("duration_s", "must be > 0");
+    add("--duration", yaml_io::formatDouble(d));
   }
-  if (sim.Has("msaa")) {
-    const int n = sim.Int("msaa");
-    if (n < 0 || n > 16) sim.Fail("msaa", "must be in [0, 16]");
+  if (sim.has("msaa")) {
+    const int n = sim.readInt("msaa");
+    if (n < 0 || n > 16) sim.fail("msaa", "must be in [0, 16]");
     add("--msaa", std::to_string(n));
   }
-  sim.RejectUnknownKeys();
+  sim.rejectUnknownKeys();
 }
 
-void ReadVariants(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
-  const YAML::Node list = root.Child("variants");
+void readVariants(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
+  const YAML::Node list = root.child("variants");
   if (!list.IsSequence() || list.size() == 0) {
-    root.Fail("variants", "expected a non-empty list of {name, config}");
+    root.fail("variants", "expected a non-empty list of {name, config}");
     return;
   }
   std::set<std::string> names;
   for (size_t i = 0; i < list.size() && !errors->failed(); ++i) {
-    YamlMap v(list[i], "variants[" + std::to_string(i) + "]", errors, root.Mark("variants"));
+    YamlMap v(list[i], "variants[" + std::to_string(i) + "]", errors, root.mark("variants"));
     SuiteVariant variant;
-    variant.name = v.String("name");
-    if (v.Has("config")) {
-      const YAML::Node overlay = v.Child("config");
+    variant.name = v.readString("name");
+    if (v.has("config")) {
+      const YAML::Node overlay = v.child("config");
       if (!overlay.IsMap()) {
-        v.Fail("config", "expected a mapping merged over the base preset");
+        v.fail("config", "expected a mapping merged over the base preset");
       } else {
-        variant.config_overlay_yaml = Emit(overlay);
+        variant.config_overlay_yaml = emit(overlay);
       }
     }
-    v.RejectUnknownKeys();
-    if (!names.insert(variant.name).second) v.Fail("name", "duplicate variant name");
+    v.rejectUnknownKeys();
+    if (!names.insert(variant.name).second) v.fail("name", "duplicate variant name");
     spec->variants.push_back(variant);
   }
 }
 
-void ReadScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_dir,
+void readScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_dir,
                    SuiteSpec* spec) {
-  const YAML::Node list = root.Child("scenarios");
+  const YAML::Node list = root.child("scenarios");
   if (!list.IsSequence() || list.size() == 0) {
-    root.Fail("scenarios", "expected a non-empty list of {scenario, ate_rmse_m, ...}");
+    root.fail("scenarios", "expected a non-empty list of {scenario, ate_rmse_m, ...}");
     return;
   }
   std::set<std::string> names;
   for (size_t i = 0; i < list.size() && !errors->failed(); ++i) {
-    YamlMap s(list[i], "scenarios[" + std::to_string(i) + "]", errors, root.Mark("scenarios"));
+    YamlMap s(list[i], "scenarios[" + std::to_string(i) + "]", errors, root.mark("scenarios"));
     SuiteScenario scenario;
-    scenario.path = Resolve(base_dir, s.String("scenario"));
-    if (s.Has("ate_rmse_m")) {
-      scenario.thresholds.ate_rmse_m = s.Double("ate_rmse_m");
-      if (!(scenario.thresholds.ate_rmse_m > 0.0)) s.Fail("ate_rmse_m", "must be > 0");
+    scenario.path = resolve(base_dir, s.readString("scenario"));
+    if (s.has("ate_rmse_m")) {
+      scenario.thresholds.ate_rmse_m = s.readDouble("ate_rmse_m");
+      if (!(scenario.thresholds.ate_rmse_m > 0.0)) s.fail("ate_rmse_m", "must be > 0");
     }
-    if (s.Has("max_failures")) {
-      scenario.thresholds.max_failures = s.Int("max_failures");
-      if (scenario.thresholds.max_failures < 0) s.Fail("max_failures", "must be >= 0");
+    if (s.has("max_failures")) {
+      scenario.thresholds.max_failures = s.readInt("max_failures");
+      if (scenario.thresholds.max_failures < 0) s.fail("max_failures", "must be >= 0");
     }
-    if (s.Has("variants")) {
-      const YAML::Node names_node = s.Child("variants");
+    if (s.has("variants")) {
+      const YAML::Node names_node = s.child("variants");
       if (!names_node.IsSequence() || names_node.size() == 0) {
-        s.Fail("variants", "expected a non-empty list of variant names");
+        s.fail("variants", "expected a non-empty list of variant names");
       } else {
         for (const YAML::Node& n : names_node) {
           const std::string name = n.IsScalar() ? n.Scalar() : "";
           if (spec->variant(name) == nullptr) {
-            s.Fail("variants", "unknown variant (not in the suite's variants)", name);
+            s.fail("variants", "unknown variant (not in the suite's variants)", name);
             break;
           }
           scenario.variants.push_back(name);
@@ -161,66 +161,66 @@ void ReadScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_di
     } else {
       for (const SuiteVariant& v : spec->variants) scenario.variants.push_back(v.name);
     }
-    if (s.Has("ate_rmse_m_by_variant") && !errors->failed()) {
-      const YAML::Node node = s.Child("ate_rmse_m_by_variant");
-      YamlMap by(node, s.Path("ate_rmse_m_by_variant"), errors, s.Mark("ate_rmse_m_by_variant"));
+    if (s.has("ate_rmse_m_by_variant") && !errors->failed()) {
+      const YAML::Node node = s.child("ate_rmse_m_by_variant");
+      YamlMap by(node, s.path("ate_rmse_m_by_variant"), errors, s.mark("ate_rmse_m_by_variant"));
       if (by.valid()) {
         for (const auto& kv : node) {
           const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";
           if (std::find(scenario.variants.begin(), scenario.variants.end(), name) ==
               scenario.variants.end()) {
-            by.Fail(name, "not a variant run on this scenario");
+            by.fail(name, "not a variant run on this scenario");
             break;
           }
-          const double bound = by.Double(name);
+          const double bound = by.readDouble(name);
           if (errors->failed()) break;
           if (!(bound > 0.0)) {
-            by.Fail(name, "must be > 0");
+            by.fail(name, "must be > 0");
             break;
           }
           scenario.ate_rmse_m_by_variant[name] = bound;
         }
       }
     }
-    s.RejectUnknownKeys();
+    s.rejectUnknownKeys();
     if (errors->failed()) break;
-    auto name = ScenarioName(scenario.path);
+    auto name = scenarioName(scenario.path);
     if (!name) {
-      s.Fail("scenario", name.error(), scenario.path);
+      s.fail("scenario", name.error(), scenario.path);
       break;
     }
     scenario.name = *name;
-    scenario.scene = ScenarioScene(scenario.path);
+    scenario.scene = scenarioScene(scenario.path);
     if (!names.insert(scenario.name).second) {
-      s.Fail("scenario", "scenario '" + scenario.name + "' listed twice");
+      s.fail("scenario", "scenario '" + scenario.name + "' listed twice");
     }
     spec->scenarios.push_back(scenario);
   }
 }
 
-void ReadRelations(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
-  const YAML::Node list = root.Child("relations");
+void readRelations(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
+  const YAML::Node list = root.child("relations");
   if (!list.IsSequence()) {
-    root.Fail("relations", "expected a list of {on, order}");
+    root.fail("relations", "expected a list of {on, order}");
     return;
   }
   for (size_t i = 0; i < list.size() && !errors->failed(); ++i) {
-    YamlMap m(list[i], "relations[" + std::to_string(i) + "]", errors, root.Mark("relations"));
+    YamlMap m(list[i], "relations[" + std::to_string(i) + "]", errors, root.mark("relations"));
     if (!m.valid()) break;
     SuiteRelation rel;
-    rel.on = m.String("on");
-    const YAML::Node order = m.Child("order");
+    rel.on = m.readString("on");
+    const YAML::Node order = m.child("order");
     if (!order.IsSequence() || order.size() < 2) {
-      m.Fail("order", "expected a list of at least two variant names");
+      m.fail("order", "expected a list of at least two variant names");
     } else {
       for (const YAML::Node& n : order) {
-        const std::string name = n.IsScalar() ? n.Scalar() : yaml_io::NodeText(n);
+        const std::string name = n.IsScalar() ? n.Scalar() : yaml_io::nodeText(n);
         if (spec->variant(name) == nullptr) {
-          m.Fail("order", "unknown variant (not in the suite's variants)", name);
+          m.fail("order", "unknown variant (not in the suite's variants)", name);
           break;
         }
         if (std::find(rel.order.begin(), rel.order.end(), name) != rel.order.end()) {
-          m.Fail("order", "variant listed twice", name);
+          m.fail("order", "variant listed twice", name);
           break;
         }
         rel.order.push_back(name);
@@ -229,10 +229,10 @@ void ReadRelations(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
     if (!errors->failed() && rel.on != "all" &&
         std::none_of(spec->scenarios.begin(), spec->scenarios.end(),
                      [&](const SuiteScenario& sc) { return sc.motion() == rel.on; })) {
-      m.Fail("on", "no scenario has this motion (use a motion of the tables' first column, or all)",
+      m.fail("on", "no scenario has this motion (use a motion of the tables' first column, or all)",
              rel.on);
     }
-    m.RejectUnknownKeys();
+    m.rejectUnknownKeys();
     spec->relations.push_back(rel);
   }
 }
@@ -252,7 +252,7 @@ const SuiteVariant* SuiteSpec::variant(const std::string& variant_name) const {
   return nullptr;
 }
 
-Result<SuiteSpec> ParseSuiteYaml(const std::string& yaml_text, const std::string& source,
+Result<SuiteSpec> parseSuiteYaml(const std::string& yaml_text, const std::string& source,
                                  const std::string& base_dir) {
   YAML::Node doc;
   try {
@@ -265,69 +265,69 @@ Result<SuiteSpec> ParseSuiteYaml(const std::string& yaml_text, const std::string
   SuiteSpec spec;
   spec.source = source;
   if (root.valid()) {
-    spec.name = root.String("name");
-    spec.size = root.StringOr("size", "ci");
-    if (spec.size != "ci" && spec.size != "full") root.Fail("size", "must be ci or full");
-    if (root.Has("seeds")) {
-      const YAML::Node seeds = root.Child("seeds");
+    spec.name = root.readString("name");
+    spec.size = root.stringOr("size", "ci");
+    if (spec.size != "ci" && spec.size != "full") root.fail("size", "must be ci or full");
+    if (root.has("seeds")) {
+      const YAML::Node seeds = root.child("seeds");
       spec.seeds.clear();
       if (!seeds.IsSequence() || seeds.size() == 0) {
-        root.Fail("seeds", "expected a non-empty list of non-negative integers");
+        root.fail("seeds", "expected a non-empty list of non-negative integers");
       } else {
         for (const YAML::Node& n : seeds) {
           long long v = 0;
-          if (!n.IsScalar() || !yaml_io::ParseInt(n.Scalar(), &v) || v < 0) {
-            root.Fail("seeds", "expected non-negative integers", yaml_io::NodeText(n));
+          if (!n.IsScalar() || !yaml_io::parseInt(n.Scalar(), &v) || v < 0) {
+            root.fail("seeds", "expected non-negative integers", yaml_io::nodeText(n));
             break;
           }
           spec.seeds.push_back(static_cast<uint64_t>(v));
         }
       }
     }
-    if (root.Has("config")) spec.base_config = Resolve(base_dir, root.String("config"));
-    if (root.Has("nees")) {
-      const YAML::Node n = root.Child("nees");
+    if (root.has("config")) spec.base_config = resolve(base_dir, root.readString("config"));
+    if (root.has("nees")) {
+      const YAML::Node n = root.child("nees");
       bool value = false;
       if (!n.IsScalar() || !YAML::convert<bool>::decode(n, value)) {
-        root.Fail("nees", "expected true or false");
+        root.fail("nees", "expected true or false");
       }
       spec.nees = value;
     }
-    if (root.Has("simulate")) ReadSimulate(root, &errors, &spec);
-    if (!errors.failed()) ReadVariants(root, &errors, &spec);
-    if (!errors.failed()) ReadScenarios(root, &errors, base_dir, &spec);
-    if (!errors.failed() && root.Has("relations")) ReadRelations(root, &errors, &spec);
-    if (!errors.failed()) root.RejectUnknownKeys();
+    if (root.has("simulate")) readSimulate(root, &errors, &spec);
+    if (!errors.failed()) readVariants(root, &errors, &spec);
+    if (!errors.failed()) readScenarios(root, &errors, base_dir, &spec);
+    if (!errors.failed() && root.has("relations")) readRelations(root, &errors, &spec);
+    if (!errors.failed()) root.rejectUnknownKeys();
   }
   if (errors.failed()) return Error{errors.message()};
   return spec;
 }
 
-Result<SuiteSpec> LoadSuiteYaml(const std::string& path) {
+Result<SuiteSpec> loadSuiteYaml(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot read the suite file"};
   std::stringstream text;
   text << in.rdbuf();
   const std::string base_dir = std::filesystem::path(path).parent_path().string();
-  return ParseSuiteYaml(text.str(), path, base_dir);
+  return parseSuiteYaml(text.str(), path, base_dir);
 }
 
 namespace {
 
 // Overlay merged into base: maps key by key (recursively), anything else replaced.
-YAML::Node Merge(const YAML::Node& base, const YAML::Node& overlay) {
+YAML::Node merge(const YAML::Node& base, const YAML::Node& overlay) {
   if (!base.IsMap() || !overlay.IsMap()) return YAML::Clone(overlay);
   YAML::Node out = YAML::Clone(base);
   for (const auto& kv : overlay) {
     const std::string key = kv.first.as<std::string>();
-    out[key] = base[key] ? Merge(base[key], kv.second) : YAML::Clone(kv.second);
+    out[key] = base[key] ? merge(base[key], kv.second) : YAML::Clone(kv.second);
   }
   return out;
 }
 
 }  // namespace
 
-Result<std::string> MergeVariantConfig(const std::string& base_config_path,
+Result<std::string> mergeVariantConfig(const std::string& base_config_path,
                                        const std::string& overlay_yaml) {
   YAML::Node base(YAML::NodeType::Map);
   try {
@@ -340,12 +340,12 @@ Result<std::string> MergeVariantConfig(const std::string& base_config_path,
   if (base.IsNull()) base = YAML::Node(YAML::NodeType::Map);
   if (!overlay_yaml.empty()) {
     try {
-      base = Merge(base, YAML::Load(overlay_yaml));
+      base = merge(base, YAML::Load(overlay_yaml));
     } catch (const YAML::Exception& e) {
       return Error{std::string("variant config overlay: ") + e.what()};
     }
   }
-  return Emit(base);
+  return emit(base);
 }
 
 }  // namespace omnilivo

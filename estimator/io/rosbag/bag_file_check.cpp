@@ -24,7 +24,7 @@ struct RecordHeader {
 
   /// A little-endian integer field of exactly sizeof(T) bytes.
   template <typename T>
-  std::optional<T> Get(std::string_view name) const {
+  std::optional<T> get(std::string_view name) const {
     auto it = fields.find(name);
     if (it == fields.end() || it->second.size() != sizeof(T)) return std::nullopt;
     T v;
@@ -38,7 +38,7 @@ struct RecordHeader {
 };
 
 /// Empty on success, else what is wrong with the header bytes.
-std::string ParseHeader(const uint8_t* h, size_t len, RecordHeader* out) {
+std::string parseHeader(const uint8_t* h, size_t len, RecordHeader* out) {
   size_t pos = 0;
   bool has_op = false;
   while (pos < len) {
@@ -71,7 +71,7 @@ std::string ParseHeader(const uint8_t* h, size_t len, RecordHeader* out) {
 }
 
 /// Records inside an uncompressed chunk: connection and message data records only.
-std::string CheckChunkRecords(const std::vector<uint8_t>& chunk,
+std::string checkChunkRecords(const std::vector<uint8_t>& chunk,
                               std::set<uint32_t>* message_offsets) {
   size_t pos = 0;
   while (pos < chunk.size()) {
@@ -84,7 +84,7 @@ std::string CheckChunkRecords(const std::vector<uint8_t>& chunk,
       return "record header at chunk byte " + std::to_string(at) + " overruns the chunk";
     }
     RecordHeader h;
-    std::string err = ParseHeader(chunk.data() + pos, header_len, &h);
+    std::string err = parseHeader(chunk.data() + pos, header_len, &h);
     if (!err.empty()) return "record at chunk byte " + std::to_string(at) + ": " + err;
     if (h.op != kOpMessageData && h.op != kOpConnection) {
       return "record at chunk byte " + std::to_string(at) + " has op " + std::to_string(h.op);
@@ -104,7 +104,7 @@ std::string CheckChunkRecords(const std::vector<uint8_t>& chunk,
 
 }  // namespace
 
-Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_chunks) {
+Status checkBagFileStructure(const std::string& path, bool check_uncompressed_chunks) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{"cannot open ROS bag '" + path + "'"};
   in.seekg(0, std::ios::end);
@@ -113,7 +113,7 @@ Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_ch
   char version[kVersionLen] = {};
   in.read(version, kVersionLen);
   if (!in || std::memcmp(version, kVersion2, kVersionLen) != 0) {
-    return Status::Ok();  // not format 2.0: rosbag gives its own verdict
+    return Status::success();  // not format 2.0: rosbag gives its own verdict
   }
   auto fail = [&](uint64_t at, const std::string& what) {
     return Error{"ROS bag '" + path + "' is corrupt or truncated at byte " + std::to_string(at) +
@@ -146,7 +146,7 @@ Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_ch
     in.read(reinterpret_cast<char*>(header.data()), header_len);
     pos += header_len;
     RecordHeader h;
-    const std::string err = ParseHeader(header.data(), header.size(), &h);
+    const std::string err = parseHeader(header.data(), header.size(), &h);
     if (!err.empty()) return fail(at, err);
     if (size - pos < 4) return fail(at, "a record is cut off (an unclosed recording?)");
     in.read(reinterpret_cast<char*>(&data_len), 4);
@@ -165,11 +165,11 @@ Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_ch
     if (!in) return fail(at, "read error");
     switch (h.op) {
       case kOpBagHeader:
-        index_pos = h.Get<uint64_t>("index_pos");
+        index_pos = h.get<uint64_t>("index_pos");
         if (!index_pos) return fail(at, "the bag header has no 8-byte index_pos");
         break;
       case kOpChunk: {
-        const auto uncompressed = h.Get<uint32_t>("size");
+        const auto uncompressed = h.get<uint32_t>("size");
         if (!uncompressed) return fail(at, "a chunk header has no 4-byte size");
         chunk_size = *uncompressed;
         chunk_sizes[at] = chunk_size;
@@ -177,13 +177,13 @@ Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_ch
         chunk_message_offsets.clear();
         if (read_data) {
           if (data_len != chunk_size) return fail(at, "an uncompressed chunk's size is wrong");
-          const std::string chunk_err = CheckChunkRecords(data, &chunk_message_offsets);
+          const std::string chunk_err = checkChunkRecords(data, &chunk_message_offsets);
           if (!chunk_err.empty()) return fail(at, "chunk: " + chunk_err);
         }
         break;
       }
       case kOpIndexData: {
-        const auto count = h.Get<uint32_t>("count");
+        const auto count = h.get<uint32_t>("count");
         if (!count || static_cast<uint64_t>(*count) * 12 != data_len) {
           return fail(at, "an index record's count does not match its data");
         }
@@ -200,8 +200,8 @@ Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_ch
         break;
       }
       case kOpChunkInfo: {
-        const auto chunk_pos = h.Get<uint64_t>("chunk_pos");
-        const auto count = h.Get<uint32_t>("count");
+        const auto chunk_pos = h.get<uint64_t>("chunk_pos");
+        const auto count = h.get<uint32_t>("count");
         if (!chunk_pos || !count || static_cast<uint64_t>(*count) * 8 != data_len) {
           return fail(at, "a chunk info record is malformed");
         }
@@ -221,7 +221,7 @@ Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_ch
       return fail(at, "chunk_pos " + std::to_string(chunk_pos) + " is no chunk");
     }
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 }  // namespace omnilivo

@@ -14,6 +14,6 @@
 namespace omnilivo {
 
 /// Error names the file, the byte offset and what is inconsistent.
-Status CheckBagFileStructure(const std::string& path, bool check_uncompressed_chunks = true);
+Status checkBagFileStructure(const std::string& path, bool check_uncompressed_chunks = true);
 
 }  // namespace omnilivo

@@ -6,7 +6,7 @@
 //    wanted N bytes, read M bytes".
 //  - But a corrupt field length in a record header makes it CRASH (SIGSEGV in
 //    ros::Header::parse, which trusts lengths up to 1e6): found by flipping random bytes of a
-//    bz2 bag. CheckBagFileStructure walks the records first (bag_file_check.h).
+//    bz2 bag. checkBagFileStructure walks the records first (bag_file_check.h).
 //  - rosbag::View iterates all connections of its queries merged in record-time order; it is
 //    neither copyable nor movable (held through unique_ptr) and must not outlive its Bag.
 //  - MessageInstance::instantiate<T>() runs ROS's deserializers, which resize a vector to the
@@ -31,8 +31,8 @@
 
 namespace omnilivo {
 
-using rosbag_time::ToNs;
-using rosbag_time::ToRosTime;
+using rosbag_time::toNs;
+using rosbag_time::toRosTime;
 
 uint64_t BagReadStats::decoded() const {
   uint64_t n = 0;
@@ -50,7 +50,7 @@ uint64_t BagReadStats::skipped_malformed() const {
   return n;
 }
 
-BagReadOptions ReadOptionsForRig(const RigCalib& rig) {
+BagReadOptions readOptionsForRig(const RigCalib& rig) {
   BagReadOptions options;
   options.topics.push_back(rig.imu.topic);
   options.topics.push_back(rig.lidar.topic);
@@ -90,7 +90,7 @@ BagMessageStream::BagMessageStream(BagMessageStream&&) noexcept = default;
 BagMessageStream& BagMessageStream::operator=(BagMessageStream&&) noexcept = default;
 BagMessageStream::~BagMessageStream() = default;
 
-void BagMessageStream::Skip(const std::string& topic, const std::string& reason) {
+void BagMessageStream::skip(const std::string& topic, const std::string& reason) {
   TopicReadStats& s = stats_.topics[topic];
   ++s.skipped_malformed;
   if (s.first_error.empty()) s.first_error = reason;
@@ -106,7 +106,7 @@ void BagMessageStream::Skip(const std::string& topic, const std::string& reason)
   }
 }
 
-std::optional<BagMessage> BagMessageStream::Next() {
+std::optional<BagMessage> BagMessageStream::next() {
   if (!impl_ || failed()) return std::nullopt;
   while (impl_->it != impl_->end) {
     BagMessage msg;
@@ -114,8 +114,8 @@ std::optional<BagMessage> BagMessageStream::Next() {
     try {
       const rosbag::MessageInstance& m = *impl_->it;
       msg.topic = m.getTopic();
-      msg.t_bag_ns = ToNs(m.getTime());
-      kind = DecodableKind(m.getDataType(), m.getMD5Sum());
+      msg.t_bag_ns = toNs(m.getTime());
+      kind = decodableKind(m.getDataType(), m.getMD5Sum());
       const uint32_t size = m.size();
       impl_->buffer.resize(size);
       ros::serialization::OStream out(impl_->buffer.data(), size);
@@ -133,7 +133,7 @@ std::optional<BagMessage> BagMessageStream::Next() {
     std::string error;
     switch (*kind) {
       case BagMessageKind::kImu: {
-        auto imu = DecodeImuMessage(data, size);
+        auto imu = decodeImuMessage(data, size);
         if (!imu.ok()) {
           error = imu.error();
           break;
@@ -145,8 +145,8 @@ std::optional<BagMessage> BagMessageStream::Next() {
       case BagMessageKind::kCompressedImage: {
         const int cam_id = impl_->camera_ids[msg.topic];
         auto frame = *kind == BagMessageKind::kImage
-                         ? DecodeImageMessage(data, size, cam_id)
-                         : DecodeCompressedImageMessage(data, size, cam_id);
+                         ? decodeImageMessage(data, size, cam_id)
+                         : decodeCompressedImageMessage(data, size, cam_id);
         if (!frame.ok()) {
           error = frame.error();
           break;
@@ -159,7 +159,7 @@ std::optional<BagMessage> BagMessageStream::Next() {
         LidarScan scan;
         size_t dropped = 0;
         if (*kind == BagMessageKind::kPointCloud2) {
-          auto cloud = DecodePointCloud2Message(data, size);
+          auto cloud = decodePointCloud2Message(data, size);
           if (!cloud.ok()) {
             error = cloud.error();
             break;
@@ -167,7 +167,7 @@ std::optional<BagMessage> BagMessageStream::Next() {
           scan = std::move(cloud->scan);
           dropped = cloud->dropped_nonfinite;
         } else {
-          auto custom = DecodeLivoxCustomMessage(data, size);
+          auto custom = decodeLivoxCustomMessage(data, size);
           if (!custom.ok()) {
             error = custom.error();
             break;
@@ -177,7 +177,7 @@ std::optional<BagMessage> BagMessageStream::Next() {
         }
         stats.dropped_nonfinite_points += dropped;
         if (scan.points.empty()) {
-          error = std::string(ToString(*kind)) + ": empty scan (" + std::to_string(dropped) +
+          error = std::string(toString(*kind)) + ": empty scan (" + std::to_string(dropped) +
                   " non-finite points dropped)";
           break;
         }
@@ -186,7 +186,7 @@ std::optional<BagMessage> BagMessageStream::Next() {
       }
     }
     if (!error.empty()) {
-      Skip(msg.topic, "t_bag=" + std::to_string(msg.t_bag_ns) + " ns: " + error);
+      skip(msg.topic, "t_bag=" + std::to_string(msg.t_bag_ns) + " ns: " + error);
       continue;
     }
     ++stats.decoded;
@@ -207,12 +207,12 @@ const std::vector<BagTopicInfo>& BagReader::topics() const { return impl_->topic
 int64_t BagReader::begin_ns() const { return impl_->begin_ns; }
 int64_t BagReader::end_ns() const { return impl_->end_ns; }
 
-Result<BagReader> BagReader::Open(const std::string& path, const BagOpenOptions& options) {
+Result<BagReader> BagReader::open(const std::string& path, const BagOpenOptions& options) {
   if (!std::ifstream(path, std::ios::binary).good()) {
     return Error{"cannot open ROS bag '" + path + "': file does not exist or is not readable"};
   }
   // rosbag crashes on some corrupt record headers instead of throwing: check them first.
-  const Status structure = CheckBagFileStructure(path, options.check_uncompressed_chunks);
+  const Status structure = checkBagFileStructure(path, options.check_uncompressed_chunks);
   if (!structure.ok()) return Error{structure.error()};
   auto impl = std::make_shared<Impl>();
   impl->path = path;
@@ -228,7 +228,7 @@ Result<BagReader> BagReader::Open(const std::string& path, const BagOpenOptions&
       info.topic = c->topic;
       info.datatype = c->datatype;
       info.md5sum = c->md5sum;
-      info.kind = DecodableKind(c->datatype, c->md5sum, &info.not_decoded_reason);
+      info.kind = decodableKind(c->datatype, c->md5sum, &info.not_decoded_reason);
       if (info.kind) info.not_decoded_reason.clear();
       const uint32_t id = c->id;
       rosbag::View one(*impl->bag, [id](const rosbag::ConnectionInfo* ci) { return ci->id == id; });
@@ -236,8 +236,8 @@ Result<BagReader> BagReader::Open(const std::string& path, const BagOpenOptions&
     }
     for (auto& [key, info] : merged) impl->topics.push_back(std::move(info));
     if (all.size() > 0) {
-      impl->begin_ns = ToNs(all.getBeginTime());
-      impl->end_ns = ToNs(all.getEndTime());
+      impl->begin_ns = toNs(all.getBeginTime());
+      impl->end_ns = toNs(all.getEndTime());
     }
   } catch (const rosbag::BagUnindexedException& e) {
     return Error{"cannot open ROS bag '" + path + "': " + e.what() +
@@ -248,7 +248,7 @@ Result<BagReader> BagReader::Open(const std::string& path, const BagOpenOptions&
   return BagReader(std::move(impl));
 }
 
-Result<BagMessageStream> BagReader::Read(const BagReadOptions& options) const {
+Result<BagMessageStream> BagReader::read(const BagReadOptions& options) const {
   std::set<std::string> selected;
   for (const auto& t : options.topics) {
     const bool present = std::any_of(impl_->topics.begin(), impl_->topics.end(),
@@ -269,13 +269,13 @@ Result<BagMessageStream> BagReader::Read(const BagReadOptions& options) const {
 
   ros::Time t0 = ros::TIME_MIN, t1 = ros::TIME_MAX;
   if (options.t_begin_ns) {
-    t0 = ToRosTime(std::max<int64_t>(*options.t_begin_ns, 1)).value_or(ros::TIME_MAX);
+    t0 = toRosTime(std::max<int64_t>(*options.t_begin_ns, 1)).value_or(ros::TIME_MAX);
   }
   if (options.t_end_ns) {
     if (*options.t_end_ns < 1) {
       t1 = ros::TIME_MIN, t0 = ros::TIME_MAX;  // empty range
     } else {
-      t1 = ToRosTime(*options.t_end_ns).value_or(ros::TIME_MAX);
+      t1 = toRosTime(*options.t_end_ns).value_or(ros::TIME_MAX);
     }
   }
 
@@ -308,7 +308,7 @@ Result<BagMessageStream> BagReader::Read(const BagReadOptions& options) const {
     rosbag::View unsupported(
         bag,
         [is_selected](const rosbag::ConnectionInfo* c) {
-          return is_selected(c->topic) && !DecodableKind(c->datatype, c->md5sum);
+          return is_selected(c->topic) && !decodableKind(c->datatype, c->md5sum);
         },
         t0, t1);
     for (const rosbag::ConnectionInfo* c : unsupported.getConnections()) {
@@ -320,7 +320,7 @@ Result<BagMessageStream> BagReader::Read(const BagReadOptions& options) const {
     impl->view = std::make_unique<rosbag::View>(
         bag,
         [is_selected](const rosbag::ConnectionInfo* c) {
-          return is_selected(c->topic) && DecodableKind(c->datatype, c->md5sum).has_value();
+          return is_selected(c->topic) && decodableKind(c->datatype, c->md5sum).has_value();
         },
         t0, t1);
     impl->it = impl->view->begin();
@@ -333,12 +333,12 @@ Result<BagMessageStream> BagReader::Read(const BagReadOptions& options) const {
   return stream;
 }
 
-Result<std::vector<BagMessage>> BagReader::ReadAll(const BagReadOptions& options,
+Result<std::vector<BagMessage>> BagReader::readAll(const BagReadOptions& options,
                                                    BagReadStats* stats) const {
-  auto stream = Read(options);
+  auto stream = read(options);
   if (!stream.ok()) return Error{stream.error()};
   std::vector<BagMessage> messages;
-  while (auto msg = stream->Next()) messages.push_back(std::move(*msg));
+  while (auto msg = stream->next()) messages.push_back(std::move(*msg));
   if (stats) *stats = stream->stats();
   if (stream->failed()) return Error{stream->error()};
   return messages;

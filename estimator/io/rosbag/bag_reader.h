@@ -42,7 +42,7 @@ struct BagReadOptions {
 };
 
 /// Topics and camera ids of a rig: IMU, LiDAR, then each camera with cam_id = its index.
-BagReadOptions ReadOptionsForRig(const RigCalib& rig);
+BagReadOptions readOptionsForRig(const RigCalib& rig);
 
 using Measurement = std::variant<ImuSample, LidarScan, CameraFrame>;
 
@@ -76,7 +76,7 @@ class BagMessageStream {
   ~BagMessageStream();
 
   /// The next decoded message; nullopt at the end, or when reading the file failed (error()).
-  std::optional<BagMessage> Next();
+  std::optional<BagMessage> next();
   bool failed() const { return !error_.empty(); }
   const std::string& error() const { return error_; }
   const BagReadStats& stats() const { return stats_; }
@@ -85,7 +85,7 @@ class BagMessageStream {
   friend class BagReader;
   struct Impl;
   explicit BagMessageStream(std::unique_ptr<Impl> impl);
-  void Skip(const std::string& topic, const std::string& reason);
+  void skip(const std::string& topic, const std::string& reason);
 
   std::unique_ptr<Impl> impl_;
   BagReadStats stats_;
@@ -102,7 +102,7 @@ class BagReader {
  public:
   /// Checks the file's record structure, then opens and indexes it with rosbag; the error names
   /// the file and the reason.
-  static Result<BagReader> Open(const std::string& path, const BagOpenOptions& options = {});
+  static Result<BagReader> open(const std::string& path, const BagOpenOptions& options = {});
 
   BagReader(BagReader&&) noexcept;
   BagReader& operator=(BagReader&&) noexcept;
@@ -114,10 +114,10 @@ class BagReader {
   int64_t end_ns() const;
 
   /// Starts streaming; fails if a requested topic is not in the bag.
-  Result<BagMessageStream> Read(const BagReadOptions& options = {}) const;
+  Result<BagMessageStream> read(const BagReadOptions& options = {}) const;
 
   /// Everything at once; a file error mid-way is an error (stats as far as it got).
-  Result<std::vector<BagMessage>> ReadAll(const BagReadOptions& options = {},
+  Result<std::vector<BagMessage>> readAll(const BagReadOptions& options = {},
                                           BagReadStats* stats = nullptr) const;
 
  private:

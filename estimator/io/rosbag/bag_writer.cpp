@@ -25,7 +25,7 @@
 
 namespace omnilivo {
 
-using rosbag_time::ToRosTime;
+using rosbag_time::toRosTime;
 
 struct BagWriter::Impl {
   std::string path;
@@ -34,23 +34,23 @@ struct BagWriter::Impl {
   std::map<std::string, std::string> topic_types;
   std::map<std::string, uint32_t> seq;
 
-  Error Fail(const std::string& topic, const std::string& what) const {
+  Error fail(const std::string& topic, const std::string& what) const {
     return Error{"writing ROS bag '" + path + "', topic '" + topic + "': " + what};
   }
 
   template <class Msg>
-  Status Write(const std::string& topic, int64_t t_ns, const std::string& frame_id, Msg& msg) {
-    if (!open) return Fail(topic, "the bag is closed");
-    if (topic.empty()) return Fail(topic, "empty topic name");
-    const auto stamp = ToRosTime(t_ns);
+  Status write(const std::string& topic, int64_t t_ns, const std::string& frame_id, Msg& msg) {
+    if (!open) return fail(topic, "the bag is closed");
+    if (topic.empty()) return fail(topic, "empty topic name");
+    const auto stamp = toRosTime(t_ns);
     if (!stamp || t_ns < 1) {
-      return Fail(topic, "time " + std::to_string(t_ns) +
+      return fail(topic, "time " + std::to_string(t_ns) +
                              " ns is outside what a ROS1 bag record can hold [1 ns, 2^32 s)");
     }
     const std::string type = ros::message_traits::DataType<Msg>::value();
     const auto [it, inserted] = topic_types.emplace(topic, type);
     if (!inserted && it->second != type) {
-      return Fail(topic, "already holds " + it->second + ", cannot also write " + type);
+      return fail(topic, "already holds " + it->second + ", cannot also write " + type);
     }
     msg.header.stamp = *stamp;
     msg.header.frame_id = frame_id;
@@ -58,9 +58,9 @@ struct BagWriter::Impl {
     try {
       bag.write(topic, *stamp, msg);
     } catch (const std::exception& e) {
-      return Fail(topic, e.what());
+      return fail(topic, e.what());
     }
-    return Status::Ok();
+    return Status::success();
   }
 };
 
@@ -68,10 +68,10 @@ BagWriter::BagWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 BagWriter::BagWriter(BagWriter&&) noexcept = default;
 BagWriter& BagWriter::operator=(BagWriter&&) noexcept = default;
 BagWriter::~BagWriter() {
-  if (impl_) (void)Close();
+  if (impl_) (void)close();
 }
 
-Result<BagWriter> BagWriter::Open(const std::string& path, const BagWriterOptions& options) {
+Result<BagWriter> BagWriter::open(const std::string& path, const BagWriterOptions& options) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   try {
@@ -95,21 +95,21 @@ Result<BagWriter> BagWriter::Open(const std::string& path, const BagWriterOption
   return BagWriter(std::move(impl));
 }
 
-Status BagWriter::Close() {
-  if (!impl_ || !impl_->open) return Status::Ok();
+Status BagWriter::close() {
+  if (!impl_ || !impl_->open) return Status::success();
   impl_->open = false;
   try {
     impl_->bag.close();
   } catch (const std::exception& e) {
     return Error{"closing ROS bag '" + impl_->path + "': " + e.what()};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
-Status BagWriter::WriteImu(const std::string& topic, const ImuSample& imu,
+Status BagWriter::writeImu(const std::string& topic, const ImuSample& imu,
                            const std::string& frame_id) {
   if (!imu.gyro_b.allFinite() || !imu.accel_b.allFinite()) {
-    return impl_->Fail(topic, "non-finite IMU sample at t=" + std::to_string(imu.t_ns));
+    return impl_->fail(topic, "non-finite IMU sample at t=" + std::to_string(imu.t_ns));
   }
   sensor_msgs::Imu msg;
   msg.orientation.w = 1.0;
@@ -120,13 +120,13 @@ Status BagWriter::WriteImu(const std::string& topic, const ImuSample& imu,
   msg.linear_acceleration.x = imu.accel_b.x();
   msg.linear_acceleration.y = imu.accel_b.y();
   msg.linear_acceleration.z = imu.accel_b.z();
-  return impl_->Write(topic, imu.t_ns, frame_id, msg);
+  return impl_->write(topic, imu.t_ns, frame_id, msg);
 }
 
-Status BagWriter::WriteImage(const std::string& topic, const CameraFrame& frame,
+Status BagWriter::writeImage(const std::string& topic, const CameraFrame& frame,
                              RawImageEncoding encoding, const std::string& frame_id) {
-  auto raw = EncodeRawImage(frame, encoding);
-  if (!raw.ok()) return impl_->Fail(topic, raw.error());
+  auto raw = encodeRawImage(frame, encoding);
+  if (!raw.ok()) return impl_->fail(topic, raw.error());
   sensor_msgs::Image msg;
   msg.height = raw->height;
   msg.width = raw->width;
@@ -134,24 +134,24 @@ Status BagWriter::WriteImage(const std::string& topic, const CameraFrame& frame,
   msg.is_bigendian = 0;
   msg.step = raw->step;
   msg.data = std::move(raw->data);
-  return impl_->Write(topic, frame.t_ns, frame_id, msg);
+  return impl_->write(topic, frame.t_ns, frame_id, msg);
 }
 
-Status BagWriter::WriteCompressedImage(const std::string& topic, const CameraFrame& frame,
+Status BagWriter::writeCompressedImage(const std::string& topic, const CameraFrame& frame,
                                        CompressedImageFormat format, int jpeg_quality,
                                        const std::string& frame_id) {
-  auto compressed = EncodeCompressedImage(frame, format, jpeg_quality);
-  if (!compressed.ok()) return impl_->Fail(topic, compressed.error());
+  auto compressed = encodeCompressedImage(frame, format, jpeg_quality);
+  if (!compressed.ok()) return impl_->fail(topic, compressed.error());
   sensor_msgs::CompressedImage msg;
   msg.format = compressed->format;
   msg.data = std::move(compressed->data);
-  return impl_->Write(topic, frame.t_ns, frame_id, msg);
+  return impl_->write(topic, frame.t_ns, frame_id, msg);
 }
 
-Status BagWriter::WritePointCloud2(const std::string& topic, const LidarScan& scan,
+Status BagWriter::writePointCloud2(const std::string& topic, const LidarScan& scan,
                                    PointTimeConvention convention, const std::string& frame_id) {
-  auto cloud = EncodePointCloud2(scan, convention);
-  if (!cloud.ok()) return impl_->Fail(topic, cloud.error());
+  auto cloud = encodePointCloud2(scan, convention);
+  if (!cloud.ok()) return impl_->fail(topic, cloud.error());
   sensor_msgs::PointCloud2 msg;
   msg.height = cloud->layout.height;
   msg.width = cloud->layout.width;
@@ -168,10 +168,10 @@ Status BagWriter::WritePointCloud2(const std::string& topic, const LidarScan& sc
   msg.row_step = cloud->layout.row_step;
   msg.is_dense = cloud->layout.is_dense;
   msg.data = std::move(cloud->data);
-  return impl_->Write(topic, cloud->stamp_ns, frame_id, msg);
+  return impl_->write(topic, cloud->stamp_ns, frame_id, msg);
 }
 
-Status BagWriter::WriteLivoxCustom(const std::string& topic, const LidarScan& scan,
+Status BagWriter::writeLivoxCustom(const std::string& topic, const LidarScan& scan,
                                    uint8_t lidar_id, const std::string& frame_id) {
   livox_ros_driver::CustomMsg msg;
   msg.timebase = static_cast<uint64_t>(std::max<int64_t>(scan.t_ns, 0));
@@ -181,10 +181,10 @@ Status BagWriter::WriteLivoxCustom(const std::string& topic, const LidarScan& sc
   for (size_t i = 0; i < scan.points.size(); ++i) {
     const LidarPoint& p = scan.points[i];
     if (!p.p_l.allFinite() || !std::isfinite(p.intensity)) {
-      return impl_->Fail(topic, "point " + std::to_string(i) + " is not finite");
+      return impl_->fail(topic, "point " + std::to_string(i) + " is not finite");
     }
     if (p.t_offset_ns < 0 || p.t_offset_ns > static_cast<int64_t>(UINT32_MAX)) {
-      return impl_->Fail(topic, "point " + std::to_string(i) + " t_offset_ns " +
+      return impl_->fail(topic, "point " + std::to_string(i) + " t_offset_ns " +
                                     std::to_string(p.t_offset_ns) +
                                     " does not fit CustomPoint::offset_time (uint32 ns)");
     }
@@ -197,13 +197,13 @@ Status BagWriter::WriteLivoxCustom(const std::string& topic, const LidarScan& sc
     q.line = p.ring;
     msg.points.push_back(q);
   }
-  return impl_->Write(topic, scan.t_ns, frame_id, msg);
+  return impl_->write(topic, scan.t_ns, frame_id, msg);
 }
 
-Status BagWriter::WriteLidar(const std::string& topic, const LidarScan& scan, LidarType type,
+Status BagWriter::writeLidar(const std::string& topic, const LidarScan& scan, LidarType type,
                              const std::string& frame_id) {
-  if (type == LidarType::kLivoxCustom) return WriteLivoxCustom(topic, scan, 0, frame_id);
-  return WritePointCloud2(topic, scan, PointCloud2ConventionFor(type), frame_id);
+  if (type == LidarType::kLivoxCustom) return writeLivoxCustom(topic, scan, 0, frame_id);
+  return writePointCloud2(topic, scan, pointCloud2ConventionFor(type), frame_id);
 }
 
 }  // namespace omnilivo

@@ -27,33 +27,33 @@ struct BagWriterOptions {
 class BagWriter {
  public:
   /// Creates (truncates) the file; the error names it.
-  static Result<BagWriter> Open(const std::string& path, const BagWriterOptions& options = {});
+  static Result<BagWriter> open(const std::string& path, const BagWriterOptions& options = {});
 
   BagWriter(BagWriter&&) noexcept;
   BagWriter& operator=(BagWriter&&) noexcept;
   ~BagWriter();  // closes
 
   /// orientation_covariance[0] = -1 (no orientation), other covariances 0.
-  Status WriteImu(const std::string& topic, const ImuSample& imu,
+  Status writeImu(const std::string& topic, const ImuSample& imu,
                   const std::string& frame_id = "imu");
-  Status WriteImage(const std::string& topic, const CameraFrame& frame,
+  Status writeImage(const std::string& topic, const CameraFrame& frame,
                     RawImageEncoding encoding = RawImageEncoding::kMono8,
                     const std::string& frame_id = "camera");
-  Status WriteCompressedImage(const std::string& topic, const CameraFrame& frame,
+  Status writeCompressedImage(const std::string& topic, const CameraFrame& frame,
                               CompressedImageFormat format = CompressedImageFormat::kJpeg,
                               int jpeg_quality = 95, const std::string& frame_id = "camera");
-  Status WritePointCloud2(const std::string& topic, const LidarScan& scan,
+  Status writePointCloud2(const std::string& topic, const LidarScan& scan,
                           PointTimeConvention convention, const std::string& frame_id = "lidar");
   /// timebase = header.stamp = scan.t_ns; offset_time = t_offset_ns (must be in [0, 2^32) ns);
   /// reflectivity = intensity rounded and clamped to [0, 255]; line = ring; tag = 0.
-  Status WriteLivoxCustom(const std::string& topic, const LidarScan& scan, uint8_t lidar_id = 0,
+  Status writeLivoxCustom(const std::string& topic, const LidarScan& scan, uint8_t lidar_id = 0,
                           const std::string& frame_id = "livox_frame");
-  /// CustomMsg for kLivoxCustom, else PointCloud2 in PointCloud2ConventionFor(type).
-  Status WriteLidar(const std::string& topic, const LidarScan& scan, LidarType type,
+  /// CustomMsg for kLivoxCustom, else PointCloud2 in pointCloud2ConventionFor(type).
+  Status writeLidar(const std::string& topic, const LidarScan& scan, LidarType type,
                     const std::string& frame_id = "lidar");
 
   /// Writes the index and closes the file; later writes fail. Called by the destructor too.
-  Status Close();
+  Status close();
 
  private:
   struct Impl;

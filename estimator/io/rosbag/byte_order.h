@@ -6,7 +6,7 @@
 
 namespace omnilivo::byte_order {
 
-inline bool HostIsBigEndian() {
+inline bool hostIsBigEndian() {
   const uint16_t probe = 1;
   uint8_t first = 0;
   std::memcpy(&first, &probe, 1);

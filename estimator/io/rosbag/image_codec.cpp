@@ -14,7 +14,7 @@ namespace omnilivo {
 namespace {
 
 /// Bytes per pixel of a supported raw encoding, 0 if unsupported.
-int BytesPerPixel(const std::string& encoding) {
+int bytesPerPixel(const std::string& encoding) {
   if (encoding == "mono8") return 1;
   if (encoding == "mono16") return 2;
   if (encoding == "rgb8" || encoding == "bgr8") return 3;
@@ -22,10 +22,10 @@ int BytesPerPixel(const std::string& encoding) {
   return 0;
 }
 
-using byte_order::HostIsBigEndian;
+using byte_order::hostIsBigEndian;
 
 /// From an 8-bit image of 1, 3 (order given) or 4 channels to gray + rgb.
-DecodedImage FromColor(const cv::Mat& img, bool is_bgr) {
+DecodedImage fromColor(const cv::Mat& img, bool is_bgr) {
   DecodedImage out;
   if (img.channels() == 1) {
     out.gray = img.clone();
@@ -46,11 +46,11 @@ DecodedImage FromColor(const cv::Mat& img, bool is_bgr) {
 
 }  // namespace
 
-Result<DecodedImage> DecodeRawImage(const std::string& encoding, uint32_t width, uint32_t height,
+Result<DecodedImage> decodeRawImage(const std::string& encoding, uint32_t width, uint32_t height,
                                     uint32_t step, bool is_bigendian, const uint8_t* data,
                                     size_t size) {
   std::ostringstream os;
-  const int bpp = BytesPerPixel(encoding);
+  const int bpp = bytesPerPixel(encoding);
   if (bpp == 0) return Error{"unsupported image encoding '" + encoding + "'"};
   if (width == 0 || height == 0) {
     os << "empty image " << width << "x" << height;
@@ -73,7 +73,7 @@ Result<DecodedImage> DecodeRawImage(const std::string& encoding, uint32_t width,
     cv::Mat img16(rows, cols, CV_16UC1);
     for (int r = 0; r < rows; ++r) {
       std::memcpy(img16.ptr(r), data + static_cast<size_t>(r) * step, width * 2u);
-      if (is_bigendian != HostIsBigEndian()) {
+      if (is_bigendian != hostIsBigEndian()) {
         uint8_t* b = img16.ptr(r);
         for (uint32_t c = 0; c < width; ++c) std::swap(b[2 * c], b[2 * c + 1]);
       }
@@ -83,12 +83,12 @@ Result<DecodedImage> DecodeRawImage(const std::string& encoding, uint32_t width,
     return out;
   }
   const int type = CV_8UC(bpp);
-  // Wrap without copying (cv::Mat needs a non-const pointer; FromColor copies before returning).
+  // Wrap without copying (cv::Mat needs a non-const pointer; fromColor copies before returning).
   const cv::Mat wrapped(rows, cols, type, const_cast<uint8_t*>(data), step);
-  return FromColor(wrapped, encoding == "bgr8" || encoding == "bgra8");
+  return fromColor(wrapped, encoding == "bgr8" || encoding == "bgra8");
 }
 
-Result<DecodedImage> DecodeCompressedImage(const uint8_t* data, size_t size) {
+Result<DecodedImage> decodeCompressedImage(const uint8_t* data, size_t size) {
   if (size == 0 || data == nullptr) return Error{"empty compressed image"};
   if (size > static_cast<size_t>(std::numeric_limits<int>::max())) {
     return Error{"compressed image too large"};
@@ -111,10 +111,10 @@ Result<DecodedImage> DecodeCompressedImage(const uint8_t* data, size_t size) {
   if (img.channels() != 1 && img.channels() != 3 && img.channels() != 4) {
     return Error{"compressed image has " + std::to_string(img.channels()) + " channels"};
   }
-  return FromColor(img, /*is_bgr=*/true);
+  return fromColor(img, /*is_bgr=*/true);
 }
 
-Result<EncodedRawImage> EncodeRawImage(const CameraFrame& frame, RawImageEncoding encoding) {
+Result<EncodedRawImage> encodeRawImage(const CameraFrame& frame, RawImageEncoding encoding) {
   const bool rgb = encoding == RawImageEncoding::kRgb8;
   const cv::Mat& img = rgb ? frame.rgb : frame.gray;
   const int want = rgb ? CV_8UC3 : CV_8UC1;
@@ -134,7 +134,7 @@ Result<EncodedRawImage> EncodeRawImage(const CameraFrame& frame, RawImageEncodin
   return out;
 }
 
-Result<EncodedCompressedImage> EncodeCompressedImage(const CameraFrame& frame,
+Result<EncodedCompressedImage> encodeCompressedImage(const CameraFrame& frame,
                                                      CompressedImageFormat format,
                                                      int jpeg_quality) {
   const bool color = !frame.rgb.empty();

@@ -23,11 +23,11 @@ struct DecodedImage {
 };
 
 /// `data` holds `height` rows of `step` bytes (its size must be exactly step * height).
-Result<DecodedImage> DecodeRawImage(const std::string& encoding, uint32_t width, uint32_t height,
+Result<DecodedImage> decodeRawImage(const std::string& encoding, uint32_t width, uint32_t height,
                                     uint32_t step, bool is_bigendian, const uint8_t* data,
                                     size_t size);
 
-Result<DecodedImage> DecodeCompressedImage(const uint8_t* data, size_t size);
+Result<DecodedImage> decodeCompressedImage(const uint8_t* data, size_t size);
 
 enum class RawImageEncoding { kMono8, kRgb8 };
 
@@ -39,7 +39,7 @@ struct EncodedRawImage {
 
 /// kMono8 writes frame.gray, kRgb8 writes frame.rgb; fails if that image is empty or of the wrong
 /// type.
-Result<EncodedRawImage> EncodeRawImage(const CameraFrame& frame, RawImageEncoding encoding);
+Result<EncodedRawImage> encodeRawImage(const CameraFrame& frame, RawImageEncoding encoding);
 
 enum class CompressedImageFormat { kJpeg, kPng };
 
@@ -49,7 +49,7 @@ struct EncodedCompressedImage {
 };
 
 /// Compresses frame.rgb when present, else frame.gray.
-Result<EncodedCompressedImage> EncodeCompressedImage(const CameraFrame& frame,
+Result<EncodedCompressedImage> encodeCompressedImage(const CameraFrame& frame,
                                                      CompressedImageFormat format,
                                                      int jpeg_quality = 95);
 

@@ -8,7 +8,7 @@
 namespace omnilivo {
 namespace {
 
-using rosbag_wire::ReadHeader;
+using rosbag_wire::readHeader;
 using rosbag_wire::WireHeader;
 using rosbag_wire::WireReader;
 
@@ -30,18 +30,18 @@ constexpr KnownType kKnownTypes[] = {
      BagMessageKind::kLivoxCustom},
 };
 
-Error WireError(const WireReader& r, const char* type) {
+Error wireError(const WireReader& r, const char* type) {
   return Error{std::string(type) + ": " + r.error()};
 }
 
-bool ReadVector3(WireReader& r, Eigen::Vector3d* v) {
-  return r.Read(&v->x()) && r.Read(&v->y()) && r.Read(&v->z());
+bool readVector3(WireReader& r, Eigen::Vector3d* v) {
+  return r.read(&v->x()) && r.read(&v->y()) && r.read(&v->z());
 }
 
-bool Skip(WireReader& r, int num_doubles) {
+bool skip(WireReader& r, int num_doubles) {
   double d;
   for (int i = 0; i < num_doubles; ++i) {
-    if (!r.Read(&d)) return false;
+    if (!r.read(&d)) return false;
   }
   return true;
 }
@@ -53,7 +53,7 @@ constexpr size_t kPointFieldMinWireSize = 13;
 
 }  // namespace
 
-const char* ToString(BagMessageKind kind) {
+const char* toString(BagMessageKind kind) {
   switch (kind) {
     case BagMessageKind::kImu:
       return "imu";
@@ -69,7 +69,7 @@ const char* ToString(BagMessageKind kind) {
   return "?";
 }
 
-std::optional<BagMessageKind> DecodableKind(const std::string& datatype, const std::string& md5sum,
+std::optional<BagMessageKind> decodableKind(const std::string& datatype, const std::string& md5sum,
                                             std::string* why_not) {
   for (const auto& t : kKnownTypes) {
     if (datatype != t.datatype) continue;
@@ -81,14 +81,14 @@ std::optional<BagMessageKind> DecodableKind(const std::string& datatype, const s
   return std::nullopt;
 }
 
-Result<ImuSample> DecodeImuMessage(const uint8_t* data, size_t size) {
+Result<ImuSample> decodeImuMessage(const uint8_t* data, size_t size) {
   WireReader r(data, size);
   WireHeader h;
   ImuSample s;
   // orientation (4) + covariance (9); angular_velocity, covariance; linear_acceleration, cov.
-  if (!ReadHeader(r, &h) || !Skip(r, 4 + 9) || !ReadVector3(r, &s.gyro_b) || !Skip(r, 9) ||
-      !ReadVector3(r, &s.accel_b) || !Skip(r, 9)) {
-    return WireError(r, "sensor_msgs/Imu");
+  if (!readHeader(r, &h) || !skip(r, 4 + 9) || !readVector3(r, &s.gyro_b) || !skip(r, 9) ||
+      !readVector3(r, &s.accel_b) || !skip(r, 9)) {
+    return wireError(r, "sensor_msgs/Imu");
   }
   if (!s.gyro_b.allFinite() || !s.accel_b.allFinite()) {
     return Error{"sensor_msgs/Imu: non-finite angular_velocity or linear_acceleration"};
@@ -97,18 +97,18 @@ Result<ImuSample> DecodeImuMessage(const uint8_t* data, size_t size) {
   return s;
 }
 
-Result<CameraFrame> DecodeImageMessage(const uint8_t* data, size_t size, int cam_id) {
+Result<CameraFrame> decodeImageMessage(const uint8_t* data, size_t size, int cam_id) {
   WireReader r(data, size);
   WireHeader h;
   uint32_t height = 0, width = 0, step = 0, len = 0;
   std::string encoding;
   uint8_t is_bigendian = 0;
   const uint8_t* pixels = nullptr;
-  if (!ReadHeader(r, &h) || !r.Read(&height) || !r.Read(&width) || !r.ReadString(&encoding) ||
-      !r.Read(&is_bigendian) || !r.Read(&step) || !r.ReadByteArray(&pixels, &len)) {
-    return WireError(r, "sensor_msgs/Image");
+  if (!readHeader(r, &h) || !r.read(&height) || !r.read(&width) || !r.readString(&encoding) ||
+      !r.read(&is_bigendian) || !r.read(&step) || !r.readByteArray(&pixels, &len)) {
+    return wireError(r, "sensor_msgs/Image");
   }
-  auto img = DecodeRawImage(encoding, width, height, step, is_bigendian != 0, pixels, len);
+  auto img = decodeRawImage(encoding, width, height, step, is_bigendian != 0, pixels, len);
   if (!img.ok()) return Error{"sensor_msgs/Image: " + img.error()};
   CameraFrame f;
   f.cam_id = cam_id;
@@ -118,16 +118,16 @@ Result<CameraFrame> DecodeImageMessage(const uint8_t* data, size_t size, int cam
   return f;
 }
 
-Result<CameraFrame> DecodeCompressedImageMessage(const uint8_t* data, size_t size, int cam_id) {
+Result<CameraFrame> decodeCompressedImageMessage(const uint8_t* data, size_t size, int cam_id) {
   WireReader r(data, size);
   WireHeader h;
   std::string format;
   const uint8_t* bytes = nullptr;
   uint32_t len = 0;
-  if (!ReadHeader(r, &h) || !r.ReadString(&format) || !r.ReadByteArray(&bytes, &len)) {
-    return WireError(r, "sensor_msgs/CompressedImage");
+  if (!readHeader(r, &h) || !r.readString(&format) || !r.readByteArray(&bytes, &len)) {
+    return wireError(r, "sensor_msgs/CompressedImage");
   }
-  auto img = DecodeCompressedImage(bytes, len);
+  auto img = decodeCompressedImage(bytes, len);
   if (!img.ok()) {
     return Error{"sensor_msgs/CompressedImage (format '" + format + "'): " + img.error()};
   }
@@ -139,46 +139,46 @@ Result<CameraFrame> DecodeCompressedImageMessage(const uint8_t* data, size_t siz
   return f;
 }
 
-Result<DecodedPointCloud2> DecodePointCloud2Message(const uint8_t* data, size_t size) {
+Result<DecodedPointCloud2> decodePointCloud2Message(const uint8_t* data, size_t size) {
   WireReader r(data, size);
   WireHeader h;
   PointCloud2Layout layout;
   uint32_t num_fields = 0;
-  if (!ReadHeader(r, &h) || !r.Read(&layout.height) || !r.Read(&layout.width) ||
-      !r.ReadArrayCount(&num_fields, kPointFieldMinWireSize)) {
-    return WireError(r, "sensor_msgs/PointCloud2");
+  if (!readHeader(r, &h) || !r.read(&layout.height) || !r.read(&layout.width) ||
+      !r.readArrayCount(&num_fields, kPointFieldMinWireSize)) {
+    return wireError(r, "sensor_msgs/PointCloud2");
   }
   layout.fields.resize(num_fields);
   for (auto& f : layout.fields) {
-    if (!r.ReadString(&f.name) || !r.Read(&f.offset) || !r.Read(&f.datatype) || !r.Read(&f.count)) {
-      return WireError(r, "sensor_msgs/PointCloud2");
+    if (!r.readString(&f.name) || !r.read(&f.offset) || !r.read(&f.datatype) || !r.read(&f.count)) {
+      return wireError(r, "sensor_msgs/PointCloud2");
     }
   }
   uint8_t is_bigendian = 0, is_dense = 0;
   const uint8_t* bytes = nullptr;
   uint32_t len = 0;
-  if (!r.Read(&is_bigendian) || !r.Read(&layout.point_step) || !r.Read(&layout.row_step) ||
-      !r.ReadByteArray(&bytes, &len) || !r.Read(&is_dense)) {
-    return WireError(r, "sensor_msgs/PointCloud2");
+  if (!r.read(&is_bigendian) || !r.read(&layout.point_step) || !r.read(&layout.row_step) ||
+      !r.readByteArray(&bytes, &len) || !r.read(&is_dense)) {
+    return wireError(r, "sensor_msgs/PointCloud2");
   }
   layout.is_bigendian = is_bigendian != 0;
   layout.is_dense = is_dense != 0;
-  auto cloud = DecodePointCloud2(layout, bytes, len, h.stamp_ns);
+  auto cloud = decodePointCloud2(layout, bytes, len, h.stamp_ns);
   if (!cloud.ok()) return Error{"sensor_msgs/PointCloud2: " + cloud.error()};
   return cloud;
 }
 
-Result<DecodedLivoxCustom> DecodeLivoxCustomMessage(const uint8_t* data, size_t size) {
+Result<DecodedLivoxCustom> decodeLivoxCustomMessage(const uint8_t* data, size_t size) {
   WireReader r(data, size);
   WireHeader h;
   uint64_t timebase = 0;
   uint32_t point_num = 0, count = 0;
   DecodedLivoxCustom out;
   uint8_t rsvd[3] = {0, 0, 0};
-  if (!ReadHeader(r, &h) || !r.Read(&timebase) || !r.Read(&point_num) || !r.Read(&out.lidar_id) ||
-      !r.Read(&rsvd[0]) || !r.Read(&rsvd[1]) || !r.Read(&rsvd[2]) ||
-      !r.ReadArrayCount(&count, kCustomPointWireSize)) {
-    return WireError(r, "livox_ros_driver/CustomMsg");
+  if (!readHeader(r, &h) || !r.read(&timebase) || !r.read(&point_num) || !r.read(&out.lidar_id) ||
+      !r.read(&rsvd[0]) || !r.read(&rsvd[1]) || !r.read(&rsvd[2]) ||
+      !r.readArrayCount(&count, kCustomPointWireSize)) {
+    return wireError(r, "livox_ros_driver/CustomMsg");
   }
   if (timebase > static_cast<uint64_t>(INT64_MAX / 2)) {
     return Error{"livox_ros_driver/CustomMsg: timebase " + std::to_string(timebase) +
@@ -190,9 +190,9 @@ Result<DecodedLivoxCustom> DecodeLivoxCustomMessage(const uint8_t* data, size_t 
     uint32_t offset_time = 0;
     float x = 0, y = 0, z = 0;
     uint8_t reflectivity = 0, tag = 0, line = 0;
-    if (!r.Read(&offset_time) || !r.Read(&x) || !r.Read(&y) || !r.Read(&z) ||
-        !r.Read(&reflectivity) || !r.Read(&tag) || !r.Read(&line)) {
-      return WireError(r, "livox_ros_driver/CustomMsg");
+    if (!r.read(&offset_time) || !r.read(&x) || !r.read(&y) || !r.read(&z) ||
+        !r.read(&reflectivity) || !r.read(&tag) || !r.read(&line)) {
+      return wireError(r, "livox_ros_driver/CustomMsg");
     }
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
       ++out.dropped_nonfinite;

@@ -23,21 +23,21 @@ namespace omnilivo {
 
 enum class BagMessageKind { kImu, kImage, kCompressedImage, kPointCloud2, kLivoxCustom };
 
-const char* ToString(BagMessageKind kind);
+const char* toString(BagMessageKind kind);
 
 /// The kind of a connection's messages, or nullopt with `why_not` set (unknown datatype, or a
 /// known datatype whose md5sum differs).
-std::optional<BagMessageKind> DecodableKind(const std::string& datatype, const std::string& md5sum,
+std::optional<BagMessageKind> decodableKind(const std::string& datatype, const std::string& md5sum,
                                             std::string* why_not = nullptr);
 
 /// t_ns = header.stamp; orientation is ignored. Non-finite rates are an error.
-Result<ImuSample> DecodeImuMessage(const uint8_t* data, size_t size);
+Result<ImuSample> decodeImuMessage(const uint8_t* data, size_t size);
 
 /// t_ns = header.stamp; see image_codec.h for the encodings. exposure_us stays unset.
-Result<CameraFrame> DecodeImageMessage(const uint8_t* data, size_t size, int cam_id);
-Result<CameraFrame> DecodeCompressedImageMessage(const uint8_t* data, size_t size, int cam_id);
+Result<CameraFrame> decodeImageMessage(const uint8_t* data, size_t size, int cam_id);
+Result<CameraFrame> decodeCompressedImageMessage(const uint8_t* data, size_t size, int cam_id);
 
-Result<DecodedPointCloud2> DecodePointCloud2Message(const uint8_t* data, size_t size);
+Result<DecodedPointCloud2> decodePointCloud2Message(const uint8_t* data, size_t size);
 
 struct DecodedLivoxCustom {
   LidarScan scan;  // t_ns = timebase (header.stamp if timebase is 0), t_offset_ns = offset_time
@@ -47,6 +47,6 @@ struct DecodedLivoxCustom {
 
 /// intensity = reflectivity, ring = line. The points array is authoritative (point_num is not
 /// checked against it: filters that drop points do not always update it).
-Result<DecodedLivoxCustom> DecodeLivoxCustomMessage(const uint8_t* data, size_t size);
+Result<DecodedLivoxCustom> decodeLivoxCustomMessage(const uint8_t* data, size_t size);
 
 }  // namespace omnilivo

@@ -12,19 +12,19 @@
 namespace omnilivo {
 namespace {
 
-using byte_order::HostIsBigEndian;
+using byte_order::hostIsBigEndian;
 using pointcloud2::kNsPerS;
 // A point time further than this from header.stamp is garbage, not a time convention.
 constexpr int64_t kMaxPointOffsetNs = 60 * kNsPerS;
 
-std::string FieldTypeName(uint8_t datatype) {
+std::string fieldTypeName(uint8_t datatype) {
   static const char* kNames[] = {"?",     "INT8",   "UINT8",   "INT16",  "UINT16",
                                  "INT32", "UINT32", "FLOAT32", "FLOAT64"};
   if (datatype >= 1 && datatype <= 8) return kNames[datatype];
   return "invalid(" + std::to_string(static_cast<int>(datatype)) + ")";
 }
 
-const PointFieldDesc* FindField(const std::vector<PointFieldDesc>& fields,
+const PointFieldDesc* findField(const std::vector<PointFieldDesc>& fields,
                                 const std::string& name) {
   for (const auto& f : fields) {
     if (f.name == name) return &f;
@@ -32,8 +32,8 @@ const PointFieldDesc* FindField(const std::vector<PointFieldDesc>& fields,
   return nullptr;
 }
 
-bool HasField(const std::vector<PointFieldDesc>& fields, const std::string& name, uint8_t type) {
-  const PointFieldDesc* f = FindField(fields, name);
+bool hasField(const std::vector<PointFieldDesc>& fields, const std::string& name, uint8_t type) {
+  const PointFieldDesc* f = findField(fields, name);
   return f != nullptr && f->datatype == type;
 }
 
@@ -44,29 +44,29 @@ class FieldReader {
   FieldReader(const PointFieldDesc& field, bool swap)
       : offset_(field.offset),
         type_(field.datatype),
-        size_(PointFieldTypeSize(field.datatype)),
+        size_(pointFieldTypeSize(field.datatype)),
         swap_(swap) {}
 
-  double AsDouble(const uint8_t* point) const {
+  double asDouble(const uint8_t* point) const {
     uint8_t b[8];
-    Load(point, b);
+    load(point, b);
     switch (static_cast<PointFieldType>(type_)) {
       case PointFieldType::kInt8:
-        return Get<int8_t>(b);
+        return get<int8_t>(b);
       case PointFieldType::kUint8:
-        return Get<uint8_t>(b);
+        return get<uint8_t>(b);
       case PointFieldType::kInt16:
-        return Get<int16_t>(b);
+        return get<int16_t>(b);
       case PointFieldType::kUint16:
-        return Get<uint16_t>(b);
+        return get<uint16_t>(b);
       case PointFieldType::kInt32:
-        return Get<int32_t>(b);
+        return get<int32_t>(b);
       case PointFieldType::kUint32:
-        return Get<uint32_t>(b);
+        return get<uint32_t>(b);
       case PointFieldType::kFloat32:
-        return Get<float>(b);
+        return get<float>(b);
       case PointFieldType::kFloat64:
-        return Get<double>(b);
+        return get<double>(b);
     }
     return 0.0;
   }
@@ -75,12 +75,12 @@ class FieldReader {
 
  private:
   template <typename T>
-  static double Get(const uint8_t* b) {
+  static double get(const uint8_t* b) {
     T v;
     std::memcpy(&v, b, sizeof(T));
     return static_cast<double>(v);
   }
-  void Load(const uint8_t* point, uint8_t* b) const {
+  void load(const uint8_t* point, uint8_t* b) const {
     std::memcpy(b, point + offset_, size_);
     if (swap_) std::reverse(b, b + size_);
   }
@@ -91,11 +91,11 @@ class FieldReader {
   bool swap_;
 };
 
-Status CheckField(const PointFieldDesc& f, uint32_t point_step) {
-  const uint32_t size = PointFieldTypeSize(f.datatype);
+Status checkField(const PointFieldDesc& f, uint32_t point_step) {
+  const uint32_t size = pointFieldTypeSize(f.datatype);
   std::ostringstream os;
   if (size == 0) {
-    os << "field '" << f.name << "' has " << FieldTypeName(f.datatype) << " datatype";
+    os << "field '" << f.name << "' has " << fieldTypeName(f.datatype) << " datatype";
     return Error{os.str()};
   }
   if (f.count < 1) {
@@ -107,26 +107,26 @@ Status CheckField(const PointFieldDesc& f, uint32_t point_step) {
        << " exceeds point_step " << point_step;
     return Error{os.str()};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 /// Absolute seconds as a double -> ns, splitting off the integer part so that the conversion
 /// adds no error beyond the double's own.
-std::optional<int64_t> AbsSecondsToNs(double v) {
+std::optional<int64_t> absSecondsToNs(double v) {
   if (!(v >= 0.0) || v >= 9.0e9) return std::nullopt;
   const double whole = std::floor(v);
   const double frac = v - whole;  // exact
   return static_cast<int64_t>(whole) * kNsPerS + std::llround(frac * 1e9);
 }
 
-std::optional<int64_t> AbsNsToNs(double v) {
+std::optional<int64_t> absNsToNs(double v) {
   if (!(v >= 0.0) || v >= 9.2e18) return std::nullopt;
   return static_cast<int64_t>(std::llround(v));
 }
 
 }  // namespace
 
-uint32_t PointFieldTypeSize(uint8_t datatype) {
+uint32_t pointFieldTypeSize(uint8_t datatype) {
   switch (datatype) {
     case 1:
     case 2:
@@ -145,7 +145,7 @@ uint32_t PointFieldTypeSize(uint8_t datatype) {
   }
 }
 
-std::optional<PointTimeField> TimeFieldOf(PointTimeConvention c) {
+std::optional<PointTimeField> timeFieldOf(PointTimeConvention c) {
   switch (c) {
     case PointTimeConvention::kNone:
       return std::nullopt;
@@ -162,7 +162,7 @@ std::optional<PointTimeField> TimeFieldOf(PointTimeConvention c) {
   return std::nullopt;
 }
 
-const char* ToString(PointTimeConvention convention) {
+const char* toString(PointTimeConvention convention) {
   switch (convention) {
     case PointTimeConvention::kNone:
       return "none";
@@ -180,7 +180,7 @@ const char* ToString(PointTimeConvention convention) {
   return "?";
 }
 
-PointTimeConvention PointCloud2ConventionFor(LidarType type) {
+PointTimeConvention pointCloud2ConventionFor(LidarType type) {
   switch (type) {
     case LidarType::kLivoxCustom:
     case LidarType::kLivoxPointCloud2:
@@ -197,23 +197,23 @@ PointTimeConvention PointCloud2ConventionFor(LidarType type) {
   return PointTimeConvention::kOffsetTimeNs;
 }
 
-PointTimeConvention DetectTimeConvention(const std::vector<PointFieldDesc>& fields) {
+PointTimeConvention detectTimeConvention(const std::vector<PointFieldDesc>& fields) {
   const auto u32 = static_cast<uint8_t>(PointFieldType::kUint32);
   const auto f32 = static_cast<uint8_t>(PointFieldType::kFloat32);
   const auto f64 = static_cast<uint8_t>(PointFieldType::kFloat64);
-  if (HasField(fields, "t", u32)) return PointTimeConvention::kOusterT;
-  if (HasField(fields, "offset_time", u32)) return PointTimeConvention::kOffsetTimeNs;
-  if (HasField(fields, "time", f32) || HasField(fields, "time", f64)) {
+  if (hasField(fields, "t", u32)) return PointTimeConvention::kOusterT;
+  if (hasField(fields, "offset_time", u32)) return PointTimeConvention::kOffsetTimeNs;
+  if (hasField(fields, "time", f32) || hasField(fields, "time", f64)) {
     return PointTimeConvention::kVelodyneTime;
   }
-  if (HasField(fields, "timestamp", f64)) {
-    const bool livox = FindField(fields, "tag") != nullptr || FindField(fields, "line") != nullptr;
+  if (hasField(fields, "timestamp", f64)) {
+    const bool livox = findField(fields, "tag") != nullptr || findField(fields, "line") != nullptr;
     return livox ? PointTimeConvention::kLivoxTimestampNs : PointTimeConvention::kHesaiTimestampS;
   }
   return PointTimeConvention::kNone;
 }
 
-Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data,
+Result<DecodedPointCloud2> decodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data,
                                              size_t size, int64_t stamp_ns) {
   std::ostringstream os;
   const uint64_t num_points = static_cast<uint64_t>(layout.width) * layout.height;
@@ -231,14 +231,14 @@ Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, co
   }
   if (size > 0 && data == nullptr) return Error{"null data"};
 
-  const bool swap = layout.is_bigendian != HostIsBigEndian();
+  const bool swap = layout.is_bigendian != hostIsBigEndian();
   auto reader_for = [&](const char* name, bool required) -> Result<std::optional<FieldReader>> {
-    const PointFieldDesc* f = FindField(layout.fields, name);
+    const PointFieldDesc* f = findField(layout.fields, name);
     if (f == nullptr) {
       if (required) return Error{std::string("no field '") + name + "'"};
       return std::optional<FieldReader>();
     }
-    Status st = CheckField(*f, layout.point_step);
+    Status st = checkField(*f, layout.point_step);
     if (!st.ok()) return Error{st.error()};
     return std::optional<FieldReader>(FieldReader(*f, swap));
   };
@@ -251,23 +251,23 @@ Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, co
     axes[i] = *r;
   }
   auto intensity =
-      reader_for(FindField(layout.fields, "intensity") ? "intensity" : "reflectivity", false);
+      reader_for(findField(layout.fields, "intensity") ? "intensity" : "reflectivity", false);
   if (!intensity.ok()) return Error{intensity.error()};
-  auto ring = reader_for(FindField(layout.fields, "ring") ? "ring" : "line", false);
+  auto ring = reader_for(findField(layout.fields, "ring") ? "ring" : "line", false);
   if (!ring.ok()) return Error{ring.error()};
 
   DecodedPointCloud2 out;
-  out.convention = DetectTimeConvention(layout.fields);
+  out.convention = detectTimeConvention(layout.fields);
   std::optional<FieldReader> time;
   if (out.convention == PointTimeConvention::kNone) {
     for (const char* name : {"t", "offset_time", "time", "timestamp"}) {
-      if (const PointFieldDesc* f = FindField(layout.fields, name)) {
-        os << "time field '" << name << "' has unsupported datatype " << FieldTypeName(f->datatype);
+      if (const PointFieldDesc* f = findField(layout.fields, name)) {
+        os << "time field '" << name << "' has unsupported datatype " << fieldTypeName(f->datatype);
         return Error{os.str()};
       }
     }
   } else {
-    auto r = reader_for(TimeFieldOf(out.convention)->name, true);
+    auto r = reader_for(timeFieldOf(out.convention)->name, true);
     if (!r.ok()) return Error{r.error()};
     time = *r;
   }
@@ -280,7 +280,7 @@ Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, co
   if (out.convention == PointTimeConvention::kHesaiTimestampS) {
     const double stamp_s = static_cast<double>(stamp_ns) * 1e-9;
     for (uint64_t i = 0; i < num_points; ++i) {
-      const double v = time->AsDouble(point_at(i));
+      const double v = time->asDouble(point_at(i));
       if (!std::isfinite(v)) continue;
       if (std::abs(v * 1e-9 - stamp_s) < std::abs(v - stamp_s)) {
         out.convention = PointTimeConvention::kLivoxTimestampNs;
@@ -296,34 +296,34 @@ Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, co
     LidarPoint pt;
     bool finite = true;
     for (int k = 0; k < 3; ++k) {
-      const double v = axes[k]->AsDouble(p);
+      const double v = axes[k]->asDouble(p);
       finite = finite && std::isfinite(v);
       pt.p_l[k] = static_cast<float>(v);
     }
     finite = finite && pt.p_l.allFinite();
     if (*intensity) {
-      pt.intensity = static_cast<float>((*intensity)->AsDouble(p));
+      pt.intensity = static_cast<float>((*intensity)->asDouble(p));
       finite = finite && std::isfinite(pt.intensity);
     }
     if (*ring) {
-      const double v = (*ring)->AsDouble(p);
+      const double v = (*ring)->asDouble(p);
       // NaN would survive the clamp and make the cast undefined: a NaN ring is ring 0.
       pt.ring = std::isnan(v) ? 0 : static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
     }
     if (time) {
-      const double v = time->AsDouble(p);
+      const double v = time->asDouble(p);
       if (!std::isfinite(v)) {
         finite = false;
       } else {
         std::optional<int64_t> offset;
         switch (out.convention) {
           case PointTimeConvention::kLivoxTimestampNs: {
-            const auto abs = AbsNsToNs(v);
+            const auto abs = absNsToNs(v);
             if (abs) offset = *abs - stamp_ns;
             break;
           }
           case PointTimeConvention::kHesaiTimestampS: {
-            const auto abs = AbsSecondsToNs(v);
+            const auto abs = absSecondsToNs(v);
             if (abs) offset = *abs - stamp_ns;
             break;
           }
@@ -339,7 +339,7 @@ Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, co
             break;
         }
         if (!offset || std::abs(*offset) > kMaxPointOffsetNs) {
-          os << "point " << i << ": time value " << v << " (" << ToString(out.convention)
+          os << "point " << i << ": time value " << v << " (" << toString(out.convention)
              << ") is not within 60 s of header.stamp " << stamp_ns << " ns";
           return Error{os.str()};
         }

@@ -50,7 +50,7 @@ enum class PointFieldType : uint8_t {
 };
 
 /// Size in bytes of a PointField datatype code; 0 for an invalid code.
-uint32_t PointFieldTypeSize(uint8_t datatype);
+uint32_t pointFieldTypeSize(uint8_t datatype);
 
 struct PointFieldDesc {
   std::string name;
@@ -80,24 +80,24 @@ enum class PointTimeConvention {
   kHesaiTimestampS,   // `timestamp` FLOAT64, absolute s
 };
 
-const char* ToString(PointTimeConvention convention);
+const char* toString(PointTimeConvention convention);
 
 /// The field a convention keeps its per-point time in (nullopt for kNone).
 struct PointTimeField {
   const char* name;
   PointFieldType type;
 };
-std::optional<PointTimeField> TimeFieldOf(PointTimeConvention convention);
+std::optional<PointTimeField> timeFieldOf(PointTimeConvention convention);
 
 /// The convention this project writes for a LiDAR type: kLivoxCustom and kLivoxPointCloud2 ->
 /// kLivoxTimestampNs (kLivoxCustom is normally written as CustomMsg, this is its PointCloud2
 /// form), kOuster -> kOusterT, kVelodyne -> kVelodyneTime, kHesai -> kHesaiTimestampS,
 /// kGeneric -> kOffsetTimeNs (exact).
-PointTimeConvention PointCloud2ConventionFor(LidarType type);
+PointTimeConvention pointCloud2ConventionFor(LidarType type);
 
 /// Time convention named by the fields (FLOAT64 `timestamp`: kLivoxTimestampNs with Livox's
 /// `tag`/`line` fields, else kHesaiTimestampS, which decoding may revise from the values).
-PointTimeConvention DetectTimeConvention(const std::vector<PointFieldDesc>& fields);
+PointTimeConvention detectTimeConvention(const std::vector<PointFieldDesc>& fields);
 
 struct DecodedPointCloud2 {
   LidarScan scan;
@@ -110,7 +110,7 @@ struct DecodedPointCloud2 {
 /// header.stamp, t_offset_ns the point time minus it; if a driver stamps the scan after some of
 /// its points (negative offsets) the scan is re-referenced to its earliest point so that
 /// t_offset_ns >= 0. Errors name the field or step that is inconsistent.
-Result<DecodedPointCloud2> DecodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data,
+Result<DecodedPointCloud2> decodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data,
                                              size_t size, int64_t stamp_ns);
 
 struct EncodedPointCloud2 {
@@ -123,6 +123,6 @@ struct EncodedPointCloud2 {
 /// (naming the point) on a time the convention cannot hold: a negative offset or one past
 /// 2^32 ns for the UINT32 conventions, a negative absolute time, or a non-finite coordinate.
 /// kNone drops the per-point times.
-Result<EncodedPointCloud2> EncodePointCloud2(const LidarScan& scan, PointTimeConvention convention);
+Result<EncodedPointCloud2> encodePointCloud2(const LidarScan& scan, PointTimeConvention convention);
 
 }  // namespace omnilivo

@@ -1,4 +1,4 @@
-// EncodePointCloud2: LidarScan -> one driver's PointCloud2 layout (see point_cloud2_codec.h).
+// encodePointCloud2: LidarScan -> one driver's PointCloud2 layout (see point_cloud2_codec.h).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -12,7 +12,7 @@
 namespace omnilivo {
 namespace {
 
-using byte_order::HostIsBigEndian;
+using byte_order::hostIsBigEndian;
 using pointcloud2::kNsPerS;
 
 }  // namespace
@@ -30,7 +30,7 @@ struct EncodeLayout {
   std::optional<uint32_t> reflectivity_u16, ambient_u16, range_u32;  // Ouster extras
 };
 
-EncodeLayout LayoutFor(PointTimeConvention c) {
+EncodeLayout layoutFor(PointTimeConvention c) {
   EncodeLayout l{};
   l.x = 0, l.y = 4, l.z = 8;
   switch (c) {
@@ -58,16 +58,16 @@ EncodeLayout LayoutFor(PointTimeConvention c) {
 }
 
 template <typename T>
-void Put(uint8_t* p, uint32_t offset, T v) {
+void put(uint8_t* p, uint32_t offset, T v) {
   std::memcpy(p + offset, &v, sizeof(T));
 }
 
 }  // namespace
 
-Result<EncodedPointCloud2> EncodePointCloud2(const LidarScan& scan,
+Result<EncodedPointCloud2> encodePointCloud2(const LidarScan& scan,
                                              PointTimeConvention convention) {
-  if (HostIsBigEndian()) return Error{"big-endian hosts are not supported by the encoder"};
-  const EncodeLayout l = LayoutFor(convention);
+  if (hostIsBigEndian()) return Error{"big-endian hosts are not supported by the encoder"};
+  const EncodeLayout l = layoutFor(convention);
   EncodedPointCloud2 out;
   out.stamp_ns = scan.t_ns;
   PointCloud2Layout& layout = out.layout;
@@ -80,7 +80,7 @@ Result<EncodedPointCloud2> EncodePointCloud2(const LidarScan& scan,
   add("intensity", l.intensity, PointFieldType::kFloat32);
   if (l.tag) add("tag", *l.tag, PointFieldType::kUint8);
   if (l.line) add("line", *l.line, PointFieldType::kUint8);
-  const auto time_spec = TimeFieldOf(convention);
+  const auto time_spec = timeFieldOf(convention);
   if (time_spec) add(time_spec->name, *l.time, time_spec->type);
   if (l.reflectivity_u16) add("reflectivity", *l.reflectivity_u16, PointFieldType::kUint16);
   if (l.ring) add("ring", *l.ring, PointFieldType::kUint16);
@@ -105,18 +105,18 @@ Result<EncodedPointCloud2> EncodePointCloud2(const LidarScan& scan,
       os << "point " << i << " is not finite";
       return Error{os.str()};
     }
-    Put<float>(p, l.x, pt.p_l.x());
-    Put<float>(p, l.y, pt.p_l.y());
-    Put<float>(p, l.z, pt.p_l.z());
-    Put<float>(p, l.intensity, pt.intensity);
-    if (l.line) Put<uint8_t>(p, *l.line, pt.ring);
-    if (l.ring) Put<uint16_t>(p, *l.ring, pt.ring);
+    put<float>(p, l.x, pt.p_l.x());
+    put<float>(p, l.y, pt.p_l.y());
+    put<float>(p, l.z, pt.p_l.z());
+    put<float>(p, l.intensity, pt.intensity);
+    if (l.line) put<uint8_t>(p, *l.line, pt.ring);
+    if (l.ring) put<uint16_t>(p, *l.ring, pt.ring);
     if (l.reflectivity_u16) {
-      Put<uint16_t>(p, *l.reflectivity_u16,
+      put<uint16_t>(p, *l.reflectivity_u16,
                     static_cast<uint16_t>(std::clamp(pt.intensity, 0.f, 65535.f)));
     }
     if (l.range_u32) {
-      Put<uint32_t>(p, *l.range_u32,
+      put<uint32_t>(p, *l.range_u32,
                     static_cast<uint32_t>(std::min(pt.p_l.norm() * 1000.f, 4.0e9f)));
     }
     const int64_t abs_ns = scan.t_ns + pt.t_offset_ns;
@@ -130,9 +130,9 @@ Result<EncodedPointCloud2> EncodePointCloud2(const LidarScan& scan,
           return Error{os.str()};
         }
         if (convention == PointTimeConvention::kLivoxTimestampNs) {
-          Put<double>(p, *l.time, static_cast<double>(abs_ns));
+          put<double>(p, *l.time, static_cast<double>(abs_ns));
         } else {
-          Put<double>(
+          put<double>(
               p, *l.time,
               static_cast<double>(abs_ns / kNsPerS) + static_cast<double>(abs_ns % kNsPerS) * 1e-9);
         }
@@ -141,13 +141,13 @@ Result<EncodedPointCloud2> EncodePointCloud2(const LidarScan& scan,
       case PointTimeConvention::kOusterT:
         if (pt.t_offset_ns < 0 || pt.t_offset_ns > std::numeric_limits<uint32_t>::max()) {
           os << "point " << i << " t_offset_ns " << pt.t_offset_ns << " does not fit "
-             << ToString(convention);
+             << toString(convention);
           return Error{os.str()};
         }
-        Put<uint32_t>(p, *l.time, static_cast<uint32_t>(pt.t_offset_ns));
+        put<uint32_t>(p, *l.time, static_cast<uint32_t>(pt.t_offset_ns));
         break;
       case PointTimeConvention::kVelodyneTime:
-        Put<float>(p, *l.time, static_cast<float>(static_cast<double>(pt.t_offset_ns) * 1e-9));
+        put<float>(p, *l.time, static_cast<float>(static_cast<double>(pt.t_offset_ns) * 1e-9));
         break;
     }
   }

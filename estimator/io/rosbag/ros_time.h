@@ -13,12 +13,12 @@ namespace rosbag_time {
 
 constexpr int64_t kNsPerS = 1000000000;
 
-inline int64_t ToNs(const ros::Time& t) {
+inline int64_t toNs(const ros::Time& t) {
   return static_cast<int64_t>(t.sec) * kNsPerS + static_cast<int64_t>(t.nsec);
 }
 
 /// nullopt when t_ns is negative or past the last second a uint32 can count.
-inline std::optional<ros::Time> ToRosTime(int64_t t_ns) {
+inline std::optional<ros::Time> toRosTime(int64_t t_ns) {
   if (t_ns < 0 || t_ns / kNsPerS > static_cast<int64_t>(UINT32_MAX)) return std::nullopt;
   return ros::Time(static_cast<uint32_t>(t_ns / kNsPerS), static_cast<uint32_t>(t_ns % kNsPerS));
 }

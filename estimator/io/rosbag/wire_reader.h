@@ -18,27 +18,27 @@ class WireReader {
   WireReader(const uint8_t* data, size_t size) : data_(data), size_(size) {}
 
   template <typename T>
-  bool Read(T* out) {
+  bool read(T* out) {
     static_assert(std::is_arithmetic<T>::value, "scalars only");
-    if (remaining() < sizeof(T)) return Fail("scalar");
+    if (remaining() < sizeof(T)) return fail("scalar");
     std::memcpy(out, data_ + pos_, sizeof(T));  // ROS1 wire format is little-endian
     pos_ += sizeof(T);
     return true;
   }
 
-  bool ReadString(std::string* out) {
+  bool readString(std::string* out) {
     uint32_t len = 0;
-    if (!Read(&len)) return false;
-    if (remaining() < len) return Fail("string");
+    if (!read(&len)) return false;
+    if (remaining() < len) return fail("string");
     out->assign(reinterpret_cast<const char*>(data_ + pos_), len);
     pos_ += len;
     return true;
   }
 
   /// A uint8[] field: returns a pointer into the buffer (no copy) and its length.
-  bool ReadByteArray(const uint8_t** bytes, uint32_t* len) {
-    if (!Read(len)) return false;
-    if (remaining() < *len) return Fail("uint8[]");
+  bool readByteArray(const uint8_t** bytes, uint32_t* len) {
+    if (!read(len)) return false;
+    if (remaining() < *len) return fail("uint8[]");
     *bytes = data_ + pos_;
     pos_ += *len;
     return true;
@@ -46,17 +46,17 @@ class WireReader {
 
   /// The count of a T[] whose elements take at least `min_element_size` bytes each; fails if
   /// the rest of the buffer cannot hold that many.
-  bool ReadArrayCount(uint32_t* count, size_t min_element_size) {
-    if (!Read(count)) return false;
-    if (min_element_size > 0 && remaining() / min_element_size < *count) return Fail("array");
+  bool readArrayCount(uint32_t* count, size_t min_element_size) {
+    if (!read(count)) return false;
+    if (min_element_size > 0 && remaining() / min_element_size < *count) return fail("array");
     return true;
   }
 
   /// ROS time -> int64 ns (nsec must be < 1e9).
-  bool ReadTime(int64_t* t_ns) {
+  bool readTime(int64_t* t_ns) {
     uint32_t sec = 0, nsec = 0;
-    if (!Read(&sec) || !Read(&nsec)) return false;
-    if (nsec >= 1000000000u) return Fail("time (nsec >= 1e9)");
+    if (!read(&sec) || !read(&nsec)) return false;
+    if (nsec >= 1000000000u) return fail("time (nsec >= 1e9)");
     *t_ns = static_cast<int64_t>(sec) * 1000000000 + nsec;
     return true;
   }
@@ -67,7 +67,7 @@ class WireReader {
   const std::string& error() const { return error_; }
 
  private:
-  bool Fail(const char* what) {
+  bool fail(const char* what) {
     if (error_.empty()) {
       error_ = std::string("message truncated or corrupt reading ") + what + " at byte " +
                std::to_string(pos_) + " of " + std::to_string(size_);
@@ -88,8 +88,8 @@ struct WireHeader {
   std::string frame_id;
 };
 
-inline bool ReadHeader(WireReader& r, WireHeader* h) {
-  return r.Read(&h->seq) && r.ReadTime(&h->stamp_ns) && r.ReadString(&h->frame_id);
+inline bool readHeader(WireReader& r, WireHeader* h) {
+  return r.read(&h->seq) && r.readTime(&h->stamp_ns) && r.readString(&h->frame_id);
 }
 
 }  // namespace rosbag_wire

@@ -35,7 +35,7 @@ namespace omnilivo {
 /// in an iterated ESIKF over the rot and pos blocks.
 struct LidarUpdateConfig {
   PointNoiseConfig noise;  // range / bearing noise of one return (Yuan et al. 2022)
-  EsikfConfig esikf = DefaultLidarEsikf();
+  EsikfConfig esikf = defaultLidarEsikf();
   bool gate_with_pose_covariance = true;  // association uses point + pose covariance
   int min_residuals = 20;                 // fewer matched points: the update is skipped (counted)
   // Re-association in ESIKF iterations >= 2: the whole scan is searched again when the pose
@@ -45,7 +45,7 @@ struct LidarUpdateConfig {
   double reassociate_rot_deg = 0.05;
   double reassociate_pos_m = 0.005;
 
-  static EsikfConfig DefaultLidarEsikf() {
+  static EsikfConfig defaultLidarEsikf() {
     EsikfConfig c;
     c.max_iterations = 5;  // FAST-LIO uses 4 for LiDAR; paper Alg. 1 allows 10
     // Looser than Alg. 1's VIO stop (0.001 deg / 0.01 mm): with the map-error model the LiDAR

@@ -15,7 +15,7 @@ Status checkLevels(int num_levels) {
   if (num_levels < 1) {
     return Error{"image pyramid: num_levels must be >= 1, got " + std::to_string(num_levels)};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 // Levels 1 .. num_levels - 1 from levels[0] (pyrDown into the existing buffers when unshared).
@@ -35,7 +35,7 @@ Status buildLevels(int num_levels, ImagePyramid* pyramid) {
   if (pyramid->levels.back().cols < 2 || pyramid->levels.back().rows < 2) {
     return Error{"image pyramid: the last level is smaller than 2x2"};
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ Status validate(const VisualPointConfig& c) {
   if (!(c.min_view_angle_deg >= 0.0) || !std::isfinite(c.min_view_angle_deg)) {
     return configFieldError("visual point config", "min_view_angle_deg", "finite and >= 0", c.min_view_angle_deg);
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 double viewAngle(const Eigen::Vector3d& p_w, const Eigen::Vector3d& centre_a_w,

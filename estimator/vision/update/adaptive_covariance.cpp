@@ -20,7 +20,7 @@ Status validate(const AdaptiveCovarianceConfig& c) {
   if (!(c.fixed_sigma > 0.0) || !std::isfinite(c.fixed_sigma)) {
     return configFieldError("adaptive covariance config", "fixed_sigma", "finite and > 0", c.fixed_sigma);
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 double mappedSigma(double e, const AdaptiveCovarianceConfig& c) {

@@ -22,7 +22,7 @@ Status validate(const ExposureScaleConfig& c) {
   if (!(c.random_walk >= 0.0) || !std::isfinite(c.random_walk)) {
     return bad("random_walk", c.random_walk);
   }
-  return Status::Ok();
+  return Status::success();
 }
 
 ExposureScale::ExposureScale(int num_cameras, int gauge, const ExposureScaleConfig& config)

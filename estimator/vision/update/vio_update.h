@@ -36,7 +36,7 @@ namespace omnilivo {
 struct VioUpdateConfig {
   int patch_size = kDefaultPatchSize;
   int levels = 3;  // coarse-to-fine over levels levels-1 .. 0 (at most the pyramids' levels)
-  EsikfConfig esikf = DefaultVioEsikf();
+  EsikfConfig esikf = defaultVioEsikf();
   bool estimate_tau = true;  // tau_c of every camera but the gauge camera is in H
   // The exposure gauge. kFixedCamera: gauge_camera's tau is never estimated (fixed at 1 for the
   // whole run). kFirstFrame: every tau is estimated (gauge_camera = -1 in vioUpdate); the scale
@@ -87,7 +87,7 @@ struct VioUpdateConfig {
   // I' = V I with V <= 1 off-centre, so a clipped 8-bit 255 is I' >= 255 V_min. Default: off.
   double max_intensity = std::numeric_limits<double>::infinity();
 
-  static EsikfConfig DefaultVioEsikf() {
+  static EsikfConfig defaultVioEsikf() {
     EsikfConfig c;
     c.max_iterations = 10;  // Alg. 1: l_max = 10
     c.rot_threshold_deg = 1e-3;

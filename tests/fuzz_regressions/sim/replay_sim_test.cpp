@@ -10,12 +10,12 @@
 namespace omnilivo {
 namespace {
 
-using fuzz_regressions::Replay;
+using fuzz_regressions::replay;
 
 TEST(FuzzReplaySim, ScenarioYaml) {
-  EXPECT_GT(Replay("scenario_yaml", fuzz::FuzzScenarioYaml), 0u);
+  EXPECT_GT(replay("scenario_yaml", fuzz::fuzzScenarioYaml), 0u);
 }
-TEST(FuzzReplaySim, MujocoScene) { EXPECT_GT(Replay("mujoco_scene", fuzz::FuzzMujocoScene), 0u); }
+TEST(FuzzReplaySim, MujocoScene) { EXPECT_GT(replay("mujoco_scene", fuzz::fuzzMujocoScene), 0u); }
 
 }  // namespace
 }  // namespace omnilivo

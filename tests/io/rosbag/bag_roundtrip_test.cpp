@@ -14,9 +14,9 @@
 namespace omnilivo {
 namespace {
 
-using rosbag_test::MakeFrame;
-using rosbag_test::MakeScan;
-using rosbag_test::MatEqual;
+using rosbag_test::makeFrame;
+using rosbag_test::makeScan;
+using rosbag_test::matEqual;
 using rosbag_test::ScopedTempDir;
 
 constexpr int64_t kT0 = 1700000000LL * 1000000000LL + 123456789;
@@ -28,7 +28,7 @@ struct LidarTopic {
   double time_tolerance_ns;
 };
 
-const std::vector<LidarTopic>& LidarTopics() {
+const std::vector<LidarTopic>& lidarTopics() {
   static const std::vector<LidarTopic> topics = {
       {"/livox/lidar", true, PointTimeConvention::kNone, 0},
       {"/livox/points", false, PointTimeConvention::kLivoxTimestampNs, 300},
@@ -44,52 +44,52 @@ const std::vector<LidarTopic>& LidarTopics() {
 struct SampleBag {
   std::vector<ImuSample> imu;
   std::vector<CameraFrame> mono, rgb, png, jpeg;
-  std::vector<LidarScan> scans;  // one per LidarTopics() entry
+  std::vector<LidarScan> scans;  // one per lidarTopics() entry
 };
 
-SampleBag WriteSampleBag(const std::string& path, BagCompression compression) {
+SampleBag writeSampleBag(const std::string& path, BagCompression compression) {
   SampleBag s;
-  auto writer = BagWriter::Open(path, {compression, 64 * 1024});
+  auto writer = BagWriter::open(path, {compression, 64 * 1024});
   EXPECT_TRUE(writer.ok()) << writer.error();
   for (int i = 0; i < 20; ++i) {
     ImuSample imu;
     imu.t_ns = kT0 + i * 5000000LL;
     imu.gyro_b = Eigen::Vector3d(0.01 * i, -0.02, 0.5);
     imu.accel_b = Eigen::Vector3d(0.1, 0.2 * i, 9.81);
-    EXPECT_TRUE(writer->WriteImu("/imu", imu).ok());
+    EXPECT_TRUE(writer->writeImu("/imu", imu).ok());
     s.imu.push_back(imu);
   }
   for (int k = 0; k < 2; ++k) {
     const int64_t t = kT0 + 50000000LL * k + 1000;
-    s.mono.push_back(MakeFrame(0, t, 40, 30, false));
-    s.rgb.push_back(MakeFrame(1, t, 40, 30, true));
-    s.png.push_back(MakeFrame(2, t, 40, 30, true));
-    s.jpeg.push_back(MakeFrame(3, t, 40, 30, false));
+    s.mono.push_back(makeFrame(0, t, 40, 30, false));
+    s.rgb.push_back(makeFrame(1, t, 40, 30, true));
+    s.png.push_back(makeFrame(2, t, 40, 30, true));
+    s.jpeg.push_back(makeFrame(3, t, 40, 30, false));
     EXPECT_TRUE(
-        writer->WriteImage("/cam0/image_raw", s.mono.back(), RawImageEncoding::kMono8).ok());
-    EXPECT_TRUE(writer->WriteImage("/cam1/image_raw", s.rgb.back(), RawImageEncoding::kRgb8).ok());
+        writer->writeImage("/cam0/image_raw", s.mono.back(), RawImageEncoding::kMono8).ok());
+    EXPECT_TRUE(writer->writeImage("/cam1/image_raw", s.rgb.back(), RawImageEncoding::kRgb8).ok());
     EXPECT_TRUE(writer
-                    ->WriteCompressedImage("/cam2/image/compressed", s.png.back(),
+                    ->writeCompressedImage("/cam2/image/compressed", s.png.back(),
                                            CompressedImageFormat::kPng)
                     .ok());
     EXPECT_TRUE(writer
-                    ->WriteCompressedImage("/cam3/image/compressed", s.jpeg.back(),
+                    ->writeCompressedImage("/cam3/image/compressed", s.jpeg.back(),
                                            CompressedImageFormat::kJpeg, 95)
                     .ok());
   }
   uint64_t seed = 1;
-  for (const auto& lt : LidarTopics()) {
-    LidarScan scan = MakeScan(kT0 + 7000000, 300, seed++);
-    const Status st = lt.custom ? writer->WriteLivoxCustom(lt.topic, scan, 1)
-                                : writer->WritePointCloud2(lt.topic, scan, lt.convention);
+  for (const auto& lt : lidarTopics()) {
+    LidarScan scan = makeScan(kT0 + 7000000, 300, seed++);
+    const Status st = lt.custom ? writer->writeLivoxCustom(lt.topic, scan, 1)
+                                : writer->writePointCloud2(lt.topic, scan, lt.convention);
     EXPECT_TRUE(st.ok()) << st.error();
     s.scans.push_back(scan);
   }
-  EXPECT_TRUE(writer->Close().ok());
+  EXPECT_TRUE(writer->close().ok());
   return s;
 }
 
-void ExpectScansEqual(const LidarScan& a, const LidarScan& b, double tol_ns) {
+void expectScansEqual(const LidarScan& a, const LidarScan& b, double tol_ns) {
   ASSERT_EQ(a.points.size(), b.points.size());
   for (size_t i = 0; i < a.points.size(); ++i) {
     EXPECT_EQ(a.points[i].p_l, b.points[i].p_l) << i;
@@ -107,13 +107,13 @@ class BagRoundTrip : public testing::TestWithParam<BagCompression> {};
 TEST_P(BagRoundTrip, EveryMessageKindReadsBackEqual) {
   const ScopedTempDir tmp;
   const std::string path = tmp.path() + "/sample.bag";
-  const SampleBag s = WriteSampleBag(path, GetParam());
+  const SampleBag s = writeSampleBag(path, GetParam());
 
-  auto reader = BagReader::Open(path);
+  auto reader = BagReader::open(path);
   ASSERT_TRUE(reader.ok()) << reader.error();
   std::map<std::string, BagTopicInfo> topics;
   for (const auto& t : reader->topics()) topics[t.topic] = t;
-  ASSERT_EQ(topics.size(), 5u + LidarTopics().size());
+  ASSERT_EQ(topics.size(), 5u + lidarTopics().size());
   EXPECT_EQ(topics["/imu"].datatype, "sensor_msgs/Imu");
   EXPECT_EQ(topics["/imu"].md5sum, "6a62c6daae103f4ff57a132d6f95cec2");
   EXPECT_EQ(topics["/imu"].message_count, 20u);
@@ -130,11 +130,11 @@ TEST_P(BagRoundTrip, EveryMessageKindReadsBackEqual) {
                         {"/cam2/image/compressed", 2},
                         {"/cam3/image/compressed", 3}};
   BagReadStats stats;
-  auto messages = reader->ReadAll(options, &stats);
+  auto messages = reader->readAll(options, &stats);
   ASSERT_TRUE(messages.ok()) << messages.error();
   EXPECT_EQ(stats.skipped_malformed(), 0u);
   EXPECT_EQ(stats.skipped_unsupported(), 0u);
-  EXPECT_EQ(stats.decoded(), 20u + 8 + LidarTopics().size());
+  EXPECT_EQ(stats.decoded(), 20u + 8 + lidarTopics().size());
 
   std::vector<ImuSample> imu;
   std::map<std::string, std::vector<CameraFrame>> frames;
@@ -158,25 +158,25 @@ TEST_P(BagRoundTrip, EveryMessageKindReadsBackEqual) {
     const auto& mono = frames["/cam0/image_raw"][k];
     EXPECT_EQ(mono.cam_id, 0);
     EXPECT_EQ(mono.t_ns, s.mono[k].t_ns);
-    EXPECT_TRUE(MatEqual(mono.gray, s.mono[k].gray));
+    EXPECT_TRUE(matEqual(mono.gray, s.mono[k].gray));
     EXPECT_TRUE(mono.rgb.empty());
     const auto& rgb = frames["/cam1/image_raw"][k];
     EXPECT_EQ(rgb.cam_id, 1);
-    EXPECT_TRUE(MatEqual(rgb.rgb, s.rgb[k].rgb));
-    EXPECT_TRUE(MatEqual(rgb.gray, s.rgb[k].gray));
+    EXPECT_TRUE(matEqual(rgb.rgb, s.rgb[k].rgb));
+    EXPECT_TRUE(matEqual(rgb.gray, s.rgb[k].gray));
     const auto& png = frames["/cam2/image/compressed"][k];
     EXPECT_EQ(png.cam_id, 2);
-    EXPECT_TRUE(MatEqual(png.rgb, s.png[k].rgb));
+    EXPECT_TRUE(matEqual(png.rgb, s.png[k].rgb));
     const auto& jpeg = frames["/cam3/image/compressed"][k];
     EXPECT_EQ(jpeg.cam_id, 3);
     EXPECT_EQ(jpeg.t_ns, s.jpeg[k].t_ns);
     ASSERT_EQ(jpeg.gray.size(), s.jpeg[k].gray.size());
     EXPECT_LT(cv::norm(jpeg.gray, s.jpeg[k].gray, cv::NORM_L1) / jpeg.gray.total(), 3.0);
   }
-  for (size_t i = 0; i < LidarTopics().size(); ++i) {
-    SCOPED_TRACE(LidarTopics()[i].topic);
-    ASSERT_TRUE(scans.count(LidarTopics()[i].topic));
-    ExpectScansEqual(s.scans[i], scans[LidarTopics()[i].topic], LidarTopics()[i].time_tolerance_ns);
+  for (size_t i = 0; i < lidarTopics().size(); ++i) {
+    SCOPED_TRACE(lidarTopics()[i].topic);
+    ASSERT_TRUE(scans.count(lidarTopics()[i].topic));
+    expectScansEqual(s.scans[i], scans[lidarTopics()[i].topic], lidarTopics()[i].time_tolerance_ns);
   }
 }
 
@@ -186,7 +186,7 @@ INSTANTIATE_TEST_SUITE_P(Compressions, BagRoundTrip,
 
 TEST(BagReader, TfExampleBagListsAndSkipsItsTopics) {
   const std::string path = std::string(OMNILIVO_SHARED_DIR) + "/testdata/tf_example.bag";
-  auto reader = BagReader::Open(path);
+  auto reader = BagReader::open(path);
   ASSERT_TRUE(reader.ok()) << reader.error();
   ASSERT_EQ(reader->topics().size(), 2u);
   std::map<std::string, BagTopicInfo> topics;
@@ -202,7 +202,7 @@ TEST(BagReader, TfExampleBagListsAndSkipsItsTopics) {
   EXPECT_EQ(topics["/tf_static"].message_count, 1u);
 
   BagReadStats stats;
-  auto messages = reader->ReadAll({}, &stats);
+  auto messages = reader->readAll({}, &stats);
   ASSERT_TRUE(messages.ok()) << messages.error();
   EXPECT_TRUE(messages->empty());
   EXPECT_EQ(stats.topics["/tf"].skipped_unsupported, 517u);
@@ -213,26 +213,26 @@ TEST(BagReader, TfExampleBagListsAndSkipsItsTopics) {
 TEST(BagReader, MissingGarbageAndTruncatedFilesAreErrorsNamingTheFile) {
   const ScopedTempDir tmp;
   const std::string& dir = tmp.path();
-  auto missing = BagReader::Open(dir + "/nope.bag");
+  auto missing = BagReader::open(dir + "/nope.bag");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().find(dir + "/nope.bag"), std::string::npos) << missing.error();
 
   const std::string garbage = dir + "/garbage.bag";
   std::ofstream(garbage) << "this is not a bag file at all\n";
-  auto g = BagReader::Open(garbage);
+  auto g = BagReader::open(garbage);
   ASSERT_FALSE(g.ok());
   EXPECT_NE(g.error().find(garbage), std::string::npos) << g.error();
 
   const std::string empty = dir + "/empty.bag";
   std::ofstream(empty).close();
-  auto e = BagReader::Open(empty);
+  auto e = BagReader::open(empty);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().find(empty), std::string::npos) << e.error();
 
   // Truncations of a valid bag at several lengths: each fails to open, or (when only message
   // data is cut) fails while reading; never a crash, always the file's name.
   const std::string full = dir + "/full.bag";
-  WriteSampleBag(full, BagCompression::kLz4);
+  writeSampleBag(full, BagCompression::kLz4);
   const auto size = std::filesystem::file_size(full);
   std::ifstream in(full, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -240,9 +240,9 @@ TEST(BagReader, MissingGarbageAndTruncatedFilesAreErrorsNamingTheFile) {
     const std::string cut = dir + "/cut.bag";
     std::ofstream(cut, std::ios::binary)
         .write(bytes.data(), static_cast<std::streamsize>(size * fraction));
-    auto r = BagReader::Open(cut);
+    auto r = BagReader::open(cut);
     if (r.ok()) {
-      auto all = r->ReadAll();
+      auto all = r->readAll();
       ASSERT_FALSE(all.ok()) << "truncated to " << fraction << " read without error";
       EXPECT_NE(all.error().find(cut), std::string::npos) << all.error();
     } else {
@@ -256,13 +256,13 @@ TEST(BagReader, CorruptRecordHeaderIsAnErrorNotACrash) {
   const ScopedTempDir tmp;
   const std::string& dir = tmp.path();
   const std::string path = dir + "/sample.bag";
-  WriteSampleBag(path, BagCompression::kBz2);
+  writeSampleBag(path, BagCompression::kBz2);
   std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
   const uint32_t huge_field = 983049;
   f.seekp(13 + 4);  // version line, bag header's header_len, then its first field length
   f.write(reinterpret_cast<const char*>(&huge_field), 4);
   f.close();
-  auto r = BagReader::Open(path);
+  auto r = BagReader::open(path);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
   EXPECT_NE(r.error().find("corrupt"), std::string::npos) << r.error();
@@ -275,7 +275,7 @@ TEST(BagReader, RandomlyCorruptedBagsNeverCrash) {
   int opened = 0, detected = 0;  // detected: open or read failed, or messages were skipped
   for (BagCompression c : {BagCompression::kNone, BagCompression::kLz4, BagCompression::kBz2}) {
     const std::string clean = dir + "/clean.bag";
-    WriteSampleBag(clean, c);
+    writeSampleBag(clean, c);
     std::ifstream in(clean, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (int trial = 0; trial < 30; ++trial) {
@@ -287,7 +287,7 @@ TEST(BagReader, RandomlyCorruptedBagsNeverCrash) {
       }
       const std::string path = dir + "/corrupt.bag";
       std::ofstream(path, std::ios::binary).write(corrupt.data(), corrupt.size());
-      auto reader = BagReader::Open(path);
+      auto reader = BagReader::open(path);
       if (!reader.ok()) {
         ++detected;
         EXPECT_NE(reader.error().find(path), std::string::npos) << reader.error();
@@ -297,7 +297,7 @@ TEST(BagReader, RandomlyCorruptedBagsNeverCrash) {
       BagReadOptions options;
       options.log = [](const std::string&) {};
       BagReadStats stats;
-      auto all = reader->ReadAll(options, &stats);  // ok (maybe with skips) or an error
+      auto all = reader->readAll(options, &stats);  // ok (maybe with skips) or an error
       if (!all.ok()) {
         EXPECT_NE(all.error().find(path), std::string::npos) << all.error();
       }
@@ -314,7 +314,7 @@ TEST(BagReader, MalformedPointCloudsAreCountedSkips) {
   {
     // Written with rosbag directly: BagWriter never produces such clouds.
     rosbag::Bag bag(path, rosbag::bagmode::Write);
-    auto enc = EncodePointCloud2(MakeScan(kT0, 10, 7), PointTimeConvention::kOusterT);
+    auto enc = encodePointCloud2(makeScan(kT0, 10, 7), PointTimeConvention::kOusterT);
     ASSERT_TRUE(enc.ok());
     sensor_msgs::PointCloud2 good;
     good.header.stamp = ros::Time(1700000000, 0);
@@ -340,13 +340,13 @@ TEST(BagReader, MalformedPointCloudsAreCountedSkips) {
     bag.write("/points", t + ros::Duration(0.4), good);
     bag.close();
   }
-  auto reader = BagReader::Open(path);
+  auto reader = BagReader::open(path);
   ASSERT_TRUE(reader.ok()) << reader.error();
   BagReadOptions options;
   std::vector<std::string> log;
   options.log = [&](const std::string& line) { log.push_back(line); };
   BagReadStats stats;
-  auto messages = reader->ReadAll(options, &stats);
+  auto messages = reader->readAll(options, &stats);
   ASSERT_TRUE(messages.ok()) << messages.error();
   EXPECT_EQ(messages->size(), 2u);
   EXPECT_EQ(stats.topics["/points"].decoded, 2u);
@@ -361,31 +361,31 @@ TEST(BagReader, MalformedPointCloudsAreCountedSkips) {
 TEST(BagWriter, RejectsWhatABagCannotHold) {
   const ScopedTempDir tmp;
   const std::string& dir = tmp.path();
-  auto writer = BagWriter::Open(dir + "/w.bag");
+  auto writer = BagWriter::open(dir + "/w.bag");
   ASSERT_TRUE(writer.ok()) << writer.error();
   ImuSample imu;
   imu.t_ns = 0;  // rosbag refuses record times below 1 ns
-  EXPECT_FALSE(writer->WriteImu("/imu", imu).ok());
+  EXPECT_FALSE(writer->writeImu("/imu", imu).ok());
   imu.t_ns = -5;
-  EXPECT_FALSE(writer->WriteImu("/imu", imu).ok());
+  EXPECT_FALSE(writer->writeImu("/imu", imu).ok());
   imu.t_ns = kT0;
-  EXPECT_TRUE(writer->WriteImu("/imu", imu).ok());
-  const Status mixed = writer->WriteImage("/imu", MakeFrame(0, kT0, 4, 4, false));
+  EXPECT_TRUE(writer->writeImu("/imu", imu).ok());
+  const Status mixed = writer->writeImage("/imu", makeFrame(0, kT0, 4, 4, false));
   ASSERT_FALSE(mixed.ok());
   EXPECT_NE(mixed.error().find("sensor_msgs/Imu"), std::string::npos) << mixed.error();
-  EXPECT_FALSE(writer->WriteImage("/cam", CameraFrame{}).ok());  // empty image
-  LidarScan scan = MakeScan(kT0, 3, 1);
+  EXPECT_FALSE(writer->writeImage("/cam", CameraFrame{}).ok());  // empty image
+  LidarScan scan = makeScan(kT0, 3, 1);
   scan.points[1].t_offset_ns = -1;
-  EXPECT_FALSE(writer->WriteLivoxCustom("/livox/lidar", scan).ok());
-  EXPECT_TRUE(writer->WriteLidar("/velodyne", scan, LidarType::kVelodyne).ok());
-  EXPECT_TRUE(writer->Close().ok());
-  EXPECT_FALSE(writer->WriteImu("/imu", imu).ok());  // closed
+  EXPECT_FALSE(writer->writeLivoxCustom("/livox/lidar", scan).ok());
+  EXPECT_TRUE(writer->writeLidar("/velodyne", scan, LidarType::kVelodyne).ok());
+  EXPECT_TRUE(writer->close().ok());
+  EXPECT_FALSE(writer->writeImu("/imu", imu).ok());  // closed
 
-  auto bad_dir = BagWriter::Open(dir + "/no/such/dir/w.bag");
+  auto bad_dir = BagWriter::open(dir + "/no/such/dir/w.bag");
   ASSERT_FALSE(bad_dir.ok());
   EXPECT_NE(bad_dir.error().find("no/such/dir"), std::string::npos) << bad_dir.error();
 
-  auto reader = BagReader::Open(dir + "/w.bag");
+  auto reader = BagReader::open(dir + "/w.bag");
   ASSERT_TRUE(reader.ok()) << reader.error();
   EXPECT_EQ(reader->topics().size(), 2u);  // /imu and /velodyne only
 }
@@ -393,15 +393,15 @@ TEST(BagWriter, RejectsWhatABagCannotHold) {
 TEST(BagReader, OptionsSelectTopicsTimesAndCameraIds) {
   const ScopedTempDir tmp;
   const std::string path = tmp.path() + "/sample.bag";
-  WriteSampleBag(path, BagCompression::kNone);
-  auto reader = BagReader::Open(path);
+  writeSampleBag(path, BagCompression::kNone);
+  auto reader = BagReader::open(path);
   ASSERT_TRUE(reader.ok()) << reader.error();
 
   BagReadOptions options;
   options.topics = {"/imu", "/cam3/image/compressed", "/cam1/image_raw"};
   options.camera_ids = {{"/cam3/image/compressed", 7}};
   options.t_end_ns = kT0 + 20000000;  // IMU samples 0..4, first images
-  auto messages = reader->ReadAll(options);
+  auto messages = reader->readAll(options);
   ASSERT_TRUE(messages.ok()) << messages.error();
   int imu = 0;
   std::map<std::string, int> cam_ids;
@@ -419,7 +419,7 @@ TEST(BagReader, OptionsSelectTopicsTimesAndCameraIds) {
 
   options = {};
   options.topics = {"/imu", "/typo"};
-  auto missing = reader->Read(options);
+  auto missing = reader->read(options);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().find("/typo"), std::string::npos) << missing.error();
 
@@ -429,7 +429,7 @@ TEST(BagReader, OptionsSelectTopicsTimesAndCameraIds) {
   rig.cameras.resize(2);
   rig.cameras[0].topic = "/cam2/image/compressed";
   rig.cameras[1].topic = "/cam0/image_raw";
-  auto from_rig = reader->ReadAll(ReadOptionsForRig(rig));
+  auto from_rig = reader->readAll(readOptionsForRig(rig));
   ASSERT_TRUE(from_rig.ok()) << from_rig.error();
   std::map<std::string, int> counts;
   for (const auto& m : *from_rig) {
@@ -444,16 +444,16 @@ TEST(BagReader, OptionsSelectTopicsTimesAndCameraIds) {
   // A stream outlives its reader.
   std::optional<BagMessageStream> stream;
   {
-    auto r2 = BagReader::Open(path);
+    auto r2 = BagReader::open(path);
     ASSERT_TRUE(r2.ok());
-    auto s2 = r2->Read();
+    auto s2 = r2->read();
     ASSERT_TRUE(s2.ok());
     stream.emplace(std::move(s2).value());
   }
   int n = 0;
-  while (stream->Next()) ++n;
+  while (stream->next()) ++n;
   EXPECT_FALSE(stream->failed()) << stream->error();
-  EXPECT_EQ(n, 20 + 8 + static_cast<int>(LidarTopics().size()));
+  EXPECT_EQ(n, 20 + 8 + static_cast<int>(lidarTopics().size()));
 }
 
 }  // namespace

@@ -19,18 +19,18 @@
 namespace omnilivo {
 namespace {
 
-using rosbag_test::MakeFrame;
-using rosbag_test::MatEqual;
+using rosbag_test::makeFrame;
+using rosbag_test::matEqual;
 
 template <class Msg>
-std::vector<uint8_t> Serialize(const Msg& msg) {
+std::vector<uint8_t> serialize(const Msg& msg) {
   std::vector<uint8_t> buf(ros::serialization::serializationLength(msg));
   ros::serialization::OStream out(buf.data(), static_cast<uint32_t>(buf.size()));
   ros::serialization::serialize(out, msg);
   return buf;
 }
 
-sensor_msgs::Imu SampleImu() {
+sensor_msgs::Imu sampleImu() {
   sensor_msgs::Imu m;
   m.header.stamp = ros::Time(1700000000, 5);
   m.header.frame_id = "imu_link";
@@ -40,8 +40,8 @@ sensor_msgs::Imu SampleImu() {
   return m;
 }
 
-sensor_msgs::PointCloud2 SampleCloud() {
-  auto enc = EncodePointCloud2(rosbag_test::MakeScan(1700000000000000000LL, 5, 3),
+sensor_msgs::PointCloud2 sampleCloud() {
+  auto enc = encodePointCloud2(rosbag_test::makeScan(1700000000000000000LL, 5, 3),
                                PointTimeConvention::kOusterT);
   sensor_msgs::PointCloud2 m;
   m.header.stamp = ros::Time(1700000000, 0);
@@ -58,56 +58,56 @@ sensor_msgs::PointCloud2 SampleCloud() {
 }
 
 TEST(MessageDecoders, KnowsTypesByNameAndMd5) {
-  EXPECT_EQ(DecodableKind("sensor_msgs/Imu", ros::message_traits::md5sum<sensor_msgs::Imu>()),
+  EXPECT_EQ(decodableKind("sensor_msgs/Imu", ros::message_traits::md5sum<sensor_msgs::Imu>()),
             BagMessageKind::kImu);
-  EXPECT_EQ(DecodableKind("sensor_msgs/PointCloud2",
+  EXPECT_EQ(decodableKind("sensor_msgs/PointCloud2",
                           ros::message_traits::md5sum<sensor_msgs::PointCloud2>()),
             BagMessageKind::kPointCloud2);
-  EXPECT_EQ(DecodableKind("livox_ros_driver2/CustomMsg", "e4d6829bdfe657cb6c21a746c86b21a6"),
+  EXPECT_EQ(decodableKind("livox_ros_driver2/CustomMsg", "e4d6829bdfe657cb6c21a746c86b21a6"),
             BagMessageKind::kLivoxCustom);
   std::string why;
-  EXPECT_FALSE(DecodableKind("sensor_msgs/Imu", "0123", &why));
+  EXPECT_FALSE(decodableKind("sensor_msgs/Imu", "0123", &why));
   EXPECT_NE(why.find("md5sum 0123"), std::string::npos) << why;
-  EXPECT_FALSE(DecodableKind("tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec", &why));
+  EXPECT_FALSE(decodableKind("tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec", &why));
   EXPECT_NE(why.find("tf2_msgs/TFMessage"), std::string::npos) << why;
 }
 
 TEST(MessageDecoders, ImuDecodesAndEveryTruncationIsAnError) {
-  const auto bytes = Serialize(SampleImu());
-  auto imu = DecodeImuMessage(bytes.data(), bytes.size());
+  const auto bytes = serialize(sampleImu());
+  auto imu = decodeImuMessage(bytes.data(), bytes.size());
   ASSERT_TRUE(imu.ok()) << imu.error();
   EXPECT_EQ(imu->t_ns, 1700000000LL * 1000000000LL + 5);
   EXPECT_EQ(imu->gyro_b, Eigen::Vector3d(0.1, -0.2, 0.3));
   EXPECT_EQ(imu->accel_b, Eigen::Vector3d(1, 2, 9.8));
   for (size_t n = 0; n < bytes.size(); ++n) {
-    EXPECT_FALSE(DecodeImuMessage(bytes.data(), n).ok()) << "prefix of " << n << " bytes";
+    EXPECT_FALSE(decodeImuMessage(bytes.data(), n).ok()) << "prefix of " << n << " bytes";
   }
-  auto nan_imu = SampleImu();
+  auto nan_imu = sampleImu();
   nan_imu.angular_velocity.y = std::nan("");
-  const auto nan_bytes = Serialize(nan_imu);
-  EXPECT_FALSE(DecodeImuMessage(nan_bytes.data(), nan_bytes.size()).ok());
+  const auto nan_bytes = serialize(nan_imu);
+  EXPECT_FALSE(decodeImuMessage(nan_bytes.data(), nan_bytes.size()).ok());
 }
 
 TEST(MessageDecoders, PointCloud2TruncationsAndHugeCountsAreErrors) {
-  const auto bytes = Serialize(SampleCloud());
-  auto cloud = DecodePointCloud2Message(bytes.data(), bytes.size());
+  const auto bytes = serialize(sampleCloud());
+  auto cloud = decodePointCloud2Message(bytes.data(), bytes.size());
   ASSERT_TRUE(cloud.ok()) << cloud.error();
   EXPECT_EQ(cloud->scan.points.size(), 5u);
   for (size_t n = 0; n < bytes.size(); ++n) {
-    ASSERT_FALSE(DecodePointCloud2Message(bytes.data(), n).ok()) << "prefix of " << n;
+    ASSERT_FALSE(decodePointCloud2Message(bytes.data(), n).ok()) << "prefix of " << n;
   }
   // The fields count sits after header (4 + 8 + 4 + frame_id) + height + width.
   auto corrupt = bytes;
   const size_t count_at = 4 + 8 + 4 + 0 + 4 + 4;
   const uint32_t huge = 0xFFFFFFF0u;
   std::memcpy(corrupt.data() + count_at, &huge, 4);
-  auto bad = DecodePointCloud2Message(corrupt.data(), corrupt.size());
+  auto bad = decodePointCloud2Message(corrupt.data(), corrupt.size());
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("array"), std::string::npos) << bad.error();
 }
 
 RC_GTEST_PROP(MessageDecoders, CorruptedCloudBytesNeverCrash, ()) {
-  static const auto bytes = Serialize(SampleCloud());
+  static const auto bytes = serialize(sampleCloud());
   auto corrupt = bytes;
   const int flips = *rc::gen::inRange(1, 8);
   for (int i = 0; i < flips; ++i) {
@@ -115,7 +115,7 @@ RC_GTEST_PROP(MessageDecoders, CorruptedCloudBytesNeverCrash, ()) {
     corrupt[at] = *rc::gen::arbitrary<uint8_t>();
   }
   const size_t len = *rc::gen::inRange<size_t>(0, corrupt.size() + 1);
-  auto d = DecodePointCloud2Message(corrupt.data(), len);  // must return, ok or not
+  auto d = decodePointCloud2Message(corrupt.data(), len);  // must return, ok or not
   if (d.ok()) RC_ASSERT(d->scan.points.size() <= corrupt.size());
 }
 
@@ -131,10 +131,10 @@ TEST(MessageDecoders, LivoxCustomMsgSerializerAndDecoderAgree) {
     m.points.push_back(p);
   }
   m.point_num = 4;
-  const auto bytes = Serialize(m);
+  const auto bytes = serialize(m);
   EXPECT_EQ(bytes.size(), ros::serialization::serializationLength(m));
   EXPECT_EQ(bytes.size(), 4u + 8 + 4 + 8 + 4 + 1 + 3 + 4 + 4 * 19);
-  auto d = DecodeLivoxCustomMessage(bytes.data(), bytes.size());
+  auto d = decodeLivoxCustomMessage(bytes.data(), bytes.size());
   ASSERT_TRUE(d.ok()) << d.error();
   EXPECT_EQ(d->scan.t_ns, 1700000000000000042LL);
   EXPECT_EQ(d->lidar_id, 3);
@@ -153,13 +153,13 @@ TEST(MessageDecoders, LivoxCustomMsgSerializerAndDecoderAgree) {
   EXPECT_EQ(back.points[2].offset_time, 2000u);
 
   for (size_t n = 0; n < bytes.size(); ++n) {
-    ASSERT_FALSE(DecodeLivoxCustomMessage(bytes.data(), n).ok()) << "prefix of " << n;
+    ASSERT_FALSE(decodeLivoxCustomMessage(bytes.data(), n).ok()) << "prefix of " << n;
   }
   // A corrupt point count: an error from both readers, no allocation of 2^32 points.
   auto corrupt = bytes;
   const uint32_t huge = 0xFFFFFFFFu;
   std::memcpy(corrupt.data() + 4 + 8 + 4 + 8 + 4 + 1 + 3, &huge, 4);
-  EXPECT_FALSE(DecodeLivoxCustomMessage(corrupt.data(), corrupt.size()).ok());
+  EXPECT_FALSE(decodeLivoxCustomMessage(corrupt.data(), corrupt.size()).ok());
   ros::serialization::IStream in2(corrupt.data(), static_cast<uint32_t>(corrupt.size()));
   EXPECT_THROW(ros::serialization::deserialize(in2, back),
                ros::serialization::StreamOverrunException);
@@ -170,8 +170,8 @@ TEST(MessageDecoders, ImageMessageChecksItsSizes) {
   m.header.stamp = ros::Time(10, 0);
   m.height = 2, m.width = 3, m.encoding = "mono8", m.step = 3;
   m.data = {1, 2, 3, 4, 5, 6};
-  auto bytes = Serialize(m);
-  auto f = DecodeImageMessage(bytes.data(), bytes.size(), 4);
+  auto bytes = serialize(m);
+  auto f = decodeImageMessage(bytes.data(), bytes.size(), 4);
   ASSERT_TRUE(f.ok()) << f.error();
   EXPECT_EQ(f->cam_id, 4);
   EXPECT_EQ(f->t_ns, 10000000000LL);
@@ -179,30 +179,30 @@ TEST(MessageDecoders, ImageMessageChecksItsSizes) {
   EXPECT_TRUE(f->rgb.empty());
 
   m.step = 2;  // < width
-  bytes = Serialize(m);
-  EXPECT_FALSE(DecodeImageMessage(bytes.data(), bytes.size(), 0).ok());
+  bytes = serialize(m);
+  EXPECT_FALSE(decodeImageMessage(bytes.data(), bytes.size(), 0).ok());
   m.step = 3, m.data.pop_back();
-  bytes = Serialize(m);
-  EXPECT_FALSE(DecodeImageMessage(bytes.data(), bytes.size(), 0).ok());
+  bytes = serialize(m);
+  EXPECT_FALSE(decodeImageMessage(bytes.data(), bytes.size(), 0).ok());
   m.data.push_back(6), m.encoding = "yuv422";
-  bytes = Serialize(m);
-  auto bad = DecodeImageMessage(bytes.data(), bytes.size(), 0);
+  bytes = serialize(m);
+  auto bad = decodeImageMessage(bytes.data(), bytes.size(), 0);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("yuv422"), std::string::npos) << bad.error();
 }
 
 TEST(ImageCodec, RawEncodingsDecodeToGrayAndRgb) {
-  const auto frame = MakeFrame(0, 1, 8, 5, true);
-  auto rgb = EncodeRawImage(frame, RawImageEncoding::kRgb8);
+  const auto frame = makeFrame(0, 1, 8, 5, true);
+  auto rgb = encodeRawImage(frame, RawImageEncoding::kRgb8);
   ASSERT_TRUE(rgb.ok()) << rgb.error();
-  auto d = DecodeRawImage("rgb8", rgb->width, rgb->height, rgb->step, false, rgb->data.data(),
+  auto d = decodeRawImage("rgb8", rgb->width, rgb->height, rgb->step, false, rgb->data.data(),
                           rgb->data.size());
   ASSERT_TRUE(d.ok()) << d.error();
-  EXPECT_TRUE(MatEqual(d->rgb, frame.rgb));
-  EXPECT_TRUE(MatEqual(d->gray, frame.gray));
+  EXPECT_TRUE(matEqual(d->rgb, frame.rgb));
+  EXPECT_TRUE(matEqual(d->gray, frame.gray));
 
   // bgr8: the same bytes read as BGR give the channels swapped.
-  auto bgr = DecodeRawImage("bgr8", rgb->width, rgb->height, rgb->step, false, rgb->data.data(),
+  auto bgr = decodeRawImage("bgr8", rgb->width, rgb->height, rgb->step, false, rgb->data.data(),
                             rgb->data.size());
   ASSERT_TRUE(bgr.ok());
   EXPECT_EQ(bgr->rgb.at<cv::Vec3b>(2, 3)[0], frame.rgb.at<cv::Vec3b>(2, 3)[2]);
@@ -212,39 +212,39 @@ TEST(ImageCodec, RawEncodingsDecodeToGrayAndRgb) {
   uint8_t le[4], be[4];
   std::memcpy(le, px, 4);
   for (int i = 0; i < 2; ++i) be[2 * i] = le[2 * i + 1], be[2 * i + 1] = le[2 * i];
-  auto m16 = DecodeRawImage("mono16", 2, 1, 4, false, le, 4);
-  auto m16be = DecodeRawImage("mono16", 2, 1, 4, true, be, 4);
+  auto m16 = decodeRawImage("mono16", 2, 1, 4, false, le, 4);
+  auto m16be = decodeRawImage("mono16", 2, 1, 4, true, be, 4);
   ASSERT_TRUE(m16.ok() && m16be.ok());
   EXPECT_EQ(m16->gray.at<uint8_t>(0, 0), 0x12);
   EXPECT_EQ(m16->gray.at<uint8_t>(0, 1), 0xFF);
-  EXPECT_TRUE(MatEqual(m16->gray, m16be->gray));
+  EXPECT_TRUE(matEqual(m16->gray, m16be->gray));
 
-  EXPECT_FALSE(DecodeRawImage("mono8", 0, 1, 0, false, nullptr, 0).ok());
-  EXPECT_FALSE(EncodeRawImage(MakeFrame(0, 1, 4, 4, false), RawImageEncoding::kRgb8).ok());
+  EXPECT_FALSE(decodeRawImage("mono8", 0, 1, 0, false, nullptr, 0).ok());
+  EXPECT_FALSE(encodeRawImage(makeFrame(0, 1, 4, 4, false), RawImageEncoding::kRgb8).ok());
 }
 
 TEST(ImageCodec, CompressedPngIsExactJpegIsClose) {
   for (bool color : {false, true}) {
-    const auto frame = MakeFrame(1, 1, 32, 24, color);
-    auto png = EncodeCompressedImage(frame, CompressedImageFormat::kPng);
+    const auto frame = makeFrame(1, 1, 32, 24, color);
+    auto png = encodeCompressedImage(frame, CompressedImageFormat::kPng);
     ASSERT_TRUE(png.ok()) << png.error();
-    auto d = DecodeCompressedImage(png->data.data(), png->data.size());
+    auto d = decodeCompressedImage(png->data.data(), png->data.size());
     ASSERT_TRUE(d.ok()) << d.error();
-    EXPECT_TRUE(MatEqual(d->gray, frame.gray));
-    EXPECT_TRUE(MatEqual(d->rgb, frame.rgb));
+    EXPECT_TRUE(matEqual(d->gray, frame.gray));
+    EXPECT_TRUE(matEqual(d->rgb, frame.rgb));
 
-    auto jpg = EncodeCompressedImage(frame, CompressedImageFormat::kJpeg, 95);
+    auto jpg = encodeCompressedImage(frame, CompressedImageFormat::kJpeg, 95);
     ASSERT_TRUE(jpg.ok()) << jpg.error();
     EXPECT_EQ(jpg->data[0], 0xFF);
     EXPECT_EQ(jpg->data[1], 0xD8);
-    auto j = DecodeCompressedImage(jpg->data.data(), jpg->data.size());
+    auto j = decodeCompressedImage(jpg->data.data(), jpg->data.size());
     ASSERT_TRUE(j.ok()) << j.error();
     EXPECT_LT(cv::norm(j->gray, frame.gray, cv::NORM_L1) / frame.gray.total(), 3.0);
     EXPECT_EQ(j->rgb.empty(), !color);
   }
   const uint8_t garbage[16] = {1, 2, 3};
-  EXPECT_FALSE(DecodeCompressedImage(garbage, sizeof(garbage)).ok());
-  EXPECT_FALSE(DecodeCompressedImage(garbage, 0).ok());
+  EXPECT_FALSE(decodeCompressedImage(garbage, sizeof(garbage)).ok());
+  EXPECT_FALSE(decodeCompressedImage(garbage, 0).ok());
 }
 
 }  // namespace

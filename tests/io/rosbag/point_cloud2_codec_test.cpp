@@ -13,7 +13,7 @@ namespace {
 
 constexpr int64_t kStamp = 1700000000LL * 1000000000LL + 123456789;
 
-PointFieldDesc F(const char* name, uint32_t offset, PointFieldType type) {
+PointFieldDesc fieldDesc(const char* name, uint32_t offset, PointFieldType type) {
   return {name, offset, static_cast<uint8_t>(type), 1};
 }
 
@@ -23,10 +23,10 @@ struct HandCloud {
   std::vector<uint8_t> data;
 };
 
-HandCloud OusterLike(int n) {
+HandCloud ousterLike(int n) {
   HandCloud c;
-  c.layout.fields = {F("x", 0, PointFieldType::kFloat32), F("y", 4, PointFieldType::kFloat32),
-                     F("z", 8, PointFieldType::kFloat32), F("t", 12, PointFieldType::kUint32)};
+  c.layout.fields = {fieldDesc("x", 0, PointFieldType::kFloat32), fieldDesc("y", 4, PointFieldType::kFloat32),
+                     fieldDesc("z", 8, PointFieldType::kFloat32), fieldDesc("t", 12, PointFieldType::kUint32)};
   c.layout.width = n;
   c.layout.point_step = 16;
   c.layout.row_step = 16 * n;
@@ -40,38 +40,38 @@ HandCloud OusterLike(int n) {
   return c;
 }
 
-Result<DecodedPointCloud2> Decode(const HandCloud& c, int64_t stamp = kStamp) {
-  return DecodePointCloud2(c.layout, c.data.data(), c.data.size(), stamp);
+Result<DecodedPointCloud2> decode(const HandCloud& c, int64_t stamp = kStamp) {
+  return decodePointCloud2(c.layout, c.data.data(), c.data.size(), stamp);
 }
 
 TEST(PointCloud2Codec, DetectsEachDriversTimeField) {
   using T = PointFieldType;
-  EXPECT_EQ(DetectTimeConvention({F("x", 0, T::kFloat32), F("t", 20, T::kUint32)}),
+  EXPECT_EQ(detectTimeConvention({fieldDesc("x", 0, T::kFloat32), fieldDesc("t", 20, T::kUint32)}),
             PointTimeConvention::kOusterT);
-  EXPECT_EQ(DetectTimeConvention({F("time", 24, T::kFloat32)}), PointTimeConvention::kVelodyneTime);
-  EXPECT_EQ(DetectTimeConvention({F("offset_time", 16, T::kUint32)}),
+  EXPECT_EQ(detectTimeConvention({fieldDesc("time", 24, T::kFloat32)}), PointTimeConvention::kVelodyneTime);
+  EXPECT_EQ(detectTimeConvention({fieldDesc("offset_time", 16, T::kUint32)}),
             PointTimeConvention::kOffsetTimeNs);
-  EXPECT_EQ(DetectTimeConvention({F("tag", 16, T::kUint8), F("timestamp", 18, T::kFloat64)}),
+  EXPECT_EQ(detectTimeConvention({fieldDesc("tag", 16, T::kUint8), fieldDesc("timestamp", 18, T::kFloat64)}),
             PointTimeConvention::kLivoxTimestampNs);
-  EXPECT_EQ(DetectTimeConvention({F("ring", 32, T::kUint16), F("timestamp", 24, T::kFloat64)}),
+  EXPECT_EQ(detectTimeConvention({fieldDesc("ring", 32, T::kUint16), fieldDesc("timestamp", 24, T::kFloat64)}),
             PointTimeConvention::kHesaiTimestampS);
-  EXPECT_EQ(DetectTimeConvention({F("x", 0, T::kFloat32)}), PointTimeConvention::kNone);
+  EXPECT_EQ(detectTimeConvention({fieldDesc("x", 0, T::kFloat32)}), PointTimeConvention::kNone);
   // A name with another datatype is not that convention.
-  EXPECT_EQ(DetectTimeConvention({F("t", 12, T::kFloat32)}), PointTimeConvention::kNone);
+  EXPECT_EQ(detectTimeConvention({fieldDesc("t", 12, T::kFloat32)}), PointTimeConvention::kNone);
 }
 
 TEST(PointCloud2Codec, LidarTypeMapsToAConvention) {
-  EXPECT_EQ(PointCloud2ConventionFor(LidarType::kLivoxPointCloud2),
+  EXPECT_EQ(pointCloud2ConventionFor(LidarType::kLivoxPointCloud2),
             PointTimeConvention::kLivoxTimestampNs);
-  EXPECT_EQ(PointCloud2ConventionFor(LidarType::kOuster), PointTimeConvention::kOusterT);
-  EXPECT_EQ(PointCloud2ConventionFor(LidarType::kVelodyne), PointTimeConvention::kVelodyneTime);
-  EXPECT_EQ(PointCloud2ConventionFor(LidarType::kHesai), PointTimeConvention::kHesaiTimestampS);
-  EXPECT_EQ(PointCloud2ConventionFor(LidarType::kGeneric), PointTimeConvention::kOffsetTimeNs);
+  EXPECT_EQ(pointCloud2ConventionFor(LidarType::kOuster), PointTimeConvention::kOusterT);
+  EXPECT_EQ(pointCloud2ConventionFor(LidarType::kVelodyne), PointTimeConvention::kVelodyneTime);
+  EXPECT_EQ(pointCloud2ConventionFor(LidarType::kHesai), PointTimeConvention::kHesaiTimestampS);
+  EXPECT_EQ(pointCloud2ConventionFor(LidarType::kGeneric), PointTimeConvention::kOffsetTimeNs);
 }
 
 TEST(PointCloud2Codec, DecodesAHandBuiltCloud) {
-  const auto c = OusterLike(3);
-  auto d = Decode(c);
+  const auto c = ousterLike(3);
+  auto d = decode(c);
   ASSERT_TRUE(d.ok()) << d.error();
   EXPECT_EQ(d->convention, PointTimeConvention::kOusterT);
   ASSERT_EQ(d->scan.points.size(), 3u);
@@ -82,59 +82,59 @@ TEST(PointCloud2Codec, DecodesAHandBuiltCloud) {
 }
 
 TEST(PointCloud2Codec, FieldPastPointStepIsAnError) {
-  auto c = OusterLike(2);
+  auto c = ousterLike(2);
   c.layout.fields[3].offset = 13;  // uint32 at 13..17 > point_step 16
-  auto d = Decode(c);
+  auto d = decode(c);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.error().find("'t'"), std::string::npos) << d.error();
   EXPECT_NE(d.error().find("point_step 16"), std::string::npos) << d.error();
 
-  c = OusterLike(2);
+  c = ousterLike(2);
   c.layout.fields[0].offset = 0xFFFFFFFFu;  // no overflow in offset + size
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 }
 
 TEST(PointCloud2Codec, InconsistentStepsAndSizesAreErrors) {
-  auto c = OusterLike(4);
+  auto c = ousterLike(4);
   c.layout.row_step = 48;  // < width * point_step
-  auto d = Decode(c);
+  auto d = decode(c);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.error().find("row_step 48"), std::string::npos) << d.error();
 
-  c = OusterLike(4);
+  c = ousterLike(4);
   c.data.pop_back();  // data shorter than row_step * height
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 
-  c = OusterLike(4);
+  c = ousterLike(4);
   c.layout.height = 2;  // claims 8 points in the bytes of 4
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 
-  c = OusterLike(4);
+  c = ousterLike(4);
   c.layout.point_step = 0, c.layout.row_step = 0;
   c.data.clear();
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 
-  c = OusterLike(2);
+  c = ousterLike(2);
   c.layout.width = 0x80000000u, c.layout.height = 4;  // width * height * step overflows 32 bits
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 }
 
 TEST(PointCloud2Codec, BadFieldsAreErrors) {
-  auto c = OusterLike(1);
+  auto c = ousterLike(1);
   c.layout.fields.erase(c.layout.fields.begin() + 1);  // no y
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 
-  c = OusterLike(1);
+  c = ousterLike(1);
   c.layout.fields[0].datatype = 9;
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 
-  c = OusterLike(1);
+  c = ousterLike(1);
   c.layout.fields[0].count = 0;
-  EXPECT_FALSE(Decode(c).ok());
+  EXPECT_FALSE(decode(c).ok());
 
-  c = OusterLike(1);
+  c = ousterLike(1);
   c.layout.fields[3].datatype = static_cast<uint8_t>(PointFieldType::kInt8);  // `t` as INT8
-  auto d = Decode(c);
+  auto d = decode(c);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.error().find("unsupported datatype"), std::string::npos) << d.error();
 }
@@ -142,8 +142,8 @@ TEST(PointCloud2Codec, BadFieldsAreErrors) {
 TEST(PointCloud2Codec, BigEndianOrganisedCloudWithRowPadding) {
   // 2 rows x 2 points, point_step 12 (x,y,z float32), row_step 28 (4 bytes of row padding).
   PointCloud2Layout layout;
-  layout.fields = {F("x", 0, PointFieldType::kFloat32), F("y", 4, PointFieldType::kFloat32),
-                   F("z", 8, PointFieldType::kFloat32)};
+  layout.fields = {fieldDesc("x", 0, PointFieldType::kFloat32), fieldDesc("y", 4, PointFieldType::kFloat32),
+                   fieldDesc("z", 8, PointFieldType::kFloat32)};
   layout.height = 2, layout.width = 2, layout.point_step = 12, layout.row_step = 28;
   layout.is_bigendian = true;
   std::vector<uint8_t> data(56, 0xEE);
@@ -158,7 +158,7 @@ TEST(PointCloud2Codec, BigEndianOrganisedCloudWithRowPadding) {
       }
     }
   }
-  auto d = DecodePointCloud2(layout, data.data(), data.size(), kStamp);
+  auto d = decodePointCloud2(layout, data.data(), data.size(), kStamp);
   ASSERT_TRUE(d.ok()) << d.error();
   ASSERT_EQ(d->scan.points.size(), 4u);
   EXPECT_EQ(d->scan.points[3].p_l, Eigen::Vector3f(11.f, 11.25f, 11.5f));
@@ -166,10 +166,10 @@ TEST(PointCloud2Codec, BigEndianOrganisedCloudWithRowPadding) {
 }
 
 TEST(PointCloud2Codec, NonFinitePointsAreDroppedAndCounted) {
-  auto c = OusterLike(3);
+  auto c = ousterLike(3);
   const float nan = std::nanf("");
   std::memcpy(c.data.data() + 16 + 4, &nan, 4);
-  auto d = Decode(c);
+  auto d = decode(c);
   ASSERT_TRUE(d.ok()) << d.error();
   EXPECT_EQ(d->scan.points.size(), 2u);
   EXPECT_EQ(d->dropped_nonfinite, 1u);
@@ -184,9 +184,9 @@ TEST(PointCloud2Codec, NegativeOffsetsAreReReferencedToTheEarliestPoint) {
     p.t_offset_ns = off;
     scan.points.push_back(p);
   }
-  auto enc = EncodePointCloud2(scan, PointTimeConvention::kVelodyneTime);
+  auto enc = encodePointCloud2(scan, PointTimeConvention::kVelodyneTime);
   ASSERT_TRUE(enc.ok()) << enc.error();
-  auto d = DecodePointCloud2(enc->layout, enc->data.data(), enc->data.size(), enc->stamp_ns);
+  auto d = decodePointCloud2(enc->layout, enc->data.data(), enc->data.size(), enc->stamp_ns);
   ASSERT_TRUE(d.ok()) << d.error();
   EXPECT_NEAR(static_cast<double>(d->scan.t_ns), kStamp - 3000000, 5.0);
   EXPECT_EQ(d->scan.points[0].t_offset_ns, 0);
@@ -195,30 +195,30 @@ TEST(PointCloud2Codec, NegativeOffsetsAreReReferencedToTheEarliestPoint) {
 
 TEST(PointCloud2Codec, GarbagePointTimeIsAnError) {
   LidarScan scan = {kStamp, {LidarPoint{}}};
-  auto enc = EncodePointCloud2(scan, PointTimeConvention::kHesaiTimestampS);
+  auto enc = encodePointCloud2(scan, PointTimeConvention::kHesaiTimestampS);
   ASSERT_TRUE(enc.ok());
   const double far = 12.0;  // 1970: decades from the header stamp
   std::memcpy(enc->data.data() + 24, &far, 8);
-  EXPECT_FALSE(DecodePointCloud2(enc->layout, enc->data.data(), enc->data.size(), kStamp).ok());
+  EXPECT_FALSE(decodePointCloud2(enc->layout, enc->data.data(), enc->data.size(), kStamp).ok());
 }
 
 TEST(PointCloud2Codec, EncoderRejectsTimesTheConventionCannotHold) {
   LidarScan scan = {kStamp, {LidarPoint{}}};
   scan.points[0].t_offset_ns = -1;
-  EXPECT_FALSE(EncodePointCloud2(scan, PointTimeConvention::kOusterT).ok());
-  EXPECT_FALSE(EncodePointCloud2(scan, PointTimeConvention::kOffsetTimeNs).ok());
-  EXPECT_TRUE(EncodePointCloud2(scan, PointTimeConvention::kVelodyneTime).ok());
+  EXPECT_FALSE(encodePointCloud2(scan, PointTimeConvention::kOusterT).ok());
+  EXPECT_FALSE(encodePointCloud2(scan, PointTimeConvention::kOffsetTimeNs).ok());
+  EXPECT_TRUE(encodePointCloud2(scan, PointTimeConvention::kVelodyneTime).ok());
   scan.points[0].t_offset_ns = 5000000000LL;  // > uint32 ns
-  EXPECT_FALSE(EncodePointCloud2(scan, PointTimeConvention::kOusterT).ok());
+  EXPECT_FALSE(encodePointCloud2(scan, PointTimeConvention::kOusterT).ok());
   scan.t_ns = -10, scan.points[0].t_offset_ns = 0;
-  EXPECT_FALSE(EncodePointCloud2(scan, PointTimeConvention::kLivoxTimestampNs).ok());
+  EXPECT_FALSE(encodePointCloud2(scan, PointTimeConvention::kLivoxTimestampNs).ok());
   scan.t_ns = kStamp, scan.points[0].p_l.x() = std::nanf("");
-  EXPECT_FALSE(EncodePointCloud2(scan, PointTimeConvention::kOusterT).ok());
+  EXPECT_FALSE(encodePointCloud2(scan, PointTimeConvention::kOusterT).ok());
 }
 
 TEST(PointCloud2Codec, LivoxLayoutIsTheDriversPacked26Bytes) {
   LidarScan scan = {kStamp, {LidarPoint{}}};
-  auto enc = EncodePointCloud2(scan, PointTimeConvention::kLivoxTimestampNs);
+  auto enc = encodePointCloud2(scan, PointTimeConvention::kLivoxTimestampNs);
   ASSERT_TRUE(enc.ok());
   EXPECT_EQ(enc->layout.point_step, 26u);
   ASSERT_EQ(enc->layout.fields.size(), 7u);
@@ -230,7 +230,7 @@ TEST(PointCloud2Codec, LivoxLayoutIsTheDriversPacked26Bytes) {
 }
 
 /// Largest decode error a convention allows for a point at absolute time abs_ns, offset off_ns.
-double ToleranceNs(PointTimeConvention c, int64_t abs_ns, int64_t off_ns) {
+double toleranceNs(PointTimeConvention c, int64_t abs_ns, int64_t off_ns) {
   switch (c) {
     case PointTimeConvention::kLivoxTimestampNs: {
       const double v = static_cast<double>(abs_ns);
@@ -265,9 +265,9 @@ RC_GTEST_PROP(PointCloud2Codec, EncodeDecodeRoundTripsInEveryConvention, ()) {
     p.t_offset_ns = *rc::gen::inRange<int64_t>(0, 200000000);
     scan.points.push_back(p);
   }
-  auto enc = EncodePointCloud2(scan, convention);
+  auto enc = encodePointCloud2(scan, convention);
   RC_ASSERT(enc.ok());
-  auto dec = DecodePointCloud2(enc->layout, enc->data.data(), enc->data.size(), enc->stamp_ns);
+  auto dec = decodePointCloud2(enc->layout, enc->data.data(), enc->data.size(), enc->stamp_ns);
   RC_ASSERT(dec.ok());
   RC_ASSERT(dec->convention == convention);
   RC_ASSERT(dec->scan.points.size() == scan.points.size());
@@ -282,7 +282,7 @@ RC_GTEST_PROP(PointCloud2Codec, EncodeDecodeRoundTripsInEveryConvention, ()) {
     const int64_t abs_a = scan.t_ns + a.t_offset_ns;
     const int64_t abs_b = dec->scan.t_ns + b.t_offset_ns;
     RC_ASSERT(std::abs(static_cast<double>(abs_b - abs_a)) <=
-              ToleranceNs(convention, abs_a, a.t_offset_ns));
+              toleranceNs(convention, abs_a, a.t_offset_ns));
   }
 }
 

@@ -14,15 +14,15 @@ namespace omnilivo {
 namespace {
 
 using nlohmann::json;
-using rosbag_test::MakeFrame;
-using rosbag_test::MakeScan;
-using rosbag_test::RunBagTool;
+using rosbag_test::makeFrame;
+using rosbag_test::makeScan;
+using rosbag_test::runBagTool;
 using rosbag_test::ScopedTempDir;
 
 constexpr int64_t kInteropT0 = 1700000000LL * 1000000000LL + 5000;
 
-json RunJson(const std::string& args) {
-  const auto r = RunBagTool(args);
+json runJson(const std::string& args) {
+  const auto r = runBagTool(args);
   EXPECT_EQ(r.exit_code, 0) << "bag_tool.py " << args << " failed:\n" << r.output;
   try {
     return json::parse(r.output);
@@ -37,33 +37,33 @@ class PythonReadsOurBag : public testing::TestWithParam<BagCompression> {};
 TEST_P(PythonReadsOurBag, TopicsTypesMd5sCountsAndValues) {
   const ScopedTempDir tmp;
   const std::string path = tmp.path() + "/ours.bag";
-  LidarScan custom = MakeScan(kInteropT0 + 1000, 50, 11);
-  LidarScan ouster = MakeScan(kInteropT0 + 2000, 40, 12);
-  LidarScan livox = MakeScan(kInteropT0 + 3000, 30, 13);
-  const CameraFrame mono = MakeFrame(0, kInteropT0 + 4000, 16, 8, false);
-  const CameraFrame rgb = MakeFrame(1, kInteropT0 + 4000, 16, 8, true);
+  LidarScan custom = makeScan(kInteropT0 + 1000, 50, 11);
+  LidarScan ouster = makeScan(kInteropT0 + 2000, 40, 12);
+  LidarScan livox = makeScan(kInteropT0 + 3000, 30, 13);
+  const CameraFrame mono = makeFrame(0, kInteropT0 + 4000, 16, 8, false);
+  const CameraFrame rgb = makeFrame(1, kInteropT0 + 4000, 16, 8, true);
   {
-    auto w = BagWriter::Open(path, {GetParam()});
+    auto w = BagWriter::open(path, {GetParam()});
     ASSERT_TRUE(w.ok()) << w.error();
     for (int i = 0; i < 3; ++i) {
       ImuSample imu;
       imu.t_ns = kInteropT0 + i * 5000000LL;
       imu.gyro_b = Eigen::Vector3d(0.5, -0.25, 0.125 * i);
       imu.accel_b = Eigen::Vector3d(0.0, 1.0, 9.80665);
-      ASSERT_TRUE(w->WriteImu("/livox/imu", imu).ok());
+      ASSERT_TRUE(w->writeImu("/livox/imu", imu).ok());
     }
-    ASSERT_TRUE(w->WriteLivoxCustom("/livox/lidar", custom, 5).ok());
-    ASSERT_TRUE(w->WriteLidar("/os_cloud_node/points", ouster, LidarType::kOuster).ok());
-    ASSERT_TRUE(w->WriteLidar("/livox/points", livox, LidarType::kLivoxPointCloud2).ok());
-    ASSERT_TRUE(w->WriteImage("/cam0/image", mono, RawImageEncoding::kMono8).ok());
-    ASSERT_TRUE(w->WriteImage("/cam1/image", rgb, RawImageEncoding::kRgb8).ok());
+    ASSERT_TRUE(w->writeLivoxCustom("/livox/lidar", custom, 5).ok());
+    ASSERT_TRUE(w->writeLidar("/os_cloud_node/points", ouster, LidarType::kOuster).ok());
+    ASSERT_TRUE(w->writeLidar("/livox/points", livox, LidarType::kLivoxPointCloud2).ok());
+    ASSERT_TRUE(w->writeImage("/cam0/image", mono, RawImageEncoding::kMono8).ok());
+    ASSERT_TRUE(w->writeImage("/cam1/image", rgb, RawImageEncoding::kRgb8).ok());
     ASSERT_TRUE(
-        w->WriteCompressedImage("/cam0/image/compressed", mono, CompressedImageFormat::kJpeg).ok());
+        w->writeCompressedImage("/cam0/image/compressed", mono, CompressedImageFormat::kJpeg).ok());
     ASSERT_TRUE(
-        w->WriteCompressedImage("/cam1/image/compressed", rgb, CompressedImageFormat::kPng).ok());
-    ASSERT_TRUE(w->Close().ok());
+        w->writeCompressedImage("/cam1/image/compressed", rgb, CompressedImageFormat::kPng).ok());
+    ASSERT_TRUE(w->close().ok());
   }
-  const json d = RunJson("dump '" + path + "'");
+  const json d = runJson("dump '" + path + "'");
   ASSERT_TRUE(d.contains("topics"));
   const json& t = d["topics"];
   const std::map<std::string, std::pair<std::string, std::string>> expected = {
@@ -148,9 +148,9 @@ class WeReadPythonsBag : public testing::TestWithParam<std::string> {};
 TEST_P(WeReadPythonsBag, EveryKindDecodesAndBadOnesAreSkips) {
   const ScopedTempDir tmp;
   const std::string path = tmp.path() + "/python.bag";
-  const json w = RunJson("write '" + path + "' " + GetParam());
+  const json w = runJson("write '" + path + "' " + GetParam());
   ASSERT_TRUE(w.contains("clouds"));
-  auto reader = BagReader::Open(path);
+  auto reader = BagReader::open(path);
   ASSERT_TRUE(reader.ok()) << reader.error();
   std::map<std::string, BagTopicInfo> topics;
   for (const auto& info : reader->topics()) topics[info.topic] = info;
@@ -165,7 +165,7 @@ TEST_P(WeReadPythonsBag, EveryKindDecodesAndBadOnesAreSkips) {
   options.log = [&](const std::string& line) { log.push_back(line); };
   options.camera_ids = {{"/cam0/image", 0}, {"/cam1/image", 1}, {"/cam2/image", 2}};
   BagReadStats stats;
-  auto messages = reader->ReadAll(options, &stats);
+  auto messages = reader->readAll(options, &stats);
   ASSERT_TRUE(messages.ok()) << messages.error();
 
   EXPECT_EQ(stats.topics["/chatter"].skipped_unsupported, 1u);

@@ -60,12 +60,12 @@ inline CommandResult RunCommand(const std::string& command) {
 }
 
 /// Runs bag_tool.py with Debian's interpreter (which has python3-rosbag).
-inline CommandResult RunBagTool(const std::string& args) {
+inline CommandResult runBagTool(const std::string& args) {
   const std::string script = std::string(OMNILIVO_SOURCE_DIR) + "/tests/io/rosbag/bag_tool.py";
   return RunCommand("/usr/bin/python3 '" + script + "' " + args);
 }
 
-inline LidarScan MakeScan(int64_t t_ns, int num_points, uint64_t seed) {
+inline LidarScan makeScan(int64_t t_ns, int num_points, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> coord(-50.f, 50.f);
   std::uniform_int_distribution<int> intensity(0, 255), ring(0, 63);
@@ -84,7 +84,7 @@ inline LidarScan MakeScan(int64_t t_ns, int num_points, uint64_t seed) {
 }
 
 /// A smooth colour test pattern (JPEG-friendly) with gray = cvtColor(rgb).
-inline CameraFrame MakeFrame(int cam_id, int64_t t_ns, int width, int height, bool color) {
+inline CameraFrame makeFrame(int cam_id, int64_t t_ns, int width, int height, bool color) {
   CameraFrame f;
   f.cam_id = cam_id;
   f.t_ns = t_ns;
@@ -101,7 +101,7 @@ inline CameraFrame MakeFrame(int cam_id, int64_t t_ns, int width, int height, bo
   return f;
 }
 
-inline bool MatEqual(const cv::Mat& a, const cv::Mat& b) {
+inline bool matEqual(const cv::Mat& a, const cv::Mat& b) {
   if (a.empty() || b.empty()) return a.empty() && b.empty();
   if (a.size() != b.size() || a.type() != b.type()) return false;
   return cv::norm(a, b, cv::NORM_INF) == 0.0;

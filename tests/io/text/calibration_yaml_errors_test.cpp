@@ -54,7 +54,7 @@ imu:
 )";
 
 // kValidRig with `from` (which must occur exactly once) replaced by `to`.
-std::string Edit(const std::string& from, const std::string& to, std::string text = kValidRig) {
+std::string edit(const std::string& from, const std::string& to, std::string text = kValidRig) {
   const size_t at = text.find(from);
   EXPECT_NE(at, std::string::npos) << "test bug: '" << from << "' not in the rig";
   EXPECT_EQ(text.find(from, at + 1), std::string::npos) << "test bug: '" << from << "' twice";
@@ -65,10 +65,10 @@ std::string Edit(const std::string& from, const std::string& to, std::string tex
 class RigYamlErrors : public ::testing::Test {
  protected:
   // Writes `yaml` to <tmp>/<file>, loads it, expects failure and every piece in the message.
-  void ExpectError(const std::string& yaml, const std::string& file,
+  void expectError(const std::string& yaml, const std::string& file,
                    const std::vector<std::string>& pieces) {
-    const std::string path = test::WriteFile(dir_, file, yaml);
-    Result<RigCalib> rig = LoadRigCalib(path);
+    const std::string path = test::writeFile(dir_, file, yaml);
+    Result<RigCalib> rig = loadRigCalib(path);
     ASSERT_FALSE(rig.ok()) << "loaded a bad rig from " << path;
     const std::string& msg = rig.error();
     EXPECT_NE(msg.find(path), std::string::npos) << "no file name in: " << msg;
@@ -76,12 +76,12 @@ class RigYamlErrors : public ::testing::Test {
       EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' missing from: " << msg;
     }
   }
-  std::string dir_ = test::MakeTempDir();
+  std::string dir_ = test::makeTempDir();
 };
 
 TEST_F(RigYamlErrors, ValidBaseRigLoads) {
-  const std::string path = test::WriteFile(dir_, "valid.yaml", kValidRig);
-  Result<RigCalib> rig = LoadRigCalib(path);
+  const std::string path = test::writeFile(dir_, "valid.yaml", kValidRig);
+  Result<RigCalib> rig = loadRigCalib(path);
   ASSERT_TRUE(rig.ok()) << rig.error();
   ASSERT_EQ(rig->cameras.size(), 2u);
   EXPECT_EQ(rig->cameras[1].model, CameraModelType::kPinholeEquidistant);
@@ -91,262 +91,262 @@ TEST_F(RigYamlErrors, ValidBaseRigLoads) {
   EXPECT_DOUBLE_EQ(rig->cameras[1].time_offset_s, 0.001);
   EXPECT_DOUBLE_EQ(rig->imu.accel_scale, 9.80665);
   EXPECT_DOUBLE_EQ(rig->lidar.min_range_m, 0.5);
-  EXPECT_TRUE(ValidateRigCalib(*rig).ok());
+  EXPECT_TRUE(validateRigCalib(*rig).ok());
 }
 
 TEST_F(RigYamlErrors, MissingKey) {
-  ExpectError(Edit("    intrinsics: [300, 301, 321, 241]\n", ""), "missing_key.yaml",
+  expectError(edit("    intrinsics: [300, 301, 321, 241]\n", ""), "missing_key.yaml",
               {"cameras[1].intrinsics", "missing key"});
-  ExpectError(Edit("  gyroscope_random_walk: 0.00002\n", ""), "missing_imu_key.yaml",
+  expectError(edit("  gyroscope_random_walk: 0.00002\n", ""), "missing_imu_key.yaml",
               {"imu.gyroscope_random_walk", "missing key"});
 }
 
 TEST_F(RigYamlErrors, MissingSection) {
   const std::string text = kValidRig;
-  ExpectError(text.substr(0, text.find("imu:")), "missing_section.yaml", {"imu", "missing key"});
+  expectError(text.substr(0, text.find("imu:")), "missing_section.yaml", {"imu", "missing key"});
 }
 
 TEST_F(RigYamlErrors, MissingTransform) {
-  ExpectError(Edit("  T_b_l: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n", ""),
+  expectError(edit("  T_b_l: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n", ""),
               "missing_tf.yaml", {"lidar.T_b_l", "missing key"});
 }
 
 TEST_F(RigYamlErrors, WrongTypeTextForNumber) {
-  ExpectError(Edit("update_rate: 200", "update_rate: fast"), "wrong_type_number.yaml",
+  expectError(edit("update_rate: 200", "update_rate: fast"), "wrong_type_number.yaml",
               {"imu.update_rate", "expected a number", "'fast'"});
 }
 
 TEST_F(RigYamlErrors, WrongTypeSequenceForString) {
-  ExpectError(Edit("name: cam_b", "name: [cam, b]"), "wrong_type_string.yaml",
+  expectError(edit("name: cam_b", "name: [cam, b]"), "wrong_type_string.yaml",
               {"cameras[1].name", "expected a string", "[cam, b]"});
 }
 
 TEST_F(RigYamlErrors, WrongTypeFractionalResolution) {
-  ExpectError(Edit("resolution: [640, 480]", "resolution: [640.5, 480]"), "wrong_type_int.yaml",
+  expectError(edit("resolution: [640, 480]", "resolution: [640.5, 480]"), "wrong_type_int.yaml",
               {"cameras[1].resolution[0]", "expected an integer", "640.5"});
 }
 
 TEST_F(RigYamlErrors, WrongTypeScalarForSection) {
-  ExpectError(Edit("lidar:\n  type: livox_custom\n", "lidar: 3\nlidar_x:\n  type: livox_custom\n"),
+  expectError(edit("lidar:\n  type: livox_custom\n", "lidar: 3\nlidar_x:\n  type: livox_custom\n"),
               "wrong_type_section.yaml", {"lidar", "expected a mapping", "3"});
 }
 
 TEST_F(RigYamlErrors, NaN) {
-  ExpectError(Edit("gyroscope_noise_density: 0.00017", "gyroscope_noise_density: .nan"), "nan.yaml",
+  expectError(edit("gyroscope_noise_density: 0.00017", "gyroscope_noise_density: .nan"), "nan.yaml",
               {"imu.gyroscope_noise_density", "finite", ".nan"});
-  ExpectError(Edit("[0.1, 0.05, 0.01]", "[0.1, nan, 0.01]"), "nan_plain.yaml",
+  expectError(edit("[0.1, 0.05, 0.01]", "[0.1, nan, 0.01]"), "nan_plain.yaml",
               {"cameras[1].vignetting_beta[1]", "finite", "nan"});
 }
 
 TEST_F(RigYamlErrors, Inf) {
-  ExpectError(Edit("[300, 301, 321, 241]", "[.inf, 301, 321, 241]"), "inf.yaml",
+  expectError(edit("[300, 301, 321, 241]", "[.inf, 301, 321, 241]"), "inf.yaml",
               {"cameras[1].intrinsics[0]", "finite", ".inf"});
-  ExpectError(Edit("max_range_m: 50", "max_range_m: 1e999"), "inf_overflow.yaml",
+  expectError(edit("max_range_m: 50", "max_range_m: 1e999"), "inf_overflow.yaml",
               {"lidar.max_range_m", "finite", "1e999"});
-  ExpectError(Edit("[0, -1, 0, 0.05], [0, 0, 0, 1]]", "[0, -1, 0, -.inf], [0, 0, 0, 1]]"),
+  expectError(edit("[0, -1, 0, 0.05], [0, 0, 0, 1]]", "[0, -1, 0, -.inf], [0, 0, 0, 1]]"),
               "inf_matrix.yaml", {"cameras[0].T_b_c[2][3]", "finite", "-.inf"});
 }
 
 TEST_F(RigYamlErrors, NonPositiveFocalLength) {
-  ExpectError(Edit("[300, 301, 321, 241]", "[0, 301, 321, 241]"), "focal_zero.yaml",
+  expectError(edit("[300, 301, 321, 241]", "[0, 301, 321, 241]"), "focal_zero.yaml",
               {"cameras[1].intrinsics", "focal", "[0, 301, 321, 241]"});
-  ExpectError(Edit("[300, 301, 321, 241]", "[300, -2.5, 321, 241]"), "focal_negative.yaml",
+  expectError(edit("[300, 301, 321, 241]", "[300, -2.5, 321, 241]"), "focal_negative.yaml",
               {"cameras[1].intrinsics", "focal", "[300, -2.5, 321, 241]"});
 }
 
 TEST_F(RigYamlErrors, NonPositiveResolution) {
-  ExpectError(Edit("resolution: [640, 480]", "resolution: [0, 480]"), "res_zero.yaml",
+  expectError(edit("resolution: [640, 480]", "resolution: [0, 480]"), "res_zero.yaml",
               {"cameras[1].resolution", "> 0", "[0, 480]"});
-  ExpectError(Edit("resolution: [640, 480]", "resolution: [640, -480]"), "res_negative.yaml",
+  expectError(edit("resolution: [640, 480]", "resolution: [640, -480]"), "res_negative.yaml",
               {"cameras[1].resolution", "> 0", "[640, -480]"});
 }
 
 TEST_F(RigYamlErrors, PrincipalPointOutsideImage) {
-  ExpectError(Edit("[300, 301, 321, 241]", "[300, 301, 700.5, 241]"), "pp_outside.yaml",
+  expectError(edit("[300, 301, 321, 241]", "[300, 301, 700.5, 241]"), "pp_outside.yaml",
               {"cameras[1].intrinsics", "principal point", "700.5"});
-  ExpectError(Edit("[300, 301, 321, 241]", "[300, 301, 321, -1]"), "pp_negative.yaml",
+  expectError(edit("[300, 301, 321, 241]", "[300, 301, 321, -1]"), "pp_negative.yaml",
               {"cameras[1].intrinsics", "principal point", "-1"});
 }
 
 TEST_F(RigYamlErrors, RotationNotOrthonormal) {
-  ExpectError(Edit("      - [1, 0, 0, 0]\n", "      - [1.1, 0, 0, 0]\n"), "rot_scaled.yaml",
+  expectError(edit("      - [1, 0, 0, 0]\n", "      - [1.1, 0, 0, 0]\n"), "rot_scaled.yaml",
               {"cameras[1].T_b_c", "orthonormal", "1.1"});
   // A reflection (det -1) is orthonormal but not a rotation.
-  ExpectError(Edit("      - [1, 0, 0, 0]\n", "      - [-1, 0, 0, 0]\n"), "rot_reflection.yaml",
+  expectError(edit("      - [1, 0, 0, 0]\n", "      - [-1, 0, 0, 0]\n"), "rot_reflection.yaml",
               {"cameras[1].T_b_c", "det +1", "[-1, 0, 0, 0]"});
-  ExpectError(Edit("[1, 0, 0, 0, 0, 1, 0, 0,", "[1, 0.01, 0, 0, 0, 1, 0, 0,"), "rot_shear.yaml",
+  expectError(edit("[1, 0, 0, 0, 0, 1, 0, 0,", "[1, 0.01, 0, 0, 0, 1, 0, 0,"), "rot_shear.yaml",
               {"lidar.T_b_l", "orthonormal", "0.01"});
-  ExpectError(Edit("      - [0, 0, 0, 1]\n", "      - [0, 0, 0.5, 1]\n"), "bottom_row.yaml",
+  expectError(edit("      - [0, 0, 0, 1]\n", "      - [0, 0, 0.5, 1]\n"), "bottom_row.yaml",
               {"cameras[1].T_b_c", "last row", "0.5"});
 }
 
 TEST_F(RigYamlErrors, UnknownModelName) {
-  ExpectError(Edit("model: pinhole-equidistant", "model: omni-radtan"), "model.yaml",
+  expectError(edit("model: pinhole-equidistant", "model: omni-radtan"), "model.yaml",
               {"cameras[1].model", "unknown camera model", "omni-radtan"});
-  ExpectError(Edit("    model: pinhole-equidistant\n",
+  expectError(edit("    model: pinhole-equidistant\n",
                    "    camera_model: pinhole\n    distortion_model: fov\n"),
               "kalibr_distortion.yaml", {"cameras[1].distortion_model", "unknown", "fov"});
-  ExpectError(Edit("    model: pinhole-equidistant\n",
+  expectError(edit("    model: pinhole-equidistant\n",
                    "    camera_model: eucm\n    distortion_model: none\n"),
               "kalibr_model.yaml", {"cameras[1].camera_model", "unknown", "eucm"});
 }
 
 TEST_F(RigYamlErrors, UnknownLidarType) {
-  ExpectError(Edit("type: livox_custom", "type: lidar9000"), "lidar_type.yaml",
+  expectError(edit("type: livox_custom", "type: lidar9000"), "lidar_type.yaml",
               {"lidar.type", "unknown LiDAR type", "lidar9000"});
 }
 
 TEST_F(RigYamlErrors, UnknownVignettingNorm) {
-  ExpectError(Edit("vignetting_norm: half_diagonal", "vignetting_norm: diagonal"), "vig_norm.yaml",
+  expectError(edit("vignetting_norm: half_diagonal", "vignetting_norm: diagonal"), "vig_norm.yaml",
               {"cameras[1].vignetting_norm", "unknown", "diagonal"});
 }
 
 TEST_F(RigYamlErrors, UnknownAccelUnit) {
-  ExpectError(Edit("accel_unit: g", "accel_unit: ft/s^2"), "accel_unit.yaml",
+  expectError(edit("accel_unit: g", "accel_unit: ft/s^2"), "accel_unit.yaml",
               {"imu.accel_unit", "unknown unit", "ft/s^2"});
 }
 
 TEST_F(RigYamlErrors, WrongVectorLength) {
-  ExpectError(Edit("[0.01, -0.002, 0.0003, -0.00004]", "[0.01, -0.002, 0.0003, -0.00004, 0.1]"),
+  expectError(edit("[0.01, -0.002, 0.0003, -0.00004]", "[0.01, -0.002, 0.0003, -0.00004, 0.1]"),
               "len_distortion.yaml", {"cameras[1].distortion_coeffs", "4 numbers, got 5", "0.1]"});
-  ExpectError(Edit("intrinsics: [160, 160, 160, 120]", "intrinsics: [160, 160, 160]"),
+  expectError(edit("intrinsics: [160, 160, 160, 120]", "intrinsics: [160, 160, 160]"),
               "len_intrinsics.yaml", {"cameras[0].intrinsics", "got 3", "[160, 160, 160]"});
-  ExpectError(Edit("[0.1, 0.05, 0.01]", "[0.1, 0.05]"), "len_vignetting.yaml",
+  expectError(edit("[0.1, 0.05, 0.01]", "[0.1, 0.05]"), "len_vignetting.yaml",
               {"cameras[1].vignetting_beta", "got 2", "[0.1, 0.05]"});
-  ExpectError(Edit("resolution: [640, 480]", "resolution: [640]"), "len_resolution.yaml",
+  expectError(edit("resolution: [640, 480]", "resolution: [640]"), "len_resolution.yaml",
               {"cameras[1].resolution", "got 1", "[640]"});
-  ExpectError(Edit("0, 0, 0, 0, 1]", "0, 0, 0, 1]"), "len_matrix.yaml",
+  expectError(edit("0, 0, 0, 0, 1]", "0, 0, 0, 1]"), "len_matrix.yaml",
               {"lidar.T_b_l", "4x4", "[1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1]"});
-  ExpectError(Edit("      - [0, 0, 1, 0.05]\n", "      - [0, 0, 1]\n"), "len_matrix_row.yaml",
+  expectError(edit("      - [0, 0, 1, 0.05]\n", "      - [0, 0, 1]\n"), "len_matrix_row.yaml",
               {"cameras[1].T_b_c", "4x4", "[0, 0, 1]"});
 }
 
 TEST_F(RigYamlErrors, VignettingNonPositiveAtImageEdge) {
   // 640x480 with a centred principal point: r^2 reaches ~1 in the corners, V(1) = -0.3.
-  ExpectError(Edit("[0.1, 0.05, 0.01]", "[-1.5, 0.2, 0.0]"), "vig_edge.yaml",
+  expectError(edit("[0.1, 0.05, 0.01]", "[-1.5, 0.2, 0.0]"), "vig_edge.yaml",
               {"cameras[1].vignetting_beta", "<= 0", "[-1.5, 0.2, 0]"});
 }
 
 TEST_F(RigYamlErrors, VignettingNonPositiveInsideTheImage) {
   // V(s) = 1 - 4.2 s + 4 s^2 is positive at s = 0 and at the corners but dips to -0.1 at 0.525.
-  ExpectError(Edit("[0.1, 0.05, 0.01]", "[-4.2, 4, 0]"), "vig_inside.yaml",
+  expectError(edit("[0.1, 0.05, 0.01]", "[-4.2, 4, 0]"), "vig_inside.yaml",
               {"cameras[1].vignetting_beta", "<= 0", "[-4.2, 4, 0]", "r^2 = 0.525"});
 }
 
 TEST_F(RigYamlErrors, VignettingRangeDependsOnTheNormalisation) {
   // cam_a: 320x240, f = 160. half_diagonal: r^2 <= 1, V >= 0.3. focal: corners at r^2 = 1.5625.
   const std::string beta =
-      Edit("vignetting_beta: [0.2, 0.0, 0.0]", "vignetting_beta: [-0.7, 0, 0]");
-  const std::string path = test::WriteFile(dir_, "vig_half_diag.yaml", beta);
-  Result<RigCalib> ok = LoadRigCalib(path);
+      edit("vignetting_beta: [0.2, 0.0, 0.0]", "vignetting_beta: [-0.7, 0, 0]");
+  const std::string path = test::writeFile(dir_, "vig_half_diag.yaml", beta);
+  Result<RigCalib> ok = loadRigCalib(path);
   EXPECT_TRUE(ok.ok()) << ok.error();
-  ExpectError(Edit("vignetting_beta: [-0.7, 0, 0]",
+  expectError(edit("vignetting_beta: [-0.7, 0, 0]",
                    "vignetting_beta: [-0.7, 0, 0]\n    vignetting_norm: focal", beta),
               "vig_focal.yaml", {"cameras[0].vignetting_beta", "[0, 1.5625]", "[-0.7, 0, 0]"});
 }
 
 TEST_F(RigYamlErrors, NonPositiveNoiseDensity) {
-  ExpectError(Edit("accelerometer_random_walk: 0.003", "accelerometer_random_walk: 0"),
+  expectError(edit("accelerometer_random_walk: 0.003", "accelerometer_random_walk: 0"),
               "noise_zero.yaml", {"imu.accelerometer_random_walk", "> 0", "0"});
-  ExpectError(Edit("gyroscope_noise_density: 0.00017", "gyroscope_noise_density: -1.7e-4"),
+  expectError(edit("gyroscope_noise_density: 0.00017", "gyroscope_noise_density: -1.7e-4"),
               "noise_negative.yaml", {"imu.gyroscope_noise_density", "> 0", "-0.00017"});
-  ExpectError(Edit("update_rate: 200", "update_rate: 0"), "rate_zero.yaml",
+  expectError(edit("update_rate: 200", "update_rate: 0"), "rate_zero.yaml",
               {"imu.update_rate", "> 0", "0"});
 }
 
 TEST_F(RigYamlErrors, BadLidarRanges) {
-  ExpectError(Edit("max_range_m: 50", "max_range_m: 0.25"), "range_order.yaml",
+  expectError(edit("max_range_m: 50", "max_range_m: 0.25"), "range_order.yaml",
               {"lidar.max_range_m", "min_range_m", "0.25"});
-  ExpectError(Edit("min_range_m: 0.5", "min_range_m: -1"), "range_negative.yaml",
+  expectError(edit("min_range_m: 0.5", "min_range_m: -1"), "range_negative.yaml",
               {"lidar.min_range_m", ">= 0", "-1"});
 }
 
 TEST_F(RigYamlErrors, DuplicateCameraName) {
-  ExpectError(Edit("name: cam_b", "name: cam_a"), "dup_name.yaml",
+  expectError(edit("name: cam_b", "name: cam_a"), "dup_name.yaml",
               {"cameras[1].name", "duplicate camera name", "cameras[0].name", "'cam_a'"});
 }
 
 TEST_F(RigYamlErrors, DuplicateTopic) {
-  ExpectError(Edit("topic: /cam_b/image", "topic: /cam_a/image"), "dup_topic.yaml",
+  expectError(edit("topic: /cam_b/image", "topic: /cam_a/image"), "dup_topic.yaml",
               {"cameras[1].topic", "duplicate topic", "cameras[0].topic", "'/cam_a/image'"});
-  ExpectError(Edit("topic: /livox/imu", "topic: /livox/lidar"), "dup_topic_sensors.yaml",
+  expectError(edit("topic: /livox/imu", "topic: /livox/lidar"), "dup_topic_sensors.yaml",
               {"imu.topic", "duplicate topic", "lidar.topic", "'/livox/lidar'"});
 }
 
 TEST_F(RigYamlErrors, UnknownKeyInsideASensor) {
-  ExpectError(Edit("    time_offset_s: 0.001\n", "    time_offset_s: 0.001\n    vignetting: 1\n"),
+  expectError(edit("    time_offset_s: 0.001\n", "    time_offset_s: 0.001\n    vignetting: 1\n"),
               "unknown_key.yaml", {"cameras[1].vignetting", "unknown key", "1"});
 }
 
 TEST_F(RigYamlErrors, KeyGivenTwice) {
-  ExpectError(Edit("  min_range_m: 0.5\n", "  min_range_m: 0.5\n  min_range_m: 0.7\n"),
+  expectError(edit("  min_range_m: 0.5\n", "  min_range_m: 0.5\n  min_range_m: 0.7\n"),
               "twice.yaml", {"lidar.min_range_m", "twice", "0.7"});
 }
 
 TEST_F(RigYamlErrors, ConflictingSpellings) {
-  ExpectError(Edit("    topic: /cam_b/image\n", "    topic: /cam_b/image\n    rostopic: /x\n"),
+  expectError(edit("    topic: /cam_b/image\n", "    topic: /cam_b/image\n    rostopic: /x\n"),
               "conflict_topic.yaml", {"cameras[1].rostopic", "conflicts", "/x"});
-  ExpectError(Edit("  accel_unit: g\n", "  accel_unit: g\n  accel_scale: 9.81\n"),
+  expectError(edit("  accel_unit: g\n", "  accel_unit: g\n  accel_scale: 9.81\n"),
               "conflict_accel.yaml", {"imu.accel_scale", "conflicts", "9.81"});
-  ExpectError(Edit("    model: pinhole-equidistant\n",
+  expectError(edit("    model: pinhole-equidistant\n",
                    "    model: pinhole-equidistant\n    distortion_model: radtan\n"),
               "conflict_model.yaml", {"cameras[1].distortion_model", "conflicts", "radtan"});
 }
 
 TEST_F(RigYamlErrors, SyntaxErrorNamesFileAndLine) {
   // Line 14 is cam_b's intrinsics: an unclosed flow sequence.
-  ExpectError(Edit("intrinsics: [300, 301, 321, 241]", "intrinsics: [300, 301, 321, 241"),
+  expectError(edit("intrinsics: [300, 301, 321, 241]", "intrinsics: [300, 301, 321, 241"),
               "syntax.yaml", {"syntax error", "syntax.yaml:1"});
   // An unclosed flow mapping is reported where the text ends (line 3).
-  ExpectError("cameras: []\nlidar: {type: livox_custom\n\tbad", "syntax_tab.yaml",
+  expectError("cameras: []\nlidar: {type: livox_custom\n\tbad", "syntax_tab.yaml",
               {"syntax error", "syntax_tab.yaml:3:"});
 }
 
 TEST_F(RigYamlErrors, ValueErrorsNameTheLine) {
   // cam_b's intrinsics are on line 14 of kValidRig.
-  ExpectError(Edit("[300, 301, 321, 241]", "[300, 301, 321, 2410]"), "line.yaml",
+  expectError(edit("[300, 301, 321, 241]", "[300, 301, 321, 2410]"), "line.yaml",
               {"line.yaml:14: cameras[1].intrinsics", "2410"});
 }
 
 TEST_F(RigYamlErrors, NotAMapping) {
-  ExpectError("- a\n- b\n", "sequence.yaml", {"expected a mapping", "[a, b]"});
-  ExpectError("", "empty.yaml", {"expected a mapping"});
-  ExpectError("cameras: 5\nlidar: {}\nimu: {}\n", "cameras_scalar.yaml",
+  expectError("- a\n- b\n", "sequence.yaml", {"expected a mapping", "[a, b]"});
+  expectError("", "empty.yaml", {"expected a mapping"});
+  expectError("cameras: 5\nlidar: {}\nimu: {}\n", "cameras_scalar.yaml",
               {"cameras", "expected a sequence", "5"});
 }
 
 TEST_F(RigYamlErrors, MissingFile) {
-  Result<RigCalib> rig = LoadRigCalib(dir_ + "does_not_exist.yaml");
+  Result<RigCalib> rig = loadRigCalib(dir_ + "does_not_exist.yaml");
   ASSERT_FALSE(rig.ok());
   EXPECT_NE(rig.error().find("does_not_exist.yaml"), std::string::npos) << rig.error();
   EXPECT_NE(rig.error().find("cannot open"), std::string::npos) << rig.error();
 }
 
 TEST_F(RigYamlErrors, ValidateNamesTheKeyPathForRigsBuiltInCode) {
-  Result<RigCalib> rig = ParseRigCalib(kValidRig, "inline");
+  Result<RigCalib> rig = parseRigCalib(kValidRig, "inline");
   ASSERT_TRUE(rig.ok()) << rig.error();
   RigCalib bad = *rig;
   bad.cameras[1].fy = -3.0;
-  Status s = ValidateRigCalib(bad);
+  Status s = validateRigCalib(bad);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("cameras[1].intrinsics"), std::string::npos) << s.error();
   EXPECT_NE(s.error().find("-3"), std::string::npos) << s.error();
 
   bad = *rig;
   bad.imu.gyroscope_random_walk = std::numeric_limits<double>::quiet_NaN();
-  s = ValidateRigCalib(bad);
+  s = validateRigCalib(bad);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("imu.gyroscope_random_walk"), std::string::npos) << s.error();
 
   bad = *rig;
   bad.cameras[0].name = "cam_b";
-  s = ValidateRigCalib(bad);
+  s = validateRigCalib(bad);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("cameras[1].name"), std::string::npos) << s.error();
 
   // The writer refuses what the loader would refuse.
   const std::string out = dir_ + "refused.yaml";
-  Status w = WriteRigCalib(bad, out);
+  Status w = writeRigCalib(bad, out);
   ASSERT_FALSE(w.ok());
   EXPECT_NE(w.error().find(out), std::string::npos) << w.error();
 }

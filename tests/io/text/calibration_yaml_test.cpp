@@ -12,14 +12,14 @@
 namespace omnilivo {
 namespace {
 
-std::string ConfigPath(const std::string& name) {
+std::string configPath(const std::string& name) {
   return std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/" + name;
 }
 
 // Optical axis (camera z) of a camera in the body frame.
-Eigen::Vector3d OpticalAxis(const CameraCalib& cam) { return cam.T_b_c.linear().col(2); }
+Eigen::Vector3d opticalAxis(const CameraCalib& cam) { return cam.T_b_c.linear().col(2); }
 
-void ExpectSimCamera(const CameraCalib& cam, const std::string& name, const Eigen::Vector3d& axis) {
+void expectSimCamera(const CameraCalib& cam, const std::string& name, const Eigen::Vector3d& axis) {
   SCOPED_TRACE(name);
   EXPECT_EQ(cam.name, name);
   EXPECT_EQ(cam.width, 320);
@@ -28,20 +28,20 @@ void ExpectSimCamera(const CameraCalib& cam, const std::string& name, const Eige
   EXPECT_EQ(cam.fy, 160.0);
   // 90 degree horizontal FoV.
   EXPECT_NEAR(2.0 * std::atan2(0.5 * cam.width, cam.fx), M_PI / 2.0, 1e-12);
-  EXPECT_TRUE(OpticalAxis(cam).isApprox(axis, 1e-12)) << OpticalAxis(cam).transpose();
+  EXPECT_TRUE(opticalAxis(cam).isApprox(axis, 1e-12)) << opticalAxis(cam).transpose();
   // Image y (down) is body -z for every camera of these level rigs.
   EXPECT_TRUE(cam.T_b_c.linear().col(1).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
   EXPECT_NEAR(cam.T_b_c.linear().determinant(), 1.0, 1e-12);
 }
 
 TEST(RigYamlExamples, Sim3CamLoads) {
-  Result<RigCalib> rig = LoadRigCalib(ConfigPath("sim_3cam.yaml"));
+  Result<RigCalib> rig = loadRigCalib(configPath("sim_3cam.yaml"));
   ASSERT_TRUE(rig.ok()) << rig.error();
   ASSERT_EQ(rig->cameras.size(), 3u);
   // Left, front, right: yawed +90, 0, -90 degrees about body z.
-  ExpectSimCamera(rig->cameras[0], "cam_left", Eigen::Vector3d(0, 1, 0));
-  ExpectSimCamera(rig->cameras[1], "cam_front", Eigen::Vector3d(1, 0, 0));
-  ExpectSimCamera(rig->cameras[2], "cam_right", Eigen::Vector3d(0, -1, 0));
+  expectSimCamera(rig->cameras[0], "cam_left", Eigen::Vector3d(0, 1, 0));
+  expectSimCamera(rig->cameras[1], "cam_front", Eigen::Vector3d(1, 0, 0));
+  expectSimCamera(rig->cameras[2], "cam_right", Eigen::Vector3d(0, -1, 0));
   const Eigen::Matrix3d Rz90 = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
   EXPECT_TRUE((Rz90 * rig->cameras[1].T_b_c.linear()).isApprox(rig->cameras[0].T_b_c.linear()));
   EXPECT_TRUE(
@@ -49,30 +49,30 @@ TEST(RigYamlExamples, Sim3CamLoads) {
   EXPECT_TRUE(rig->lidar.T_b_l.matrix().isIdentity(0.0));
   EXPECT_EQ(rig->lidar.type, LidarType::kLivoxCustom);
   EXPECT_EQ(rig->imu.accel_scale, 1.0);
-  EXPECT_TRUE(ValidateRigCalib(*rig).ok());
+  EXPECT_TRUE(validateRigCalib(*rig).ok());
 }
 
 TEST(RigYamlExamples, Sim4CamCrossLoads) {
-  Result<RigCalib> rig = LoadRigCalib(ConfigPath("sim_4cam_cross.yaml"));
+  Result<RigCalib> rig = loadRigCalib(configPath("sim_4cam_cross.yaml"));
   ASSERT_TRUE(rig.ok()) << rig.error();
   ASSERT_EQ(rig->cameras.size(), 4u);
-  ExpectSimCamera(rig->cameras[0], "cam_front", Eigen::Vector3d(1, 0, 0));
-  ExpectSimCamera(rig->cameras[1], "cam_left", Eigen::Vector3d(0, 1, 0));
-  ExpectSimCamera(rig->cameras[2], "cam_back", Eigen::Vector3d(-1, 0, 0));
-  ExpectSimCamera(rig->cameras[3], "cam_right", Eigen::Vector3d(0, -1, 0));
+  expectSimCamera(rig->cameras[0], "cam_front", Eigen::Vector3d(1, 0, 0));
+  expectSimCamera(rig->cameras[1], "cam_left", Eigen::Vector3d(0, 1, 0));
+  expectSimCamera(rig->cameras[2], "cam_back", Eigen::Vector3d(-1, 0, 0));
+  expectSimCamera(rig->cameras[3], "cam_right", Eigen::Vector3d(0, -1, 0));
   EXPECT_TRUE(rig->lidar.T_b_l.matrix().isIdentity(0.0));
 }
 
 TEST(RigYamlExamples, ExamplesSurviveWriteAndReload) {
-  const std::string dir = test::MakeTempDir();
+  const std::string dir = test::makeTempDir();
   for (const char* name : {"sim_3cam.yaml", "sim_4cam_cross.yaml"}) {
-    Result<RigCalib> rig = LoadRigCalib(ConfigPath(name));
+    Result<RigCalib> rig = loadRigCalib(configPath(name));
     ASSERT_TRUE(rig.ok()) << rig.error();
     const std::string out = dir + name;
-    ASSERT_TRUE(WriteRigCalib(*rig, out).ok());
-    Result<RigCalib> again = LoadRigCalib(out);
+    ASSERT_TRUE(writeRigCalib(*rig, out).ok());
+    Result<RigCalib> again = loadRigCalib(out);
     ASSERT_TRUE(again.ok()) << again.error();
-    EXPECT_EQ(RigCalibToYaml(*again), RigCalibToYaml(*rig));
+    EXPECT_EQ(rigCalibToYaml(*again), rigCalibToYaml(*rig));
   }
 }
 
@@ -108,7 +108,7 @@ imu:
 )";
 
 TEST(RigYamlKalibr, KalibrSpellingsAreAcceptedAndTCamImuIsInverted) {
-  Result<RigCalib> rig = ParseRigCalib(kKalibrRig, "kalibr.yaml");
+  Result<RigCalib> rig = parseRigCalib(kKalibrRig, "kalibr.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
   ASSERT_EQ(rig->cameras.size(), 1u);
   const CameraCalib& cam = rig->cameras[0];
@@ -143,7 +143,7 @@ TEST(RigYamlKalibr, HandRoundedRotationIsProjectedOntoSO3) {
   text.replace(text.find(from), from.size(),
                "T_b_l: [0.00610193, -0.999863, -0.0154172, 0.0, -0.00615449, 0.0153796, "
                "-0.999863, 0.0, 0.999962, 0.00619598, -0.0060598, 0.0, 0, 0, 0, 1]");
-  Result<RigCalib> rig = ParseRigCalib(text, "rounded.yaml");
+  Result<RigCalib> rig = parseRigCalib(text, "rounded.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
   const Eigen::Matrix3d R = rig->lidar.T_b_l.linear();
   EXPECT_TRUE((R.transpose() * R).isIdentity(1e-14));
@@ -154,7 +154,7 @@ TEST(RigYamlKalibr, HandRoundedRotationIsProjectedOntoSO3) {
 TEST(RigYamlKalibr, AccelUnitG) {
   std::string text = kKalibrRig;
   text.replace(text.find("accel_scale: 9.81"), 17, "accel_unit: g");
-  Result<RigCalib> rig = ParseRigCalib(text, "g.yaml");
+  Result<RigCalib> rig = parseRigCalib(text, "g.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
   EXPECT_EQ(rig->imu.accel_scale, 9.80665);
 }
@@ -162,10 +162,10 @@ TEST(RigYamlKalibr, AccelUnitG) {
 TEST(RigYamlKalibr, EmptyCameraListIsALidarInertialRig) {
   std::string text = kKalibrRig;
   text = "cameras: []\n" + text.substr(text.find("lidar:"));
-  Result<RigCalib> rig = ParseRigCalib(text, "lio.yaml");
+  Result<RigCalib> rig = parseRigCalib(text, "lio.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
   EXPECT_TRUE(rig->cameras.empty());
-  Result<RigCalib> again = ParseRigCalib(RigCalibToYaml(*rig), "lio_again.yaml");
+  Result<RigCalib> again = parseRigCalib(rigCalibToYaml(*rig), "lio_again.yaml");
   ASSERT_TRUE(again.ok()) << again.error();
   EXPECT_TRUE(again->cameras.empty());
 }

@@ -12,7 +12,7 @@ namespace omnilivo {
 namespace test {
 
 /// A new empty directory under the test temp dir (never the source tree), with a trailing '/'.
-inline std::string MakeTempDir() {
+inline std::string makeTempDir() {
   std::string tmpl = testing::TempDir();
   if (tmpl.empty() || tmpl.back() != '/') tmpl += '/';
   tmpl += "omnilivo_io_text_XXXXXX";
@@ -24,7 +24,7 @@ inline std::string MakeTempDir() {
 }
 
 /// Writes `text` to `dir + name` and returns the full path.
-inline std::string WriteFile(const std::string& dir, const std::string& name,
+inline std::string writeFile(const std::string& dir, const std::string& name,
                              const std::string& text) {
   const std::string path = dir + name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -33,7 +33,7 @@ inline std::string WriteFile(const std::string& dir, const std::string& name,
   return path;
 }
 
-inline std::string ReadFile(const std::string& path) {
+inline std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }

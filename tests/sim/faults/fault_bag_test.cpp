@@ -12,7 +12,7 @@
 namespace omnilivo::fault_test {
 namespace {
 
-ScenarioFault Corrupt(const std::string& topic, double at_s) {
+ScenarioFault corrupt(const std::string& topic, double at_s) {
   ScenarioFault f;
   f.type = FaultType::kCorruptMessage;
   f.topic = topic;
@@ -25,15 +25,15 @@ struct BagCounts {
   std::string error;
 };
 
-BagCounts ReadAll(const std::string& path) {
+BagCounts readAll(const std::string& path) {
   BagCounts out;
-  auto reader = BagReader::Open(path);
+  auto reader = BagReader::open(path);
   if (!reader.ok()) return out.error = reader.error(), out;
   BagReadOptions options;
   options.log = [](const std::string&) {};
-  auto stream = reader->Read(options);
+  auto stream = reader->read(options);
   if (!stream.ok()) return out.error = stream.error(), out;
-  while (stream->Next()) {
+  while (stream->next()) {
   }
   if (stream->failed()) out.error = stream->error();
   out.topics = stream->stats().topics;
@@ -41,19 +41,19 @@ BagCounts ReadAll(const std::string& path) {
 }
 
 TEST(FaultBag, CorruptMessagesAreInTheBagAndTheReaderSkipsThemWithACount) {
-  const std::string clean_dir = MakeTempDir(), faulted_dir = MakeTempDir();
-  Scenario s = Turning();
-  const SequenceOptions options = Small(1.2);
-  auto clean = WriteSequence(s, options, SequenceWriterOptions{}, clean_dir);
+  const std::string clean_dir = makeTempDir(), faulted_dir = makeTempDir();
+  Scenario s = loadTurning();
+  const SequenceOptions options = small(1.2);
+  auto clean = writeSequence(s, options, SequenceWriterOptions{}, clean_dir);
   ASSERT_TRUE(clean.ok()) << clean.error();
-  s.faults = {Corrupt("/livox/lidar", 0.75), Corrupt("/livox/imu", 0.5),
-              Corrupt("/cam_front/image", 1.0), Corrupt("/livox/imu", 5.0)};  // the last: too late
-  auto faulted = WriteSequence(s, options, SequenceWriterOptions{}, faulted_dir);
+  s.faults = {corrupt("/livox/lidar", 0.75), corrupt("/livox/imu", 0.5),
+              corrupt("/cam_front/image", 1.0), corrupt("/livox/imu", 5.0)};  // the last: too late
+  auto faulted = writeSequence(s, options, SequenceWriterOptions{}, faulted_dir);
   ASSERT_TRUE(faulted.ok()) << faulted.error();
   EXPECT_EQ(faulted->corrupt_messages, 3);
 
-  const BagCounts a = ReadAll(clean_dir + "/sequence.bag");
-  const BagCounts b = ReadAll(faulted_dir + "/sequence.bag");
+  const BagCounts a = readAll(clean_dir + "/sequence.bag");
+  const BagCounts b = readAll(faulted_dir + "/sequence.bag");
   ASSERT_EQ(a.error, "");
   ASSERT_EQ(b.error, "");
   ASSERT_EQ(a.topics.size(), b.topics.size());
@@ -72,9 +72,9 @@ TEST(FaultBag, CorruptMessagesAreInTheBagAndTheReaderSkipsThemWithACount) {
 }
 
 TEST(FaultBag, UnknownCorruptTopicIsAnErrorNamingIt) {
-  Scenario s = Turning();
-  s.faults = {Corrupt("/no/such/topic", 0.5)};
-  auto r = WriteSequence(s, Small(0.3, false), SequenceWriterOptions{}, MakeTempDir());
+  Scenario s = loadTurning();
+  s.faults = {corrupt("/no/such/topic", 0.5)};
+  auto r = writeSequence(s, small(0.3, false), SequenceWriterOptions{}, makeTempDir());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("faults[0].topic"), std::string::npos) << r.error();
   EXPECT_NE(r.error().find("/no/such/topic"), std::string::npos) << r.error();
@@ -84,23 +84,23 @@ TEST(FaultBag, UnknownCorruptTopicIsAnErrorNamingIt) {
 // The estimator in-process on the black-camera stream: the black frames are rejected and counted,
 // and the run keeps going with the other cameras.
 TEST(FaultPipeline, EstimatorRejectsBlackImagesCountsThemAndKeepsGoing) {
-  Scenario s = Turning();
+  Scenario s = loadTurning();
   ScenarioFault black;
   black.type = FaultType::kCameraBlack;
   black.camera = 1;
   black.start_s = 1.45;
   black.duration_s = 0.5;  // triggers 1.5 .. 1.9: 5 frames
   s.faults = {black};
-  auto sim = SequenceSimulator::Create(s, Small(2.5));
+  auto sim = SequenceSimulator::create(s, small(2.5));
   ASSERT_TRUE(sim.ok()) << sim.error();
   auto config =
-      LoadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/default.yaml");
+      loadEstimatorConfig(std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/default.yaml");
   ASSERT_TRUE(config.ok()) << config.error();
   config->vision.enabled = true;
   int64_t rejected_in_window = 0, frames_with_vision = 0;
   const int64_t t0 = (*sim)->t_begin_ns();
   const RunSummary summary =
-      runEstimator((*sim)->AsSource(), (*sim)->rig(), *config, [&](const FrameResult& frame) {
+      runEstimator((*sim)->asSource(), (*sim)->rig(), *config, [&](const FrameResult& frame) {
         const double t_s = (frame.stats.t_ns - t0) * 1e-9;
         if (frame.stats.vision.ran) ++frames_with_vision;
         if (t_s > 1.45 && t_s < 1.95) {

@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kDuration = 2.0;
 
-ScenarioFault Window(FaultType type, int camera, double start_s, double duration_s) {
+ScenarioFault window(FaultType type, int camera, double start_s, double duration_s) {
   ScenarioFault f;
   f.type = type;
   f.camera = camera;
@@ -25,14 +25,14 @@ ScenarioFault Window(FaultType type, int camera, double start_s, double duration
   return f;
 }
 
-bool AllEqual(const cv::Mat& m, int value) {
+bool allEqual(const cv::Mat& m, int value) {
   if (m.empty()) return false;
   double lo = 0, hi = 0;
   cv::minMaxLoc(m, &lo, &hi);
   return lo == value && hi == value;
 }
 
-bool SameMat(const cv::Mat& a, const cv::Mat& b) {
+bool sameMat(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
 }
 
@@ -41,21 +41,21 @@ struct Sequences {
 };
 
 // The clean turning sequence and the same with image, LiDAR and camera-offset faults.
-const Sequences& CameraAndLidarFaults() {
+const Sequences& cameraAndLidarFaults() {
   static const Sequences* seqs = [] {
     auto* out = new Sequences;
-    Scenario s = Turning();
-    Result<SimulatedSequence> clean = SimulateSequence(s, Small(kDuration));
+    Scenario s = loadTurning();
+    Result<SimulatedSequence> clean = simulateSequence(s, small(kDuration));
     EXPECT_TRUE(clean.ok()) << clean.error();
-    s.faults.push_back(Window(FaultType::kCameraBlack, 1, 0.45, 0.4));       // frames 5..8
-    s.faults.push_back(Window(FaultType::kCameraSaturated, 2, 0.95, 0.37));  // frames 10..13
-    s.faults.push_back(Window(FaultType::kLidarDropout, 0, 0.62, 0.5));      // scans 6..11
+    s.faults.push_back(window(FaultType::kCameraBlack, 1, 0.45, 0.4));       // frames 5..8
+    s.faults.push_back(window(FaultType::kCameraSaturated, 2, 0.95, 0.37));  // frames 10..13
+    s.faults.push_back(window(FaultType::kLidarDropout, 0, 0.62, 0.5));      // scans 6..11
     ScenarioFault offset;
     offset.type = FaultType::kCameraTimeOffset;
     offset.camera = 0;
     offset.offset_ms = 5.0;
     s.faults.push_back(offset);
-    Result<SimulatedSequence> faulted = SimulateSequence(s, Small(kDuration));
+    Result<SimulatedSequence> faulted = simulateSequence(s, small(kDuration));
     EXPECT_TRUE(faulted.ok()) << faulted.error();
     if (clean.ok()) out->clean = std::move(*clean);
     if (faulted.ok()) out->faulted = std::move(*faulted);
@@ -65,9 +65,9 @@ const Sequences& CameraAndLidarFaults() {
 }
 
 TEST(FaultStream, BlackAndSaturatedFramesOnlyInTheirWindow) {
-  const Sequences& q = CameraAndLidarFaults();
-  const auto clean = OfKind<CameraFrame>(q.clean.measurements);
-  const auto faulted = OfKind<CameraFrame>(q.faulted.measurements);
+  const Sequences& q = cameraAndLidarFaults();
+  const auto clean = ofKind<CameraFrame>(q.clean.measurements);
+  const auto faulted = ofKind<CameraFrame>(q.faulted.measurements);
   ASSERT_EQ(clean.size(), faulted.size());
   ASSERT_GT(clean.size(), 30u);
   const int64_t t0 = SequenceOptions{}.t0_ns;
@@ -80,14 +80,14 @@ TEST(FaultStream, BlackAndSaturatedFramesOnlyInTheirWindow) {
     const CameraFrame* c = by_trigger.at({f->cam_id, t_true});
     const double t_s = (t_true - t0) * 1e-9;
     if (f->cam_id == 1 && t_s > 0.45 && t_s < 0.85) {
-      EXPECT_TRUE(AllEqual(f->gray, 0)) << "camera 1 at " << t_s;
+      EXPECT_TRUE(allEqual(f->gray, 0)) << "camera 1 at " << t_s;
       ++black;
     } else if (f->cam_id == 2 && t_s > 0.95 && t_s < 1.32) {
-      EXPECT_TRUE(AllEqual(f->gray, 255)) << "camera 2 at " << t_s;
+      EXPECT_TRUE(allEqual(f->gray, 255)) << "camera 2 at " << t_s;
       ++saturated;
     } else {
-      EXPECT_TRUE(SameMat(f->gray, c->gray)) << "camera " << f->cam_id << " at " << t_s;
-      EXPECT_FALSE(AllEqual(f->gray, 0) || AllEqual(f->gray, 255));
+      EXPECT_TRUE(sameMat(f->gray, c->gray)) << "camera " << f->cam_id << " at " << t_s;
+      EXPECT_FALSE(allEqual(f->gray, 0) || allEqual(f->gray, 255));
       ++untouched;
     }
   }
@@ -99,8 +99,8 @@ TEST(FaultStream, BlackAndSaturatedFramesOnlyInTheirWindow) {
 }
 
 TEST(FaultStream, OffsetCameraIsStampedExactly5msAfterItsTruth) {
-  const Sequences& q = CameraAndLidarFaults();
-  const auto frames = OfKind<CameraFrame>(q.faulted.measurements);
+  const Sequences& q = cameraAndLidarFaults();
+  const auto frames = ofKind<CameraFrame>(q.faulted.measurements);
   ASSERT_EQ(frames.size(), q.faulted.camera_truth.size());
   // Frames and truths are emitted together, in stream order.
   size_t offset_frames = 0;
@@ -121,9 +121,9 @@ TEST(FaultStream, OffsetCameraIsStampedExactly5msAfterItsTruth) {
 }
 
 TEST(FaultStream, NoScanInTheDropoutWindowAndTheOthersUnchanged) {
-  const Sequences& q = CameraAndLidarFaults();
-  const auto clean = OfKind<LidarScan>(q.clean.measurements);
-  const auto faulted = OfKind<LidarScan>(q.faulted.measurements);
+  const Sequences& q = cameraAndLidarFaults();
+  const auto clean = ofKind<LidarScan>(q.clean.measurements);
+  const auto faulted = ofKind<LidarScan>(q.faulted.measurements);
   const int64_t t0 = SequenceOptions{}.t0_ns;
   const int64_t period = 100'000'000;  // 10 Hz
   size_t j = 0, dropped = 0;
@@ -155,12 +155,12 @@ TEST(FaultStream, NoScanInTheDropoutWindowAndTheOthersUnchanged) {
 }
 
 TEST(FaultStream, StreamStaysInStampOrderAndImuIsUntouched) {
-  const Sequences& q = CameraAndLidarFaults();
+  const Sequences& q = cameraAndLidarFaults();
   for (size_t i = 1; i < q.faulted.measurements.size(); ++i) {
-    ASSERT_LE(StampOf(q.faulted.measurements[i - 1]), StampOf(q.faulted.measurements[i])) << i;
+    ASSERT_LE(stampOf(q.faulted.measurements[i - 1]), stampOf(q.faulted.measurements[i])) << i;
   }
-  const auto a = OfKind<ImuSample>(q.clean.measurements);
-  const auto b = OfKind<ImuSample>(q.faulted.measurements);
+  const auto a = ofKind<ImuSample>(q.clean.measurements);
+  const auto b = ofKind<ImuSample>(q.faulted.measurements);
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a[i]->t_ns, b[i]->t_ns);
@@ -169,23 +169,23 @@ TEST(FaultStream, StreamStaysInStampOrderAndImuIsUntouched) {
 }
 
 // IMU only (no renderer, no ray caster): fast.
-SimulatedSequence ImuOnly(const std::vector<ScenarioFault>& faults, uint64_t seed = 101) {
-  Scenario s = Turning();
+SimulatedSequence imuOnly(const std::vector<ScenarioFault>& faults, uint64_t seed = 101) {
+  Scenario s = loadTurning();
   s.faults = faults;
   s.seed = seed;
-  Result<SimulatedSequence> seq = SimulateSequence(s, Small(5.0, false, false));
+  Result<SimulatedSequence> seq = simulateSequence(s, small(5.0, false, false));
   EXPECT_TRUE(seq.ok()) << seq.error();
   return seq.ok() ? std::move(*seq) : SimulatedSequence{};
 }
 
-ScenarioFault Drop(double fraction) {
+ScenarioFault drop(double fraction) {
   ScenarioFault f;
   f.type = FaultType::kImuDrop;
   f.fraction = fraction;
   return f;
 }
 
-ScenarioFault Jitter(double std_ms) {
+ScenarioFault jitter(double std_ms) {
   ScenarioFault f;
   f.type = FaultType::kImuJitter;
   f.std_ms = std_ms;
@@ -193,10 +193,10 @@ ScenarioFault Jitter(double std_ms) {
 }
 
 TEST(FaultStream, DroppedImuFractionIsWithinToleranceAndKeptSamplesAreExact) {
-  const SimulatedSequence clean = ImuOnly({});
-  const SimulatedSequence faulted = ImuOnly({Drop(0.05)});
-  const auto a = OfKind<ImuSample>(clean.measurements);
-  const auto b = OfKind<ImuSample>(faulted.measurements);
+  const SimulatedSequence clean = imuOnly({});
+  const SimulatedSequence faulted = imuOnly({drop(0.05)});
+  const auto a = ofKind<ImuSample>(clean.measurements);
+  const auto b = ofKind<ImuSample>(faulted.measurements);
   ASSERT_EQ(a.size(), 1001u);  // 5 s at 200 Hz
   const double fraction = 1.0 - static_cast<double>(b.size()) / a.size();
   // Binomial(1001, 0.05): sd 0.0069; 4 sd either way.
@@ -215,10 +215,10 @@ TEST(FaultStream, DroppedImuFractionIsWithinToleranceAndKeptSamplesAreExact) {
 }
 
 TEST(FaultStream, JitteredStampsAreBoundedOrderedAndValuesAreAtTheTrueTime) {
-  const SimulatedSequence clean = ImuOnly({});
-  const SimulatedSequence faulted = ImuOnly({Jitter(1.0)});
-  const auto a = OfKind<ImuSample>(clean.measurements);
-  const auto b = OfKind<ImuSample>(faulted.measurements);
+  const SimulatedSequence clean = imuOnly({});
+  const SimulatedSequence faulted = imuOnly({jitter(1.0)});
+  const auto a = ofKind<ImuSample>(clean.measurements);
+  const auto b = ofKind<ImuSample>(faulted.measurements);
   ASSERT_EQ(a.size(), b.size());
   ASSERT_EQ(faulted.imu_truth.size(), b.size());
   double sum_sq = 0.0;
@@ -243,11 +243,11 @@ TEST(FaultStream, JitteredStampsAreBoundedOrderedAndValuesAreAtTheTrueTime) {
 }
 
 TEST(FaultStream, SameSeedSameFaultsOtherSeedOthers) {
-  const std::vector<ScenarioFault> faults{Drop(0.1), Jitter(0.5)};
-  const SimulatedSequence x = ImuOnly(faults), y = ImuOnly(faults), z = ImuOnly(faults, 7);
-  const auto a = OfKind<ImuSample>(x.measurements);
-  const auto b = OfKind<ImuSample>(y.measurements);
-  const auto c = OfKind<ImuSample>(z.measurements);
+  const std::vector<ScenarioFault> faults{drop(0.1), jitter(0.5)};
+  const SimulatedSequence x = imuOnly(faults), y = imuOnly(faults), z = imuOnly(faults, 7);
+  const auto a = ofKind<ImuSample>(x.measurements);
+  const auto b = ofKind<ImuSample>(y.measurements);
+  const auto c = ofKind<ImuSample>(z.measurements);
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a[i]->t_ns, b[i]->t_ns);

@@ -14,16 +14,16 @@
 
 namespace omnilivo::fault_test {
 
-inline std::string ScenarioDir() { return std::string(OMNILIVO_SOURCE_DIR) + "/scenes/scenarios"; }
+inline std::string scenarioDir() { return std::string(OMNILIVO_SOURCE_DIR) + "/scenes/scenarios"; }
 
-inline Scenario Turning() {
-  Result<Scenario> s = LoadScenarioYaml(ScenarioDir() + "/turning.yaml");
+inline Scenario loadTurning() {
+  Result<Scenario> s = loadScenarioYaml(scenarioDir() + "/turning.yaml");
   EXPECT_TRUE(s.ok()) << s.error();
   return s.ok() ? *s : Scenario{};
 }
 
 /// `duration_s` long, 160-px images, 2000 points a scan.
-inline SequenceOptions Small(double duration_s, bool cameras = true, bool lidar = true) {
+inline SequenceOptions small(double duration_s, bool cameras = true, bool lidar = true) {
   SequenceOptions o;
   o.duration_s = duration_s;
   o.max_image_width = 160;
@@ -34,7 +34,7 @@ inline SequenceOptions Small(double duration_s, bool cameras = true, bool lidar 
   return o;
 }
 
-inline std::string MakeTempDir() {
+inline std::string makeTempDir() {
   std::string templ = testing::TempDir() + "omnilivo_faults_XXXXXX";
   char* dir = mkdtemp(templ.data());
   EXPECT_NE(dir, nullptr);
@@ -42,7 +42,7 @@ inline std::string MakeTempDir() {
 }
 
 template <typename T>
-std::vector<const T*> OfKind(const std::vector<SensorMeasurement>& ms) {
+std::vector<const T*> ofKind(const std::vector<SensorMeasurement>& ms) {
   std::vector<const T*> out;
   for (const SensorMeasurement& m : ms) {
     if (const T* p = std::get_if<T>(&m)) out.push_back(p);
@@ -50,7 +50,7 @@ std::vector<const T*> OfKind(const std::vector<SensorMeasurement>& ms) {
   return out;
 }
 
-inline int64_t StampOf(const SensorMeasurement& m) {
+inline int64_t stampOf(const SensorMeasurement& m) {
   return std::visit([](const auto& x) { return x.t_ns; }, m);
 }
 

@@ -12,25 +12,25 @@
 namespace omnilivo::fault_test {
 namespace {
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
+std::string write(const std::string& dir, const std::string& name, const std::string& text) {
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
 }
 
 // A file in `dir` whose base is the repository's turning.yaml, with `faults` as given.
-std::string FaultFile(const std::string& dir, const std::string& faults_yaml) {
-  return Write(dir, "f.yaml",
-               "base: " + ScenarioDir() + "/turning.yaml\nname: f\nfaults:\n" + faults_yaml);
+std::string faultFile(const std::string& dir, const std::string& faults_yaml) {
+  return write(dir, "f.yaml",
+               "base: " + scenarioDir() + "/turning.yaml\nname: f\nfaults:\n" + faults_yaml);
 }
 
 TEST(FaultYaml, EveryFaultScenarioLoadsOverItsBase) {
-  const Scenario turning = Turning();
+  const Scenario turning = loadTurning();
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(ScenarioDir() + "/faults")) {
+  for (const auto& e : std::filesystem::directory_iterator(scenarioDir() + "/faults")) {
     if (e.path().extension() != ".yaml") continue;
     ++files;
-    Result<Scenario> s = LoadScenarioYaml(e.path().string());
+    Result<Scenario> s = loadScenarioYaml(e.path().string());
     ASSERT_TRUE(s.ok()) << s.error();
     EXPECT_FALSE(s->faults.empty()) << e.path();
     EXPECT_EQ(s->name.rfind("fault_", 0), 0u) << s->name;
@@ -42,7 +42,7 @@ TEST(FaultYaml, EveryFaultScenarioLoadsOverItsBase) {
     EXPECT_LT(s->duration_ci_s, turning.duration_ci_s);  // overridden (short CI runs)
     // The same through a path relative to the working directory (as `omnilivo simulate` gets).
     const std::string relative = std::filesystem::relative(e.path()).string();
-    Result<Scenario> r = LoadScenarioYaml(relative);
+    Result<Scenario> r = loadScenarioYaml(relative);
     ASSERT_TRUE(r.ok()) << r.error();
     EXPECT_EQ(std::filesystem::path(r->scene), std::filesystem::path(turning.scene)) << relative;
   }
@@ -50,9 +50,9 @@ TEST(FaultYaml, EveryFaultScenarioLoadsOverItsBase) {
 }
 
 TEST(FaultYaml, FaultsReadBackAfterWriting) {
-  const std::string dir = MakeTempDir();
-  Result<Scenario> s = LoadScenarioYaml(
-      FaultFile(dir,
+  const std::string dir = makeTempDir();
+  Result<Scenario> s = loadScenarioYaml(
+      faultFile(dir,
                 "  - {type: camera_black, camera: 1, start_s: 4, duration_s: 2}\n"
                 "  - {type: camera_saturated, camera: 2, start_s: 1.5, duration_s: 0.5}\n"
                 "  - {type: lidar_dropout, start_s: 3, duration_s: 1}\n"
@@ -62,8 +62,8 @@ TEST(FaultYaml, FaultsReadBackAfterWriting) {
                 "  - {type: corrupt_message, topic: /livox/lidar, at_s: 6}\n"));
   ASSERT_TRUE(s.ok()) << s.error();
   ASSERT_EQ(s->faults.size(), 7u);
-  Result<Scenario> back = ParseScenarioYaml(ScenarioToYaml(*s), "written");
-  ASSERT_TRUE(back.ok()) << back.error() << "\n" << ScenarioToYaml(*s);
+  Result<Scenario> back = parseScenarioYaml(scenarioToYaml(*s), "written");
+  ASSERT_TRUE(back.ok()) << back.error() << "\n" << scenarioToYaml(*s);
   ASSERT_EQ(back->faults.size(), s->faults.size());
   for (size_t i = 0; i < s->faults.size(); ++i) {
     const ScenarioFault& a = s->faults[i];
@@ -83,7 +83,7 @@ TEST(FaultYaml, FaultsReadBackAfterWriting) {
 }
 
 TEST(FaultYaml, BadFaultsAreErrorsNamingFileKeyAndValue) {
-  const std::string dir = MakeTempDir();
+  const std::string dir = makeTempDir();
   struct Case {
     std::string faults, key, value;
   };
@@ -104,8 +104,8 @@ TEST(FaultYaml, BadFaultsAreErrorsNamingFileKeyAndValue) {
       {"  - camera_black\n", "faults[0]", ""},
   };
   for (const Case& c : cases) {
-    const std::string path = FaultFile(dir, c.faults);
-    Result<Scenario> s = LoadScenarioYaml(path);
+    const std::string path = faultFile(dir, c.faults);
+    Result<Scenario> s = loadScenarioYaml(path);
     ASSERT_FALSE(s.ok()) << c.faults;
     EXPECT_NE(s.error().find(path), std::string::npos) << s.error();
     EXPECT_NE(s.error().find("'" + c.key + "'"), std::string::npos) << s.error();
@@ -115,34 +115,34 @@ TEST(FaultYaml, BadFaultsAreErrorsNamingFileKeyAndValue) {
   }
   // Not a list.
   const std::string path =
-      Write(dir, "g.yaml", "base: " + ScenarioDir() + "/turning.yaml\nname: g\nfaults: 3\n");
-  Result<Scenario> s = LoadScenarioYaml(path);
+      write(dir, "g.yaml", "base: " + scenarioDir() + "/turning.yaml\nname: g\nfaults: 3\n");
+  Result<Scenario> s = loadScenarioYaml(path);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("'faults'"), std::string::npos) << s.error();
 }
 
 TEST(FaultYaml, BadBasesAreErrors) {
-  const std::string dir = MakeTempDir();
+  const std::string dir = makeTempDir();
   // Missing base file.
-  std::string path = Write(dir, "a.yaml", "base: nowhere.yaml\nname: a\n");
-  Result<Scenario> s = LoadScenarioYaml(path);
+  std::string path = write(dir, "a.yaml", "base: nowhere.yaml\nname: a\n");
+  Result<Scenario> s = loadScenarioYaml(path);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("'base'"), std::string::npos) << s.error();
   EXPECT_NE(s.error().find("nowhere.yaml"), std::string::npos) << s.error();
   // A base with a base (also the cycle a -> a) is refused, not followed.
-  path = Write(dir, "self.yaml", "base: self.yaml\nname: self\n");
-  s = LoadScenarioYaml(path);
+  path = write(dir, "self.yaml", "base: self.yaml\nname: self\n");
+  s = loadScenarioYaml(path);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("one level"), std::string::npos) << s.error();
   // An error inside the base names the base file.
-  const std::string bad_base = Write(dir, "bad_base.yaml", "name: b\nscene: x.xml\nseed: -3\n");
-  path = Write(dir, "c.yaml", "base: bad_base.yaml\nname: c\n");
-  s = LoadScenarioYaml(path);
+  const std::string bad_base = write(dir, "bad_base.yaml", "name: b\nscene: x.xml\nseed: -3\n");
+  path = write(dir, "c.yaml", "base: bad_base.yaml\nname: c\n");
+  s = loadScenarioYaml(path);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find(bad_base), std::string::npos) << s.error();
   // Unknown keys next to base are still unknown.
-  path = Write(dir, "d.yaml", "base: " + ScenarioDir() + "/turning.yaml\nname: d\nfautls: []\n");
-  s = LoadScenarioYaml(path);
+  path = write(dir, "d.yaml", "base: " + scenarioDir() + "/turning.yaml\nname: d\nfautls: []\n");
+  s = loadScenarioYaml(path);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("'fautls'"), std::string::npos) << s.error();
 }

@@ -14,10 +14,10 @@
 namespace omnilivo {
 namespace {
 
-using motion_test::Real;
+using motion_test::real;
 
 /// A few seconds of walking with fast yaw turns and shake, from a random seed.
-SplineTrajectory ShakyTurningWalk(uint64_t seed, double duration_s) {
+SplineTrajectory shakyTurningWalk(uint64_t seed, double duration_s) {
   WalkParams w;
   w.path_xy = {{0, 0}, {6, 0}, {6, 4}, {0, 4}};
   w.closed = true;
@@ -26,7 +26,7 @@ SplineTrajectory ShakyTurningWalk(uint64_t seed, double duration_s) {
   w.turns = {90.0, 0.8, 1.5};
   w.shake = {0.02, 2.0, 0.02, 1.8, 0.7, 3.5};
   w.sample_dt_s = 0.05;
-  return SplineTrajectory::FromWaypoints(GenerateWalk(w, duration_s, seed).value(), 0.05).value();
+  return SplineTrajectory::fromWaypoints(generateWalk(w, duration_s, seed).value(), 0.05).value();
 }
 
 struct NavState {
@@ -40,23 +40,23 @@ struct Deriv {
   Eigen::Vector3d dv, dp;
 };
 
-Deriv Dynamics(const NavState& x, const ImuSample& m, const Eigen::Vector3d& g) {
+Deriv dynamics(const NavState& x, const ImuSample& m, const Eigen::Vector3d& g) {
   return {x.R * so3::hat(m.gyro_b), x.R * m.accel_b + g, x.v};
 }
 
-NavState Add(const NavState& x, const Deriv& d, double h) {
+NavState add(const NavState& x, const Deriv& d, double h) {
   return {x.R + h * d.dR, x.v + h * d.dv, x.p + h * d.dp};
 }
 
 // RK4 with step h = 2 / rate: the stage values at t, t + h/2 and t + h are exact samples.
 RC_GTEST_PROP(ImuSimulator, NoiseFreeSamplesIntegrateBackToTheTrajectory, ()) {
   const uint64_t seed = *rc::gen::inRange<uint64_t>(0, 1000);
-  const SplineTrajectory traj = ShakyTurningWalk(seed, 4.0);
+  const SplineTrajectory traj = shakyTurningWalk(seed, 4.0);
   ImuSimConfig cfg;
   cfg.rate_hz = 400.0;
   cfg.noise_enabled = false;
   ImuSimulator imu(traj, cfg, seed);
-  const std::vector<ImuSimSample> s = imu.GenerateUntil(traj.t_end());
+  const std::vector<ImuSimSample> s = imu.generateUntil(traj.t_end());
   RC_ASSERT(s.size() >= 1000u);
   const Eigen::Vector3d g = cfg.gravity_w;
   const PoseDerivatives x0 = traj.State(0.0);
@@ -64,10 +64,10 @@ RC_GTEST_PROP(ImuSimulator, NoiseFreeSamplesIntegrateBackToTheTrajectory, ()) {
   const double h = 2.0 / cfg.rate_hz;
   size_t k = 0;
   for (; k + 2 < s.size(); k += 2) {
-    const Deriv k1 = Dynamics(x, s[k].sample, g);
-    const Deriv k2 = Dynamics(Add(x, k1, h / 2), s[k + 1].sample, g);
-    const Deriv k3 = Dynamics(Add(x, k2, h / 2), s[k + 1].sample, g);
-    const Deriv k4 = Dynamics(Add(x, k3, h), s[k + 2].sample, g);
+    const Deriv k1 = dynamics(x, s[k].sample, g);
+    const Deriv k2 = dynamics(add(x, k1, h / 2), s[k + 1].sample, g);
+    const Deriv k3 = dynamics(add(x, k2, h / 2), s[k + 1].sample, g);
+    const Deriv k4 = dynamics(add(x, k3, h), s[k + 2].sample, g);
     x.R += h / 6 * (k1.dR + 2 * k2.dR + 2 * k3.dR + k4.dR);
     x.v += h / 6 * (k1.dv + 2 * k2.dv + 2 * k3.dv + k4.dv);
     x.p += h / 6 * (k1.dp + 2 * k2.dp + 2 * k3.dp + k4.dp);
@@ -81,11 +81,11 @@ RC_GTEST_PROP(ImuSimulator, NoiseFreeSamplesIntegrateBackToTheTrajectory, ()) {
 }
 
 TEST(ImuSimulator, TrueSignalAtRestIsMinusGravityInTheBody) {
-  const std::vector<Waypoint> w = {WaypointFromYpr(0.0, Eigen::Vector3d::Zero(), 0.4, 0.3, -0.2),
-                                   WaypointFromYpr(2.0, Eigen::Vector3d::Zero(), 0.4, 0.3, -0.2)};
-  const SplineTrajectory traj = SplineTrajectory::FromWaypoints(w, 0.1).value();
+  const std::vector<Waypoint> w = {waypointFromYpr(0.0, Eigen::Vector3d::Zero(), 0.4, 0.3, -0.2),
+                                   waypointFromYpr(2.0, Eigen::Vector3d::Zero(), 0.4, 0.3, -0.2)};
+  const SplineTrajectory traj = SplineTrajectory::fromWaypoints(w, 0.1).value();
   const PoseDerivatives x = traj.State(1.0);
-  const ImuSample m = TrueImuSignal(x, Eigen::Vector3d(0, 0, -9.81), 0);
+  const ImuSample m = trueImuSignal(x, Eigen::Vector3d(0, 0, -9.81), 0);
   EXPECT_LT((m.accel_b - x.R_w_b.transpose() * Eigen::Vector3d(0, 0, 9.81)).norm(), 1e-9);
   EXPECT_LT(m.gyro_b.norm(), 1e-9);
 }
@@ -93,16 +93,16 @@ TEST(ImuSimulator, TrueSignalAtRestIsMinusGravityInTheBody) {
 /// White noise is measured minus truth minus the reported bias.
 RC_GTEST_PROP(ImuSimulator, WhiteNoiseStdMatchesDensityOverSqrtDt, ()) {
   ImuSimConfig cfg;
-  cfg.rate_hz = Real(50.0, 1000.0);
-  cfg.gyroscope_noise_density = Real(1e-4, 1e-2);
-  cfg.accelerometer_noise_density = Real(1e-3, 1e-1);
-  cfg.gyroscope_random_walk = Real(0.0, 1e-3);
-  cfg.accelerometer_random_walk = Real(0.0, 1e-2);
+  cfg.rate_hz = real(50.0, 1000.0);
+  cfg.gyroscope_noise_density = real(1e-4, 1e-2);
+  cfg.accelerometer_noise_density = real(1e-3, 1e-1);
+  cfg.gyroscope_random_walk = real(0.0, 1e-3);
+  cfg.accelerometer_random_walk = real(0.0, 1e-2);
   const int n = 4000;
   const double span = n / cfg.rate_hz;
-  const SplineTrajectory traj = SplineTrajectory::FromWaypoints(
-                                    {WaypointFromYpr(0, Eigen::Vector3d::Zero(), 0.3, 0.1, 0),
-                                     WaypointFromYpr(span, Eigen::Vector3d(1, 2, 0), 0.6, 0, 0.1)},
+  const SplineTrajectory traj = SplineTrajectory::fromWaypoints(
+                                    {waypointFromYpr(0, Eigen::Vector3d::Zero(), 0.3, 0.1, 0),
+                                     waypointFromYpr(span, Eigen::Vector3d(1, 2, 0), 0.6, 0, 0.1)},
                                     1.0)
                                     .value();
   const uint64_t seed = *rc::gen::arbitrary<uint64_t>();
@@ -111,8 +111,8 @@ RC_GTEST_PROP(ImuSimulator, WhiteNoiseStdMatchesDensityOverSqrtDt, ()) {
   Eigen::Array3d sq_bg = sum_g, sq_ba = sum_g;
   std::optional<ImuSimSample> prev;
   int count = 0, walk_count = 0;
-  for (std::optional<ImuSimSample> s = imu.Next(); s && count < n; s = imu.Next(), ++count) {
-    const ImuSample truth = TrueImuSignal(traj.StateAtNs(s->sample.t_ns), cfg.gravity_w, 0);
+  for (std::optional<ImuSimSample> s = imu.next(); s && count < n; s = imu.next(), ++count) {
+    const ImuSample truth = trueImuSignal(traj.stateAtNs(s->sample.t_ns), cfg.gravity_w, 0);
     const Eigen::Array3d eg = (s->sample.gyro_b - truth.gyro_b - s->gyro_bias).array();
     const Eigen::Array3d ea = (s->sample.accel_b - truth.accel_b - s->accel_bias).array();
     sum_g += eg;
@@ -147,12 +147,12 @@ RC_GTEST_PROP(ImuSimulator, WhiteNoiseStdMatchesDensityOverSqrtDt, ()) {
 
 RC_GTEST_PROP(ImuSimulator, SameSeedGivesIdenticalSamples, ()) {
   const uint64_t seed = *rc::gen::arbitrary<uint64_t>();
-  const SplineTrajectory traj = ShakyTurningWalk(3, 2.0);
+  const SplineTrajectory traj = shakyTurningWalk(3, 2.0);
   ImuSimConfig cfg;
   cfg.initial_gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.003);
   ImuSimulator a(traj, cfg, seed), b(traj, cfg, seed), c(traj, cfg, seed + 1);
-  const std::vector<ImuSimSample> sa = a.GenerateUntil(2.0), sb = b.GenerateUntil(2.0);
-  const std::vector<ImuSimSample> sc = c.GenerateUntil(2.0);
+  const std::vector<ImuSimSample> sa = a.generateUntil(2.0), sb = b.generateUntil(2.0);
+  const std::vector<ImuSimSample> sc = c.generateUntil(2.0);
   RC_ASSERT(sa.size() == sb.size());
   RC_ASSERT(sa.size() == 401u);  // 200 Hz on [0, 2] s
   bool any_different = false;
@@ -169,15 +169,15 @@ RC_GTEST_PROP(ImuSimulator, SameSeedGivesIdenticalSamples, ()) {
 }
 
 TEST(ImuSimulator, StampsFollowTheRateAndOffset) {
-  const SplineTrajectory traj = ShakyTurningWalk(1, 1.0);
+  const SplineTrajectory traj = shakyTurningWalk(1, 1.0);
   ImuSimConfig cfg;
   ImuSimulator imu(traj, cfg, 5, 1'000'000'000);
-  const std::vector<ImuSimSample> s = imu.GenerateUntil(1.0);
+  const std::vector<ImuSimSample> s = imu.generateUntil(1.0);
   ASSERT_EQ(s.size(), 201u);
   EXPECT_EQ(s[0].sample.t_ns, 1'000'000'000);
   EXPECT_EQ(s[200].sample.t_ns, 2'000'000'000);
   EXPECT_EQ(s[1].sample.t_ns - s[0].sample.t_ns, 5'000'000);
-  EXPECT_FALSE(imu.Next().has_value());
+  EXPECT_FALSE(imu.next().has_value());
 }
 
 }  // namespace

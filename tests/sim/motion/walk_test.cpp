@@ -15,17 +15,17 @@
 namespace omnilivo {
 namespace {
 
-using motion_test::Real;
+using motion_test::real;
 
-SplineTrajectory Fit(const WalkParams& w, double duration, uint64_t seed) {
-  const Result<std::vector<Waypoint>> wp = GenerateWalk(w, duration, seed);
+SplineTrajectory fit(const WalkParams& w, double duration, uint64_t seed) {
+  const Result<std::vector<Waypoint>> wp = generateWalk(w, duration, seed);
   EXPECT_TRUE(wp.ok()) << wp.error();
-  return SplineTrajectory::FromWaypoints(wp.value(), w.sample_dt_s).value();
+  return SplineTrajectory::fromWaypoints(wp.value(), w.sample_dt_s).value();
 }
 
 /// Local maxima of |yaw rate| (world z component of the body rate) above `threshold_dps`,
 /// at least min_gap_s apart.
-std::vector<double> YawRatePeaks(const SplineTrajectory& traj, double t0, double t1,
+std::vector<double> yawRatePeaks(const SplineTrajectory& traj, double t0, double t1,
                                  double threshold_dps, double min_gap_s) {
   std::vector<double> peaks;
   double last_t = -1e9;
@@ -48,10 +48,10 @@ TEST(Walk, TurningScenarioHasRepeatedYawRatePeaksOfAtLeast90DegPerSecond) {
   const std::filesystem::path file =
       std::filesystem::path(OMNILIVO_SOURCE_DIR) / "scenes/scenarios/turning.yaml";
   for (const ScenarioSize size : {ScenarioSize::kCi, ScenarioSize::kFull}) {
-    const Result<Scenario> s = LoadScenarioYaml(file.string(), size);
+    const Result<Scenario> s = loadScenarioYaml(file.string(), size);
     ASSERT_TRUE(s.ok()) << s.error();
-    const SplineTrajectory traj = BuildTrajectory(*s).value();
-    const std::vector<double> peaks = YawRatePeaks(traj, 0.0, s->duration_s(), 90.0, 0.5);
+    const SplineTrajectory traj = buildTrajectory(*s).value();
+    const std::vector<double> peaks = yawRatePeaks(traj, 0.0, s->duration_s(), 90.0, 0.5);
     // A turn every 2.5 s once walking (static 1 s + ramp 1.5 s): >= 4 peaks in the 15-s CI run.
     EXPECT_GE(peaks.size(), size == ScenarioSize::kCi ? 4u : 30u);
     for (double p : peaks) EXPECT_GE(p, 90.0);
@@ -62,14 +62,14 @@ TEST(Walk, TurningScenarioHasRepeatedYawRatePeaksOfAtLeast90DegPerSecond) {
 RC_GTEST_PROP(Walk, LookAroundTurnPeakRateIsAnglePiOverTwoDuration, ()) {
   WalkParams w;
   w.path_xy = {{0, 0}, {200, 0}};
-  w.turns.angle_deg = Real(30.0, 120.0);
-  w.turns.duration_s = Real(0.6, 2.0);
-  w.turns.interval_s = w.turns.duration_s + Real(0.5, 2.0);
-  const SplineTrajectory traj = Fit(w, 12.0, 1);
+  w.turns.angle_deg = real(30.0, 120.0);
+  w.turns.duration_s = real(0.6, 2.0);
+  w.turns.interval_s = w.turns.duration_s + real(0.5, 2.0);
+  const SplineTrajectory traj = fit(w, 12.0, 1);
   const double expected = w.turns.angle_deg * kPi / (2.0 * w.turns.duration_s);
   const double t_walk = w.static_start_s + w.ramp_s;
   const std::vector<double> peaks =
-      YawRatePeaks(traj, t_walk, traj.t_end() - 1.0, 0.5 * expected, 0.3);
+      yawRatePeaks(traj, t_walk, traj.t_end() - 1.0, 0.5 * expected, 0.3);
   RC_ASSERT(!peaks.empty());
   for (double p : peaks) RC_ASSERT(std::abs(p - expected) < 0.03 * expected + 1.0);
 }
@@ -78,11 +78,11 @@ RC_GTEST_PROP(Walk, CruisesAtTheGivenSpeedAndStartsAtRest, ()) {
   WalkParams w;
   w.path_xy = {{0, 0}, {8, 0}, {8, 6}, {0, 6}};
   w.closed = true;
-  w.speed_mps = Real(0.3, 2.0);
-  w.corner_radius_m = Real(0.5, 2.0);
-  w.static_start_s = Real(0.5, 2.0);
+  w.speed_mps = real(0.3, 2.0);
+  w.corner_radius_m = real(0.5, 2.0);
+  w.static_start_s = real(0.5, 2.0);
   w.shake.pos_m = 0.0;
-  const SplineTrajectory traj = Fit(w, 15.0, 2);
+  const SplineTrajectory traj = fit(w, 15.0, 2);
   // At rest, no rotation (up to the interpolating spline's ringing, which decays by 0.27 per
   // knot away from the start of the motion).
   for (double t = 0.0; t < w.static_start_s - 0.1; t += 0.05) {
@@ -100,7 +100,7 @@ TEST(Walk, OpenPathsTurnRoundAtTheEndsAndFaceTheWalkingDirection) {
   WalkParams w;
   w.path_xy = {{0, 0}, {6, 0}};
   w.ramp_s = 1.0;
-  const SplineTrajectory traj = Fit(w, 20.0, 3);
+  const SplineTrajectory traj = fit(w, 20.0, 3);
   double max_x = -1, min_x_after = 1e9;
   for (double t = 0.0; t < 20.0; t += 0.05) {
     const PoseDerivatives x = traj.State(t);
@@ -121,9 +121,9 @@ TEST(Walk, SameSeedSameShakeOtherSeedOtherShake) {
   WalkParams w;
   w.path_xy = {{0, 0}, {10, 0}};
   w.shake = {0.02, 2.0, 0.02, 1.8, 0.7, 3.5};
-  const std::vector<Waypoint> a = GenerateWalk(w, 5.0, 9).value();
-  const std::vector<Waypoint> b = GenerateWalk(w, 5.0, 9).value();
-  const std::vector<Waypoint> c = GenerateWalk(w, 5.0, 10).value();
+  const std::vector<Waypoint> a = generateWalk(w, 5.0, 9).value();
+  const std::vector<Waypoint> b = generateWalk(w, 5.0, 9).value();
+  const std::vector<Waypoint> c = generateWalk(w, 5.0, 10).value();
   ASSERT_EQ(a.size(), b.size());
   double diff = 0.0;
   for (size_t i = 0; i < a.size(); ++i) {
@@ -137,23 +137,23 @@ TEST(Walk, SameSeedSameShakeOtherSeedOtherShake) {
 TEST(Walk, RejectsBadParametersNamingThem) {
   WalkParams w;
   w.path_xy = {{0, 0}};
-  EXPECT_FALSE(GenerateWalk(w, 5.0, 1).ok());
+  EXPECT_FALSE(generateWalk(w, 5.0, 1).ok());
   w.path_xy = {{0, 0}, {0, 0}};
-  EXPECT_FALSE(GenerateWalk(w, 5.0, 1).ok());
+  EXPECT_FALSE(generateWalk(w, 5.0, 1).ok());
   w.path_xy = {{0, 0}, {1, 0}};
   w.speed_mps = 0.0;
-  Result<std::vector<Waypoint>> r = GenerateWalk(w, 5.0, 1);
+  Result<std::vector<Waypoint>> r = generateWalk(w, 5.0, 1);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("speed_mps"), std::string::npos) << r.error();
   w.speed_mps = 1.0;
   w.ramp_s = 3.0;  // path 1 m, shorter than speed * ramp
-  r = GenerateWalk(w, 5.0, 1);
+  r = generateWalk(w, 5.0, 1);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("ramp_s"), std::string::npos) << r.error();
   w.ramp_s = 0.5;
   w.turns = {90.0, 2.0, 1.0};  // interval shorter than the turn
-  EXPECT_FALSE(GenerateWalk(w, 5.0, 1).ok());
-  EXPECT_FALSE(GenerateWalk(WalkParams{}, -1.0, 1).ok());
+  EXPECT_FALSE(generateWalk(w, 5.0, 1).ok());
+  EXPECT_FALSE(generateWalk(WalkParams{}, -1.0, 1).ok());
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace {
 using sensor_test::kMarkerCentre;
 using sensor_test::kMarkerRadius;
 
-PinholeIntrinsics SmallK(double cx = 79.5, double cy = 59.5) {
+PinholeIntrinsics smallK(double cx = 79.5, double cy = 59.5) {
   PinholeIntrinsics K;
   K.width = 160;
   K.height = 120;
@@ -22,7 +22,7 @@ PinholeIntrinsics SmallK(double cx = 79.5, double cy = 59.5) {
   return K;
 }
 
-Eigen::Isometry3d CameraAt(const Eigen::Vector3d& p, double yaw = 0.0, double pitch = 0.0) {
+Eigen::Isometry3d cameraAt(const Eigen::Vector3d& p, double yaw = 0.0, double pitch = 0.0) {
   Eigen::Isometry3d T_w_l = Eigen::Isometry3d::Identity();
   T_w_l.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
                     Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
@@ -31,14 +31,14 @@ Eigen::Isometry3d CameraAt(const Eigen::Vector3d& p, double yaw = 0.0, double pi
   return T_w_l * sensor_test::T_l_c_forward();
 }
 
-std::unique_ptr<CameraRenderer> MakeRenderer(MujocoWorld* world, CameraRendererConfig c = {}) {
-  auto r = CameraRenderer::Create(world, c);
+std::unique_ptr<CameraRenderer> makeRenderer(MujocoWorld* world, CameraRendererConfig c = {}) {
+  auto r = CameraRenderer::create(world, c);
   EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error());
   return r.ok() ? std::move(r).value() : nullptr;
 }
 
 // Pixels (OpenCV convention) whose centre ray hits the marker sphere, analytically.
-cv::Mat AnalyticMarkerMask(const PinholeIntrinsics& K, const Eigen::Isometry3d& T_w_c) {
+cv::Mat analyticMarkerMask(const PinholeIntrinsics& K, const Eigen::Isometry3d& T_w_c) {
   cv::Mat mask(K.height, K.width, CV_8UC1, cv::Scalar(0));
   const Eigen::Vector3d c_c = T_w_c.inverse() * kMarkerCentre;
   for (int v = 0; v < K.height; ++v) {
@@ -53,7 +53,7 @@ cv::Mat AnalyticMarkerMask(const PinholeIntrinsics& K, const Eigen::Isometry3d& 
   return mask;
 }
 
-Eigen::Vector2d Centroid(const cv::Mat& mask, int* count) {
+Eigen::Vector2d centroid(const cv::Mat& mask, int* count) {
   Eigen::Vector2d s = Eigen::Vector2d::Zero();
   *count = 0;
   for (int v = 0; v < mask.rows; ++v) {
@@ -68,19 +68,19 @@ Eigen::Vector2d Centroid(const cv::Mat& mask, int* count) {
 }
 
 TEST(CameraRender, KnownPointProjectsWhereThePinholeModelSays) {
-  auto world = sensor_test::LoadRoom(true);
+  auto world = sensor_test::loadRoom(true);
   ASSERT_NE(world, nullptr);
-  auto renderer = MakeRenderer(world.get());
+  auto renderer = makeRenderer(world.get());
   ASSERT_NE(renderer, nullptr);
   // Off-centre principal points and a marker off the optical axis in both directions.
   for (const auto& cxy : {Eigen::Vector2d(79.5, 59.5), Eigen::Vector2d(70.25, 66.75)}) {
-    const PinholeIntrinsics K = SmallK(cxy.x(), cxy.y());
-    const Eigen::Isometry3d T_w_c = CameraAt({0.2, 0.1, 1.2}, -0.05, 0.03);
-    auto view = renderer->Render(K, T_w_c);
+    const PinholeIntrinsics K = smallK(cxy.x(), cxy.y());
+    const Eigen::Isometry3d T_w_c = cameraAt({0.2, 0.1, 1.2}, -0.05, 0.03);
+    auto view = renderer->render(K, T_w_c);
     ASSERT_TRUE(view.ok()) << view.error();
-    const cv::Mat expected = AnalyticMarkerMask(K, T_w_c);
+    const cv::Mat expected = analyticMarkerMask(K, T_w_c);
     int n_r = 0, n_e = 0;
-    const Eigen::Vector2d c_e = Centroid(expected, &n_e);
+    const Eigen::Vector2d c_e = centroid(expected, &n_e);
     // Rendered silhouette: marker depth (~2.8 m; walls are farther) near the expected place.
     cv::Mat rendered(K.height, K.width, CV_8UC1, cv::Scalar(0));
     for (int v = 0; v < K.height; ++v) {
@@ -90,7 +90,7 @@ TEST(CameraRender, KnownPointProjectsWhereThePinholeModelSays) {
         rendered.at<unsigned char>(v, u) = near && z > 0 && z < 3.3f ? 1 : 0;
       }
     }
-    const Eigen::Vector2d c_r = Centroid(rendered, &n_r);
+    const Eigen::Vector2d c_r = centroid(rendered, &n_r);
     ASSERT_GT(n_e, 100);
     EXPECT_NEAR(n_r, n_e, 0.05 * n_e);
     EXPECT_LT((c_r - c_e).norm(), 0.1)
@@ -109,13 +109,13 @@ TEST(CameraRender, KnownPointProjectsWhereThePinholeModelSays) {
 }
 
 TEST(CameraRender, DepthOfAWallMatchesGeometry) {
-  auto world = sensor_test::LoadRoom(false);
+  auto world = sensor_test::loadRoom(false);
   ASSERT_NE(world, nullptr);
-  auto renderer = MakeRenderer(world.get());
+  auto renderer = makeRenderer(world.get());
   ASSERT_NE(renderer, nullptr);
-  const PinholeIntrinsics K = SmallK();
+  const PinholeIntrinsics K = smallK();
   // Looking straight at the +x wall from x = 1: planar depth is 3 m everywhere on it.
-  auto view = renderer->Render(K, CameraAt({1.0, 0.0, 1.5}));
+  auto view = renderer->render(K, cameraAt({1.0, 0.0, 1.5}));
   ASSERT_TRUE(view.ok()) << view.error();
   for (int v = 0; v < K.height; v += 7) {
     for (int u = 0; u < K.width; u += 7) {
@@ -131,12 +131,12 @@ TEST(CameraRender, SkyHasNoDepth) {
   <worldbody><light pos="0 0 3"/><geom type="sphere" size="0.5" pos="0 0 3"/></worldbody>
 </mujoco>)";
   auto world =
-      MujocoWorld::Load(sensor_test::WriteFile(sensor_test::MakeTempDir(), "sky.xml", xml));
+      MujocoWorld::load(sensor_test::writeFile(sensor_test::makeTempDir(), "sky.xml", xml));
   ASSERT_TRUE(world.ok()) << world.error();
-  auto renderer = MakeRenderer(world->get());
+  auto renderer = makeRenderer(world->get());
   ASSERT_NE(renderer, nullptr);
-  const PinholeIntrinsics K = SmallK();
-  auto view = renderer->Render(K, Eigen::Isometry3d::Identity());  // looking up (+z_w)
+  const PinholeIntrinsics K = smallK();
+  auto view = renderer->render(K, Eigen::Isometry3d::Identity());  // looking up (+z_w)
   ASSERT_TRUE(view.ok());
   EXPECT_NEAR(view->depth.at<float>(60, 80), 2.5f, 2e-3);  // the sphere's underside
   EXPECT_EQ(view->depth.at<float>(0, 0), 0.f);             // skybox
@@ -144,42 +144,42 @@ TEST(CameraRender, SkyHasNoDepth) {
 }
 
 TEST(CameraRender, RejectsWhatMujocoCannotRender) {
-  auto world = sensor_test::LoadRoom(false, 160, 120);
+  auto world = sensor_test::loadRoom(false, 160, 120);
   ASSERT_NE(world, nullptr);
-  auto renderer = MakeRenderer(world.get());
+  auto renderer = makeRenderer(world.get());
   ASSERT_NE(renderer, nullptr);
-  PinholeIntrinsics big = SmallK();
+  PinholeIntrinsics big = smallK();
   big.width = 320;
-  auto too_big = renderer->Render(big, CameraAt({0, 0, 1}));
+  auto too_big = renderer->render(big, cameraAt({0, 0, 1}));
   ASSERT_FALSE(too_big.ok());
   EXPECT_NE(too_big.error().find("offwidth"), std::string::npos) << too_big.error();
-  PinholeIntrinsics aniso = SmallK();
+  PinholeIntrinsics aniso = smallK();
   aniso.fy = 141;
-  auto r2 = renderer->Render(aniso, CameraAt({0, 0, 1}));
+  auto r2 = renderer->render(aniso, cameraAt({0, 0, 1}));
   ASSERT_FALSE(r2.ok());
   EXPECT_NE(r2.error().find("fx"), std::string::npos);
-  Eigen::Isometry3d bad = CameraAt({0, 0, 1});
+  Eigen::Isometry3d bad = cameraAt({0, 0, 1});
   bad.translation().x() = std::nan("");
-  EXPECT_FALSE(renderer->Render(SmallK(), bad).ok());
-  EXPECT_TRUE(renderer->Render(SmallK(), CameraAt({0, 0, 1})).ok());
+  EXPECT_FALSE(renderer->render(smallK(), bad).ok());
+  EXPECT_TRUE(renderer->render(smallK(), cameraAt({0, 0, 1})).ok());
 }
 
 TEST(CameraRender, OffscreenBufferCanBeGrownByConfig) {
-  auto world = sensor_test::LoadRoom(false, 160, 120);
+  auto world = sensor_test::loadRoom(false, 160, 120);
   ASSERT_NE(world, nullptr);
   CameraRendererConfig c;
   c.min_offscreen_width = 320;
   c.min_offscreen_height = 240;
-  auto renderer = MakeRenderer(world.get(), c);
+  auto renderer = makeRenderer(world.get(), c);
   ASSERT_NE(renderer, nullptr);
   EXPECT_GE(renderer->offscreen_width(), 320);
-  PinholeIntrinsics K = SmallK();
+  PinholeIntrinsics K = smallK();
   K.width = 320;
   K.height = 240;
-  EXPECT_TRUE(renderer->Render(K, CameraAt({0, 0, 1})).ok());
+  EXPECT_TRUE(renderer->render(K, cameraAt({0, 0, 1})).ok());
 }
 
-double MeanGray(const cv::Mat& rgb) {
+double meanGray(const cv::Mat& rgb) {
   double s = 0;
   for (int v = 0; v < rgb.rows; ++v) {
     for (int u = 0; u < rgb.cols; ++u) {
@@ -191,35 +191,35 @@ double MeanGray(const cv::Mat& rgb) {
 }
 
 TEST(CameraRender, DimmingALightDimsTheImageLinearly) {
-  auto world = sensor_test::LoadRoom(false);
+  auto world = sensor_test::loadRoom(false);
   ASSERT_NE(world, nullptr);
-  auto renderer = MakeRenderer(world.get());
+  auto renderer = makeRenderer(world.get());
   ASSERT_NE(renderer, nullptr);
-  const Eigen::Isometry3d T = CameraAt({0.0, 0.0, 1.5}, 0.3, 0.2);
-  auto full = renderer->Render(SmallK(), T, false);
-  ASSERT_TRUE(world->ScaleLight("ceiling", 0.5).ok());
-  auto half = renderer->Render(SmallK(), T, false);
+  const Eigen::Isometry3d T = cameraAt({0.0, 0.0, 1.5}, 0.3, 0.2);
+  auto full = renderer->render(smallK(), T, false);
+  ASSERT_TRUE(world->scaleLight("ceiling", 0.5).ok());
+  auto half = renderer->render(smallK(), T, false);
   // Note: MuJoCo 2.2 shades a scene with *no active light* with a fallback, not black; dimming
   // to zero is the way to turn a light off.
-  ASSERT_TRUE(world->ScaleLight("ceiling", 0.0).ok());
-  auto off = renderer->Render(SmallK(), T, false);
+  ASSERT_TRUE(world->scaleLight("ceiling", 0.0).ok());
+  auto off = renderer->render(smallK(), T, false);
   ASSERT_TRUE(full.ok() && half.ok() && off.ok());
-  const double m_full = MeanGray(full->rgb), m_half = MeanGray(half->rgb);
+  const double m_full = meanGray(full->rgb), m_half = meanGray(half->rgb);
   EXPECT_GT(m_full, 20.0);
   EXPECT_NEAR(m_half / m_full, 0.5, 0.03);
-  EXPECT_LT(MeanGray(off->rgb), 1.0);  // no headlight in the test scene
+  EXPECT_LT(meanGray(off->rgb), 1.0);  // no headlight in the test scene
 }
 
 TEST(CameraRender, RenderingIsDeterministicAcrossRenderers) {
-  auto world = sensor_test::LoadRoom(true);
+  auto world = sensor_test::loadRoom(true);
   ASSERT_NE(world, nullptr);
-  auto a = MakeRenderer(world.get());
-  auto b = MakeRenderer(world.get());
+  auto a = makeRenderer(world.get());
+  auto b = makeRenderer(world.get());
   ASSERT_TRUE(a && b);
-  const Eigen::Isometry3d T = CameraAt({0.5, 0.3, 1.4}, 0.1, 0.0);
-  auto va = a->Render(SmallK(), T);
-  auto vb = b->Render(SmallK(), T);
-  auto va2 = a->Render(SmallK(), T);
+  const Eigen::Isometry3d T = cameraAt({0.5, 0.3, 1.4}, 0.1, 0.0);
+  auto va = a->render(smallK(), T);
+  auto vb = b->render(smallK(), T);
+  auto va2 = a->render(smallK(), T);
   ASSERT_TRUE(va.ok() && vb.ok() && va2.ok());
   const size_t nb = va->rgb.total() * va->rgb.elemSize();
   EXPECT_EQ(std::memcmp(va->rgb.data, vb->rgb.data, nb), 0);

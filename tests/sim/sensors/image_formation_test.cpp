@@ -11,7 +11,7 @@
 namespace omnilivo {
 namespace {
 
-CameraCalib Calib(std::array<double, 3> beta = {0, 0, 0}) {
+CameraCalib makeCalib(std::array<double, 3> beta = {0, 0, 0}) {
   CameraCalib c;
   c.name = "cam_test";
   c.width = 160;
@@ -23,17 +23,17 @@ CameraCalib Calib(std::array<double, 3> beta = {0, 0, 0}) {
   return c;
 }
 
-double Vignetting(const CameraCalib& calib, double u, double v) {
+double vignetting(const CameraCalib& calib, double u, double v) {
   return VignettingModel::create(calib)->value(Eigen::Vector2d(u, v));
 }
 
-ImageFormationConfig NoiseFree() {
+ImageFormationConfig noiseFree() {
   ImageFormationConfig f;
   f.noise_sigma_dn = 0.0;
   return f;
 }
 
-cv::Mat RandomRadiance(int w, int h, uint64_t seed, int max_value) {
+cv::Mat randomRadiance(int w, int h, uint64_t seed, int max_value) {
   cv::Mat img(h, w, CV_8UC3);
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> d(0, max_value);
@@ -43,12 +43,12 @@ cv::Mat RandomRadiance(int w, int h, uint64_t seed, int max_value) {
 
 RC_GTEST_PROP(ImageFormation, DoublingExposureDoublesUnclippedIntensity, ()) {
   const double b1 = *rc::gen::inRange(0, 100) / 100.0;
-  auto f = ImageFormation::Create(Calib({b1, 0.0, 0.0}), NoiseFree());
+  auto f = ImageFormation::create(makeCalib({b1, 0.0, 0.0}), noiseFree());
   RC_ASSERT(f.ok());
   const double t = *rc::gen::inRange(10, 120) / 100.0;  // t and 2t keep 2 t * 127 < 255
-  const cv::Mat B = RandomRadiance(160, 120, *rc::gen::inRange<uint64_t>(0, 1u << 30), 100);
-  auto i1 = f->Form(B, t, 0);
-  auto i2 = f->Form(B, 2 * t, 0);
+  const cv::Mat B = randomRadiance(160, 120, *rc::gen::inRange<uint64_t>(0, 1u << 30), 100);
+  auto i1 = f->form(B, t, 0);
+  auto i2 = f->form(B, 2 * t, 0);
   RC_ASSERT(i1.ok() && i2.ok());
   for (int v = 0; v < 120; ++v) {
     for (int u = 0; u < 160; ++u) {
@@ -61,35 +61,35 @@ RC_GTEST_PROP(ImageFormation, DoublingExposureDoublesUnclippedIntensity, ()) {
 }
 
 TEST(ImageFormation, VignettingDarkensCornersByExactlyOneOverV) {
-  const CameraCalib calib = Calib({0.3, 0.1, 0.05});
-  auto f = ImageFormation::Create(calib, NoiseFree());
+  const CameraCalib calib = makeCalib({0.3, 0.1, 0.05});
+  auto f = ImageFormation::create(calib, noiseFree());
   ASSERT_TRUE(f.ok()) << f.error();
   const cv::Mat B(120, 160, CV_8UC3, cv::Scalar(200, 200, 200));
-  auto img = f->Form(B, 1.0, 0);
+  auto img = f->form(B, 1.0, 0);
   ASSERT_TRUE(img.ok());
   EXPECT_FLOAT_EQ(img->gray_f32.at<float>(60, 80), 200.0f);  // centre: r = 0, V = 1
   for (const auto& uv : {cv::Point(0, 0), cv::Point(159, 0), cv::Point(0, 119), cv::Point(159, 119),
                          cv::Point(30, 90)}) {
-    const double V = Vignetting(calib, uv.x, uv.y);
+    const double V = vignetting(calib, uv.x, uv.y);
     EXPECT_GT(V, 1.0);
     EXPECT_NEAR(img->gray_f32.at<float>(uv), 200.0 / V, 1e-3);
     EXPECT_NEAR(img->rgb.at<cv::Vec3b>(uv)[1], 200.0 / V, 0.5 + 1e-6);
   }
   // Corner (0, 0): r^2 = (80^2 + 60^2) / (0.25 (160^2 + 120^2)) = 1 -> V = 1.45.
   EXPECT_NEAR(f->vignetting().at<float>(0, 0), 1.45, 1e-6);
-  EXPECT_NEAR(Vignetting(calib, 0, 0), 1.45, 1e-12);
+  EXPECT_NEAR(vignetting(calib, 0, 0), 1.45, 1e-12);
   // Eq. (5) normalisation I' = V I recovers t_c B.
-  EXPECT_NEAR(Vignetting(calib, 0, 0) * img->gray_f32.at<float>(0, 0), 200.0, 1e-3);
+  EXPECT_NEAR(vignetting(calib, 0, 0) * img->gray_f32.at<float>(0, 0), 200.0, 1e-3);
 }
 
 TEST(ImageFormation, GrayIsRec601AndClipsAt255) {
-  auto f = ImageFormation::Create(Calib(), NoiseFree());
+  auto f = ImageFormation::create(makeCalib(), noiseFree());
   ASSERT_TRUE(f.ok());
   const cv::Mat B(120, 160, CV_8UC3, cv::Scalar(100, 50, 20));  // R, G, B
-  auto img = f->Form(B, 1.0, 0);
+  auto img = f->form(B, 1.0, 0);
   ASSERT_TRUE(img.ok());
   EXPECT_NEAR(img->gray_f32.at<float>(5, 5), 0.299 * 100 + 0.587 * 50 + 0.114 * 20, 1e-4);
-  auto bright = f->Form(B, 10.0, 0);
+  auto bright = f->form(B, 10.0, 0);
   ASSERT_TRUE(bright.ok());
   EXPECT_EQ(bright->gray.at<unsigned char>(5, 5), 255);
   EXPECT_EQ(bright->rgb.at<cv::Vec3b>(5, 5), cv::Vec3b(255, 255, 200));
@@ -99,22 +99,22 @@ TEST(ImageFormation, NoiseIsSeededPerCameraAndFrame) {
   ImageFormationConfig cfg;
   cfg.noise_sigma_dn = 2.0;
   cfg.seed = 7;
-  auto a = ImageFormation::Create(Calib({0.2, 0, 0}), cfg);
-  auto b = ImageFormation::Create(Calib({0.2, 0, 0}), cfg);
+  auto a = ImageFormation::create(makeCalib({0.2, 0, 0}), cfg);
+  auto b = ImageFormation::create(makeCalib({0.2, 0, 0}), cfg);
   cfg.seed = 8;
-  auto c = ImageFormation::Create(Calib({0.2, 0, 0}), cfg);
+  auto c = ImageFormation::create(makeCalib({0.2, 0, 0}), cfg);
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
-  const cv::Mat B = RandomRadiance(160, 120, 3, 200);
-  auto ia = a->Form(B, 1.0, 5), ib = b->Form(B, 1.0, 5), ic = c->Form(B, 1.0, 5);
-  auto ia6 = a->Form(B, 1.0, 6);
+  const cv::Mat B = randomRadiance(160, 120, 3, 200);
+  auto ia = a->form(B, 1.0, 5), ib = b->form(B, 1.0, 5), ic = c->form(B, 1.0, 5);
+  auto ia6 = a->form(B, 1.0, 6);
   ASSERT_TRUE(ia.ok() && ib.ok() && ic.ok() && ia6.ok());
   EXPECT_EQ(std::memcmp(ia->gray.data, ib->gray.data, ia->gray.total()), 0);
   EXPECT_EQ(std::memcmp(ia->rgb.data, ib->rgb.data, ia->rgb.total() * 3), 0);
   EXPECT_NE(std::memcmp(ia->gray.data, ic->gray.data, ia->gray.total()), 0);
   EXPECT_NE(std::memcmp(ia->gray.data, ia6->gray.data, ia->gray.total()), 0);
   // The noise has the configured spread.
-  auto clean = ImageFormation::Create(Calib({0.2, 0, 0}), NoiseFree());
-  auto ref = clean->Form(B, 1.0, 5);
+  auto clean = ImageFormation::create(makeCalib({0.2, 0, 0}), noiseFree());
+  auto ref = clean->form(B, 1.0, 5);
   double s2 = 0;
   int n = 0;
   for (int v = 0; v < 120; ++v) {
@@ -130,11 +130,11 @@ TEST(ImageFormation, NoiseIsSeededPerCameraAndFrame) {
 }
 
 TEST(ImageFormation, FrameCarriesExposureAndRejectsBadInput) {
-  ImageFormationConfig cfg = NoiseFree();
+  ImageFormationConfig cfg = noiseFree();
   cfg.nominal_exposure_us = 5000;
-  auto f = ImageFormation::Create(Calib(), cfg);
+  auto f = ImageFormation::create(makeCalib(), cfg);
   ASSERT_TRUE(f.ok());
-  auto frame = f->MakeFrame(2, 123, cv::Mat(120, 160, CV_8UC3, cv::Scalar(10, 10, 10)), 1.5, 0);
+  auto frame = f->makeFrame(2, 123, cv::Mat(120, 160, CV_8UC3, cv::Scalar(10, 10, 10)), 1.5, 0);
   ASSERT_TRUE(frame.ok());
   EXPECT_EQ(frame->cam_id, 2);
   EXPECT_EQ(frame->t_ns, 123);
@@ -142,18 +142,18 @@ TEST(ImageFormation, FrameCarriesExposureAndRejectsBadInput) {
   EXPECT_DOUBLE_EQ(*frame->exposure_us, 7500.0);
   EXPECT_EQ(frame->gray.type(), CV_8UC1);
   EXPECT_EQ(frame->rgb.type(), CV_8UC3);
-  EXPECT_FALSE(f->Form(cv::Mat(10, 10, CV_8UC3), 1.0, 0).ok());
-  EXPECT_FALSE(f->Form(cv::Mat(120, 160, CV_8UC3), 0.0, 0).ok());
-  EXPECT_FALSE(ImageFormation::Create(Calib({-2.0, 0, 0}), cfg).ok());  // V <= 0 at corners
-  CameraCalib bad_norm = Calib();
+  EXPECT_FALSE(f->form(cv::Mat(10, 10, CV_8UC3), 1.0, 0).ok());
+  EXPECT_FALSE(f->form(cv::Mat(120, 160, CV_8UC3), 0.0, 0).ok());
+  EXPECT_FALSE(ImageFormation::create(makeCalib({-2.0, 0, 0}), cfg).ok());  // V <= 0 at corners
+  CameraCalib bad_norm = makeCalib();
   bad_norm.vignetting_norm = "diagonal";
-  EXPECT_FALSE(ImageFormation::Create(bad_norm, cfg).ok());
+  EXPECT_FALSE(ImageFormation::create(bad_norm, cfg).ok());
 }
 
 TEST(ImageFormation, FocalNormUsesNormalisedCoordinates) {
-  CameraCalib c = Calib({0.5, 0, 0});
+  CameraCalib c = makeCalib({0.5, 0, 0});
   c.vignetting_norm = "focal";
-  EXPECT_NEAR(Vignetting(c, 80 + 140, 60), 1.5, 1e-12);  // x/z = 1
+  EXPECT_NEAR(vignetting(c, 80 + 140, 60), 1.5, 1e-12);  // x/z = 1
 }
 
 TEST(AutoExposure, FirstOrderConvergenceOnALinearSensor) {
@@ -164,14 +164,14 @@ TEST(AutoExposure, FirstOrderConvergenceOnALinearSensor) {
   const double k = 80.0;  // mean = k * t (unclipped)
   double prev_err = std::abs(std::log(cfg.target_mean / (k * ae.ratio())));
   for (int i = 0; i < 30; ++i) {
-    ae.Update(k * ae.ratio());
+    ae.update(k * ae.ratio());
     const double err = std::abs(std::log(cfg.target_mean / (k * ae.ratio())));
     EXPECT_NEAR(err, (1 - cfg.gain) * prev_err, 1e-9);
     prev_err = err;
   }
   EXPECT_NEAR(k * ae.ratio(), 100.0, 1e-3);
   AutoExposure dark(cfg, 1.0);
-  for (int i = 0; i < 100; ++i) dark.Update(0.0);  // black scene: clamps at max_ratio
+  for (int i = 0; i < 100; ++i) dark.update(0.0);  // black scene: clamps at max_ratio
   EXPECT_DOUBLE_EQ(dark.ratio(), cfg.max_ratio);
 }
 

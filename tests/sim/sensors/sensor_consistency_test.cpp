@@ -15,7 +15,7 @@
 namespace omnilivo {
 namespace {
 
-PinholeIntrinsics K160() {
+PinholeIntrinsics k160() {
   PinholeIntrinsics K;
   K.width = 160;
   K.height = 120;
@@ -28,7 +28,7 @@ PinholeIntrinsics K160() {
 // Bilinear interpolation of inverse depth (exact on planes) at a sub-pixel position; false near
 // depth discontinuities, creases (room corners) or background: there the interpolation error
 // h^2/8 |w''| (w = 1/z, h = 1 px) would exceed 0.5 mm.
-bool DepthAt(const cv::Mat& depth, double u, double v, double* z) {
+bool depthAt(const cv::Mat& depth, double u, double v, double* z) {
   const int u0 = static_cast<int>(std::floor(u)), v0 = static_cast<int>(std::floor(v));
   if (u0 < 1 || v0 < 1 || u0 + 2 >= depth.cols || v0 + 2 >= depth.rows) return false;
   float lo = 1e9f, hi = 0.f;
@@ -57,16 +57,16 @@ bool DepthAt(const cv::Mat& depth, double u, double v, double* z) {
 }
 
 TEST(SensorConsistency, LidarPointsHaveTheRenderedDepth) {
-  auto world = sensor_test::LoadRoom(true);
+  auto world = sensor_test::loadRoom(true);
   ASSERT_NE(world, nullptr);
-  auto mesh = BuildSceneMesh(world->model(), world->data());
+  auto mesh = buildSceneMesh(world->model(), world->data());
   ASSERT_TRUE(mesh.ok());
-  std::shared_ptr<const RayCaster> caster = std::move(RayCaster::Create(*mesh)).value();
-  auto renderer = std::move(CameraRenderer::Create(world.get())).value();
+  std::shared_ptr<const RayCaster> caster = std::move(RayCaster::create(*mesh)).value();
+  auto renderer = std::move(CameraRenderer::create(world.get())).value();
   LidarSimConfig cfg;
   cfg.range_noise_sigma_m = 0.0;
   auto sim =
-      std::move(LidarSimulator::Create(caster, std::move(Mid360Pattern::Create({})).value(), cfg))
+      std::move(LidarSimulator::create(caster, std::move(Mid360Pattern::create({})).value(), cfg))
           .value();
 
   for (const double yaw : {0.0, 1.2, 2.9, -2.0}) {
@@ -75,10 +75,10 @@ TEST(SensorConsistency, LidarPointsHaveTheRenderedDepth) {
     T_w_l.translation() = Eigen::Vector3d(0.4, 0.2, 1.3);
     const Eigen::Isometry3d T_l_c = sensor_test::T_l_c_forward();
     const Eigen::Isometry3d T_w_c = T_w_l * T_l_c;
-    auto view = renderer->Render(K160(), T_w_c);
+    auto view = renderer->render(k160(), T_w_c);
     ASSERT_TRUE(view.ok()) << view.error();
-    const LidarScan scan = sim->Scan(0, 0, [&](int64_t) { return T_w_l; });
-    const PinholeIntrinsics K = K160();
+    const LidarScan scan = sim->scan(0, 0, [&](int64_t) { return T_w_l; });
+    const PinholeIntrinsics K = k160();
     int compared = 0;
     double max_err = 0;
     std::vector<double> errs;
@@ -87,7 +87,7 @@ TEST(SensorConsistency, LidarPointsHaveTheRenderedDepth) {
       if (p_c.z() < 0.2) continue;
       const double u = K.fx * p_c.x() / p_c.z() + K.cx, v = K.fy * p_c.y() / p_c.z() + K.cy;
       double z;
-      if (!DepthAt(view->depth, u, v, &z)) continue;
+      if (!depthAt(view->depth, u, v, &z)) continue;
       const double err = std::abs(z - p_c.z());
       errs.push_back(err);
       max_err = std::max(max_err, err);
@@ -104,7 +104,7 @@ TEST(SensorConsistency, LidarPointsHaveTheRenderedDepth) {
 // with Embree, has the planar depth the renderer wrote into that pixel. Checks tessellation,
 // geom poses, the hfield's row/column layout and the pinhole convention all at once.
 TEST(SensorConsistency, PixelRaysMatchRenderedDepthForEveryGeomType) {
-  const std::string dir = sensor_test::MakeTempDir();
+  const std::string dir = sensor_test::makeTempDir();
   {  // Height field, binary format: int32 nrow, int32 ncol, float data (row-major).
     const int32_t nrow = 5, ncol = 6;
     std::vector<float> data;
@@ -135,17 +135,17 @@ TEST(SensorConsistency, PixelRaysMatchRenderedDepthForEveryGeomType) {
     <geom type="hfield" hfield="hf" pos="0 1.3 0.05" euler="0 0 10"/>
   </worldbody>
 </mujoco>)";
-  auto world = MujocoWorld::Load(sensor_test::WriteFile(dir, "zoo.xml", xml));
+  auto world = MujocoWorld::load(sensor_test::writeFile(dir, "zoo.xml", xml));
   ASSERT_TRUE(world.ok()) << world.error();
-  auto mesh = BuildSceneMesh((*world)->model(), (*world)->data());
+  auto mesh = buildSceneMesh((*world)->model(), (*world)->data());
   ASSERT_TRUE(mesh.ok()) << mesh.error();
   EXPECT_TRUE(mesh->skipped_geoms.empty());
-  auto caster = RayCaster::Create(*mesh);
+  auto caster = RayCaster::create(*mesh);
   ASSERT_TRUE(caster.ok()) << caster.error();
-  auto renderer = CameraRenderer::Create(world->get());
+  auto renderer = CameraRenderer::create(world->get());
   ASSERT_TRUE(renderer.ok()) << renderer.error();
 
-  PinholeIntrinsics K = K160();
+  PinholeIntrinsics K = k160();
   K.fx = K.fy = 70.0;
   // Looking down at the scene from above and behind, with some roll.
   Eigen::Isometry3d T_w_c = Eigen::Isometry3d::Identity();
@@ -153,7 +153,7 @@ TEST(SensorConsistency, PixelRaysMatchRenderedDepthForEveryGeomType) {
                     Eigen::AngleAxisd(M_PI + 0.45, Eigen::Vector3d::UnitX()))
                        .toRotationMatrix();
   T_w_c.translation() = Eigen::Vector3d(0.1, -1.4, 3.6);
-  auto view = (*renderer)->Render(K, T_w_c);
+  auto view = (*renderer)->render(K, T_w_c);
   ASSERT_TRUE(view.ok()) << view.error();
 
   std::vector<double> errs;
@@ -164,7 +164,7 @@ TEST(SensorConsistency, PixelRaysMatchRenderedDepthForEveryGeomType) {
       WorldRay ray;
       ray.origin_w = T_w_c.translation().cast<float>();
       ray.dir_w = (T_w_c.linear() * d_c.normalized()).cast<float>();
-      const RayHit hit = (*caster)->Intersect(ray);
+      const RayHit hit = (*caster)->intersect(ray);
       const float z_render = view->depth.at<float>(v, u);
       if (!hit.hit || z_render <= 0.f) continue;
       const double z_ray = hit.distance / d_c.norm();
@@ -183,25 +183,25 @@ TEST(SensorConsistency, PixelRaysMatchRenderedDepthForEveryGeomType) {
 
 TEST(SensorConsistency, SameSeedGivesBitIdenticalScansAndImages) {
   auto run = [](uint64_t seed, LidarScan* scan, CameraFrame* frame) {
-    auto world = sensor_test::LoadRoom(true);
+    auto world = sensor_test::loadRoom(true);
     ASSERT_NE(world, nullptr);
-    auto mesh = BuildSceneMesh(world->model(), world->data());
+    auto mesh = buildSceneMesh(world->model(), world->data());
     ASSERT_TRUE(mesh.ok());
-    std::shared_ptr<const RayCaster> caster = std::move(RayCaster::Create(*mesh)).value();
+    std::shared_ptr<const RayCaster> caster = std::move(RayCaster::create(*mesh)).value();
     LidarSimConfig lc;
     lc.seed = seed;
     auto sim =
-        std::move(LidarSimulator::Create(caster, std::move(Mid360Pattern::Create({})).value(), lc))
+        std::move(LidarSimulator::create(caster, std::move(Mid360Pattern::create({})).value(), lc))
             .value();
     Eigen::Isometry3d T_w_l = Eigen::Isometry3d::Identity();
     T_w_l.translation() = Eigen::Vector3d(0.1, 0.0, 1.2);
-    *scan = sim->Scan(2, 200'000'000, [&](int64_t t) {
+    *scan = sim->scan(2, 200'000'000, [&](int64_t t) {
       Eigen::Isometry3d T = T_w_l;
       T.translation().x() += 1e-9 * t;
       return T;
     });
-    auto renderer = std::move(CameraRenderer::Create(world.get())).value();
-    auto view = renderer->Render(K160(), T_w_l * sensor_test::T_l_c_forward(), false);
+    auto renderer = std::move(CameraRenderer::create(world.get())).value();
+    auto view = renderer->render(k160(), T_w_l * sensor_test::T_l_c_forward(), false);
     ASSERT_TRUE(view.ok());
     CameraCalib calib;
     calib.width = 160;
@@ -213,9 +213,9 @@ TEST(SensorConsistency, SameSeedGivesBitIdenticalScansAndImages) {
     ImageFormationConfig fc;
     fc.noise_sigma_dn = 1.5;
     fc.seed = seed + 1000;
-    auto formation = ImageFormation::Create(calib, fc);
+    auto formation = ImageFormation::create(calib, fc);
     ASSERT_TRUE(formation.ok());
-    auto f = formation->MakeFrame(0, 200'000'000, view->rgb, 1.3, 2);
+    auto f = formation->makeFrame(0, 200'000'000, view->rgb, 1.3, 2);
     ASSERT_TRUE(f.ok());
     *frame = *f;
   };
@@ -224,10 +224,10 @@ TEST(SensorConsistency, SameSeedGivesBitIdenticalScansAndImages) {
   run(5, &s1, &f1);
   run(5, &s2, &f2);
   run(6, &s3, &f3);
-  EXPECT_TRUE(sensor_test::BitIdentical(s1, s2));
+  EXPECT_TRUE(sensor_test::bitIdentical(s1, s2));
   EXPECT_EQ(std::memcmp(f1.gray.data, f2.gray.data, f1.gray.total()), 0);
   EXPECT_EQ(std::memcmp(f1.rgb.data, f2.rgb.data, f1.rgb.total() * 3), 0);
-  EXPECT_FALSE(sensor_test::BitIdentical(s1, s3));
+  EXPECT_FALSE(sensor_test::bitIdentical(s1, s3));
   EXPECT_NE(std::memcmp(f1.gray.data, f3.gray.data, f1.gray.total()), 0);
 }
 

@@ -27,14 +27,14 @@ inline const Eigen::Vector3d kRoomHi(4.0, 3.0, 3.0);
 inline const Eigen::Vector3d kMarkerCentre(3.0, 0.7, 1.55);
 constexpr double kMarkerRadius = 0.15;
 
-inline std::string MakeTempDir() {
+inline std::string makeTempDir() {
   std::string templ = testing::TempDir() + "omnilivo_sensors_XXXXXX";
   char* dir = mkdtemp(templ.data());
   EXPECT_NE(dir, nullptr);
   return dir != nullptr ? std::string(dir) : testing::TempDir();
 }
 
-inline std::string WriteFile(const std::string& dir, const std::string& name,
+inline std::string writeFile(const std::string& dir, const std::string& name,
                              const std::string& text) {
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
@@ -42,7 +42,7 @@ inline std::string WriteFile(const std::string& dir, const std::string& name,
 }
 
 /// The room scene; `extra` is spliced into <worldbody>.
-inline std::string RoomXml(bool marker, int offwidth = 320, int offheight = 240,
+inline std::string roomXml(bool marker, int offwidth = 320, int offheight = 240,
                            const std::string& extra = "") {
   std::string xml = R"(<mujoco model="sensor_test_room">
   <visual>
@@ -82,28 +82,28 @@ inline std::string RoomXml(bool marker, int offwidth = 320, int offheight = 240,
   return xml;
 }
 
-inline std::unique_ptr<MujocoWorld> LoadRoom(bool marker, int offwidth = 320, int offheight = 240,
+inline std::unique_ptr<MujocoWorld> loadRoom(bool marker, int offwidth = 320, int offheight = 240,
                                              const std::string& extra = "") {
   const std::string path =
-      WriteFile(MakeTempDir(), "room.xml", RoomXml(marker, offwidth, offheight, extra));
-  auto world = MujocoWorld::Load(path);
+      writeFile(makeTempDir(), "room.xml", roomXml(marker, offwidth, offheight, extra));
+  auto world = MujocoWorld::load(path);
   EXPECT_TRUE(world.ok()) << (world.ok() ? "" : world.error());
   return world.ok() ? std::move(world).value() : nullptr;
 }
 
-inline std::shared_ptr<const RayCaster> RoomCaster(bool marker) {
-  auto world = LoadRoom(marker);
+inline std::shared_ptr<const RayCaster> roomCaster(bool marker) {
+  auto world = loadRoom(marker);
   if (world == nullptr) return nullptr;
-  auto mesh = BuildSceneMesh(world->model(), world->data());
+  auto mesh = buildSceneMesh(world->model(), world->data());
   EXPECT_TRUE(mesh.ok()) << (mesh.ok() ? "" : mesh.error());
   if (!mesh.ok()) return nullptr;
-  auto caster = RayCaster::Create(std::move(mesh).value());
+  auto caster = RayCaster::create(std::move(mesh).value());
   EXPECT_TRUE(caster.ok()) << (caster.ok() ? "" : caster.error());
   return caster.ok() ? std::shared_ptr<const RayCaster>(std::move(caster).value()) : nullptr;
 }
 
 /// Distance from origin o (inside the room) along unit d to the room's boundary.
-inline double RoomExitDistance(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+inline double roomExitDistance(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
   double t = 1e30;
   for (int k = 0; k < 3; ++k) {
     if (d[k] > 1e-12) t = std::min(t, (kRoomHi[k] - o[k]) / d[k]);
@@ -113,7 +113,7 @@ inline double RoomExitDistance(const Eigen::Vector3d& o, const Eigen::Vector3d& 
 }
 
 /// |signed distance| of p to the room's boundary (the box surface).
-inline double RoomBoundaryDistance(const Eigen::Vector3d& p) {
+inline double roomBoundaryDistance(const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = 0.5 * (kRoomLo + kRoomHi), h = 0.5 * (kRoomHi - kRoomLo);
   const Eigen::Vector3d q = (p - c).cwiseAbs() - h;
   const double outside = q.cwiseMax(0.0).norm();
@@ -134,7 +134,7 @@ inline Eigen::Isometry3d T_l_c_forward() {
 }
 
 /// Field-by-field bitwise equality (memcmp of whole structs would compare padding).
-inline bool BitIdentical(const LidarScan& a, const LidarScan& b) {
+inline bool bitIdentical(const LidarScan& a, const LidarScan& b) {
   if (a.t_ns != b.t_ns || a.points.size() != b.points.size()) return false;
   for (size_t i = 0; i < a.points.size(); ++i) {
     const LidarPoint &p = a.points[i], &q = b.points[i];

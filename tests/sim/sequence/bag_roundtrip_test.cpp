@@ -17,32 +17,32 @@ namespace omnilivo {
 namespace {
 
 using sequence_test::CompareOptions;
-using sequence_test::LoadScenario;
-using sequence_test::Rank;
-using sequence_test::SameMeasurement;
-using sequence_test::StampOf;
-using sequence_test::TinyOptions;
+using sequence_test::loadScenario;
+using sequence_test::rank;
+using sequence_test::sameMeasurement;
+using sequence_test::stampOf;
+using sequence_test::tinyOptions;
 
 /// rosbag orders records of equal time arbitrarily: compare in (stamp, sensor) order.
-void CanonicalOrder(std::vector<SensorMeasurement>* v) {
+void canonicalOrder(std::vector<SensorMeasurement>* v) {
   std::stable_sort(v->begin(), v->end(), [](const auto& a, const auto& b) {
-    return std::make_tuple(StampOf(a), Rank(a)) < std::make_tuple(StampOf(b), Rank(b));
+    return std::make_tuple(stampOf(a), rank(a)) < std::make_tuple(stampOf(b), rank(b));
   });
 }
 
-void CheckRoundTrip(const std::string& scenario_name, const SequenceOptions& sim,
+void checkRoundTrip(const std::string& scenario_name, const SequenceOptions& sim,
                     LidarBagFormat format, LidarType expected_type) {
-  const Scenario scenario = LoadScenario(scenario_name);
-  const std::string dir = sequence_test::MakeTempDir();
+  const Scenario scenario = loadScenario(scenario_name);
+  const std::string dir = sequence_test::makeTempDir();
   SequenceWriterOptions out;
   out.lidar_format = format;
-  auto summary = WriteSequence(scenario, sim, out, dir);
+  auto summary = writeSequence(scenario, sim, out, dir);
   ASSERT_TRUE(summary.ok()) << summary.error();
 
-  auto rig = LoadRigCalib(dir + "/calib.yaml");
+  auto rig = loadRigCalib(dir + "/calib.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
   EXPECT_EQ(rig->lidar.type, expected_type);
-  auto expected = SimulateSequence(scenario, sim);
+  auto expected = simulateSequence(scenario, sim);
   ASSERT_TRUE(expected.ok()) << expected.error();
   ASSERT_EQ(rig->cameras.size(), expected->rig.cameras.size());
   for (size_t i = 0; i < rig->cameras.size(); ++i) {
@@ -53,24 +53,24 @@ void CheckRoundTrip(const std::string& scenario_name, const SequenceOptions& sim
   }
   EXPECT_TRUE(rig->lidar.T_b_l.isApprox(expected->rig.lidar.T_b_l, 1e-12));
 
-  auto reader = BagReader::Open(dir + "/sequence.bag");
+  auto reader = BagReader::open(dir + "/sequence.bag");
   ASSERT_TRUE(reader.ok()) << reader.error();
   BagReadStats stats;
-  auto messages = reader->ReadAll(ReadOptionsForRig(*rig), &stats);
+  auto messages = reader->readAll(readOptionsForRig(*rig), &stats);
   ASSERT_TRUE(messages.ok()) << messages.error();
   EXPECT_EQ(stats.skipped_malformed(), 0u);
   std::vector<SensorMeasurement> got;
   for (BagMessage& m : *messages) got.push_back(std::move(m.measurement));
   std::vector<SensorMeasurement> want = expected->measurements;
-  CanonicalOrder(&got);
-  CanonicalOrder(&want);
+  canonicalOrder(&got);
+  canonicalOrder(&want);
   ASSERT_EQ(got.size(), want.size());
   CompareOptions cmp;
   cmp.rgb = false;
   cmp.exposure_us = false;
   for (size_t i = 0; i < want.size(); ++i) {
     std::string why;
-    ASSERT_TRUE(SameMeasurement(want[i], got[i], &why, cmp)) << "measurement " << i << ": " << why;
+    ASSERT_TRUE(sameMeasurement(want[i], got[i], &why, cmp)) << "measurement " << i << ": " << why;
   }
   int64_t total = 0;
   for (const auto& [topic, n] : summary->messages) total += n;
@@ -78,36 +78,36 @@ void CheckRoundTrip(const std::string& scenario_name, const SequenceOptions& sim
 }
 
 TEST(SequenceBag, LivoxCustomWithCamerasReadsBackExactly) {
-  CheckRoundTrip("turning", TinyOptions(0.5), LidarBagFormat::kLivoxCustom,
+  checkRoundTrip("turning", tinyOptions(0.5), LidarBagFormat::kLivoxCustom,
                  LidarType::kLivoxCustom);
 }
 
 TEST(SequenceBag, PointCloud2LioOnlyReadsBackExactly) {
-  CheckRoundTrip("corridor", TinyOptions(1.5, /*cameras=*/false), LidarBagFormat::kPointCloud2,
+  checkRoundTrip("corridor", tinyOptions(1.5, /*cameras=*/false), LidarBagFormat::kPointCloud2,
                  LidarType::kLivoxPointCloud2);
 }
 
 TEST(SequenceBag, SpinningLidarAsPointCloud2ReadsBackExactly) {
-  Scenario s = LoadScenario("corridor");
-  SequenceOptions o = TinyOptions(1.0, /*cameras=*/false);
+  Scenario s = loadScenario("corridor");
+  SequenceOptions o = tinyOptions(1.0, /*cameras=*/false);
   // Spinning pattern through a scenario edit: written with the exact `offset_time` convention.
-  const std::string dir = sequence_test::MakeTempDir();
+  const std::string dir = sequence_test::makeTempDir();
   s.lidar.pattern = LidarPattern::kSpinning;
   s.lidar.rings = 16;
   s.lidar.min_elevation_deg = -15;
   s.lidar.max_elevation_deg = 15;
   SequenceWriterOptions out;
   out.lidar_format = LidarBagFormat::kPointCloud2;
-  auto summary = WriteSequence(s, o, out, dir);
+  auto summary = writeSequence(s, o, out, dir);
   ASSERT_TRUE(summary.ok()) << summary.error();
   EXPECT_EQ(summary->rig.lidar.type, LidarType::kGeneric);
-  auto expected = SimulateSequence(s, o);
+  auto expected = simulateSequence(s, o);
   ASSERT_TRUE(expected.ok()) << expected.error();
-  auto rig = LoadRigCalib(dir + "/calib.yaml");
+  auto rig = loadRigCalib(dir + "/calib.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
-  auto reader = BagReader::Open(dir + "/sequence.bag");
+  auto reader = BagReader::open(dir + "/sequence.bag");
   ASSERT_TRUE(reader.ok()) << reader.error();
-  auto messages = reader->ReadAll(ReadOptionsForRig(*rig));
+  auto messages = reader->readAll(readOptionsForRig(*rig));
   ASSERT_TRUE(messages.ok()) << messages.error();
   std::vector<SensorMeasurement> got, want;
   for (BagMessage& m : *messages) {
@@ -120,7 +120,7 @@ TEST(SequenceBag, SpinningLidarAsPointCloud2ReadsBackExactly) {
   ASSERT_FALSE(want.empty());
   for (size_t i = 0; i < want.size(); ++i) {
     std::string why;
-    ASSERT_TRUE(SameMeasurement(want[i], got[i], &why)) << "scan " << i << ": " << why;
+    ASSERT_TRUE(sameMeasurement(want[i], got[i], &why)) << "scan " << i << ": " << why;
     EXPECT_GT(std::get<LidarScan>(want[i]).points.back().ring, 0);
   }
 }

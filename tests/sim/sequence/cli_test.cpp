@@ -22,18 +22,18 @@
 namespace omnilivo {
 namespace {
 
-using test_cli::Quote;
-using test_cli::ReadAll;
-using test_cli::RunOmnilivo;
+using test_cli::quote;
+using test_cli::readAll;
+using test_cli::runOmnilivo;
 
 const char* kTiny = " --duration 1 --max-width 160 --lidar-points 2000 ";
 
 TEST(SimulateCli, TinyScenarioWritesEverything) {
-  const std::string dir = sequence_test::MakeTempDir() + "/out", log = dir + ".log";
+  const std::string dir = sequence_test::makeTempDir() + "/out", log = dir + ".log";
   const std::string args =
-      "simulate " + Quote(sequence_test::ScenarioPath("turning")) + " -o " + Quote(dir) + kTiny;
-  ASSERT_EQ(RunOmnilivo(args, log), 0) << ReadAll(log);
-  const std::string out = ReadAll(log);
+      "simulate " + quote(sequence_test::scenarioPath("turning")) + " -o " + quote(dir) + kTiny;
+  ASSERT_EQ(runOmnilivo(args, log), 0) << readAll(log);
+  const std::string out = readAll(log);
   EXPECT_NE(out.find("x real time"), std::string::npos) << out;
   EXPECT_NE(out.find("100%"), std::string::npos) << out;  // the progress bar's last line
   EXPECT_NE(out.find("wrote " + dir), std::string::npos) << out;
@@ -43,7 +43,7 @@ TEST(SimulateCli, TinyScenarioWritesEverything) {
                         "exposure.csv", "scenario.yaml"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/" + f)) << f;
   }
-  auto reader = BagReader::Open(dir + "/sequence.bag");
+  auto reader = BagReader::open(dir + "/sequence.bag");
   ASSERT_TRUE(reader.ok()) << reader.error();
   std::map<std::string, uint64_t> counts;
   for (const BagTopicInfo& t : reader->topics()) counts[t.topic] = t.message_count;
@@ -51,7 +51,7 @@ TEST(SimulateCli, TinyScenarioWritesEverything) {
   EXPECT_EQ(counts["/livox/lidar"], 10u);
   EXPECT_EQ(counts["/cam_front/image"], 11u);
   // The resolved scenario reads back and names the seed actually used.
-  auto resolved = LoadScenarioYaml(dir + "/scenario.yaml");
+  auto resolved = loadScenarioYaml(dir + "/scenario.yaml");
   ASSERT_TRUE(resolved.ok()) << resolved.error();
   EXPECT_EQ(resolved->seed, 101u);
   EXPECT_EQ(resolved->duration_s(), 1.0);
@@ -59,49 +59,49 @@ TEST(SimulateCli, TinyScenarioWritesEverything) {
 }
 
 TEST(SimulateCli, NoCamerasSequenceRunsThroughOmnilivoRun) {
-  const std::string dir = sequence_test::MakeTempDir(), log = dir + "/sim.log";
-  const std::string args = "simulate " + Quote(sequence_test::ScenarioPath("turning")) + " -o " +
-                           Quote(dir) + " --duration 2 --lidar-points 4000 --no-cameras --seed 7" +
+  const std::string dir = sequence_test::makeTempDir(), log = dir + "/sim.log";
+  const std::string args = "simulate " + quote(sequence_test::scenarioPath("turning")) + " -o " +
+                           quote(dir) + " --duration 2 --lidar-points 4000 --no-cameras --seed 7" +
                            " --lidar-format pointcloud2 --compression none";
-  ASSERT_EQ(RunOmnilivo(args, log), 0) << ReadAll(log);
-  EXPECT_NE(ReadAll(dir + "/calib.yaml").find("livox_pointcloud2"), std::string::npos);
-  EXPECT_NE(ReadAll(dir + "/scenario.yaml").find("seed: 7"), std::string::npos);
+  ASSERT_EQ(runOmnilivo(args, log), 0) << readAll(log);
+  EXPECT_NE(readAll(dir + "/calib.yaml").find("livox_pointcloud2"), std::string::npos);
+  EXPECT_NE(readAll(dir + "/scenario.yaml").find("seed: 7"), std::string::npos);
   const std::string run_log = dir + "/run.log";
-  const std::string run = "run " + Quote(dir + "/sequence.bag") + " --calib " +
-                          Quote(dir + "/calib.yaml") + " --vision off -o " + Quote(dir + "/run");
-  const int code = RunOmnilivo(run, run_log);
+  const std::string run = "run " + quote(dir + "/sequence.bag") + " --calib " +
+                          quote(dir + "/calib.yaml") + " --vision off -o " + quote(dir + "/run");
+  const int code = runOmnilivo(run, run_log);
   // A build without PCL (OMNILIVO's optional map export) fails only on writing the map.
-  std::istringstream lines(ReadAll(run_log));
+  std::istringstream lines(readAll(run_log));
   bool other_error = false;
   for (std::string line; std::getline(lines, line);) {
     other_error |=
         line.find("error:") != std::string::npos && line.find("without PCL") == std::string::npos;
   }
-  EXPECT_TRUE(code == 0 || (code == 1 && !other_error)) << ReadAll(run_log);
-  EXPECT_FALSE(other_error) << ReadAll(run_log);
-  EXPECT_NE(ReadAll(run_log).find("messages decoded"), std::string::npos) << ReadAll(run_log);
-  std::istringstream tum(ReadAll(dir + "/run/trajectory.tum"));
+  EXPECT_TRUE(code == 0 || (code == 1 && !other_error)) << readAll(run_log);
+  EXPECT_FALSE(other_error) << readAll(run_log);
+  EXPECT_NE(readAll(run_log).find("messages decoded"), std::string::npos) << readAll(run_log);
+  std::istringstream tum(readAll(dir + "/run/trajectory.tum"));
   int poses = 0;
   for (std::string line; std::getline(tum, line);) poses += !line.empty() && line[0] != '#';
   EXPECT_GT(poses, 0);
 }
 
 /// turning.yaml with its scene replaced.
-std::string ScenarioWithScene(const std::string& dir, const std::string& scene) {
-  Scenario s = sequence_test::LoadScenario("turning");
+std::string scenarioWithScene(const std::string& dir, const std::string& scene) {
+  Scenario s = sequence_test::loadScenario("turning");
   s.scene = scene;
   const std::string path = dir + "/bad_scene.yaml";
-  std::ofstream(path) << ScenarioToYaml(s);
+  std::ofstream(path) << scenarioToYaml(s);
   return path;
 }
 
 TEST(SimulateCli, MissingOrBrokenSceneFailsWithMujocosMessage) {
-  const std::string dir = sequence_test::MakeTempDir(), log = dir + "/log.txt";
+  const std::string dir = sequence_test::makeTempDir(), log = dir + "/log.txt";
   const std::string missing = dir + "/no_such_scene.xml";
   std::string args =
-      "simulate " + Quote(ScenarioWithScene(dir, missing)) + " -o " + Quote(dir + "/out") + kTiny;
-  EXPECT_EQ(RunOmnilivo(args, log), 1);
-  std::string out = ReadAll(log);
+      "simulate " + quote(scenarioWithScene(dir, missing)) + " -o " + quote(dir + "/out") + kTiny;
+  EXPECT_EQ(runOmnilivo(args, log), 1);
+  std::string out = readAll(log);
   EXPECT_NE(out.find("omnilivo simulate: error:"), std::string::npos) << out;
   EXPECT_NE(out.find("no_such_scene.xml"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));  // nothing written for a bad scene
@@ -109,25 +109,25 @@ TEST(SimulateCli, MissingOrBrokenSceneFailsWithMujocosMessage) {
   const std::string broken = dir + "/broken.xml";
   std::ofstream(broken) << "<mujoco><worldbody><geom type=\"box\" size=\"1 1 1\"/>"
                            "<bogus_element/></worldbody></mujoco>\n";
-  args = "simulate " + Quote(ScenarioWithScene(dir, broken)) + " -o " + Quote(dir + "/out") + kTiny;
-  EXPECT_EQ(RunOmnilivo(args, log), 1);
-  out = ReadAll(log);
+  args = "simulate " + quote(scenarioWithScene(dir, broken)) + " -o " + quote(dir + "/out") + kTiny;
+  EXPECT_EQ(runOmnilivo(args, log), 1);
+  out = readAll(log);
   EXPECT_NE(out.find("broken.xml"), std::string::npos) << out;
   EXPECT_NE(out.find("bogus_element"), std::string::npos) << out;  // MuJoCo's schema message
 }
 
 TEST(SimulateCli, BadYamlNamesFileKeyAndValue) {
-  const std::string dir = sequence_test::MakeTempDir(), log = dir + "/log.txt";
-  std::string yaml = ReadAll(sequence_test::ScenarioPath("turning"));
+  const std::string dir = sequence_test::makeTempDir(), log = dir + "/log.txt";
+  std::string yaml = readAll(sequence_test::scenarioPath("turning"));
   const std::string from = "rate_hz: 200";
   ASSERT_NE(yaml.find(from), std::string::npos);
   yaml.replace(yaml.find(from), from.size(), "rate_hz: fast");
   std::string text = yaml;
   const std::string path = dir + "/bad.yaml";
   std::ofstream(path) << text;
-  const std::string args = "simulate " + Quote(path) + " -o " + Quote(dir + "/out");
-  EXPECT_EQ(RunOmnilivo(args, log), 1);
-  const std::string out = ReadAll(log);
+  const std::string args = "simulate " + quote(path) + " -o " + quote(dir + "/out");
+  EXPECT_EQ(runOmnilivo(args, log), 1);
+  const std::string out = readAll(log);
   EXPECT_NE(out.find("bad.yaml"), std::string::npos) << out;
   EXPECT_NE(out.find("imu.rate_hz"), std::string::npos) << out;
   EXPECT_NE(out.find("fast"), std::string::npos) << out;

@@ -9,23 +9,23 @@
 namespace omnilivo {
 namespace {
 
-using sequence_test::LoadScenario;
-using sequence_test::Rank;
-using sequence_test::SameMeasurement;
-using sequence_test::StampOf;
-using sequence_test::TinyOptions;
+using sequence_test::loadScenario;
+using sequence_test::rank;
+using sequence_test::sameMeasurement;
+using sequence_test::stampOf;
+using sequence_test::tinyOptions;
 
 TEST(SequenceDeterminism, SameSeedIsBitIdenticalOtherSeedDiffers) {
-  const Scenario scenario = LoadScenario("illumination");  // lights, schedule and AE all active
-  const SequenceOptions options = TinyOptions(0.5);
-  auto a = SimulateSequence(scenario, options);
-  auto b = SimulateSequence(scenario, options);
+  const Scenario scenario = loadScenario("illumination");  // lights, schedule and AE all active
+  const SequenceOptions options = tinyOptions(0.5);
+  auto a = simulateSequence(scenario, options);
+  auto b = simulateSequence(scenario, options);
   ASSERT_TRUE(a.ok()) << a.error();
   ASSERT_TRUE(b.ok()) << b.error();
   ASSERT_EQ(a->measurements.size(), b->measurements.size());
   for (size_t i = 0; i < a->measurements.size(); ++i) {
     std::string why;
-    ASSERT_TRUE(SameMeasurement(a->measurements[i], b->measurements[i], &why))
+    ASSERT_TRUE(sameMeasurement(a->measurements[i], b->measurements[i], &why))
         << "measurement " << i << ": " << why;
   }
   ASSERT_EQ(a->imu_truth.size(), b->imu_truth.size());
@@ -46,14 +46,14 @@ TEST(SequenceDeterminism, SameSeedIsBitIdenticalOtherSeedDiffers) {
 
   SequenceOptions other = options;
   other.seed = scenario.seed + 1;
-  auto c = SimulateSequence(scenario, other);
+  auto c = simulateSequence(scenario, other);
   ASSERT_TRUE(c.ok()) << c.error();
   size_t imu_diff = 0, scan_diff = 0, image_diff = 0;
   const size_t n = std::min(a->measurements.size(), c->measurements.size());
   for (size_t i = 0; i < n; ++i) {
     std::string why;
-    if (SameMeasurement(a->measurements[i], c->measurements[i], &why)) continue;
-    const int r = Rank(a->measurements[i]);
+    if (sameMeasurement(a->measurements[i], c->measurements[i], &why)) continue;
+    const int r = rank(a->measurements[i]);
     (r == 0 ? imu_diff : r == 1 ? scan_diff : image_diff)++;
   }
   EXPECT_GT(imu_diff, 0u);
@@ -62,10 +62,10 @@ TEST(SequenceDeterminism, SameSeedIsBitIdenticalOtherSeedDiffers) {
 }
 
 TEST(SequenceDeterminism, StreamIsInStampOrderWithExpectedCounts) {
-  const Scenario scenario = LoadScenario("turning");
-  auto seq = SimulateSequence(scenario, TinyOptions(1.0));
+  const Scenario scenario = loadScenario("turning");
+  auto seq = simulateSequence(scenario, tinyOptions(1.0));
   ASSERT_TRUE(seq.ok()) << seq.error();
-  const SequenceOptions o = TinyOptions(1.0);
+  const SequenceOptions o = tinyOptions(1.0);
   // 1 s: IMU at 200 Hz (0..1 s inclusive), 10 whole scans, 11 triggers x 3 cameras.
   int imu = 0, scans = 0, images = 0;
   for (size_t i = 0; i < seq->measurements.size(); ++i) {
@@ -75,15 +75,15 @@ TEST(SequenceDeterminism, StreamIsInStampOrderWithExpectedCounts) {
     images += std::holds_alternative<CameraFrame>(m);
     if (i == 0) continue;
     const SensorMeasurement& prev = seq->measurements[i - 1];
-    ASSERT_LE(StampOf(prev), StampOf(m)) << i;
-    if (StampOf(prev) == StampOf(m)) {
-      ASSERT_LT(Rank(prev), Rank(m)) << i;
+    ASSERT_LE(stampOf(prev), stampOf(m)) << i;
+    if (stampOf(prev) == stampOf(m)) {
+      ASSERT_LT(rank(prev), rank(m)) << i;
     }
   }
   EXPECT_EQ(imu, 201);
   EXPECT_EQ(scans, 10);
   EXPECT_EQ(images, 33);
-  EXPECT_EQ(StampOf(seq->measurements.front()), o.t0_ns);
+  EXPECT_EQ(stampOf(seq->measurements.front()), o.t0_ns);
   EXPECT_EQ(seq->imu_truth.size(), 201u);
   EXPECT_EQ(seq->camera_truth.size(), 33u);
   EXPECT_EQ(seq->rig.cameras.size(), 3u);
@@ -96,8 +96,8 @@ TEST(SequenceDeterminism, StreamIsInStampOrderWithExpectedCounts) {
 }
 
 TEST(SequenceDeterminism, NoCamerasSkipsRenderingAndRigHasNoCameras) {
-  const Scenario scenario = LoadScenario("turning");
-  auto seq = SimulateSequence(scenario, TinyOptions(1.0, /*cameras=*/false));
+  const Scenario scenario = loadScenario("turning");
+  auto seq = simulateSequence(scenario, tinyOptions(1.0, /*cameras=*/false));
   ASSERT_TRUE(seq.ok()) << seq.error();
   EXPECT_TRUE(seq->rig.cameras.empty());
   EXPECT_EQ(seq->stats.images, 0);

@@ -12,7 +12,7 @@ namespace omnilivo {
 namespace {
 
 TEST(SequenceEstimatorSource, LioRunsOnTheInProcessStream) {
-  auto tiny = sequence_test::MakeTinySource("corridor", 3.0);
+  auto tiny = sequence_test::makeTinySource("corridor", 3.0);
   ASSERT_TRUE(tiny->error.empty()) << tiny->error;
   EstimatorConfig config;
   config.vision.enabled = false;

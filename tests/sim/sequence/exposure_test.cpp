@@ -17,16 +17,16 @@
 namespace omnilivo {
 namespace {
 
-using sequence_test::LoadScenario;
-using sequence_test::TinyOptions;
+using sequence_test::loadScenario;
+using sequence_test::tinyOptions;
 
 constexpr double kAeTarget = 0.45 * 255.0;
 
 /// corridor.yaml (the rig stands still for its first second) with compressed schedules: every
 /// light 1 -> 0.25 between 0.15 and 0.25 s; cam_front 4 -> 8 ms at 0.5 s; cam_right
 /// auto-exposes from a 4x underexposed start.
-Scenario CompressedIllumination() {
-  Scenario s = LoadScenario("corridor");
+Scenario compressedIllumination() {
+  Scenario s = loadScenario("corridor");
   for (const char* light : {"light_main", "light_corridor_west", "light_corridor_east",
                             "light_room_a", "light_room_b", "light_hall"}) {
     LightSchedule l;
@@ -45,7 +45,7 @@ Scenario CompressedIllumination() {
 }
 
 /// sum(after) / sum(before) over the pixels unclipped in both (the rig stands still).
-double PixelRatio(const cv::Mat& before, const cv::Mat& after) {
+double pixelRatio(const cv::Mat& before, const cv::Mat& after) {
   double sb = 0, sa = 0;
   for (int r = 0; r < before.rows; ++r) {
     for (int c = 0; c < before.cols; ++c) {
@@ -66,40 +66,40 @@ struct Row {
 };
 
 TEST(SequenceExposure, LightsScheduleAndAutoExposureInCsvAndImages) {
-  const Scenario scenario = CompressedIllumination();
-  const std::string dir = sequence_test::MakeTempDir();
-  auto summary = WriteSequence(scenario, TinyOptions(2.0), SequenceWriterOptions{}, dir);
+  const Scenario scenario = compressedIllumination();
+  const std::string dir = sequence_test::makeTempDir();
+  auto summary = writeSequence(scenario, tinyOptions(2.0), SequenceWriterOptions{}, dir);
   ASSERT_TRUE(summary.ok()) << summary.error();
 
-  auto csv = ReadCsv(dir + "/exposure.csv");
+  auto csv = readCsv(dir + "/exposure.csv");
   ASSERT_TRUE(csv.ok()) << csv.error();
   ASSERT_EQ(csv->rows(), 21u * 3u);
-  ASSERT_TRUE(csv->Has("factor_light_main")) << "light columns";
-  ASSERT_TRUE(csv->Has("factor_light_hall"));
-  const auto t_ns = *csv->Int64s("t_ns");
-  const auto cam = *csv->Int64s("cam_id");
-  const auto exposure = *csv->Doubles("exposure_us");
-  const auto mean = *csv->Doubles("mean_intensity");
-  const auto factor = *csv->Doubles("factor_light_main");
-  const auto ae = *csv->Int64s("auto_exposure");
+  ASSERT_TRUE(csv->has("factor_light_main")) << "light columns";
+  ASSERT_TRUE(csv->has("factor_light_hall"));
+  const auto t_ns = *csv->int64s("t_ns");
+  const auto cam = *csv->int64s("cam_id");
+  const auto exposure = *csv->doubles("exposure_us");
+  const auto mean = *csv->doubles("mean_intensity");
+  const auto factor = *csv->doubles("factor_light_main");
+  const auto ae = *csv->int64s("auto_exposure");
   std::map<std::pair<int, int64_t>, Row> rows;  // (cam, trigger index)
-  const int64_t t0 = TinyOptions().t0_ns;
+  const int64_t t0 = tinyOptions().t0_ns;
   for (size_t i = 0; i < csv->rows(); ++i) {
     const int64_t k = (t_ns[i] - t0) / 100'000'000;
     rows[{static_cast<int>(cam[i]), k}] =
         Row{exposure[i], mean[i], factor[i], ae[i] == 1, -1.0, cv::Mat()};
   }
 
-  auto rig = LoadRigCalib(dir + "/calib.yaml");
+  auto rig = loadRigCalib(dir + "/calib.yaml");
   ASSERT_TRUE(rig.ok()) << rig.error();
-  auto reader = BagReader::Open(dir + "/sequence.bag");
+  auto reader = BagReader::open(dir + "/sequence.bag");
   ASSERT_TRUE(reader.ok()) << reader.error();
-  auto messages = reader->ReadAll(ReadOptionsForRig(*rig));
+  auto messages = reader->readAll(readOptionsForRig(*rig));
   ASSERT_TRUE(messages.ok()) << messages.error();
   for (const BagMessage& m : *messages) {
     if (const auto* f = std::get_if<CameraFrame>(&m.measurement)) {
       Row& row = rows[{f->cam_id, (f->t_ns - t0) / 100'000'000}];
-      row.bag_mean = MeanIntensity(f->gray);
+      row.bag_mean = meanIntensity(f->gray);
       row.gray = f->gray;
     }
   }
@@ -118,9 +118,9 @@ TEST(SequenceExposure, LightsScheduleAndAutoExposureInCsvAndImages) {
   auto at = [&](int cam, int64_t k) { return rows[std::make_pair(cam, k)]; };
   // The dimmed light darkens the fixed-exposure camera: 0.1 s vs 0.3 s, same pose.
   EXPECT_LT(at(0, 3).mean, 0.5 * at(0, 1).mean);
-  EXPECT_NEAR(PixelRatio(at(0, 1).gray, at(0, 3).gray), 0.25, 0.01);
+  EXPECT_NEAR(pixelRatio(at(0, 1).gray, at(0, 3).gray), 0.25, 0.01);
   // Twice the exposure: twice the intensity where nothing clips (0.4 s vs 0.5 s).
-  EXPECT_NEAR(PixelRatio(at(1, 4).gray, at(1, 5).gray), 2.0, 0.02);
+  EXPECT_NEAR(pixelRatio(at(1, 4).gray, at(1, 5).gray), 2.0, 0.02);
   EXPECT_GT(at(1, 5).mean, 1.5 * at(1, 4).mean);
   // Auto-exposure: from far below the target to near it, by raising the exposure time.
   const Row first = at(2, 0);

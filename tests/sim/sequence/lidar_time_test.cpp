@@ -12,22 +12,22 @@
 namespace omnilivo {
 namespace {
 
-using sequence_test::LoadScenario;
-using sequence_test::TinyOptions;
+using sequence_test::loadScenario;
+using sequence_test::tinyOptions;
 
 TEST(SequenceLidar, PointTimesIncreaseAndDistortionIsReal) {
-  Scenario scenario = LoadScenario("turning");  // static for 1 s, then walking and turning
+  Scenario scenario = loadScenario("turning");  // static for 1 s, then walking and turning
   scenario.lidar.range_noise_m = 0.0;
-  const SequenceOptions options = TinyOptions(4.0, /*cameras=*/false);
-  auto seq = SimulateSequence(scenario, options);
+  const SequenceOptions options = tinyOptions(4.0, /*cameras=*/false);
+  auto seq = simulateSequence(scenario, options);
   ASSERT_TRUE(seq.ok()) << seq.error();
-  auto trajectory = BuildTrajectory(seq->scenario);
+  auto trajectory = buildTrajectory(seq->scenario);
   ASSERT_TRUE(trajectory.ok());
-  auto world = MujocoWorld::Load(seq->scenario.scene);
+  auto world = MujocoWorld::load(seq->scenario.scene);
   ASSERT_TRUE(world.ok()) << world.error();
-  auto mesh = BuildSceneMesh((*world)->model(), (*world)->data());
+  auto mesh = buildSceneMesh((*world)->model(), (*world)->data());
   ASSERT_TRUE(mesh.ok());
-  auto caster = RayCaster::Create(std::move(mesh).value());
+  auto caster = RayCaster::create(std::move(mesh).value());
   ASSERT_TRUE(caster.ok());
 
   const int64_t period_ns = 100'000'000;
@@ -43,7 +43,7 @@ TEST(SequenceLidar, PointTimesIncreaseAndDistortionIsReal) {
     WorldRay ray;
     ray.origin_w = T.translation().cast<float>();
     ray.dir_w = (T.linear() * p.p_l.cast<double>()).normalized().cast<float>();
-    const RayHit hit = (*caster)->Intersect(ray);
+    const RayHit hit = (*caster)->intersect(ray);
     return hit.hit ? std::abs(hit.distance - p.p_l.norm()) : 1e9f;
   };
 

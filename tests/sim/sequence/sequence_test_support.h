@@ -17,19 +17,19 @@
 
 namespace omnilivo::sequence_test {
 
-inline std::string ScenarioPath(const std::string& name) {
+inline std::string scenarioPath(const std::string& name) {
   return std::string(OMNILIVO_SOURCE_DIR) + "/scenes/scenarios/" + name + ".yaml";
 }
 
 /// scenes/scenarios/<name>.yaml (must load).
-inline Scenario LoadScenario(const std::string& name) {
-  Result<Scenario> s = LoadScenarioYaml(ScenarioPath(name));
+inline Scenario loadScenario(const std::string& name) {
+  Result<Scenario> s = loadScenarioYaml(scenarioPath(name));
   EXPECT_TRUE(s.ok()) << s.error();
   return s.ok() ? *s : Scenario{};
 }
 
 /// Short, small and fast: `duration_s` seconds, 160-px-wide images, 3000 LiDAR points a scan.
-inline SequenceOptions TinyOptions(double duration_s = 1.0, bool cameras = true) {
+inline SequenceOptions tinyOptions(double duration_s = 1.0, bool cameras = true) {
   SequenceOptions o;
   o.duration_s = duration_s;
   o.max_image_width = 160;
@@ -39,14 +39,14 @@ inline SequenceOptions TinyOptions(double duration_s = 1.0, bool cameras = true)
 }
 
 /// Sort key of a measurement's sensor within one stamp: IMU, LiDAR, then cameras by id.
-inline int Rank(const SensorMeasurement& m) {
+inline int rank(const SensorMeasurement& m) {
   if (std::holds_alternative<ImuSample>(m)) return 0;
   if (std::holds_alternative<LidarScan>(m)) return 1;
   return 2 + std::get<CameraFrame>(m).cam_id;
 }
 
 /// Same type, size and every byte.
-inline bool SameImage(const cv::Mat& a, const cv::Mat& b) {
+inline bool sameImage(const cv::Mat& a, const cv::Mat& b) {
   if (a.empty() || b.empty()) return a.empty() && b.empty();
   if (a.type() != b.type() || a.size() != b.size()) return false;
   for (int r = 0; r < a.rows; ++r) {
@@ -61,7 +61,7 @@ struct CompareOptions {
 };
 
 /// Exact equality of two measurements (every field); `why` says the first difference.
-inline bool SameMeasurement(const SensorMeasurement& a, const SensorMeasurement& b,
+inline bool sameMeasurement(const SensorMeasurement& a, const SensorMeasurement& b,
                             std::string* why, const CompareOptions& opt = {}) {
   if (a.index() != b.index()) return *why = "different kinds", false;
   if (const auto* ia = std::get_if<ImuSample>(&a)) {
@@ -87,13 +87,13 @@ inline bool SameMeasurement(const SensorMeasurement& a, const SensorMeasurement&
   const auto& fa = std::get<CameraFrame>(a);
   const auto& fb = std::get<CameraFrame>(b);
   if (fa.cam_id != fb.cam_id || fa.t_ns != fb.t_ns) return *why = "frame id/time", false;
-  if (!SameImage(fa.gray, fb.gray)) return *why = "gray pixels", false;
-  if (opt.rgb && !SameImage(fa.rgb, fb.rgb)) return *why = "rgb pixels", false;
+  if (!sameImage(fa.gray, fb.gray)) return *why = "gray pixels", false;
+  if (opt.rgb && !sameImage(fa.rgb, fb.rgb)) return *why = "rgb pixels", false;
   if (opt.exposure_us && fa.exposure_us != fb.exposure_us) return *why = "exposure_us", false;
   return true;
 }
 
-inline int64_t StampOf(const SensorMeasurement& m) {
+inline int64_t stampOf(const SensorMeasurement& m) {
   return std::visit([](const auto& x) { return x.t_ns; }, m);
 }
 

@@ -9,7 +9,7 @@
 
 namespace omnilivo::sequence_test {
 
-inline std::string MakeTempDir() {
+inline std::string makeTempDir() {
   std::string templ = testing::TempDir() + "omnilivo_sequence_XXXXXX";
   char* dir = mkdtemp(templ.data());
   EXPECT_NE(dir, nullptr);

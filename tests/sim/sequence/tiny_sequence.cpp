@@ -5,12 +5,12 @@
 
 namespace omnilivo::sequence_test {
 
-TinySequenceInfo WriteTinySequence(const std::string& name, double duration_s,
+TinySequenceInfo writeTinySequence(const std::string& name, double duration_s,
                                    const std::string& dir) {
   TinySequenceInfo info;
-  const Scenario scenario = LoadScenario(name);
-  const SequenceOptions options = TinyOptions(duration_s, /*cameras=*/false);
-  auto summary = WriteSequence(scenario, options, SequenceWriterOptions{}, dir);
+  const Scenario scenario = loadScenario(name);
+  const SequenceOptions options = tinyOptions(duration_s, /*cameras=*/false);
+  auto summary = writeSequence(scenario, options, SequenceWriterOptions{}, dir);
   if (!summary.ok()) {
     info.error = summary.error();
     return info;
@@ -21,9 +21,9 @@ TinySequenceInfo WriteTinySequence(const std::string& name, double duration_s,
   return info;
 }
 
-std::shared_ptr<TinySource> MakeTinySource(const std::string& name, double duration_s) {
+std::shared_ptr<TinySource> makeTinySource(const std::string& name, double duration_s) {
   auto out = std::make_shared<TinySource>();
-  auto sim = SequenceSimulator::Create(LoadScenario(name), TinyOptions(duration_s, false));
+  auto sim = SequenceSimulator::create(loadScenario(name), tinyOptions(duration_s, false));
   if (!sim.ok()) {
     out->error = sim.error();
     return out;
@@ -36,7 +36,7 @@ std::shared_ptr<TinySource> MakeTinySource(const std::string& name, double durat
   TinySource* self = out.get();
   SequenceSimulator* stream = shared.get();
   out->source = [self, stream](SensorMeasurement& m) {
-    if (!stream->Next(m)) return false;
+    if (!stream->next(m)) return false;
     if (const auto* scan = std::get_if<LidarScan>(&m)) {
       self->points += static_cast<int64_t>(scan->points.size());
     }

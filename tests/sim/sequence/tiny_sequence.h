@@ -21,7 +21,7 @@ struct TinySequenceInfo {
 };
 
 /// Writes scenes/scenarios/<name>.yaml, `duration_s` long, LIO only, to `dir`.
-TinySequenceInfo WriteTinySequence(const std::string& name, double duration_s,
+TinySequenceInfo writeTinySequence(const std::string& name, double duration_s,
                                    const std::string& dir);
 
 /// The in-process stream of scenes/scenarios/<name>.yaml, LIO only, as a MeasurementSource
@@ -35,6 +35,6 @@ struct TinySource {
   std::string error;
   std::shared_ptr<void> simulator;  // keeps the stream alive
 };
-std::shared_ptr<TinySource> MakeTinySource(const std::string& name, double duration_s);
+std::shared_ptr<TinySource> makeTinySource(const std::string& name, double duration_s);
 
 }  // namespace omnilivo::sequence_test

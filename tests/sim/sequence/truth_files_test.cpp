@@ -1,7 +1,7 @@
 // groundtruth.tum and groundtruth_state.csv: one row per IMU sample, at the IMU stamps, equal
 // to the trajectory (pose, velocity, angular rate) and to the biases the IMU samples carry;
 // exposure.csv: one row per image. (groundtruth.tum is parsed here by hand: estimator/io/tum.h
-// cannot be included next to sim/motion/trajectory.h, see tum_readback_test.cpp for ReadTum.)
+// cannot be included next to sim/motion/trajectory.h, see tum_readback_test.cpp for readTum.)
 
 #include <fstream>
 #include <sstream>
@@ -15,14 +15,14 @@
 namespace omnilivo {
 namespace {
 
-using sequence_test::LoadScenario;
-using sequence_test::TinyOptions;
+using sequence_test::loadScenario;
+using sequence_test::tinyOptions;
 
 struct TumRow {
   double t, x, y, z, qx, qy, qz, qw;
 };
 
-std::vector<TumRow> ReadTumRows(const std::string& path) {
+std::vector<TumRow> readTumRows(const std::string& path) {
   std::ifstream in(path);
   std::vector<TumRow> rows;
   std::string line;
@@ -38,16 +38,16 @@ std::vector<TumRow> ReadTumRows(const std::string& path) {
 }
 
 TEST(SequenceTruthFiles, RowsAtImuRateMatchTrajectoryAndBiases) {
-  const Scenario scenario = LoadScenario("handheld");
-  const SequenceOptions sim = TinyOptions(2.0, /*cameras=*/false);
-  const std::string dir = sequence_test::MakeTempDir();
-  auto summary = WriteSequence(scenario, sim, SequenceWriterOptions{}, dir);
+  const Scenario scenario = loadScenario("handheld");
+  const SequenceOptions sim = tinyOptions(2.0, /*cameras=*/false);
+  const std::string dir = sequence_test::makeTempDir();
+  auto summary = writeSequence(scenario, sim, SequenceWriterOptions{}, dir);
   ASSERT_TRUE(summary.ok()) << summary.error();
-  auto seq = SimulateSequence(scenario, sim);
+  auto seq = simulateSequence(scenario, sim);
   ASSERT_TRUE(seq.ok()) << seq.error();
-  auto resolved = ResolveScenario(scenario, sim);
+  auto resolved = resolveScenario(scenario, sim);
   ASSERT_TRUE(resolved.ok());
-  auto trajectory = BuildTrajectory(*resolved);
+  auto trajectory = buildTrajectory(*resolved);
   ASSERT_TRUE(trajectory.ok()) << trajectory.error();
 
   std::vector<const ImuSample*> imu;
@@ -57,17 +57,17 @@ TEST(SequenceTruthFiles, RowsAtImuRateMatchTrajectoryAndBiases) {
   const size_t n = 401;  // 2 s at 200 Hz, both ends included
   ASSERT_EQ(imu.size(), n);
 
-  const std::vector<TumRow> tum = ReadTumRows(dir + "/groundtruth.tum");
+  const std::vector<TumRow> tum = readTumRows(dir + "/groundtruth.tum");
   ASSERT_EQ(tum.size(), n);
-  auto csv = ReadCsv(dir + "/groundtruth_state.csv");
+  auto csv = readCsv(dir + "/groundtruth_state.csv");
   ASSERT_TRUE(csv.ok()) << csv.error();
   ASSERT_EQ(csv->rows(), n);
   auto col = [&](const char* name) {
-    auto v = csv->Doubles(name);
+    auto v = csv->doubles(name);
     EXPECT_TRUE(v.ok()) << v.error();
     return v.ok() ? *v : std::vector<double>(n, 0.0);
   };
-  auto t_ns = csv->Int64s("t_ns");
+  auto t_ns = csv->int64s("t_ns");
   ASSERT_TRUE(t_ns.ok());
   const auto px = col("px"), py = col("py"), pz = col("pz"), qw = col("qw"), qz = col("qz");
   const auto vx = col("vx"), vy = col("vy"), vz = col("vz"), wz = col("wz");
@@ -96,7 +96,7 @@ TEST(SequenceTruthFiles, RowsAtImuRateMatchTrajectoryAndBiases) {
   EXPECT_NE(bgx.front(), bgx.back());
   EXPECT_EQ(bgx.front(), resolved->imu.initial_gyro_bias.x());
 
-  auto exposure = ReadCsv(dir + "/exposure.csv");
+  auto exposure = readCsv(dir + "/exposure.csv");
   ASSERT_TRUE(exposure.ok()) << exposure.error();
   EXPECT_EQ(exposure->rows(), 0u);  // no cameras
   EXPECT_EQ(summary->imu_samples, static_cast<int64_t>(n));

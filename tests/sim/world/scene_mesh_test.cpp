@@ -9,7 +9,7 @@
 namespace omnilivo {
 namespace {
 
-double MeshVolume(const LocalMesh& m) {  // divergence theorem; needs outward winding
+double meshVolume(const LocalMesh& m) {  // divergence theorem; needs outward winding
   double v = 0;
   for (const auto& t : m.triangles) {
     v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]])) / 6.0;
@@ -18,12 +18,12 @@ double MeshVolume(const LocalMesh& m) {  // divergence theorem; needs outward wi
 }
 
 TEST(ScenePrimitives, ClosedShapesHaveOutwardWindingAndRightVolume) {
-  EXPECT_NEAR(MeshVolume(TessellateBox({1, 2, 3})), 48.0, 1e-12);
+  EXPECT_NEAR(meshVolume(tessellateBox({1, 2, 3})), 48.0, 1e-12);
   const double r = 0.5, h = 0.7;
-  EXPECT_NEAR(MeshVolume(TessellateEllipsoid({r, r, r}, 256, 128)), 4.0 / 3 * M_PI * r * r * r,
+  EXPECT_NEAR(meshVolume(tessellateEllipsoid({r, r, r}, 256, 128)), 4.0 / 3 * M_PI * r * r * r,
               2e-3 * r * r * r);
-  EXPECT_NEAR(MeshVolume(TessellateCylinder(r, h, 512)), M_PI * r * r * 2 * h, 1e-3);
-  EXPECT_NEAR(MeshVolume(TessellateCapsule(r, h, 256, 128)),
+  EXPECT_NEAR(meshVolume(tessellateCylinder(r, h, 512)), M_PI * r * r * 2 * h, 1e-3);
+  EXPECT_NEAR(meshVolume(tessellateCapsule(r, h, 256, 128)),
               M_PI * r * r * 2 * h + 4.0 / 3 * M_PI * r * r * r, 3e-3);
 }
 
@@ -31,16 +31,16 @@ RC_GTEST_PROP(ScenePrimitives, EllipsoidVerticesLieOnTheSurface, ()) {
   const Eigen::Vector3d radii(*rc::gen::inRange(1, 300), *rc::gen::inRange(1, 300),
                               *rc::gen::inRange(1, 300));
   const LocalMesh m =
-      TessellateEllipsoid(radii / 100.0, *rc::gen::inRange(3, 40), *rc::gen::inRange(2, 20));
+      tessellateEllipsoid(radii / 100.0, *rc::gen::inRange(3, 40), *rc::gen::inRange(2, 20));
   for (const auto& v : m.vertices) {
     RC_ASSERT(std::abs(v.cwiseQuotient(radii / 100.0).norm() - 1.0) < 1e-12);
   }
 }
 
 TEST(SceneMesh, RoomGeomsAndMaterials) {
-  auto world = sensor_test::LoadRoom(true);
+  auto world = sensor_test::loadRoom(true);
   ASSERT_NE(world, nullptr);
-  auto mesh = BuildSceneMesh(world->model(), world->data());
+  auto mesh = buildSceneMesh(world->model(), world->data());
   ASSERT_TRUE(mesh.ok()) << mesh.error();
   // 6 boxes + marker sphere; the rig box (group 3) is skipped.
   ASSERT_EQ(mesh->materials.size(), 7u);
@@ -74,12 +74,12 @@ TEST(SceneMesh, MeshGeomUsesWorldPoseAndTextureMean) {
     </body>
     <geom name="panel" type="plane" size="0.5 0.5 0.01" pos="0 0 2" material="checker_mat"/>
   )";
-  std::string xml = sensor_test::RoomXml(false, 320, 240, extra);
+  std::string xml = sensor_test::roomXml(false, 320, 240, extra);
   xml.replace(xml.find("<asset>"), 7,
               "<asset>\n    <mesh name=\"tet\" vertex=\"0 0 0  1 0 0  0 1 0  0 0 1\"/>");
-  auto world = MujocoWorld::Load(sensor_test::WriteFile(sensor_test::MakeTempDir(), "m.xml", xml));
+  auto world = MujocoWorld::load(sensor_test::writeFile(sensor_test::makeTempDir(), "m.xml", xml));
   ASSERT_TRUE(world.ok()) << world.error();
-  auto mesh = BuildSceneMesh((*world)->model(), (*world)->data());
+  auto mesh = buildSceneMesh((*world)->model(), (*world)->data());
   ASSERT_TRUE(mesh.ok()) << mesh.error();
 
   // Expected world vertices of the tetrahedron: body pose * geom offset * v.

@@ -29,14 +29,14 @@ struct DataDeleter {
 using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 
-ModelPtr Load(const fs::path& xml, std::string* error) {
+ModelPtr loadModel(const fs::path& xml, std::string* error) {
   char err[1000] = "";
   ModelPtr m(mj_loadXML(xml.string().c_str(), nullptr, err, sizeof(err)));
   if (!m) *error = err;
   return m;
 }
 
-std::vector<fs::path> Files(const fs::path& dir, const std::string& ext) {
+std::vector<fs::path> filesIn(const fs::path& dir, const std::string& ext) {
   std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() == ext) out.push_back(e.path());
@@ -46,7 +46,7 @@ std::vector<fs::path> Files(const fs::path& dir, const std::string& ext) {
 }
 
 TEST(Scenes, EveryOneLoadsAndIsSetUpForTheSimulator) {
-  const std::vector<fs::path> scenes = Files(kScenes, ".xml");
+  const std::vector<fs::path> scenes = filesIn(kScenes, ".xml");
   ASSERT_GE(scenes.size(), 3u);
   for (const std::string name : {"corridor", "cupola", "construction"}) {
     EXPECT_TRUE(fs::exists(kScenes / (name + ".xml"))) << name;
@@ -54,7 +54,7 @@ TEST(Scenes, EveryOneLoadsAndIsSetUpForTheSimulator) {
   for (const fs::path& xml : scenes) {
     SCOPED_TRACE(xml.string());
     std::string error;
-    const ModelPtr m = Load(xml, &error);
+    const ModelPtr m = loadModel(xml, &error);
     ASSERT_TRUE(m) << error;
     int planes = 0;
     for (int g = 0; g < m->ngeom; ++g) planes += m->geom_type[g] == mjGEOM_PLANE;
@@ -96,7 +96,7 @@ TEST(Scenes, EveryOneLoadsAndIsSetUpForTheSimulator) {
 
 // --- Point-to-geom distances (exact for planes, boxes, spheres, capsules, cylinders, meshes) ---
 
-Eigen::Vector3d Closest(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+Eigen::Vector3d closest(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                         const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   // Ericson, Real-Time Collision Detection, 5.1.5.
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
@@ -120,7 +120,7 @@ Eigen::Vector3d Closest(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-double GeomDistance(const mjModel* m, const mjData* d, int g, const Eigen::Vector3d& p_w) {
+double geomDistance(const mjModel* m, const mjData* d, int g, const Eigen::Vector3d& p_w) {
   const Eigen::Map<const Eigen::Vector3d> x(d->geom_xpos + 3 * g);
   const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
   const Eigen::Vector3d p = R.transpose() * (p_w - x);
@@ -152,7 +152,7 @@ double GeomDistance(const mjModel* m, const mjData* d, int g, const Eigen::Vecto
         const auto V = [&](int i) {
           return Eigen::Map<const Eigen::Vector3f>(v + 3 * f[3 * k + i]).cast<double>();
         };
-        best = std::min(best, (Closest(p, V(0), V(1), V(2)) - p).norm());
+        best = std::min(best, (closest(p, V(0), V(1), V(2)) - p).norm());
       }
       return best;
     }
@@ -168,7 +168,7 @@ struct Clearance {
   Eigen::Vector3d p_w = Eigen::Vector3d::Zero();
 };
 
-Clearance MinClearance(const mjModel* m, const mjData* d, const SplineTrajectory& traj,
+Clearance minClearance(const mjModel* m, const mjData* d, const SplineTrajectory& traj,
                        double t_end) {
   Clearance c;
   for (double t = traj.t_begin(); t <= t_end + 1e-9; t += 0.05) {
@@ -179,7 +179,7 @@ Clearance MinClearance(const mjModel* m, const mjData* d, const SplineTrajectory
           (p - Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * g)).norm() - rb > c.distance) {
         continue;  // the bounding sphere is farther than the best so far
       }
-      const double dist = GeomDistance(m, d, g, p);
+      const double dist = geomDistance(m, d, g, p);
       if (dist < c.distance) {
         const char* name = mj_id2name(m, mjOBJ_GEOM, g);
         c = {dist, t, name ? name : "geom " + std::to_string(g), p};
@@ -190,20 +190,20 @@ Clearance MinClearance(const mjModel* m, const mjData* d, const SplineTrajectory
 }
 
 TEST(Scenes, EveryScenarioTrajectoryKeepsClearOfTheGeometry) {
-  const std::vector<fs::path> files = Files(kScenes / "scenarios", ".yaml");
+  const std::vector<fs::path> files = filesIn(kScenes / "scenarios", ".yaml");
   ASSERT_GE(files.size(), 4u);
   for (const fs::path& yaml : files) {
     SCOPED_TRACE(yaml.string());
-    const Result<Scenario> s = LoadScenarioYaml(yaml.string(), ScenarioSize::kFull);
+    const Result<Scenario> s = loadScenarioYaml(yaml.string(), ScenarioSize::kFull);
     ASSERT_TRUE(s.ok()) << s.error();
     std::string error;
-    const ModelPtr m = Load(s->scene, &error);
+    const ModelPtr m = loadModel(s->scene, &error);
     ASSERT_TRUE(m) << error;
     const DataPtr d(mj_makeData(m.get()));
     mj_forward(m.get(), d.get());
-    const Result<SplineTrajectory> traj = BuildTrajectory(*s);
+    const Result<SplineTrajectory> traj = buildTrajectory(*s);
     ASSERT_TRUE(traj.ok()) << traj.error();
-    const Clearance c = MinClearance(m.get(), d.get(), *traj, s->duration_s());
+    const Clearance c = minClearance(m.get(), d.get(), *traj, s->duration_s());
     std::cout << s->name << ": minimum clearance " << c.distance << " m (t = " << c.t_s << " s, at "
               << c.p_w.transpose() << ", to " << c.geom << ")\n";
     EXPECT_GE(c.distance, 0.3) << "at t = " << c.t_s << " s, position " << c.p_w.transpose()
@@ -214,16 +214,16 @@ TEST(Scenes, EveryScenarioTrajectoryKeepsClearOfTheGeometry) {
 TEST(Scenes, ClearanceCheckCatchesAPathThroughAWall) {
   // The check must be able to fail: a straight walk out of the corridor through its side wall.
   std::string error;
-  const ModelPtr m = Load(kScenes / "corridor.xml", &error);
+  const ModelPtr m = loadModel(kScenes / "corridor.xml", &error);
   ASSERT_TRUE(m) << error;
   const DataPtr d(mj_makeData(m.get()));
   mj_forward(m.get(), d.get());
   const SplineTrajectory traj =
-      SplineTrajectory::FromWaypoints({WaypointFromYpr(0, Eigen::Vector3d(20, 0, 1.4), 0, 0, 0),
-                                       WaypointFromYpr(4, Eigen::Vector3d(20, 3, 1.4), 0, 0, 0)},
+      SplineTrajectory::fromWaypoints({waypointFromYpr(0, Eigen::Vector3d(20, 0, 1.4), 0, 0, 0),
+                                       waypointFromYpr(4, Eigen::Vector3d(20, 3, 1.4), 0, 0, 0)},
                                       0.05)
           .value();
-  EXPECT_LT(MinClearance(m.get(), d.get(), traj, 4.0).distance, 0.05);
+  EXPECT_LT(minClearance(m.get(), d.get(), traj, 4.0).distance, 0.05);
 }
 
 }  // namespace

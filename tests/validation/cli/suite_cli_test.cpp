@@ -21,13 +21,13 @@ namespace {
 
 const std::string kSource = OMNILIVO_SOURCE_DIR;
 
-using test_cli::Quote;
-using test_cli::ReadAll;
-using test_cli::RunOmnilivo;
+using test_cli::quote;
+using test_cli::readAll;
+using test_cli::runOmnilivo;
 
-std::string TinySuite(const test::ScratchDir& dir, const std::string& bound) {
-  const std::string path = dir.File("tiny.yaml");
-  test::WriteText(path,
+std::string tinySuite(const test::ScratchDir& dir, const std::string& bound) {
+  const std::string path = dir.file("tiny.yaml");
+  test::writeText(path,
                   "name: tiny\nsize: ci\nseeds: [5]\n"
                   "simulate: {max_width: 160, lidar_points: 8000, duration_s: 4}\n"
                   "config: " +
@@ -43,33 +43,33 @@ std::string TinySuite(const test::ScratchDir& dir, const std::string& bound) {
   return path;
 }
 
-bool HaveSimulator(const test::ScratchDir& dir) {
-  RunOmnilivo("simulate --help", dir.File("help.log"));
+bool haveSimulator(const test::ScratchDir& dir) {
+  runOmnilivo("simulate --help", dir.file("help.log"));
   const int code =
-      RunOmnilivo("simulate /nonexistent.yaml -o " + Quote(dir.File("x")), dir.File("probe.log"));
+      runOmnilivo("simulate /nonexistent.yaml -o " + quote(dir.file("x")), dir.file("probe.log"));
   return code != 0 &&
-         ReadAll(dir.File("probe.log")).find("without the simulator") == std::string::npos;
+         readAll(dir.file("probe.log")).find("without the simulator") == std::string::npos;
 }
 
 TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   const test::ScratchDir dir;
-  if (!HaveSimulator(dir)) GTEST_SKIP() << "omnilivo was built without the simulator";
-  const std::string cache = dir.File("cache");
+  if (!haveSimulator(dir)) GTEST_SKIP() << "omnilivo was built without the simulator";
+  const std::string cache = dir.file("cache");
   // `omnilivo suite` on the tiny suite with this ATE bound, output directory and flags.
   auto suite = [&](const std::string& bound, const std::string& out_dir, const std::string& flags,
                    const std::string& log_path) {
-    return RunOmnilivo("suite " + Quote(TinySuite(dir, bound)) + " -o " + Quote(out_dir) +
-                           " --cache " + Quote(cache) + " " + flags,
+    return runOmnilivo("suite " + quote(tinySuite(dir, bound)) + " -o " + quote(out_dir) +
+                           " --cache " + quote(cache) + " " + flags,
                        log_path);
   };
 
   // 1. Generous bound: every run passes, tables and report are written.
-  const std::string out = dir.File("out");
-  const std::string log = dir.File("suite.log");
+  const std::string out = dir.file("out");
+  const std::string log = dir.file("suite.log");
   ASSERT_EQ(suite("0.2", out, "--jobs 2", log),
             0)
-      << ReadAll(log);
-  const nlohmann::json j = nlohmann::json::parse(ReadAll(out + "/results.json"));
+      << readAll(log);
+  const nlohmann::json j = nlohmann::json::parse(readAll(out + "/results.json"));
   ASSERT_EQ(j["runs"].size(), 2u);
   for (const auto& run : j["runs"]) {
     EXPECT_TRUE(run["passed"].get<bool>()) << run.dump();
@@ -80,20 +80,20 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   EXPECT_EQ(j["runs"][0]["variant"], "full");
   EXPECT_GT(j["runs"][0]["colored_points"].get<int>(), 0);  // vision on colors the map
   EXPECT_EQ(j["runs"][1]["colored_points"].get<int>(), 0);
-  const std::string md = ReadAll(out + "/results.md");
+  const std::string md = readAll(out + "/results.md");
   EXPECT_NE(md.find("| handheld |"), std::string::npos) << md;
   EXPECT_NE(md.find("All 2 runs passed"), std::string::npos) << md;
-  const std::string html = ReadAll(out + "/report.html");
-  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos) << ReadAll(out + "/report.err");
-  EXPECT_NE(ReadAll(log).find("simulate handheld seed 5  "), std::string::npos) << ReadAll(log);
+  const std::string html = readAll(out + "/report.html");
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos) << readAll(out + "/report.err");
+  EXPECT_NE(readAll(log).find("simulate handheld seed 5  "), std::string::npos) << readAll(log);
 
   // 2. The same sequence again from the cache, with a bound no run can meet: exit 2, named.
-  const std::string out2 = dir.File("out2");
-  const std::string log2 = dir.File("suite2.log");
+  const std::string out2 = dir.file("out2");
+  const std::string log2 = dir.file("suite2.log");
   EXPECT_EQ(suite("1e-9", out2, "--no-report", log2),
             2)
-      << ReadAll(log2);
-  const std::string text = ReadAll(log2);
+      << readAll(log2);
+  const std::string text = readAll(log2);
   EXPECT_NE(text.find("cached"), std::string::npos) << text;
   EXPECT_NE(text.find("handheld/full/seed5: ATE RMSE"), std::string::npos) << text;
   EXPECT_NE(text.find("handheld/lio/seed5: ATE RMSE"), std::string::npos) << text;
@@ -101,11 +101,11 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
 
   // 3. Evaluate only: the runs of step 1 tabulated again without running anything; their ATE,
   //    run time and build are kept. Where no run was made, each run fails and says why.
-  const std::string log_eval = dir.File("suite_eval.log");
+  const std::string log_eval = dir.file("suite_eval.log");
   ASSERT_EQ(suite("0.2", out, "--evaluate-only --no-report", log_eval),
             0)
-      << ReadAll(log_eval);
-  const nlohmann::json again = nlohmann::json::parse(ReadAll(out + "/results.json"));
+      << readAll(log_eval);
+  const nlohmann::json again = nlohmann::json::parse(readAll(out + "/results.json"));
   ASSERT_EQ(again["runs"].size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(again["runs"][i]["ate_rmse_m"].get<double>(), j["runs"][i]["ate_rmse_m"].get<double>());
@@ -114,20 +114,20 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
     EXPECT_EQ(again["runs"][i]["build"], j["runs"][i]["build"]);
     EXPECT_EQ(again["runs"][i]["build"].get<std::string>().size(), 12u);
   }
-  EXPECT_NE(ReadAll(out + "/results.md").find("Runs made by omnilivo build "), std::string::npos);
-  const std::string log_none = dir.File("suite_none.log");
-  EXPECT_EQ(suite("0.2", dir.File("empty"), "--evaluate-only --no-report", log_none), 2)
-      << ReadAll(log_none);
-  EXPECT_NE(ReadAll(log_none).find("no metrics.json of an earlier run"), std::string::npos)
-      << ReadAll(log_none);
-  EXPECT_FALSE(std::filesystem::exists(dir.File("empty/runs/handheld/full/seed5/trajectory.tum")));
+  EXPECT_NE(readAll(out + "/results.md").find("Runs made by omnilivo build "), std::string::npos);
+  const std::string log_none = dir.file("suite_none.log");
+  EXPECT_EQ(suite("0.2", dir.file("empty"), "--evaluate-only --no-report", log_none), 2)
+      << readAll(log_none);
+  EXPECT_NE(readAll(log_none).find("no metrics.json of an earlier run"), std::string::npos)
+      << readAll(log_none);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("empty/runs/handheld/full/seed5/trajectory.tum")));
 
   // 4. A broken suite file: exit 1 with the file and key.
-  test::WriteText(dir.File("bad.yaml"), "name: bad\nsize: enormous\n");
-  EXPECT_EQ(RunOmnilivo("suite " + Quote(dir.File("bad.yaml")) + " -o " + Quote(dir.File("o3")),
-                        dir.File("bad.log")),
+  test::writeText(dir.file("bad.yaml"), "name: bad\nsize: enormous\n");
+  EXPECT_EQ(runOmnilivo("suite " + quote(dir.file("bad.yaml")) + " -o " + quote(dir.file("o3")),
+                        dir.file("bad.log")),
             1);
-  EXPECT_NE(ReadAll(dir.File("bad.log")).find("size"), std::string::npos);
+  EXPECT_NE(readAll(dir.file("bad.log")).find("size"), std::string::npos);
 }
 
 }  // namespace

@@ -15,7 +15,7 @@
 namespace omnilivo {
 namespace {
 
-Trajectory FromStamps(const std::vector<int64_t>& stamps_ns) {
+Trajectory fromStamps(const std::vector<int64_t>& stamps_ns) {
   Trajectory t;
   for (int64_t s : stamps_ns) {
     StampedPose p;
@@ -26,7 +26,7 @@ Trajectory FromStamps(const std::vector<int64_t>& stamps_ns) {
 }
 
 /// Increasing stamps with random gaps in [min_gap, max_gap] ns.
-std::vector<int64_t> GenStamps(size_t max_n, int64_t min_gap, int64_t max_gap) {
+std::vector<int64_t> genStamps(size_t max_n, int64_t min_gap, int64_t max_gap) {
   const auto n = *rc::gen::inRange<size_t>(0, max_n + 1);
   std::vector<int64_t> stamps;
   int64_t t = *rc::gen::inRange<int64_t>(0, 50'000'000);
@@ -37,7 +37,7 @@ std::vector<int64_t> GenStamps(size_t max_n, int64_t min_gap, int64_t max_gap) {
   return stamps;
 }
 
-size_t NearestIndex(const Trajectory& gt, int64_t t) {
+size_t nearestIndex(const Trajectory& gt, int64_t t) {
   size_t best = 0;
   for (size_t g = 1; g < gt.size(); ++g) {
     if (std::llabs(gt[g].t_ns - t) < std::llabs(gt[best].t_ns - t)) {
@@ -57,9 +57,9 @@ TEST(Associate, UnequalRatesWithTolerance) {
     est_stamps.push_back(i * 33'333'333 + 3'000'000);
   }
   est_stamps.push_back(5'000'000'000);
-  const Trajectory gt = FromStamps(gt_stamps), est = FromStamps(est_stamps);
+  const Trajectory gt = fromStamps(gt_stamps), est = fromStamps(est_stamps);
 
-  const auto pairs = Associate(gt, est);  // 10 ms default
+  const auto pairs = associate(gt, est);  // 10 ms default
   ASSERT_EQ(pairs.size(), 30u);
   for (const MatchedPair& p : pairs) {
     EXPECT_LE(std::llabs(p.dt_ns), 5'000'000) << "nearest of a 10 ms grid is within 5 ms";
@@ -69,10 +69,10 @@ TEST(Associate, UnequalRatesWithTolerance) {
 
   AssociationOptions tight;
   tight.max_dt_ns = 2'000'000;
-  for (const MatchedPair& p : Associate(gt, est, tight)) {
+  for (const MatchedPair& p : associate(gt, est, tight)) {
     EXPECT_LE(std::llabs(p.dt_ns), 2'000'000);
   }
-  EXPECT_LT(Associate(gt, est, tight).size(), 30u);
+  EXPECT_LT(associate(gt, est, tight).size(), 30u);
 }
 
 TEST(Associate, OffsetShiftsTheEstimate) {
@@ -81,11 +81,11 @@ TEST(Associate, OffsetShiftsTheEstimate) {
     gt_stamps.push_back(i * 50'000'000);
     est_stamps.push_back(i * 50'000'000 + 500'000'000);  // estimate clock 0.5 s ahead
   }
-  const Trajectory gt = FromStamps(gt_stamps), est = FromStamps(est_stamps);
-  EXPECT_EQ(Associate(gt, est).size(), 10u);  // only the overlapping half, wrongly paired
+  const Trajectory gt = fromStamps(gt_stamps), est = fromStamps(est_stamps);
+  EXPECT_EQ(associate(gt, est).size(), 10u);  // only the overlapping half, wrongly paired
   AssociationOptions opt;
   opt.offset_ns = -500'000'000;
-  const auto pairs = Associate(gt, est, opt);
+  const auto pairs = associate(gt, est, opt);
   ASSERT_EQ(pairs.size(), 20u);
   for (const MatchedPair& p : pairs) {
     EXPECT_EQ(p.gt_index, p.est_index);
@@ -94,33 +94,33 @@ TEST(Associate, OffsetShiftsTheEstimate) {
 }
 
 TEST(Associate, TwoEstimatesForOneGroundTruthKeepTheCloser) {
-  const Trajectory gt = FromStamps({0, 100'000'000});
-  const Trajectory est = FromStamps({-4'000'000, 2'000'000, 3'000'000});
-  const auto pairs = Associate(gt, est);
+  const Trajectory gt = fromStamps({0, 100'000'000});
+  const Trajectory est = fromStamps({-4'000'000, 2'000'000, 3'000'000});
+  const auto pairs = associate(gt, est);
   ASSERT_EQ(pairs.size(), 1u);
   EXPECT_EQ(pairs[0].est_index, 1u);
   EXPECT_EQ(pairs[0].gt_index, 0u);
   // Equal distance: the earlier ground-truth pose (evo's argmin), and the earlier estimate.
-  const auto tie = Associate(FromStamps({0, 10}), FromStamps({5}));
+  const auto tie = associate(fromStamps({0, 10}), fromStamps({5}));
   ASSERT_EQ(tie.size(), 1u);
   EXPECT_EQ(tie[0].gt_index, 0u);
-  const auto tie2 = Associate(FromStamps({0}), FromStamps({-3, 3}));
+  const auto tie2 = associate(fromStamps({0}), fromStamps({-3, 3}));
   ASSERT_EQ(tie2.size(), 1u);
   EXPECT_EQ(tie2[0].est_index, 0u);
 }
 
 TEST(Associate, EmptyInputsGiveNoPairs) {
-  EXPECT_TRUE(Associate({}, FromStamps({1})).empty());
-  EXPECT_TRUE(Associate(FromStamps({1}), {}).empty());
+  EXPECT_TRUE(associate({}, fromStamps({1})).empty());
+  EXPECT_TRUE(associate(fromStamps({1}), {}).empty());
 }
 
 RC_GTEST_PROP(Associate, PairsAreWithinToleranceOneToOneAndNearest, ()) {
-  const Trajectory gt = FromStamps(GenStamps(60, 1'000'000, 30'000'000));
-  const Trajectory est = FromStamps(GenStamps(60, 1'000'000, 40'000'000));
+  const Trajectory gt = fromStamps(genStamps(60, 1'000'000, 30'000'000));
+  const Trajectory est = fromStamps(genStamps(60, 1'000'000, 40'000'000));
   AssociationOptions opt;
   opt.max_dt_ns = *rc::gen::inRange<int64_t>(0, 30'000'001);
   opt.offset_ns = *rc::gen::inRange<int64_t>(-20'000'000, 20'000'001);
-  const auto pairs = Associate(gt, est, opt);
+  const auto pairs = associate(gt, est, opt);
 
   std::set<size_t> gt_used, est_used;
   for (size_t k = 0; k < pairs.size(); ++k) {
@@ -133,7 +133,7 @@ RC_GTEST_PROP(Associate, PairsAreWithinToleranceOneToOneAndNearest, ()) {
     RC_ASSERT(gt_used.insert(p.gt_index).second);
     RC_ASSERT(est_used.insert(p.est_index).second);
     // Each estimate is paired with its nearest ground truth (or one equally near).
-    const size_t nearest = NearestIndex(gt, est[p.est_index].t_ns + opt.offset_ns);
+    const size_t nearest = nearestIndex(gt, est[p.est_index].t_ns + opt.offset_ns);
     RC_ASSERT(std::llabs(dt) ==
               std::llabs(gt[nearest].t_ns - est[p.est_index].t_ns - opt.offset_ns));
     if (k > 0) {
@@ -148,7 +148,7 @@ RC_GTEST_PROP(Associate, PairsAreWithinToleranceOneToOneAndNearest, ()) {
       continue;
     }
     const int64_t t = est[e].t_ns + opt.offset_ns;
-    const size_t g = NearestIndex(gt, t);
+    const size_t g = nearestIndex(gt, t);
     const int64_t d = std::llabs(gt[g].t_ns - t);
     if (d > opt.max_dt_ns) {
       continue;

@@ -17,7 +17,7 @@ namespace omnilivo {
 namespace {
 
 using test::ScratchDir;
-using test::WriteText;
+using test::writeText;
 
 constexpr int64_t kFrameNs = 100'000'000;
 
@@ -42,7 +42,7 @@ TwoCameras makeTwoCameras(int n, double (*t1)(int), double (*bias)(int), double 
 TEST(ExposureRatio, ConstantBiasIsMeasuredOnTheSteadyObservableFrames) {
   const TwoCameras s = makeTwoCameras(
       40, [](int) { return 0.5; }, [](int) { return 0.03; }, [](int) { return 0.02; });
-  const ExposureRatioResult r = EvaluateExposureRatios(s.frames, s.truth);
+  const ExposureRatioResult r = evaluateExposureRatios(s.frames, s.truth);
   ASSERT_EQ(r.cameras.size(), 1u);
   const CameraRatioError& e = r.cameras[0];
   EXPECT_EQ(e.cam_id, 1);
@@ -63,7 +63,7 @@ TEST(ExposureRatio, StepsAndUnobservableFramesAreNotChecked) {
       40, [](int k) { return k < 20 ? 1.0 : 2.0; },
       [](int k) { return (k >= 20 && k < 25) || k < 10 ? 0.4 : 0.01; },
       [](int k) { return k < 10 ? 0.7 : 0.03; });
-  const ExposureRatioResult r = EvaluateExposureRatios(s.frames, s.truth);
+  const ExposureRatioResult r = evaluateExposureRatios(s.frames, s.truth);
   const CameraRatioError& e = r.cameras[0];
   EXPECT_EQ(e.checked, 40 - 10 - 5);
   EXPECT_NEAR(e.mean_abs, 0.01, 1e-12);
@@ -75,11 +75,11 @@ TEST(ExposureRatio, StepsAndUnobservableFramesAreNotChecked) {
   // Without the std column (an older run) the unobservable frames count.
   TwoCameras old = s;
   for (ExposureFrame& f : old.frames) f.ratio_log_std.clear();
-  EXPECT_EQ(EvaluateExposureRatios(old.frames, old.truth).cameras[0].checked, 40 - 5 - 5);
+  EXPECT_EQ(evaluateExposureRatios(old.frames, old.truth).cameras[0].checked, 40 - 5 - 5);
   // A NaN std is not known to be observable.
   TwoCameras unknown = s;
   for (ExposureFrame& f : unknown.frames) f.ratio_log_std[1] = std::nan("");
-  EXPECT_EQ(EvaluateExposureRatios(unknown.frames, unknown.truth).cameras[0].checked, 0);
+  EXPECT_EQ(evaluateExposureRatios(unknown.frames, unknown.truth).cameras[0].checked, 0);
 }
 
 TEST(ExposureRatio, FramesWithoutTruthOrWithBadTausAreSkipped) {
@@ -89,9 +89,9 @@ TEST(ExposureRatio, FramesWithoutTruthOrWithBadTausAreSkipped) {
   s.frames[4].tau[1] = std::nan("");
   s.frames[5].t_ns += 1;  // no truth at that time
   s.frames[6].tau.resize(1);
-  const ExposureRatioResult r = EvaluateExposureRatios(s.frames, s.truth);
+  const ExposureRatioResult r = evaluateExposureRatios(s.frames, s.truth);
   EXPECT_EQ(r.cameras[0].compared, 12 - 4);
-  EXPECT_TRUE(EvaluateExposureRatios({}, {}).cameras.empty());
+  EXPECT_TRUE(evaluateExposureRatios({}, {}).cameras.empty());
 }
 
 // A common factor on every tau of a frame (a global illumination change, the exposure gauge)
@@ -121,8 +121,8 @@ RC_GTEST_PROP(ExposureRatioProperty, CommonFactorsCancelAndErrorsAreExact, ()) {
   }
   ExposureRatioCriteria all;
   all.settle_frames = 0;  // every frame checked
-  const ExposureRatioResult a = EvaluateExposureRatios(frames, truth, all);
-  const ExposureRatioResult b = EvaluateExposureRatios(scaled, truth, all);
+  const ExposureRatioResult a = evaluateExposureRatios(frames, truth, all);
+  const ExposureRatioResult b = evaluateExposureRatios(scaled, truth, all);
   RC_ASSERT(static_cast<int>(a.cameras.size()) == cams - 1);
   RC_ASSERT(a.checks.size() == b.checks.size());
   for (size_t i = 0; i < a.checks.size(); ++i) {
@@ -147,11 +147,11 @@ RC_GTEST_PROP(ExposureRatioProperty, CommonFactorsCancelAndErrorsAreExact, ()) {
 
 TEST(ExposureRatio, ReadersParseRunAndSimulatorFiles) {
   ScratchDir dir;
-  WriteText(dir.File("frames.csv"),
+  writeText(dir.file("frames.csv"),
             "frame,t_ns,tau_per_cam,tau_ratio_log_std_per_cam\n"
             "0,100,\"\",\"\"\n"
             "1,200,\"1;0.5;2\",\"0;0.7;nan\"\n");
-  auto frames = ReadExposureFrames(dir.File("frames.csv"));
+  auto frames = readExposureFrames(dir.file("frames.csv"));
   ASSERT_TRUE(frames.ok()) << frames.error();
   ASSERT_EQ(frames->size(), 1u);  // the row without taus is left out
   EXPECT_EQ((*frames)[0].t_ns, 200);
@@ -159,28 +159,28 @@ TEST(ExposureRatio, ReadersParseRunAndSimulatorFiles) {
   ASSERT_EQ((*frames)[0].ratio_log_std.size(), 3u);
   EXPECT_TRUE(std::isnan((*frames)[0].ratio_log_std[2]));
 
-  WriteText(dir.File("old.csv"), "frame,t_ns,tau_per_cam\n0,5,\"1;1\"\n");
-  auto old = ReadExposureFrames(dir.File("old.csv"));
+  writeText(dir.file("old.csv"), "frame,t_ns,tau_per_cam\n0,5,\"1;1\"\n");
+  auto old = readExposureFrames(dir.file("old.csv"));
   ASSERT_TRUE(old.ok()) << old.error();
   EXPECT_TRUE((*old)[0].ratio_log_std.empty());
 
-  WriteText(dir.File("bad.csv"), "frame,t_ns,tau_per_cam\n0,5,\"1;x\"\n");
-  auto bad = ReadExposureFrames(dir.File("bad.csv"));
+  writeText(dir.file("bad.csv"), "frame,t_ns,tau_per_cam\n0,5,\"1;x\"\n");
+  auto bad = readExposureFrames(dir.file("bad.csv"));
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("bad.csv:2"), std::string::npos) << bad.error();
   EXPECT_NE(bad.error().find("tau_per_cam"), std::string::npos) << bad.error();
-  EXPECT_FALSE(ReadExposureFrames(dir.File("missing.csv")).ok());
+  EXPECT_FALSE(readExposureFrames(dir.file("missing.csv")).ok());
 
-  WriteText(dir.File("exposure.csv"),
+  writeText(dir.file("exposure.csv"),
             "t_ns,t_s,camera,cam_id,exposure_us,exposure_ratio\n"
             "100,1e-7,cam_left,0,4000,1\n100,1e-7,cam_front,1,8000,2\n");
-  auto truth = ReadExposureTruth(dir.File("exposure.csv"));
+  auto truth = readExposureTruth(dir.file("exposure.csv"));
   ASSERT_TRUE(truth.ok()) << truth.error();
   ASSERT_EQ(truth->size(), 2u);
   EXPECT_EQ((*truth)[1].cam_id, 1);
   EXPECT_DOUBLE_EQ((*truth)[1].exposure_ratio, 2.0);
-  WriteText(dir.File("neg.csv"), "t_ns,cam_id,exposure_ratio\n100,0,-1\n");
-  auto neg = ReadExposureTruth(dir.File("neg.csv"));
+  writeText(dir.file("neg.csv"), "t_ns,cam_id,exposure_ratio\n100,0,-1\n");
+  auto neg = readExposureTruth(dir.file("neg.csv"));
   ASSERT_FALSE(neg.ok());
   EXPECT_NE(neg.error().find("neg.csv:2"), std::string::npos) << neg.error();
 }

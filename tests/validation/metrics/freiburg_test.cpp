@@ -18,25 +18,25 @@ namespace {
 class Freiburg1Xyz : public testing::Test {
  protected:
   void SetUp() override {
-    auto gt = ReadTum(test::SharedFile("freiburg1_xyz-groundtruth.txt"));
-    auto est = ReadTum(test::SharedFile("freiburg1_xyz-rgbdslam.txt"));
+    auto gt = readTum(test::sharedFile("freiburg1_xyz-groundtruth.txt"));
+    auto est = readTum(test::sharedFile("freiburg1_xyz-rgbdslam.txt"));
     ASSERT_TRUE(gt.ok()) << gt.error();
     ASSERT_TRUE(est.ok()) << est.error();
     gt_ = std::move(*gt);
     est_ = std::move(*est);
   }
 
-  Result<EvaluationResult> Run(AlignmentMode mode) {
+  Result<EvaluationResult> run(AlignmentMode mode) {
     EvaluationOptions o;
     o.alignment = mode;
-    return Evaluate(gt_, est_, o);
+    return evaluate(gt_, est_, o);
   }
 
   Trajectory gt_, est_;
 };
 
 TEST_F(Freiburg1Xyz, AssociationMatchesEvo) {
-  const auto pairs = Associate(gt_, est_);
+  const auto pairs = associate(gt_, est_);
   EXPECT_EQ(pairs.size(), 785u);
   for (const MatchedPair& p : pairs) {
     EXPECT_LE(std::llabs(p.dt_ns), 10'000'000);
@@ -44,7 +44,7 @@ TEST_F(Freiburg1Xyz, AssociationMatchesEvo) {
 }
 
 TEST_F(Freiburg1Xyz, AteSe3MatchesEvo) {
-  auto r = Run(AlignmentMode::kSe3);
+  auto r = run(AlignmentMode::kSe3);
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ(r->pairs.size(), 785u);
   EXPECT_NEAR(r->ate.translation_m.rmse, 0.013470088849733696, 1e-9);
@@ -62,17 +62,17 @@ TEST_F(Freiburg1Xyz, AteSe3MatchesEvo) {
 }
 
 TEST_F(Freiburg1Xyz, AteSim3MatchesEvo) {
-  auto r = Run(AlignmentMode::kSim3);
+  auto r = run(AlignmentMode::kSim3);
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_NEAR(r->ate.translation_m.rmse, 0.013389384904168217, 1e-9);
   EXPECT_NEAR(r->S_gt_est.scale, 1.0080013899313383, 1e-9);
 }
 
 TEST_F(Freiburg1Xyz, UnalignedAndFourDof) {
-  auto none = Run(AlignmentMode::kNone);
+  auto none = run(AlignmentMode::kNone);
   ASSERT_TRUE(none.ok()) << none.error();
   EXPECT_NEAR(none->ate.translation_m.rmse, 0.020079418378506592, 1e-9);
-  auto four = Run(AlignmentMode::kFourDof);
+  auto four = run(AlignmentMode::kFourDof);
   ASSERT_TRUE(four.ok()) << four.error();
   // 4-DoF has fewer degrees of freedom than SE3 and more than none.
   EXPECT_GE(four->ate.translation_m.rmse, 0.013470088849733696 - 1e-12);

@@ -21,16 +21,16 @@ namespace omnilivo {
 namespace {
 
 using test::ScratchDir;
-using test::WriteText;
+using test::writeText;
 
-Eigen::Matrix3d RandomSpd(std::mt19937_64& rng, double scale) {
+Eigen::Matrix3d randomSpd(std::mt19937_64& rng, double scale) {
   std::normal_distribution<double> n01(0.0, 1.0);
   Eigen::Matrix3d A;
   for (int i = 0; i < 9; ++i) A(i / 3, i % 3) = n01(rng);
   return scale * scale * (A * A.transpose() + 0.2 * Eigen::Matrix3d::Identity());
 }
 
-Eigen::Isometry3d YawTranslation(double yaw, const Eigen::Vector3d& t) {
+Eigen::Isometry3d yawTranslation(double yaw, const Eigen::Vector3d& t) {
   Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
   A.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   A.translation() = t;
@@ -72,11 +72,11 @@ TEST(CovarianceCsv, RoundTripIsExact) {
   PoseCovarianceLog log;
   for (int i = 0; i < 20; ++i) {
     log.push_back(
-        {1'000'000'000'000LL + 100'000'000LL * i, RandomSpd(rng, 0.01), RandomSpd(rng, 0.002)});
+        {1'000'000'000'000LL + 100'000'000LL * i, randomSpd(rng, 0.01), randomSpd(rng, 0.002)});
   }
   log[7].P_rot(1, 1) = std::numeric_limits<double>::quiet_NaN();  // a broken frame is kept
-  ASSERT_TRUE(WriteCovarianceCsv(dir.File("covariance.csv"), log).ok());
-  auto read = ReadCovarianceCsv(dir.File("covariance.csv"));
+  ASSERT_TRUE(writeCovarianceCsv(dir.file("covariance.csv"), log).ok());
+  auto read = readCovarianceCsv(dir.file("covariance.csv"));
   ASSERT_TRUE(read.ok()) << read.error();
   ASSERT_EQ(read->size(), log.size());
   for (size_t i = 0; i < log.size(); ++i) {
@@ -90,7 +90,7 @@ TEST(CovarianceCsv, RoundTripIsExact) {
 }
 
 // A covariance.csv in the right format with one cell replaced.
-std::string CovarianceText(const std::string& column, const std::string& value, int row) {
+std::string covarianceText(const std::string& column, const std::string& value, int row) {
   std::string text;
   const std::vector<std::string>& header = covarianceLogHeader();
   for (size_t c = 0; c < header.size(); ++c) text += (c ? "," : "") + header[c];
@@ -109,48 +109,48 @@ std::string CovarianceText(const std::string& column, const std::string& value, 
 
 TEST(CovarianceCsv, BadFilesGiveErrorsNamingFileLineAndColumn) {
   ScratchDir dir;
-  const std::string path = dir.File("covariance.csv");
-  WriteText(path, CovarianceText("", "", -1));
-  ASSERT_TRUE(ReadCovarianceCsv(path).ok()) << ReadCovarianceCsv(path).error();
+  const std::string path = dir.file("covariance.csv");
+  writeText(path, covarianceText("", "", -1));
+  ASSERT_TRUE(readCovarianceCsv(path).ok()) << readCovarianceCsv(path).error();
 
-  WriteText(path, CovarianceText("rot_yz", "abc", 1));
-  auto e = ReadCovarianceCsv(path);
+  writeText(path, covarianceText("rot_yz", "abc", 1));
+  auto e = readCovarianceCsv(path);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().find(path), std::string::npos) << e.error();
   EXPECT_NE(e.error().find("rot_yz"), std::string::npos) << e.error();
   EXPECT_NE(e.error().find(path + ":3:"), std::string::npos) << e.error();
 
-  WriteText(path, CovarianceText("t_ns", "999", 2));  // goes backwards
-  e = ReadCovarianceCsv(path);
+  writeText(path, covarianceText("t_ns", "999", 2));  // goes backwards
+  e = readCovarianceCsv(path);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().find(path + ":4:"), std::string::npos) << e.error();
   EXPECT_NE(e.error().find("does not increase"), std::string::npos) << e.error();
 
-  WriteText(path, CovarianceText("pos_xy", "0.5", 0));  // pos_yx stays 0.001
-  e = ReadCovarianceCsv(path);
+  writeText(path, covarianceText("pos_xy", "0.5", 0));  // pos_yx stays 0.001
+  e = readCovarianceCsv(path);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().find("position block"), std::string::npos) << e.error();
   EXPECT_NE(e.error().find("not symmetric"), std::string::npos) << e.error();
 
-  WriteText(path, "t_ns,pos_xx\n1,0.1\n");
-  e = ReadCovarianceCsv(path);
+  writeText(path, "t_ns,pos_xx\n1,0.1\n");
+  e = readCovarianceCsv(path);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().find("column 'pos_xy' missing"), std::string::npos) << e.error();
 
-  e = ReadCovarianceCsv(dir.File("absent.csv"));
+  e = readCovarianceCsv(dir.file("absent.csv"));
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().find("absent.csv"), std::string::npos) << e.error();
 }
 
 RC_GTEST_PROP(NeesAlignment, RecoversAKnownYawAndTranslation, ()) {
-  const Eigen::Matrix3d R_est = test::GenRotation();
+  const Eigen::Matrix3d R_est = test::genRotation();
   Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();
   T_est.linear() = R_est;
-  T_est.translation() = test::GenTranslation(20.0);
-  const double yaw = test::GenReal(-M_PI + 1e-6, M_PI - 1e-6);
-  const Eigen::Vector3d t = test::GenTranslation(50.0);
-  const Eigen::Isometry3d A = YawTranslation(yaw, t);
-  const SimilarityTransform S = AlignYawPositionAtPose(A * T_est, T_est);
+  T_est.translation() = test::genTranslation(20.0);
+  const double yaw = test::genReal(-M_PI + 1e-6, M_PI - 1e-6);
+  const Eigen::Vector3d t = test::genTranslation(50.0);
+  const Eigen::Isometry3d A = yawTranslation(yaw, t);
+  const SimilarityTransform S = alignYawPositionAtPose(A * T_est, T_est);
   RC_ASSERT((S.R - A.linear()).norm() < 1e-9);
   RC_ASSERT((S.t - t).norm() < 1e-8);
   RC_ASSERT(S.scale == 1.0);
@@ -158,12 +158,12 @@ RC_GTEST_PROP(NeesAlignment, RecoversAKnownYawAndTranslation, ()) {
 
 RC_GTEST_PROP(NeesAlignment, PoseAlignmentRecoversAKnownRigidTransform, ()) {
   Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();
-  T_est.linear() = test::GenRotation();
-  T_est.translation() = test::GenTranslation(20.0);
+  T_est.linear() = test::genRotation();
+  T_est.translation() = test::genTranslation(20.0);
   Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
-  A.linear() = test::GenRotation();
-  A.translation() = test::GenTranslation(50.0);
-  const SimilarityTransform S = AlignPoseAtPose(A * T_est, T_est);
+  A.linear() = test::genRotation();
+  A.translation() = test::genTranslation(50.0);
+  const SimilarityTransform S = alignPoseAtPose(A * T_est, T_est);
   RC_ASSERT((S.R - A.linear()).norm() < 1e-9);
   RC_ASSERT((S.t - A.translation()).norm() < 1e-8);
   RC_ASSERT(S.scale == 1.0);
@@ -172,11 +172,11 @@ RC_GTEST_PROP(NeesAlignment, PoseAlignmentRecoversAKnownRigidTransform, ()) {
 TEST(NeesAlignment, KeepsTheTiltAtTheFirstPose) {
   // The truth differs from the estimate by a yaw and a 2-deg roll: only the yaw is aligned, the
   // roll stays in the orientation error (it is observable from gravity, and in the covariance).
-  Eigen::Isometry3d T_est = YawTranslation(0.3, Eigen::Vector3d(1, 2, 3));
-  Eigen::Isometry3d T_gt = YawTranslation(1.1, Eigen::Vector3d(-4, 0, 1)) * T_est;
+  Eigen::Isometry3d T_est = yawTranslation(0.3, Eigen::Vector3d(1, 2, 3));
+  Eigen::Isometry3d T_gt = yawTranslation(1.1, Eigen::Vector3d(-4, 0, 1)) * T_est;
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitX()).matrix();
   T_gt.linear() = T_gt.linear() * tilt;
-  const SimilarityTransform S = AlignYawPositionAtPose(T_gt, T_est);
+  const SimilarityTransform S = alignYawPositionAtPose(T_gt, T_est);
   EXPECT_NEAR(std::atan2(S.R(1, 0), S.R(0, 0)), 1.1, 1e-3);
   EXPECT_NEAR(S.R(2, 2), 1.0, 1e-12);  // a pure z rotation
   const Eigen::Vector3d dtheta = so3::log((S.R * T_est.linear()).transpose() * T_gt.linear());
@@ -191,9 +191,9 @@ struct Designed {
   std::vector<double> nees_pos, nees_rot;
 };
 
-Designed MakeDesigned(uint64_t seed, const Eigen::Isometry3d& A_gt_est, double t_offset_ns = 0) {
+Designed makeDesigned(uint64_t seed, const Eigen::Isometry3d& A_gt_est, double t_offset_ns = 0) {
   Designed d;
-  const Trajectory truth = test::MakeRandomTrajectory(seed, 400);
+  const Trajectory truth = test::makeRandomTrajectory(seed, 400);
   std::mt19937_64 rng(seed + 1);
   std::normal_distribution<double> n01(0.0, 1.0);
   // Ground truth at every sample; estimates at every 4th, between samples when offset.
@@ -204,13 +204,13 @@ Designed MakeDesigned(uint64_t seed, const Eigen::Isometry3d& A_gt_est, double t
     if (t_offset_ns != 0) {  // halfway to the next sample: the truth is interpolated there
       const int64_t t = truth[i].t_ns + static_cast<int64_t>(t_offset_ns);
       truth_pose.t_ns = t;
-      truth_pose.T_w_b = *InterpolatePose(truth, t, 1'000'000'000);
+      truth_pose.T_w_b = *interpolatePose(truth, t, 1'000'000'000);
     }
     const Eigen::Isometry3d T_true_in_est = A_est_gt * truth_pose.T_w_b;
     PoseCovarianceSample c;
     c.t_ns = truth_pose.t_ns;
-    c.P_pos = RandomSpd(rng, 0.02);
-    c.P_rot = RandomSpd(rng, 0.005);
+    c.P_pos = randomSpd(rng, 0.02);
+    c.P_rot = randomSpd(rng, 0.005);
     Eigen::Vector3d u(n01(rng), n01(rng), n01(rng)), v(n01(rng), n01(rng), n01(rng));
     if (d.est.empty()) u.setZero(), v.setZero();  // the alignment pose: exact
     const Eigen::Vector3d dtheta = c.P_rot.llt().matrixL() * u;
@@ -232,19 +232,19 @@ Designed MakeDesigned(uint64_t seed, const Eigen::Isometry3d& A_gt_est, double t
 TEST(NeesSeries, GivesTheDesignedNeesInTheEstimatorsWorld) {
   // The estimator's world differs from the truth's by a yaw and, for the 6-DoF alignment (the
   // estimator's initial-frame gauge), a 2-deg tilt as well.
-  Eigen::Isometry3d A = YawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
+  Eigen::Isometry3d A = yawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
   for (const NeesAlignment alignment : {NeesAlignment::kPose, NeesAlignment::kYawPosition}) {
     if (alignment == NeesAlignment::kPose) {
       A.linear() = A.linear() * Eigen::AngleAxisd(0.035, Eigen::Vector3d(1, 1, 0).normalized());
     } else {
-      A = YawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
+      A = yawTranslation(2.4, Eigen::Vector3d(10, -3, 0.7));
     }
     NeesOptions options;
     options.alignment = alignment;
     SCOPED_TRACE(describe(alignment));
     for (double offset : {0.0, 7e6}) {
-      const Designed d = MakeDesigned(5, A, offset);
-      auto series = ComputeNeesSeries(d.gt, d.est, d.cov, options);
+      const Designed d = makeDesigned(5, A, offset);
+      auto series = computeNeesSeries(d.gt, d.est, d.cov, options);
       ASSERT_TRUE(series.ok()) << series.error();
       EXPECT_EQ(series->aligned_at_t_ns, d.est.front().t_ns);
       EXPECT_LT((series->S_gt_est.R - A.linear()).norm(), 1e-9);
@@ -258,21 +258,21 @@ TEST(NeesSeries, GivesTheDesignedNeesInTheEstimatorsWorld) {
 }
 
 TEST(NeesSeries, ErrorsAndGapsAreReported) {
-  const Designed d = MakeDesigned(9, Eigen::Isometry3d::Identity());
+  const Designed d = makeDesigned(9, Eigen::Isometry3d::Identity());
   PoseCovarianceLog fewer = d.cov;
   fewer.erase(fewer.begin() + 5);
-  auto series = ComputeNeesSeries(d.gt, d.est, fewer);
+  auto series = computeNeesSeries(d.gt, d.est, fewer);
   ASSERT_TRUE(series.ok()) << series.error();
   EXPECT_EQ(series->without_covariance, 1u);
   EXPECT_EQ(series->samples.size(), d.est.size() - 2);
 
   PoseCovarianceLog shifted = d.cov;
   for (PoseCovarianceSample& c : shifted) c.t_ns += 3'000'000;  // > 1 ms, < the pose spacing
-  EXPECT_FALSE(ComputeNeesSeries(d.gt, d.est, shifted).ok());
-  EXPECT_FALSE(ComputeNeesSeries({}, d.est, d.cov).ok());
+  EXPECT_FALSE(computeNeesSeries(d.gt, d.est, shifted).ok());
+  EXPECT_FALSE(computeNeesSeries({}, d.est, d.cov).ok());
   Trajectory late = d.est;
   for (StampedPose& p : late) p.t_ns += 1'000'000'000'000LL;
-  auto outside = ComputeNeesSeries(d.gt, late, d.cov);
+  auto outside = computeNeesSeries(d.gt, late, d.cov);
   ASSERT_FALSE(outside.ok());
   EXPECT_NE(outside.error().find("time span"), std::string::npos) << outside.error();
 }
@@ -280,8 +280,8 @@ TEST(NeesSeries, ErrorsAndGapsAreReported) {
 TEST(NeesCsv, RoundTrip) {
   ScratchDir dir;
   std::vector<NeesSample> samples{{100, 2.5, 3.25}, {200, std::nan(""), 1.0}, {300, 0.5, 7.0}};
-  ASSERT_TRUE(WriteNeesCsv(dir.File("nees.csv"), samples).ok());
-  auto read = ReadNeesCsv(dir.File("nees.csv"));
+  ASSERT_TRUE(writeNeesCsv(dir.file("nees.csv"), samples).ok());
+  auto read = readNeesCsv(dir.file("nees.csv"));
   ASSERT_TRUE(read.ok()) << read.error();
   ASSERT_EQ(read->size(), 3u);
   EXPECT_EQ((*read)[2].t_ns, 300);
@@ -301,7 +301,7 @@ TEST(MonteCarloNees, AveragesOverRunsAtSharedStepsWithTheChiSquareBand) {
       run({1, 2, 3, 4, 5}, {1, 1, 1, 1, 1}, {100, 200, 300, 400, 500}),
       run({3, 4, 5, 6, 7}, {2, 2, 2, 2, 2}, {100, 200, 300, 400, 500}),
       run({2, 3, std::nan(""), 8}, {3, 3, 3, 3}, {100, 200, 400, 500})};
-  const MonteCarloNees mc = AggregateNees(runs);
+  const MonteCarloNees mc = aggregateNees(runs);
   EXPECT_EQ(mc.runs, 3);
   ASSERT_EQ(mc.position_t_s.size(), 3u);
   EXPECT_NEAR(mc.position_t_s[2], 0.5, 1e-12);
@@ -309,7 +309,7 @@ TEST(MonteCarloNees, AveragesOverRunsAtSharedStepsWithTheChiSquareBand) {
   EXPECT_NEAR(mc.position.average_by_step[2], 20.0 / 3.0, 1e-12);
   ASSERT_EQ(mc.orientation_t_s.size(), 4u);
   EXPECT_NEAR(mc.orientation.mean, 2.0, 1e-12);
-  const NeesBand band = AverageNeesBand(3, 3, 0.95);
+  const NeesBand band = averageNeesBand(3, 3, 0.95);
   EXPECT_NEAR(mc.position.step_band.lo, band.lo, 1e-12);
   EXPECT_NEAR(mc.position.step_band.hi, band.hi, 1e-12);
   EXPECT_GT(band.lo, 0.5);
@@ -321,7 +321,7 @@ TEST(MonteCarloNees, ConsistentSyntheticRunsLandInTheBand) {
   // step is chi2(36)/12, so about 95% of the steps lie in the band and the mean is near 3.
   std::vector<std::vector<NeesSample>> runs;
   for (uint64_t seed = 1; seed <= 12; ++seed) {
-    Designed d = MakeDesigned(100, YawTranslation(0.1 * seed, Eigen::Vector3d(seed, 0, 0)));
+    Designed d = makeDesigned(100, yawTranslation(0.1 * seed, Eigen::Vector3d(seed, 0, 0)));
     // Same trajectory and stamps for every run (as seeds of one scenario); new errors per seed.
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> n01(0.0, 1.0);
@@ -332,7 +332,7 @@ TEST(MonteCarloNees, ConsistentSyntheticRunsLandInTheBand) {
     }
     runs.push_back(r);
   }
-  const MonteCarloNees mc = AggregateNees(runs);
+  const MonteCarloNees mc = aggregateNees(runs);
   EXPECT_EQ(mc.position.steps, 97);
   EXPECT_NEAR(mc.position.mean, 3.0, 0.3);
   EXPECT_NEAR(mc.orientation.mean, 3.0, 0.3);

@@ -24,11 +24,11 @@ using test::ScratchDir;
 // A run directory: trajectory.tum = truth (every 2nd pose) moved by a yaw + translation and
 // offset by 1 cm in x after the first pose, covariance.csv with 1 cm std on every position axis
 // and 1 deg on every rotation axis: NEES position exactly 1 at every step, orientation 0.
-void WriteRunWithCovariance(const ScratchDir& dir) {
-  std::filesystem::create_directories(dir.File("seq"));
-  std::filesystem::create_directories(dir.File("run"));
-  const Trajectory gt = test::MakeRandomTrajectory(21, 200);
-  ASSERT_TRUE(WriteTum(dir.File("seq/groundtruth.tum"), gt).ok());
+void writeRunWithCovariance(const ScratchDir& dir) {
+  std::filesystem::create_directories(dir.file("seq"));
+  std::filesystem::create_directories(dir.file("run"));
+  const Trajectory gt = test::makeRandomTrajectory(21, 200);
+  ASSERT_TRUE(writeTum(dir.file("seq/groundtruth.tum"), gt).ok());
   Eigen::Isometry3d A = Eigen::Isometry3d::Identity();  // truth world -> estimator world
   A.linear() = Eigen::AngleAxisd(-0.9, Eigen::Vector3d::UnitZ()).matrix();
   A.translation() = Eigen::Vector3d(2.0, 1.0, -0.3);
@@ -42,47 +42,47 @@ void WriteRunWithCovariance(const ScratchDir& dir) {
     cov.push_back(
         {p.t_ns, 1e-4 * Eigen::Matrix3d::Identity(), deg * deg * Eigen::Matrix3d::Identity()});
   }
-  ASSERT_TRUE(WriteTum(dir.File("run/trajectory.tum"), est).ok());
-  ASSERT_TRUE(WriteCovarianceCsv(dir.File("run/covariance.csv"), cov).ok());
-  auto csv = CsvWriter::Open(dir.File("run/frames.csv"), {"frame", "t_ns", "outcome", "total_ms"});
+  ASSERT_TRUE(writeTum(dir.file("run/trajectory.tum"), est).ok());
+  ASSERT_TRUE(writeCovarianceCsv(dir.file("run/covariance.csv"), cov).ok());
+  auto csv = CsvWriter::open(dir.file("run/frames.csv"), {"frame", "t_ns", "outcome", "total_ms"});
   ASSERT_TRUE(csv.ok());
-  ASSERT_TRUE(csv->WriteRow({CsvCell(0LL), CsvCell(0LL), CsvCell("updated"), CsvCell(2.0)}).ok());
-  ASSERT_TRUE(csv->Close().ok());
+  ASSERT_TRUE(csv->writeRow({CsvCell(0LL), CsvCell(0LL), CsvCell("updated"), CsvCell(2.0)}).ok());
+  ASSERT_TRUE(csv->close().ok());
 }
 
 TEST(SuiteRunNees, WritesNeesCsvAndTimingIntoMetrics) {
   ScratchDir dir;
-  WriteRunWithCovariance(dir);
+  writeRunWithCovariance(dir);
   SuiteRunResult r;
   r.id = {"alpha", "full", 1};
-  r.run_dir = dir.File("run");
-  r.sequence_dir = dir.File("seq");
+  r.run_dir = dir.file("run");
+  r.sequence_dir = dir.file("seq");
   r.wall_s = 2.0;
   r.simulate_wall_s = 6.0;
-  EvaluateSuiteRun({}, &r);
+  evaluateSuiteRun({}, &r);
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.nees_error.empty()) << r.nees_error;
   ASSERT_EQ(r.nees.size(), 99u);  // 100 poses minus the alignment pose
   EXPECT_NEAR(r.nees_position_mean, 1.0, 1e-6);
   EXPECT_NEAR(r.nees_orientation_mean, 0.0, 1e-9);
-  auto nees = ReadNeesCsv(dir.File("run/nees.csv"));
+  auto nees = readNeesCsv(dir.file("run/nees.csv"));
   ASSERT_TRUE(nees.ok()) << nees.error();
   EXPECT_EQ(nees->size(), 99u);
   ASSERT_GT(r.duration_s, 0.0);
   EXPECT_NEAR(r.rtf_run, 2.0 / r.duration_s, 1e-12);
   EXPECT_NEAR(r.rtf_chain, (8.0 + r.evaluate_wall_s) / r.duration_s, 1e-12);
-  std::ifstream in(dir.File("run/metrics.json"));
+  std::ifstream in(dir.file("run/metrics.json"));
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_NEAR(j["timing"]["rtf_run"].get<double>(), r.rtf_run, 1e-12);
   EXPECT_NEAR(j["nees"]["position_mean"].get<double>(), 1.0, 1e-6);
   EXPECT_TRUE(j.contains("ate"));
 
   // A broken covariance.csv: the run keeps its ATE, the NEES error names the file and line.
-  std::ofstream(dir.File("run/covariance.csv"), std::ios::app) << "1,oops\n";
+  std::ofstream(dir.file("run/covariance.csv"), std::ios::app) << "1,oops\n";
   SuiteRunResult bad = r;
   bad.nees.clear();
   bad.nees_error.clear();
-  EvaluateSuiteRun({}, &bad);
+  evaluateSuiteRun({}, &bad);
   EXPECT_TRUE(bad.error.empty()) << bad.error;
   EXPECT_TRUE(bad.nees.empty());
   EXPECT_NE(bad.nees_error.find("covariance.csv"), std::string::npos) << bad.nees_error;
@@ -121,7 +121,7 @@ TEST(SuiteTablesNees, ScenesRtfAndMonteCarloAnees) {
       result.runs.push_back(r);
     }
   }
-  const std::string md = SuiteMarkdown(result);
+  const std::string md = suiteMarkdown(result);
   EXPECT_NE(md.find("| scenario | scene | lio |"), std::string::npos) << md;
   EXPECT_NE(md.find("| turning | construction |"), std::string::npos) << md;
   EXPECT_NE(md.find("| turning | cupola |"), std::string::npos) << md;
@@ -133,12 +133,12 @@ TEST(SuiteTablesNees, ScenesRtfAndMonteCarloAnees) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| position | 3.000 | 3.000 |"), std::string::npos) << md;
-  const NeesBand band = AverageNeesBand(2, 3);
+  const NeesBand band = averageNeesBand(2, 3);
   char band_text[64];
   std::snprintf(band_text, sizeof(band_text), "[%.3f, %.3f]", band.lo, band.hi);
   EXPECT_NE(md.find(band_text), std::string::npos) << md;
 
-  const nlohmann::json j = SuiteJson(result);
+  const nlohmann::json j = suiteJson(result);
   ASSERT_EQ(j["nees_montecarlo"].size(), 2u);
   EXPECT_EQ(j["nees_montecarlo"][0]["position"]["anees"].size(), 10u);
   EXPECT_NEAR(j["nees_montecarlo"][0]["position"]["band"][1].get<double>(), band.hi, 1e-12);
@@ -146,7 +146,7 @@ TEST(SuiteTablesNees, ScenesRtfAndMonteCarloAnees) {
   EXPECT_NEAR(j["runs"][1]["rtf_run"].get<double>(), 1.0, 1e-12);
 
   result.spec.nees = false;  // not a Monte Carlo suite: no NEES section
-  EXPECT_EQ(SuiteMarkdown(result).find("ANEES"), std::string::npos);
+  EXPECT_EQ(suiteMarkdown(result).find("ANEES"), std::string::npos);
 }
 
 }  // namespace

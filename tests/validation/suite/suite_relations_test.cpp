@@ -20,13 +20,13 @@ namespace omnilivo {
 namespace {
 
 using test::ScratchDir;
-using test::WriteText;
+using test::writeText;
 
 const std::vector<std::string> kVariants{"lio", "1-cam", "w/o cvtm", "full"};
 
 // Scenarios "turning_cupola"-style: motion m<k>, scene s<k>; runs with the given ATE per
 // (scenario, variant) and seed; NaN leaves that run without a figure.
-SuiteResult MakeResult(const std::vector<std::string>& motions,
+SuiteResult makeResult(const std::vector<std::string>& motions,
                        const std::vector<std::vector<std::vector<double>>>& ate) {
   SuiteResult result;
   result.spec.name = "rel";
@@ -57,7 +57,7 @@ rc::Gen<double> genAte() {
   });
 }
 
-SuiteResult GenResult(int scenarios, int seeds) {
+SuiteResult genResult(int scenarios, int seeds) {
   std::vector<std::string> motions;
   std::vector<std::vector<std::vector<double>>> ate(static_cast<size_t>(scenarios));
   for (int i = 0; i < scenarios; ++i) {
@@ -67,16 +67,16 @@ SuiteResult GenResult(int scenarios, int seeds) {
                                                                 genAte()));
     }
   }
-  return MakeResult(motions, ate);
+  return makeResult(motions, ate);
 }
 
 RC_GTEST_PROP(SuiteRelations, AChainHoldsExactlyWhereEveryAdjacentPairHolds, ()) {
-  SuiteResult result = GenResult(*rc::gen::inRange(1, 6), *rc::gen::inRange(1, 4));
+  SuiteResult result = genResult(*rc::gen::inRange(1, 6), *rc::gen::inRange(1, 4));
   const std::string on = *rc::gen::element<std::string>("turning", "corridor", "all");
   result.spec.relations = {{on, {"full", "w/o cvtm", "lio"}},
                            {on, {"full", "w/o cvtm"}},
                            {on, {"w/o cvtm", "lio"}}};
-  const std::vector<RelationCheck> checks = CheckRelations(result);
+  const std::vector<RelationCheck> checks = checkRelations(result);
   RC_ASSERT(checks.size() == 3u);
   RC_ASSERT(checks[0].rows.size() == checks[1].rows.size());
   for (size_t r = 0; r < checks[0].rows.size(); ++r) {
@@ -88,9 +88,9 @@ RC_GTEST_PROP(SuiteRelations, AChainHoldsExactlyWhereEveryAdjacentPairHolds, ())
 }
 
 RC_GTEST_PROP(SuiteRelations, APairAndItsReverseBothHoldOnlyOnATie, ()) {
-  SuiteResult result = GenResult(*rc::gen::inRange(1, 6), *rc::gen::inRange(1, 4));
+  SuiteResult result = genResult(*rc::gen::inRange(1, 6), *rc::gen::inRange(1, 4));
   result.spec.relations = {{"all", {"full", "lio"}}, {"all", {"lio", "full"}}};
-  const std::vector<RelationCheck> checks = CheckRelations(result);
+  const std::vector<RelationCheck> checks = checkRelations(result);
   RC_ASSERT(checks[0].rows.size() == result.spec.scenarios.size());
   for (size_t r = 0; r < checks[0].rows.size(); ++r) {
     const RelationRow& fwd = checks[0].rows[r];
@@ -105,13 +105,13 @@ RC_GTEST_PROP(SuiteRelations, APairAndItsReverseBothHoldOnlyOnATie, ()) {
 TEST(SuiteRelations, OnlyTheMotionsRowsWithMeansOverSeeds) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // Variants lio, 1-cam, w/o cvtm, full; two seeds each.
-  SuiteResult result = MakeResult(
+  SuiteResult result = makeResult(
       {"turning", "corridor", "turning"},
       {{{3e-3, 3e-3}, {2e-3, 2e-3}, {2e-3, 4e-3}, {1e-3, 5e-3}},     // full 3.0 <= w/o cvtm 3.0
        {{1e-3, 1e-3}, {1e-3, 1e-3}, {1e-3, 1e-3}, {9e-3, 9e-3}},     // not a turning row
        {{3e-3, 3e-3}, {2e-3, 2e-3}, {nan, nan}, {1e-3, 1e-3}}});     // w/o cvtm has no figure
   result.spec.relations = {{"turning", {"full", "w/o cvtm"}}};
-  const std::vector<RelationCheck> checks = CheckRelations(result);
+  const std::vector<RelationCheck> checks = checkRelations(result);
   ASSERT_EQ(checks.size(), 1u);
   ASSERT_EQ(checks[0].rows.size(), 2u);
   EXPECT_EQ(checks[0].rows[0].scenario, "turning_scene0");
@@ -123,11 +123,11 @@ TEST(SuiteRelations, OnlyTheMotionsRowsWithMeansOverSeeds) {
   EXPECT_EQ(checks[0].evaluated(), 1);
   EXPECT_EQ(checks[0].holding(), 1);
 
-  const std::string md = SuiteMarkdown(result);
+  const std::string md = suiteMarkdown(result);
   EXPECT_NE(md.find("**full <= w/o cvtm on turning**: holds on 1 of 1 rows (1 without a figure)"),
             std::string::npos)
       << md;
-  const nlohmann::json j = SuiteJson(result);
+  const nlohmann::json j = suiteJson(result);
   ASSERT_EQ(j["relations"].size(), 1u);
   EXPECT_EQ(j["relations"][0]["holding"].get<int>(), 1);
   EXPECT_TRUE(j["relations"][0]["rows"][1]["ate_rmse_m"][1].is_null());
@@ -135,12 +135,12 @@ TEST(SuiteRelations, OnlyTheMotionsRowsWithMeansOverSeeds) {
 
 TEST(SuiteRelations, YamlNamesTheBadEntry) {
   ScratchDir dir;
-  WriteText(dir.File("turning_cupola.yaml"), "name: turning_cupola\nscene: cupola.xml\n");
-  WriteText(dir.File("cupola.xml"), "<mujoco/>\n");
+  writeText(dir.file("turning_cupola.yaml"), "name: turning_cupola\nscene: cupola.xml\n");
+  writeText(dir.file("cupola.xml"), "<mujoco/>\n");
   const std::string head =
       "name: s\nvariants:\n  - name: full\n  - name: lio\n"
       "scenarios:\n  - scenario: turning_cupola.yaml\n";
-  Result<SuiteSpec> ok = ParseSuiteYaml(
+  Result<SuiteSpec> ok = parseSuiteYaml(
       head + "relations:\n  - {on: turning, order: [full, lio]}\n  - {on: all, order: [lio, full]}\n",
       "s.yaml", dir.path());
   ASSERT_TRUE(ok.ok()) << ok.error();
@@ -155,7 +155,7 @@ TEST(SuiteRelations, YamlNamesTheBadEntry) {
       {"relations:\n  - {on: turning, order: [full, lio], strict: true}\n", "strict"},
       {"relations: {on: turning}\n", "relations"}};
   for (const auto& [text, needle] : bad) {
-    Result<SuiteSpec> r = ParseSuiteYaml(head + text, "s.yaml", dir.path());
+    Result<SuiteSpec> r = parseSuiteYaml(head + text, "s.yaml", dir.path());
     ASSERT_FALSE(r.ok()) << text;
     EXPECT_NE(r.error().find(needle), std::string::npos) << r.error();
     EXPECT_NE(r.error().find("s.yaml"), std::string::npos) << r.error();

@@ -23,18 +23,18 @@ namespace omnilivo {
 namespace {
 
 using test::ScratchDir;
-using test::WriteText;
+using test::writeText;
 
 // A suite file with two scenarios (their YAML and scene files in the same directory).
-std::string WriteSuite(const ScratchDir& dir, const std::string& extra = "") {
-  WriteText(dir.File("a.yaml"), "name: alpha\nscene: scene_a.xml\nseed: 3\n");
-  WriteText(dir.File("b.yaml"), "name: beta\nscene: scene_b.xml\n");
-  WriteText(dir.File("scene_a.xml"), "<mujoco/>\n");
-  WriteText(dir.File("scene_b.xml"), "<mujoco model='b'/>\n");
-  WriteText(dir.File("preset.yaml"),
+std::string writeSuite(const ScratchDir& dir, const std::string& extra = "") {
+  writeText(dir.file("a.yaml"), "name: alpha\nscene: scene_a.xml\nseed: 3\n");
+  writeText(dir.file("b.yaml"), "name: beta\nscene: scene_b.xml\n");
+  writeText(dir.file("scene_a.xml"), "<mujoco/>\n");
+  writeText(dir.file("scene_b.xml"), "<mujoco model='b'/>\n");
+  writeText(dir.file("preset.yaml"),
             "vision:\n  enabled: true\n  patch_size: 8\nmap:\n  voxel_size_m: 0.5\n");
-  const std::string path = dir.File("suite.yaml");
-  WriteText(path,
+  const std::string path = dir.file("suite.yaml");
+  writeText(path,
             "name: smoke\nsize: ci\nseeds: [1, 2]\nconfig: preset.yaml\n"
             "variants:\n  - name: full\n  - name: lio\n    config: {vision: {enabled: false}}\n"
             "scenarios:\n  - scenario: a.yaml\n    ate_rmse_m: 0.05\n    max_failures: 1\n"
@@ -45,7 +45,7 @@ std::string WriteSuite(const ScratchDir& dir, const std::string& extra = "") {
 
 TEST(SuiteYaml, ReadsScenariosVariantsSeedsAndThresholds) {
   ScratchDir dir;
-  auto spec = LoadSuiteYaml(WriteSuite(dir));
+  auto spec = loadSuiteYaml(writeSuite(dir));
   ASSERT_TRUE(spec.ok()) << spec.error();
   EXPECT_EQ(spec->name, "smoke");
   EXPECT_EQ(spec->seeds, (std::vector<uint64_t>{1, 2}));
@@ -59,13 +59,13 @@ TEST(SuiteYaml, ReadsScenariosVariantsSeedsAndThresholds) {
   EXPECT_EQ(spec->scenarios[0].thresholds.max_failures, 1);
   EXPECT_EQ(spec->scenarios[1].variants, (std::vector<std::string>{"lio"}));
   EXPECT_TRUE(std::isinf(spec->scenarios[1].thresholds.ate_rmse_m));
-  EXPECT_EQ(spec->base_config, dir.File("preset.yaml"));
+  EXPECT_EQ(spec->base_config, dir.file("preset.yaml"));
 }
 
-void ExpectSuiteError(const std::string& text, const std::string& needle) {
+void expectSuiteError(const std::string& text, const std::string& needle) {
   ScratchDir dir;
-  WriteText(dir.File("a.yaml"), "name: alpha\n");
-  auto spec = ParseSuiteYaml(text, "suite.yaml", dir.File(""));
+  writeText(dir.file("a.yaml"), "name: alpha\n");
+  auto spec = parseSuiteYaml(text, "suite.yaml", dir.file(""));
   ASSERT_FALSE(spec.ok()) << text;
   EXPECT_NE(spec.error().find(needle), std::string::npos) << spec.error();
   EXPECT_NE(spec.error().find("suite.yaml"), std::string::npos) << spec.error();
@@ -73,105 +73,105 @@ void ExpectSuiteError(const std::string& text, const std::string& needle) {
 
 TEST(SuiteYaml, BadValuesNameTheKey) {
   const std::string ok_tail = "variants:\n  - name: full\nscenarios:\n  - scenario: a.yaml\n";
-  ExpectSuiteError("name: s\nsize: huge\n" + ok_tail, "size");
-  ExpectSuiteError("name: s\nseeds: []\n" + ok_tail, "seeds");
-  ExpectSuiteError("name: s\nseeds: [-1]\n" + ok_tail, "seeds");
-  ExpectSuiteError("name: s\nbogus: 1\n" + ok_tail, "bogus");
-  ExpectSuiteError(
+  expectSuiteError("name: s\nsize: huge\n" + ok_tail, "size");
+  expectSuiteError("name: s\nseeds: []\n" + ok_tail, "seeds");
+  expectSuiteError("name: s\nseeds: [-1]\n" + ok_tail, "seeds");
+  expectSuiteError("name: s\nbogus: 1\n" + ok_tail, "bogus");
+  expectSuiteError(
       "name: s\nvariants:\n  - name: full\nscenarios:\n  - scenario: a.yaml\n"
       "    variants: [nope]\n",
       "nope");
-  ExpectSuiteError(
+  expectSuiteError(
       "name: s\nvariants:\n  - name: full\n  - name: full\nscenarios:\n"
       "  - scenario: a.yaml\n",
       "duplicate");
-  ExpectSuiteError("name: s\nvariants:\n  - name: full\nscenarios:\n  - scenario: missing.yaml\n",
+  expectSuiteError("name: s\nvariants:\n  - name: full\nscenarios:\n  - scenario: missing.yaml\n",
                    "missing.yaml");
-  ExpectSuiteError(
+  expectSuiteError(
       "name: s\nvariants:\n  - name: full\nscenarios:\n  - scenario: a.yaml\n"
       "    ate_rmse_m: -1\n",
       "ate_rmse_m");
-  ExpectSuiteError("name: s\nvariants: {}\nscenarios:\n  - scenario: a.yaml\n", "variants");
-  ExpectSuiteError("name: [unclosed\n", "suite.yaml");
+  expectSuiteError("name: s\nvariants: {}\nscenarios:\n  - scenario: a.yaml\n", "variants");
+  expectSuiteError("name: [unclosed\n", "suite.yaml");
 }
 
 TEST(SuiteYaml, PerVariantAteBoundsOverrideTheScenarios) {
   ScratchDir dir;
-  WriteText(dir.File("a.yaml"), "name: alpha\n");
-  auto spec = ParseSuiteYaml(
+  writeText(dir.file("a.yaml"), "name: alpha\n");
+  auto spec = parseSuiteYaml(
       "name: s\nvariants:\n  - name: full\n  - name: lio\nscenarios:\n"
       "  - scenario: a.yaml\n    ate_rmse_m: 0.1\n    max_failures: 2\n"
       "    ate_rmse_m_by_variant: {full: 0.0025}\n",
-      "suite.yaml", dir.File(""));
+      "suite.yaml", dir.file(""));
   ASSERT_TRUE(spec.ok()) << spec.error();
   const SuiteScenario& sc = spec->scenarios[0];
   EXPECT_DOUBLE_EQ(sc.thresholdsFor("full").ate_rmse_m, 0.0025);
   EXPECT_DOUBLE_EQ(sc.thresholdsFor("lio").ate_rmse_m, 0.1);
   EXPECT_EQ(sc.thresholdsFor("full").max_failures, 2);
   const std::string head = "name: s\nvariants:\n  - name: full\n  - name: lio\nscenarios:\n";
-  ExpectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: {nope: 0.1}\n", "nope");
-  ExpectSuiteError(head +
+  expectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: {nope: 0.1}\n", "nope");
+  expectSuiteError(head +
                        "  - scenario: a.yaml\n    variants: [lio]\n"
                        "    ate_rmse_m_by_variant: {full: 0.1}\n",
                    "not a variant run on this scenario");
-  ExpectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: {full: -1}\n",
+  expectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: {full: -1}\n",
                    "must be > 0");
-  ExpectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: [full]\n",
+  expectSuiteError(head + "  - scenario: a.yaml\n    ate_rmse_m_by_variant: [full]\n",
                    "ate_rmse_m_by_variant");
 }
 
 TEST(SuiteYaml, SimulateOverridesBecomeArgumentsAndChangeTheCacheKey) {
   ScratchDir dir;
-  auto spec = LoadSuiteYaml(
-      WriteSuite(dir, "simulate: {max_width: 160, lidar_points: 5000, duration_s: 4}\n"));
+  auto spec = loadSuiteYaml(
+      writeSuite(dir, "simulate: {max_width: 160, lidar_points: 5000, duration_s: 4}\n"));
   ASSERT_TRUE(spec.ok()) << spec.error();
   EXPECT_EQ(spec->simulate_args, (std::vector<std::string>{"--max-width", "160", "--lidar-points",
                                                            "5000", "--duration", "4"}));
   const SuiteScenario& a = spec->scenarios[0];
-  EXPECT_NE(*SequenceCacheName(a, "ci", 1), *SequenceCacheName(a, "ci", 1, spec->simulate_args));
+  EXPECT_NE(*sequenceCacheName(a, "ci", 1), *sequenceCacheName(a, "ci", 1, spec->simulate_args));
   ScratchDir bad;
-  EXPECT_FALSE(LoadSuiteYaml(WriteSuite(bad, "simulate: {max_width: 2}\n")).ok());
-  auto unknown = LoadSuiteYaml(WriteSuite(bad, "simulate: {fps: 2}\n"));
+  EXPECT_FALSE(loadSuiteYaml(writeSuite(bad, "simulate: {max_width: 2}\n")).ok());
+  auto unknown = loadSuiteYaml(writeSuite(bad, "simulate: {fps: 2}\n"));
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().find("fps"), std::string::npos) << unknown.error();
 }
 
 TEST(SuiteYaml, VariantOverlayMergesIntoThePreset) {
   ScratchDir dir;
-  auto spec = LoadSuiteYaml(WriteSuite(dir));
+  auto spec = loadSuiteYaml(writeSuite(dir));
   ASSERT_TRUE(spec.ok()) << spec.error();
-  auto merged = MergeVariantConfig(spec->base_config, spec->variants[1].config_overlay_yaml);
+  auto merged = mergeVariantConfig(spec->base_config, spec->variants[1].config_overlay_yaml);
   ASSERT_TRUE(merged.ok()) << merged.error();
   const YAML::Node node = YAML::Load(*merged);
   EXPECT_FALSE(node["vision"]["enabled"].as<bool>());
   EXPECT_EQ(node["vision"]["patch_size"].as<int>(), 8);  // kept from the preset
   EXPECT_DOUBLE_EQ(node["map"]["voxel_size_m"].as<double>(), 0.5);
-  auto none = MergeVariantConfig("", "");
+  auto none = mergeVariantConfig("", "");
   ASSERT_TRUE(none.ok());
-  EXPECT_FALSE(MergeVariantConfig(dir.File("absent.yaml"), "").ok());
+  EXPECT_FALSE(mergeVariantConfig(dir.file("absent.yaml"), "").ok());
 }
 
 TEST(SuiteCache, KeyChangesWithSeedSizeAndSceneContent) {
   ScratchDir dir;
-  auto spec = LoadSuiteYaml(WriteSuite(dir));
+  auto spec = loadSuiteYaml(writeSuite(dir));
   ASSERT_TRUE(spec.ok()) << spec.error();
   const SuiteScenario& a = spec->scenarios[0];
-  auto k1 = SequenceCacheName(a, "ci", 1);
+  auto k1 = sequenceCacheName(a, "ci", 1);
   ASSERT_TRUE(k1.ok()) << k1.error();
-  EXPECT_EQ(*k1, *SequenceCacheName(a, "ci", 1));
+  EXPECT_EQ(*k1, *sequenceCacheName(a, "ci", 1));
   EXPECT_EQ(k1->rfind("alpha-ci-seed1-", 0), 0u) << *k1;
-  EXPECT_NE(*k1, *SequenceCacheName(a, "ci", 2));
-  EXPECT_NE(*k1, *SequenceCacheName(a, "full", 1));
-  WriteText(dir.File("scene_a.xml"), "<mujoco model='changed'/>\n");
-  EXPECT_NE(*k1, *SequenceCacheName(a, "ci", 1));
+  EXPECT_NE(*k1, *sequenceCacheName(a, "ci", 2));
+  EXPECT_NE(*k1, *sequenceCacheName(a, "full", 1));
+  writeText(dir.file("scene_a.xml"), "<mujoco model='changed'/>\n");
+  EXPECT_NE(*k1, *sequenceCacheName(a, "ci", 1));
 }
 
 // A run directory whose estimate is the ground truth moved rigidly and perturbed by `noise_m`.
-void WriteRun(const ScratchDir& dir, double noise_m, int failed_frames) {
-  std::filesystem::create_directories(dir.File("seq"));
-  std::filesystem::create_directories(dir.File("run"));
-  const Trajectory gt = test::MakeRandomTrajectory(7, 200);
-  ASSERT_TRUE(WriteTum(dir.File("seq/groundtruth.tum"), gt).ok());
+void writeRun(const ScratchDir& dir, double noise_m, int failed_frames) {
+  std::filesystem::create_directories(dir.file("seq"));
+  std::filesystem::create_directories(dir.file("run"));
+  const Trajectory gt = test::makeRandomTrajectory(7, 200);
+  ASSERT_TRUE(writeTum(dir.file("seq/groundtruth.tum"), gt).ok());
   Eigen::Isometry3d S = Eigen::Isometry3d::Identity();
   S.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.1, 1.0).normalized()).matrix();
   S.translation() = Eigen::Vector3d(3.0, -1.0, 0.5);
@@ -184,37 +184,37 @@ void WriteRun(const ScratchDir& dir, double noise_m, int failed_frames) {
     p.T_w_b.translation() += noise_m * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
     est.push_back(p);
   }
-  ASSERT_TRUE(WriteTum(dir.File("run/trajectory.tum"), est).ok());
-  auto csv = CsvWriter::Open(dir.File("run/frames.csv"), {"frame", "t_ns", "outcome", "total_ms"});
+  ASSERT_TRUE(writeTum(dir.file("run/trajectory.tum"), est).ok());
+  auto csv = CsvWriter::open(dir.file("run/frames.csv"), {"frame", "t_ns", "outcome", "total_ms"});
   ASSERT_TRUE(csv.ok());
   for (int i = 0; i < 10; ++i) {
     const std::string outcome = i < failed_frames ? "update_failed"
                                 : i == 9          ? "empty_scan"
                                                   : "updated";
     ASSERT_TRUE(
-        csv->WriteRow({CsvCell(static_cast<long long>(i)), CsvCell(static_cast<long long>(i * 100)),
+        csv->writeRow({CsvCell(static_cast<long long>(i)), CsvCell(static_cast<long long>(i * 100)),
                        CsvCell(outcome), CsvCell(1.0 + i)})
             .ok());
   }
-  ASSERT_TRUE(csv->Close().ok());
-  WriteText(dir.File("run/colored_map.pcd"), "# .PCD v0.7\nVERSION 0.7\nPOINTS 1234\nDATA ascii\n");
+  ASSERT_TRUE(csv->close().ok());
+  writeText(dir.file("run/colored_map.pcd"), "# .PCD v0.7\nVERSION 0.7\nPOINTS 1234\nDATA ascii\n");
 }
 
-SuiteRunResult EvaluateIn(const ScratchDir& dir, const SuiteThresholds& thresholds) {
+SuiteRunResult evaluateIn(const ScratchDir& dir, const SuiteThresholds& thresholds) {
   SuiteRunResult r;
   r.id = {"alpha", "full", 1};
-  r.run_dir = dir.File("run");
-  r.sequence_dir = dir.File("seq");
-  EvaluateSuiteRun(thresholds, &r);
+  r.run_dir = dir.file("run");
+  r.sequence_dir = dir.file("seq");
+  evaluateSuiteRun(thresholds, &r);
   return r;
 }
 
 TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
   ScratchDir dir;
-  WriteRun(dir, 0.01, 0);
+  writeRun(dir, 0.01, 0);
   SuiteThresholds bound;
   bound.ate_rmse_m = 0.05;
-  const SuiteRunResult r = EvaluateIn(dir, bound);
+  const SuiteRunResult r = evaluateIn(dir, bound);
   EXPECT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.passed) << r.verdict;
   EXPECT_EQ(r.matched_poses, 100u);
@@ -225,14 +225,14 @@ TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
   EXPECT_EQ(r.failed_frames, 0);
   EXPECT_NEAR(r.frame_ms_mean, 5.0, 1e-9);  // frames 0..8 have a pose: 1..9 ms
   EXPECT_EQ(r.colored_points, 1234);
-  EXPECT_TRUE(std::filesystem::exists(dir.File("run/errors.csv")));
-  EXPECT_TRUE(std::filesystem::exists(dir.File("run/metrics.json")));
-  auto aligned = ReadTum(dir.File("run/trajectory_aligned.tum"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/errors.csv")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/metrics.json")));
+  auto aligned = readTum(dir.file("run/trajectory_aligned.tum"));
   ASSERT_TRUE(aligned.ok());
   EXPECT_EQ(aligned->size(), 100u);
 
   bound.ate_rmse_m = 0.005;
-  const SuiteRunResult tight = EvaluateIn(dir, bound);
+  const SuiteRunResult tight = evaluateIn(dir, bound);
   EXPECT_FALSE(tight.passed);
   EXPECT_NE(tight.verdict.find("ATE RMSE"), std::string::npos) << tight.verdict;
 }
@@ -242,7 +242,7 @@ TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
 // fatal to the run's verdict.
 TEST(SuiteRun, EvaluatesExposureRatiosWhenTheSequenceHasThem) {
   ScratchDir dir;
-  WriteRun(dir, 0.01, 0);
+  writeRun(dir, 0.01, 0);
   std::string frames = "frame,t_ns,outcome,total_ms,tau_per_cam,tau_ratio_log_std_per_cam\n";
   std::string exposure = "t_ns,cam_id,exposure_ratio\n";
   for (int i = 0; i < 10; ++i) {
@@ -251,23 +251,23 @@ TEST(SuiteRun, EvaluatesExposureRatiosWhenTheSequenceHasThem) {
     frames += std::to_string(i) + "," + t + ",updated,1,\"2;1.02\",\"0;0.02\"\n";
     exposure += t + ",0,1\n" + t + ",1,2\n";
   }
-  WriteText(dir.File("run/frames.csv"), frames);
-  WriteText(dir.File("seq/exposure.csv"), exposure);
+  writeText(dir.file("run/frames.csv"), frames);
+  writeText(dir.file("seq/exposure.csv"), exposure);
   SuiteThresholds bound;
   bound.ate_rmse_m = 0.05;
-  const SuiteRunResult r = EvaluateIn(dir, bound);
+  const SuiteRunResult r = evaluateIn(dir, bound);
   EXPECT_TRUE(r.passed) << r.verdict;
   EXPECT_TRUE(r.exposure_error.empty()) << r.exposure_error;
   ASSERT_EQ(r.exposure_ratio.size(), 1u);
   EXPECT_EQ(r.exposure_ratio[0].cam_id, 1);
   EXPECT_EQ(r.exposure_ratio[0].checked, 10 - 5);
   EXPECT_NEAR(r.exposure_ratio[0].mean_abs, 0.02, 1e-9);
-  std::ifstream in(dir.File("run/metrics.json"));
+  std::ifstream in(dir.file("run/metrics.json"));
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_NEAR(j["exposure_ratio"]["cameras"][0]["mean_abs_error"].get<double>(), 0.02, 1e-9);
 
-  WriteText(dir.File("seq/exposure.csv"), "t_ns,cam_id,exposure_ratio\n0,0,zero\n");
-  const SuiteRunResult broken = EvaluateIn(dir, bound);
+  writeText(dir.file("seq/exposure.csv"), "t_ns,cam_id,exposure_ratio\n0,0,zero\n");
+  const SuiteRunResult broken = evaluateIn(dir, bound);
   EXPECT_TRUE(broken.passed) << broken.verdict;
   EXPECT_TRUE(broken.exposure_ratio.empty());
   EXPECT_NE(broken.exposure_error.find("exposure.csv"), std::string::npos) << broken.exposure_error;
@@ -300,29 +300,29 @@ TEST(SuiteTables, ExposureTablePoolsSeedsAndIsLeftOutWithoutFigures) {
     return r;
   };
   result.runs = {run(1, "lio", 0, 0, 0), run(2, "lio", 0, 0, 0)};
-  EXPECT_EQ(SuiteMarkdown(result).find("Exposure ratios"), std::string::npos);
+  EXPECT_EQ(suiteMarkdown(result).find("Exposure ratios"), std::string::npos);
   // full: (0.01 + 0.03) / 2 = 2 %; within (10 + 5) / (10 + 10) = 75 %.
   result.runs.push_back(run(1, "full", 0.01, 10, 10));
   result.runs.push_back(run(2, "full", 0.03, 10, 5));
-  const std::string md = SuiteMarkdown(result);
+  const std::string md = suiteMarkdown(result);
   EXPECT_NE(md.find("Exposure ratios"), std::string::npos) << md;
   EXPECT_NE(md.find("| c1 2.00 % (75 %) | – |"), std::string::npos) << md;
-  const nlohmann::json j = SuiteJson(result);
+  const nlohmann::json j = suiteJson(result);
   EXPECT_EQ(j["runs"][2]["exposure_ratio"][0]["checked"].get<int>(), 10);
 }
 
 TEST(SuiteRun, NeesAlignmentFollowsTheRunsTiltGauge) {
   ScratchDir dir;
-  WriteText(dir.File("initial.yaml"), "imu_init:\n  prior: {tilt_gauge: initial_frame}\n");
-  WriteText(dir.File("gravity.yaml"), "imu_init:\n  prior: {tilt_gauge: gravity}\n");
-  WriteText(dir.File("default.yaml"), "vision:\n  enabled: true\n");
-  WriteText(dir.File("bad.yaml"), "imu_init:\n  prior: {tilt_gauge: sideways}\n");
-  auto a = NeesAlignmentFor(dir.File("initial.yaml"));
+  writeText(dir.file("initial.yaml"), "imu_init:\n  prior: {tilt_gauge: initial_frame}\n");
+  writeText(dir.file("gravity.yaml"), "imu_init:\n  prior: {tilt_gauge: gravity}\n");
+  writeText(dir.file("default.yaml"), "vision:\n  enabled: true\n");
+  writeText(dir.file("bad.yaml"), "imu_init:\n  prior: {tilt_gauge: sideways}\n");
+  auto a = neesAlignmentFor(dir.file("initial.yaml"));
   ASSERT_TRUE(a.ok()) << a.error();
   EXPECT_EQ(*a, NeesAlignment::kPose);
-  EXPECT_EQ(*NeesAlignmentFor(dir.File("gravity.yaml")), NeesAlignment::kYawPosition);
-  EXPECT_EQ(*NeesAlignmentFor(dir.File("default.yaml")), NeesAlignment::kYawPosition);
-  auto bad = NeesAlignmentFor(dir.File("bad.yaml"));
+  EXPECT_EQ(*neesAlignmentFor(dir.file("gravity.yaml")), NeesAlignment::kYawPosition);
+  EXPECT_EQ(*neesAlignmentFor(dir.file("default.yaml")), NeesAlignment::kYawPosition);
+  auto bad = neesAlignmentFor(dir.file("bad.yaml"));
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("tilt_gauge"), std::string::npos) << bad.error();
   EXPECT_NE(bad.error().find("bad.yaml"), std::string::npos) << bad.error();
@@ -330,30 +330,30 @@ TEST(SuiteRun, NeesAlignmentFollowsTheRunsTiltGauge) {
 
 TEST(SuiteRun, PerVariantBoundJudgesOnlyThatVariant) {
   ScratchDir dir;
-  WriteRun(dir, 0.01, 0);  // ATE ~1.7 cm
+  writeRun(dir, 0.01, 0);  // ATE ~1.7 cm
   SuiteScenario sc;
   sc.thresholds.ate_rmse_m = 0.05;
   sc.ate_rmse_m_by_variant["full"] = 0.005;
-  const SuiteRunResult full = EvaluateIn(dir, sc.thresholdsFor("full"));
+  const SuiteRunResult full = evaluateIn(dir, sc.thresholdsFor("full"));
   EXPECT_FALSE(full.passed);
   EXPECT_NE(full.verdict.find("0.005"), std::string::npos) << full.verdict;
-  EXPECT_TRUE(EvaluateIn(dir, sc.thresholdsFor("lio")).passed);
+  EXPECT_TRUE(evaluateIn(dir, sc.thresholdsFor("lio")).passed);
 }
 
 TEST(SuiteRun, CountsFailedFramesAndReportsMissingFiles) {
   ScratchDir dir;
-  WriteRun(dir, 0.001, 2);
+  writeRun(dir, 0.001, 2);
   SuiteThresholds bound;
   bound.max_failures = 1;
-  SuiteRunResult r = EvaluateIn(dir, bound);
+  SuiteRunResult r = evaluateIn(dir, bound);
   EXPECT_EQ(r.failed_frames, 2);
   EXPECT_FALSE(r.passed);
   EXPECT_NE(r.verdict.find("failed frames"), std::string::npos) << r.verdict;
   bound.max_failures = 2;
-  EXPECT_TRUE(EvaluateIn(dir, bound).passed);
+  EXPECT_TRUE(evaluateIn(dir, bound).passed);
 
-  std::filesystem::remove(dir.File("run/trajectory.tum"));
-  r = EvaluateIn(dir, bound);
+  std::filesystem::remove(dir.file("run/trajectory.tum"));
+  r = evaluateIn(dir, bound);
   EXPECT_FALSE(r.passed);
   EXPECT_NE(r.error.find("trajectory.tum"), std::string::npos) << r.error;
   EXPECT_TRUE(std::isnan(r.ate_rmse_m));
@@ -380,12 +380,12 @@ TEST(SuiteTables, BestPerRowInBoldAndFailuresListed) {
   b.verdict = "ATE RMSE 0.0456 m > bound 0.03 m";
   result.runs = {a, b};
   result.failed = {"turning/lio/seed1: " + b.verdict};
-  const std::string md = SuiteMarkdown(result);
+  const std::string md = suiteMarkdown(result);
   EXPECT_NE(md.find("**0.0123**"), std::string::npos) << md;
   EXPECT_EQ(md.find("**0.0456**"), std::string::npos) << md;
   EXPECT_NE(md.find("turning/lio/seed1"), std::string::npos) << md;
   EXPECT_NE(md.find("1 of 2 runs FAILED"), std::string::npos) << md;
-  const nlohmann::json j = SuiteJson(result);
+  const nlohmann::json j = suiteJson(result);
   EXPECT_FALSE(j["passed"].get<bool>());
   EXPECT_EQ(j["runs"].size(), 2u);
   // One scenario: no mean-over-scenarios row (it would repeat the row).
@@ -414,35 +414,35 @@ TEST(SuiteTables, MeanOverScenariosPerVariantOnlyWhereEveryScenarioHasAFigure) {
   result.runs = {run("turning", "full", 1, 0.001), run("turning", "full", 2, 0.003),
                  run("corridor", "full", 1, 0.004), run("turning", "lio", 1, 0.010),
                  run("corridor", "lio", 1, NAN)};
-  const std::string md = SuiteMarkdown(result);
+  const std::string md = suiteMarkdown(result);
   EXPECT_NE(md.find("| mean over scenarios |  | 0.0030 | – |"), std::string::npos) << md;
-  const nlohmann::json j = SuiteJson(result);
+  const nlohmann::json j = suiteJson(result);
   EXPECT_NEAR(j["ate_rmse_m_mean_over_scenarios"]["full"].get<double>(), 0.003, 1e-15);
   EXPECT_TRUE(j["ate_rmse_m_mean_over_scenarios"]["lio"].is_null());
 }
 
 TEST(Subprocess, ReportsExitCodesSignalsAndStartFailures) {
   ScratchDir dir;
-  auto ok = RunChild({"/bin/sh", "-c", "echo out; echo err >&2"}, dir.File("o"), dir.File("e"));
+  auto ok = runChild({"/bin/sh", "-c", "echo out; echo err >&2"}, dir.file("o"), dir.file("e"));
   ASSERT_TRUE(ok.ok()) << ok.error();
   EXPECT_TRUE(ok->ok());
   EXPECT_GT(ok->peak_rss_mb, 0.0);
-  std::ifstream o(dir.File("o"));
+  std::ifstream o(dir.file("o"));
   std::string line;
   std::getline(o, line);
   EXPECT_EQ(line, "out");
-  auto three = RunChild({"/bin/sh", "-c", "exit 3"}, "", "");
+  auto three = runChild({"/bin/sh", "-c", "exit 3"}, "", "");
   ASSERT_TRUE(three.ok());
   EXPECT_EQ(three->exit_code, 3);
   EXPECT_EQ(three->describe(), "exit 3");
-  auto killed = RunChild({"/bin/sh", "-c", "kill -9 $$"}, "", "");
+  auto killed = runChild({"/bin/sh", "-c", "kill -9 $$"}, "", "");
   ASSERT_TRUE(killed.ok());
   EXPECT_EQ(killed->term_signal, 9);
   EXPECT_FALSE(killed->ok());
-  EXPECT_FALSE(RunChild({"/nonexistent/program"}, "", "").ok());
-  EXPECT_FALSE(RunChild({}, "", "").ok());
-  EXPECT_FALSE(RunChild({"/bin/true"}, dir.File("no/such/dir/log"), "").ok());
-  EXPECT_TRUE(SelfExecutable().ok());
+  EXPECT_FALSE(runChild({"/nonexistent/program"}, "", "").ok());
+  EXPECT_FALSE(runChild({}, "", "").ok());
+  EXPECT_FALSE(runChild({"/bin/true"}, dir.file("no/such/dir/log"), "").ok());
+  EXPECT_TRUE(selfExecutable().ok());
 }
 
 }  // namespace
