@@ -18,8 +18,10 @@ if(OMNILIVO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# Test data shipped beside the repository (../shared).
-get_filename_component(OMNILIVO_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
+# The development data folder beside the repository (../shared: the paper and third-party test
+# data); the tests that need it skip when it is absent.
+get_filename_component(_shared_default "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
+set(OMNILIVO_SHARED_DIR "${_shared_default}" CACHE PATH "The ../shared data folder")
 
 # PCL: only for PCD/PLY export; kept in few translation units because its headers are slow.
 find_package(PCL 1.13 QUIET COMPONENTS common io)

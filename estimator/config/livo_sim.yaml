@@ -1,6 +1,6 @@
-# Estimator preset for the simulated rigs with the multi-camera vision update on (LIVO): the
-# same as default.yaml except `vision` (scenes/scenarios/*.yaml: MID360-like LiDAR with about
-# 20k points per 10 Hz scan, 200 Hz IMU, 1 s static start, sim_3cam / sim_4cam_cross rigs). Schema and defaults:
+# Estimator preset for the simulated rigs with the multi-camera vision update on (LIVO): the same as
+# default.yaml except `vision` (scenes/scenarios/*.yaml: MID360-like LiDAR with about 20k points per
+# 10 Hz scan, 200 Hz IMU, 1 s static start, sim_3cam / sim_4cam_cross rigs). Schema and defaults:
 # estimator/io/estimator_config_yaml.h; every key is optional. The IMU noise densities and the
 # extrinsics come from the rig calibration (--calib), not from here.
 
@@ -38,7 +38,7 @@ lidar:
   sigma_bearing_deg: 0.1
   max_iterations: 5
   rot_threshold_deg: 0.01         # ESIKF stop: |d theta| < 0.01 deg and |d p| < 0.1 mm
-  pos_threshold_mm: 0.1           # (10x the VIO's; 2 iterations instead of 4, same ATE)
+  pos_threshold_mm: 0.1           # (10x the VIO's: tighter costs iterations, same result)
   gate_with_pose_covariance: true
   min_residuals: 20
   reassociate_rot_deg: 0.05      # ESIKF iterations >= 2 search the whole scan again after this
@@ -55,15 +55,12 @@ map:
   model_map_error: true
   map_error_plane_fit: true
   map_error_max_fraction: 0.9
-  # How the prior's error shares the map's (lidar/update/map_error_update.h, Schmidt update): the pose
-  # rows with correlation map_error_correlation (1: the hold-out); map_error_whole_state: the
+  # How the prior's error shares the map's (lidar/update/map_error_update.h, Schmidt update): the
+  # pose rows with correlation map_error_correlation (1: the hold-out); map_error_whole_state: the
   # velocity and biases too, through their correlation with the pose; map_error_epochs: tracked
   # (lidar/update/map_epochs.h), Cov(state, anchor) kept per map epoch of map_error_epoch_s, at most
-  # map_error_max_epochs. With the initial_frame tilt gauge (imu_init.prior), session 9: box room
-  # ANEES position / orientation 33.1 / 2.4 (whole state 203.4 / 68.6), handheld Monte Carlo LIO
-  # 4.2 / 0.9 (whole 28.8 / 16.5; with the 1 mm / 1 mrad gauge prior, which the 6-DoF
-  # alignment of the truth removes from the error: with 1e-6 it is 23.4 / 27.7 vs 34.3 / 25.9),
-  # LioLongRun 0.013 m ATE (whole 0.009 m, hold-out 13 m).
+  # map_error_max_epochs. Pose rows only: with the whole state the box room is far less consistent;
+  # tracked epochs: the plain hold-out drifts on long runs (figures: docs/results.md).
   map_error_correlation: 1.0
   map_error_whole_state: false
   map_error_epochs: true
@@ -97,8 +94,8 @@ vision:                         # Alg. 1 lines 3-16 (estimator/pipeline/vio_modu
   estimate_exposure: true       # tau_c in the state (exposure_gauge: how the scale is fixed)
   # The paper's exposure model (vio_update.h, exposure_scale.h): every tau estimated, the scale
   # fixed by the first frame's references, Eq. (9)'s tau_ref the stored one, clipped samples
-  # give no rows. CI ablation, 12 scenarios (session 6): tau ratio error on `illumination` cam 1
-  # 29% -> 2%, cam 2 19% -> 8%; ATE 3.3 -> 1.9 mm there, 31.6 -> 26.3 mm summed over the 12.
+  # give no rows: far smaller tau ratio errors under changing light than the gauge camera pinned
+  # and tau_ref from the state, and a lower ATE (CI ablation; figures: docs/results.md).
   exposure_gauge: first_frame
   intra_reference_tau: stored
   cross_reference_tau: stored

@@ -9,8 +9,8 @@
 #include <Eigen/LU>
 
 #include "estimator/core/esikf_covariance.h"
-#include "estimator/core/so3.h"
 #include "estimator/core/math_constants.h"
+#include "estimator/core/so3.h"
 
 namespace omnilivo {
 
@@ -33,7 +33,6 @@ const char* toString(EsikfOutcome outcome) {
 }
 
 namespace {
-
 
 /// One linearisation solved: the increment and what the posterior needs.
 struct Step {

@@ -43,19 +43,18 @@ enum class TiltGauge {
   kInitialFrame,
   // The world is gravity aligned (g_w ~ (0, 0, -|g|)); the tilt of R_w_b has std
   // roll_pitch_std_rad, uncorrelated with b_a. The map built in the first frame then anchors the
-  // tilt, and the covariance shrinks below the true error (session 4's orientation ANEES ~674).
+  // tilt, and the covariance shrinks below the true error (the orientation is overconfident).
   kGravity,
 };
 
 /// The initial covariance (standard deviations) around the initialised state.
 struct ImuInitPrior {
   // kGravity when not configured; the presets (estimator/config/*.yaml) choose kInitialFrame
-  // with map.map_error_whole_state in session 8, with map.map_error_epochs (tracked map error,
-  // lidar/update/map_epochs.h) since session 9. kInitialFrame alone lowers the Monte Carlo
-  // handheld ANEES (LIO, 12 seeds) from 61.7 / 673.7 to 14.0 / 12.2 (6-DoF alignment) but lets
-  // LioLongRun (160 m corridor) drift to 13 m ATE: the map-error hold-out keeps the velocity's
-  // full correlation with the pose, and the lagging velocity is believed. With the whole-state
-  // map error: 0.009 m on LioLongRun, ANEES 28.8 / 16.5 (lidar/update/map_error_update.h).
+  // with map.map_error_epochs (tracked map error, lidar/update/map_epochs.h). kInitialFrame is
+  // far more consistent than kGravity (handheld Monte Carlo, LIO), but with the plain map-error
+  // hold-out a long corridor run (LioLongRun) drifts: the hold-out keeps the velocity's full
+  // correlation with the pose, and the lagging velocity is believed. The whole-state map error
+  // (lidar/update/map_error_update.h) or the tracked epochs keep that run on track.
   TiltGauge tilt_gauge = TiltGauge::kGravity;  // the level fallback always uses kGravity
   double roll_pitch_std_rad = 0.01;            // about the world x/y axes (kGravity)
   double yaw_std_rad = 1e-3;                   // yaw is a gauge (fixed to 0)

@@ -26,8 +26,7 @@ StateLayout::StateLayout(int num_cameras) {
 std::string StateLayout::nameOf(int i) const {
   static const char* kAxis[3] = {"x", "y", "z"};
   const std::pair<const StateBlock*, const char*> blocks[] = {
-      {&rot_, "rot"}, {&pos_, "pos"}, {&vel_, "vel"},
-      {&bg_, "bg"},   {&ba_, "ba"},   {&grav_, "grav"}};
+      {&rot_, "rot"}, {&pos_, "pos"}, {&vel_, "vel"}, {&bg_, "bg"}, {&ba_, "ba"}, {&grav_, "grav"}};
   for (const auto& [b, name] : blocks) {
     if (i >= b->offset && i < b->offset + b->size) {
       return std::string(name) + "." + kAxis[i - b->offset];

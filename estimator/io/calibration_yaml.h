@@ -1,8 +1,9 @@
 #pragma once
-// Rig calibration YAML <-> omnilivo::RigCalib (estimator/types/rig.h). The loader validates every value
-// and returns an error naming the file, the line, the key path and the bad value; it never throws
-// or exits. The writer emits the canonical schema below, doubles in shortest round-trip form, so
-// write-then-read reproduces a valid rig bit for bit. Examples: estimator/config/sim_*.yaml.
+// Rig calibration YAML <-> omnilivo::RigCalib (estimator/types/rig.h). The loader validates every
+// value and returns an error naming the file, the line, the key path and the bad value; it never
+// throws or exits. The writer emits the canonical schema below, doubles in shortest round-trip
+// form, so write-then-read reproduces a valid rig bit for bit. Examples:
+// estimator/config/sim_*.yaml.
 //
 // Schema (canonical keys first; [Kalibr spellings] accepted on input; "opt" = optional):
 //

@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/io/yaml_helpers.h"
 #include "estimator/vision/update/photometric_residual.h"
-#include "estimator/core/math_constants.h"
 
 namespace omnilivo {
 namespace {
@@ -165,9 +165,9 @@ constexpr double kS = 1e9;   // ns per second
 void readPackets(YamlMap* top, YamlErrors* errors, PacketBuilderConfig* c) {
   Section s(top, "packets", errors);
   s.readEnum<TriggerSource>("trigger_source", &c->trigger_source,
-                        {{"auto", TriggerSource::kAuto},
-                         {"cameras", TriggerSource::kCameras},
-                         {"lidar_scan_end", TriggerSource::kLidarScanEnd}});
+                            {{"auto", TriggerSource::kAuto},
+                             {"cameras", TriggerSource::kCameras},
+                             {"lidar_scan_end", TriggerSource::kLidarScanEnd}});
   s.durationNs("sync_tolerance_ms", &c->sync_tolerance_ns, kNonNegative, kMs);
   s.readInt("min_images_per_trigger", &c->min_images_per_trigger, kNonNegative);
   s.durationNs("max_point_to_trigger_ms", &c->max_point_to_trigger_ns, kPositive, kMs);
@@ -186,9 +186,9 @@ void readImuInit(YamlMap* top, YamlErrors* errors, ImuInitConfig* c) {
   s.readDouble("nominal_gravity", &c->nominal_gravity, Range{1.0, 20.0});
   s.readDouble("max_gravity_deviation", &c->max_gravity_deviation, kPositive);
   s.readEnum<ImuInitFallback>("fallback", &c->fallback,
-                          {{"fail", ImuInitFallback::kFail},
-                           {"assume_level", ImuInitFallback::kAssumeLevel},
-                           {"wait_for_static", ImuInitFallback::kWaitForStatic}});
+                              {{"fail", ImuInitFallback::kFail},
+                               {"assume_level", ImuInitFallback::kAssumeLevel},
+                               {"wait_for_static", ImuInitFallback::kWaitForStatic}});
   s.readDouble("wait_timeout_s", &c->wait_timeout_s, kPositive);
   s.readBool("assume_level_after_timeout", &c->assume_level_after_timeout);
   Section p(&s, "prior", errors);
@@ -323,8 +323,8 @@ void readVision(YamlMap* top, YamlErrors* errors, VisionConfig* c) {
       {{"stored", VioUpdateConfig::CrossReferenceTau::kStored},
        {"state", VioUpdateConfig::CrossReferenceTau::kState}});
   s.readEnum<VioUpdateConfig::Gauge>("exposure_gauge", &c->update.gauge,
-                                 {{"fixed_camera", VioUpdateConfig::Gauge::kFixedCamera},
-                                  {"first_frame", VioUpdateConfig::Gauge::kFirstFrame}});
+                                     {{"fixed_camera", VioUpdateConfig::Gauge::kFixedCamera},
+                                      {"first_frame", VioUpdateConfig::Gauge::kFirstFrame}});
   s.readDouble("max_patch_intensity", &c->update.max_intensity, kPositive);
   s.readBool("exposure_scale", &c->update.exposure_scale.enabled);
   s.readDouble("exposure_scale_prior_log_std", &c->update.exposure_scale.prior_log_std, kPositive);

@@ -1,7 +1,7 @@
 #pragma once
-// Estimator preset YAML -> omnilivo::EstimatorConfig (estimator/pipeline/estimator_config.h). Every key is
-// optional (a missing key keeps the default, an empty file gives the defaults); unknown keys,
-// wrong types, NaN/inf and out-of-range values are errors naming the file, the line, the key
+// Estimator preset YAML -> omnilivo::EstimatorConfig (estimator/pipeline/estimator_config.h). Every
+// key is optional (a missing key keeps the default, an empty file gives the defaults); unknown
+// keys, wrong types, NaN/inf and out-of-range values are errors naming the file, the line, the key
 // path and the value. Nothing throws. Presets: estimator/config/default.yaml, lio_*.yaml.
 //
 // Schema (durations in milliseconds or seconds as the key says; defaults in the struct):

@@ -225,9 +225,9 @@ std::optional<CheckFailure> checkCamera(const CameraCalib& cam) {
   const double v_min = vignettingMin(cam.vignetting_beta, *s_max, &s_at_min);
   if (!(v_min > 0.0)) {
     return fail("vignetting_beta",
-                "vignetting V(r^2) = 1 + b1 r^2 + b2 r^4 + b3 r^6 (Eq. 6) reaches " + sixDigits(v_min) +
-                    " <= 0 at r^2 = " + sixDigits(s_at_min) + " (the image spans r^2 in [0, " +
-                    sixDigits(*s_max) + "])",
+                "vignetting V(r^2) = 1 + b1 r^2 + b2 r^4 + b3 r^6 (Eq. 6) reaches " +
+                    sixDigits(v_min) + " <= 0 at r^2 = " + sixDigits(s_at_min) +
+                    " (the image spans r^2 in [0, " + sixDigits(*s_max) + "])",
                 b_text);
   }
   if (!std::isfinite(cam.time_offset_s)) {

@@ -3,7 +3,8 @@
 // Contract: images sorted by (t_ns, cam_id); the earliest open image s starts a window
 // [s, s + tolerance]; the first image of each camera inside the window joins the cluster. A
 // cluster with >= min_images images is a trigger at the lower median of its stamps; a smaller one
-// is "unmatched" (a late or lone image). Used by the packet builder (estimator/packets/packet_builder.h).
+// is "unmatched" (a late or lone image). Used by the packet builder
+// (estimator/packets/packet_builder.h).
 
 #include <cstdint>
 #include <optional>

@@ -5,14 +5,14 @@
 #include <cstdio>
 #include <utility>
 
-#include "estimator/core/wall_clock.h"
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/imu_undistort.h"
+#include "estimator/core/wall_clock.h"
+#include "estimator/lidar/map/point_covariance.h"
+#include "estimator/lidar/update/lidar_update.h"
 #include "estimator/lidar/update/map_error.h"
 #include "estimator/lidar/update/map_error_update.h"
-#include "estimator/lidar/map/point_covariance.h"
 #include "estimator/lidar/update/scan_preprocess.h"
-#include "estimator/lidar/update/lidar_update.h"
 
 namespace omnilivo {
 namespace {
@@ -142,7 +142,7 @@ void Estimator::runPipeline(const MeasurementPacket& packet, const std::vector<I
   }
   // Alg. 1 line 2: iterated LiDAR update with the point-to-plane residuals of Eq. (16).
   if (!updateWithScan(scan, frame)) {
-    // Map lock-out (issue 4): too few points found a plane, e.g. after entering unmapped space.
+    // Map lock-out: too few points found a plane, e.g. after entering unmapped space.
     // The update is skipped (counted), but the scan is inserted at the propagated pose so that
     // the map grows into the new area and later scans match again instead of freezing the map.
     if (stats.outcome == FrameOutcome::kTooFewResiduals) insertScan(scan, intensity, frame);
@@ -347,7 +347,8 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
   // (lidar/update/map_error_update.h; estimator_config.h VisionConfig::model_map_error).
   const bool relative = update && config_.vision.model_map_error && config_.map.model_map_error;
   if (relative && mapEpochsOn()) {
-    // The tracked map error with the mixing of this frame's LiDAR matches (lidar/update/map_epochs.h).
+    // The tracked map error with the mixing of this frame's LiDAR matches
+    // (lidar/update/map_epochs.h).
     const EpochRelativeUpdate epoch_relative =
         map_epochs_.enter(map_error_model_, layout_, x_, &P_);
     vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,

@@ -21,14 +21,14 @@
 #include "estimator/core/imu_init.h"
 #include "estimator/core/imu_trajectory.h"
 #include "estimator/core/state.h"
-#include "estimator/pipeline/estimator_config.h"
-#include "estimator/pipeline/estimator_stats.h"
+#include "estimator/lidar/map/voxel_map.h"
 #include "estimator/lidar/update/map_epochs.h"
 #include "estimator/lidar/update/point_to_plane.h"
-#include "estimator/lidar/map/voxel_map.h"
+#include "estimator/pipeline/estimator_config.h"
+#include "estimator/pipeline/estimator_stats.h"
+#include "estimator/pipeline/vio_module.h"
 #include "estimator/types/measurement.h"
 #include "estimator/types/rig.h"
-#include "estimator/pipeline/vio_module.h"
 #include "estimator/vision/map/colored_map.h"
 
 namespace omnilivo {
@@ -86,9 +86,7 @@ class Estimator {
   void runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan, bool update,
                  FrameResult& frame);
   void skip(FrameResult& frame, FrameOutcome outcome, std::string warning);
-  bool mapEpochsOn() const {
-    return config_.map.model_map_error && config_.map.map_error_epochs;
-  }
+  bool mapEpochsOn() const { return config_.map.model_map_error && config_.map.map_error_epochs; }
   // The voxels this scan creates join the open epoch, or a new one (lidar/update/map_epochs.h).
   int anchorEpochForInsert();
   void boundMapEpochs();

@@ -13,15 +13,15 @@
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/imu_undistort.h"
 #include "estimator/lidar/map/map_cloud.h"
+#include "estimator/lidar/map/voxel_map_config.h"
 #include "estimator/lidar/update/lidar_update.h"
 #include "estimator/lidar/update/scan_preprocess.h"
-#include "estimator/lidar/map/voxel_map_config.h"
 #include "estimator/packets/packet_builder.h"
-#include "estimator/vision/update/adaptive_covariance.h"
 #include "estimator/vision/map/colored_map.h"
 #include "estimator/vision/map/migration.h"
-#include "estimator/vision/update/vio_update.h"
 #include "estimator/vision/map/visual_point.h"
+#include "estimator/vision/update/adaptive_covariance.h"
+#include "estimator/vision/update/vio_update.h"
 
 namespace omnilivo {
 
@@ -71,23 +71,23 @@ struct VisionConfig {
   std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
   VisualPointConfig point;                // patch_size, pyramid_levels, observation rules
   VioUpdateConfig update = defaultEstimatorVioUpdate();  // ESIKF, gates, exposure model
-  AdaptiveCovarianceConfig covariance;    // Eq. (19-20); enabled = false: fixed_sigma
-  MigrationConfig migration;              // Eq. (4); enabled = false: no Cross-View rows
-  ReferenceSelectionConfig reference;     // Eq. (4b)
-  int grid_cell_px = 40;                  // new-point grid and one tracked point per cell
-  double min_shi_tomasi = 5.0;            // (intensity / px)^2: weaker corners never become points
-  int new_point_tries_per_cell = 3;       // best-scored scan points tried for a plane per cell
-  int max_visual_points = 50000;          // visual map bound (besides voxel pruning)
+  AdaptiveCovarianceConfig covariance;  // Eq. (19-20); enabled = false: fixed_sigma
+  MigrationConfig migration;            // Eq. (4); enabled = false: no Cross-View rows
+  ReferenceSelectionConfig reference;   // Eq. (4b)
+  int grid_cell_px = 40;                // new-point grid and one tracked point per cell
+  double min_shi_tomasi = 5.0;          // (intensity / px)^2: weaker corners never become points
+  int new_point_tries_per_cell = 3;     // best-scored scan points tried for a plane per cell
+  int max_visual_points = 50000;        // visual map bound (besides voxel pruning)
   // Occlusion / depth discontinuity: a point is skipped when the scan has a return nearer than
   // z - (abs + rel z) within one depth cell around its pixel.
   int depth_cell_px = 8;
   double occlusion_tol_abs_m = 0.3;
   double occlusion_tol_rel = 0.05;
   ColoredMapConfig colored_map;
-  // The map's own error (lidar/update/map_error.h) in the VIO update as in the LiDAR update: the visual
-  // points sit on the LiDAR map and their reference patches were taken at poses registered to
-  // it, so the photometric rows give the pose relative to the same map. The LiDAR update's Σ_m is
-  // held out of the prior during the VIO update and added back after it (needs
+  // The map's own error (lidar/update/map_error.h) in the VIO update as in the LiDAR update: the
+  // visual points sit on the LiDAR map and their reference patches were taken at poses registered
+  // to it, so the photometric rows give the pose relative to the same map. The LiDAR update's Σ_m
+  // is held out of the prior during the VIO update and added back after it (needs
   // map.model_map_error; off: the VIO update may shrink the pose covariance below the map's error).
   bool model_map_error = true;
 };

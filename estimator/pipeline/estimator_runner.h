@@ -11,11 +11,11 @@
 #include <variant>
 #include <vector>
 
+#include "estimator/lidar/map/map_cloud.h"
+#include "estimator/packets/packet_builder.h"
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_config.h"
-#include "estimator/lidar/map/map_cloud.h"
 #include "estimator/types/measurement.h"
-#include "estimator/packets/packet_builder.h"
 #include "estimator/types/rig.h"
 #include "estimator/types/trajectory.h"
 

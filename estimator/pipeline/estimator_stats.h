@@ -111,7 +111,7 @@ struct EstimatorReport {
   // (1 / rig imu rate): dropped samples, or jittered stamps. Counted, not skipped.
   int64_t imu_intervals_long = 0;
   int64_t imu_intervals_short = 0;
-  std::string imu_init_message;    // how the IMU was initialised, or why it failed
+  std::string imu_init_message;  // how the IMU was initialised, or why it failed
 
   int64_t count(FrameOutcome o) const { return outcomes[static_cast<int>(o)]; }
   int64_t poses() const {

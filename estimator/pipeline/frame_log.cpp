@@ -10,7 +10,6 @@
 namespace omnilivo {
 namespace {
 
-
 /// sqrt of the largest variance of a block (the worst axis), NaN when P is missing.
 double worstStd(const Eigen::MatrixXd& P, const StateBlock& block) {
   if (P.rows() < block.offset + block.size) return std::numeric_limits<double>::quiet_NaN();

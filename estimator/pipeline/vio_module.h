@@ -11,8 +11,10 @@
 // estimated); kFirstFrame, every tau is estimated and the first frame's stored references
 // (tau = 1) fix the scale. Every tau starts at 1. With Eq. (9)'s stored tau_ref, observations
 // store tau_c / m_c and residuals use m_c tau_stored, m_c the camera's map scale
-// (exposure_scale.h), learned from the Cross-View gains before each update; the first camera in
-// use has m = 1.
+// (exposure_scale.h), corrected after each update from the Cross-View gains at the posterior;
+// the first camera in use has m = 1.
+// processFrame wires these stages (private members here, the state-free ones in vio_frame.h with
+// the per-frame working data); vio_module_setup.cpp holds the construction.
 
 #include <cstdint>
 #include <memory>
@@ -24,20 +26,30 @@
 #include <Eigen/Geometry>
 
 #include "estimator/core/state.h"
+#include "estimator/lidar/map/voxel_map.h"
+#include "estimator/lidar/update/point_to_plane.h"
 #include "estimator/pipeline/estimator_config.h"
 #include "estimator/pipeline/estimator_stats.h"
-#include "estimator/lidar/update/point_to_plane.h"
-#include "estimator/lidar/map/voxel_map.h"
 #include "estimator/types/measurement.h"
 #include "estimator/types/rig.h"
-#include "estimator/vision/update/adaptive_covariance.h"
 #include "estimator/vision/camera/camera_model.h"
-#include "estimator/vision/map/colored_map.h"
-#include "estimator/vision/update/exposure_scale.h"
 #include "estimator/vision/image/photometric.h"
+#include "estimator/vision/map/colored_map.h"
 #include "estimator/vision/map/visual_map.h"
+#include "estimator/vision/update/adaptive_covariance.h"
+#include "estimator/vision/update/exposure_scale.h"
+#include "estimator/vision/update/vio_update.h"
 
 namespace omnilivo {
+
+// The per-frame working data of processFrame (vio_frame.h).
+struct FrameCamera;
+struct FrameCameras;
+struct FrameGrids;
+struct CellPicks;
+struct FrameTracks;
+struct PosteriorScan;
+class ImageGrid;
 
 class VioModule {
  public:
@@ -67,9 +79,42 @@ class VioModule {
   const ExposureScale& exposureScale() const { return scale_; }
 
  private:
-  struct FrameCamera;
+  // Construction.
+  void warn(const std::string& warning);
+  void validateConfig(int n_cams);
+  void chooseCameras(const RigCalib& rig);
+  void loadCameraModels(const RigCalib& rig);
+  void setGauge(int n_cams);
+
+  // The stages of processFrame, in its order.
   std::vector<FrameCamera> prepareCameras(const MeasurementPacket& packet, const NavState& x,
-                                          FrameStats& stats);
+                                          VisionFrameStats& vs);
+  std::shared_ptr<const ImagePyramid> normalisedPyramid(int c, const cv::Mat& gray, int levels);
+  double trackBorder() const;
+  FrameTracks selectTracks(const FrameCameras& frame, const CellPicks& picks, int64_t frame_index,
+                           VisionFrameStats& vs);
+  std::vector<VioCamera> camerasWithAdaptiveNoise(const std::vector<FrameCamera>& cams,
+                                                  VisionFrameStats& vs);
+  void propagateMapScales(int64_t t_ns);
+  void recordPosteriorError(const VioUpdateResult& r, int n_cams, VisionFrameStats& vs);
+  void correctMapScales(NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
+                        const std::vector<VioCamera>& vio_cams,
+                        const std::vector<VioTrack>& tracks);
+  void addObservations(const FrameCameras& frame, const FrameTracks& tracks, bool update,
+                       int64_t t_ns, const NavState& x, VisionFrameStats& vs);
+  void addNewPoints(const FrameCameras& frame, const FrameGrids& grids, const CellPicks& picks,
+                    const PosteriorScan& scan, int64_t t_ns, int64_t frame_index, const NavState& x,
+                    VoxelMap& map, VisionFrameStats& vs);
+  int addNewPointsInCamera(const FrameCamera& fc, const ImageGrid& grid, std::vector<char> occupied,
+                           const PosteriorScan& scan, int64_t t_ns, int64_t frame_index,
+                           const NavState& x, VoxelMap& map, std::vector<char>& taken);
+  std::optional<VisualPoint> pointOnPlane(const PosteriorScan& scan, size_t i,
+                                          const FrameCamera& fc, int64_t t_ns, int64_t frame_index,
+                                          const NavState& x, const VoxelMap& map) const;
+  void colorScan(const std::vector<FrameCamera>& cams, const std::vector<Eigen::Vector3d>& scan_w,
+                 VisionFrameStats& vs);
+  void recordMapAndTau(const NavState& x, const Eigen::MatrixXd& P, const StateLayout& layout,
+                       VisionFrameStats& vs) const;
   /// Eq. (18)'s tau^(k) of a new observation of camera cam: tau_c / m_c (exposure_scale.h).
   double storedTau(const NavState& x, int cam) const;
 

@@ -50,12 +50,12 @@ struct TimedPoint {
 
 /// Paper Eq. (1): M_k = {P_k^seg, {J_j}_{j=k-1..k}, {C_k^(i)}_{i=1..N_c}}.
 struct MeasurementPacket {
-  int64_t t_sync_ns = 0;         // Eq. (3): the common trigger time of all cameras of frame k
-  int64_t t_prev_sync_ns = 0;    // trigger time of frame k-1 (start of the IMU interval)
-  std::vector<TimedPoint> points;     // Eq. (2): points whose nearest trigger is t_sync_ns
-  std::vector<ImuSample> imu;         // samples spanning [t_prev_sync_ns, t_sync_ns]
-  std::vector<CameraFrame> images;    // at most one per camera, sorted by cam_id
-  std::vector<int> missing_cameras;   // cameras with no image at this trigger
+  int64_t t_sync_ns = 0;             // Eq. (3): the common trigger time of all cameras of frame k
+  int64_t t_prev_sync_ns = 0;        // trigger time of frame k-1 (start of the IMU interval)
+  std::vector<TimedPoint> points;    // Eq. (2): points whose nearest trigger is t_sync_ns
+  std::vector<ImuSample> imu;        // samples spanning [t_prev_sync_ns, t_sync_ns]
+  std::vector<CameraFrame> images;   // at most one per camera, sorted by cam_id
+  std::vector<int> missing_cameras;  // cameras with no image at this trigger
 };
 
 }  // namespace omnilivo

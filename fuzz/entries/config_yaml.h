@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
-#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "fuzz/entries/fuzz_input.h"
 
 namespace omnilivo::fuzz {

@@ -1,5 +1,5 @@
 #pragma once
-// Fuzz entry: a MuJoCo XML scene (written to a temporary file) through MujocoWorld::Load, then
+// Fuzz entry: a MuJoCo XML scene (written to a temporary file) through MujocoWorld::load, then
 // the calls the simulator makes on a loaded world (lights, headlight, mocap pose, forward).
 
 #include <cstdint>

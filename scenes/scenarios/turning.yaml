@@ -1,10 +1,11 @@
 # turning: walking ~1 m/s round the cupola's fountain (circle of radius 4 m) with repeated fast
 # yaw turns: every 2.5 s the rig turns by 90 deg in 1 s (cosine profile, peak 141 deg/s, signs
 # +,-,-,+), so map points migrate between the left, front and right cameras.
-# This file shows every key of the format (sim/scenario/scenario_yaml.h); the others leave defaults out.
+# This file shows every key of the format (sim/scenario/scenario_yaml.h); the others leave
+# defaults out.
 name: turning
 scene: ../cupola.xml          # relative to this file
-seed: 101                     # per-sensor seeds derive from it (SensorSeed)
+seed: 101                     # per-sensor seeds derive from it (sensorSeed)
 size: ci                      # ci | full; the runner may override
 duration_ci_s: 15
 duration_full_s: 90

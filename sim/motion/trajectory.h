@@ -9,8 +9,8 @@
 //   * waypoints whose times lie on the knot grid are met to solver precision (< 1e-9 m, rad);
 //   * between knots the B-spline departs from the reference by O(knot_dt^4 * 4th derivative):
 //     for walking-like waypoints 0.5-2 s apart (steps <= 1 m, <= 45 deg) and knot_dt = 0.05 s
-//     the observed error at off-grid waypoints is <= 0.12 mm and 0.01 deg; the tests
-//     (tests/sim/motion/trajectory_test.cpp) assert 1 mm and 0.05 deg.
+//     the error at off-grid waypoints stays well below the 1 mm and 0.05 deg that the tests
+//     (tests/sim/motion/trajectory_test.cpp) assert.
 // The valid time range is [t_begin, t_end] with t_begin = first waypoint time and t_end the
 // first knot at or after the last waypoint. |pitch| must stay below 85 deg (Euler reference).
 

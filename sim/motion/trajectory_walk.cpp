@@ -13,7 +13,6 @@
 namespace omnilivo {
 namespace {
 
-
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }

@@ -1,8 +1,9 @@
 #pragma once
 // A simulation scenario as plain data: scene, duration (CI and full size), trajectory (waypoints
 // or walk-generator parameters), camera rig, LiDAR, IMU noise, lighting and exposure schedules,
-// seed. YAML fills it (sim/scenario/scenario_yaml.h), but code and RapidCheck generators can build it too;
-// the helpers at the bottom turn it into a SplineTrajectory, camera layouts, and a RigCalib.
+// seed. YAML fills it (sim/scenario/scenario_yaml.h), but code and RapidCheck generators can build
+// it too; the helpers at the bottom turn it into a SplineTrajectory, camera layouts, and a
+// RigCalib.
 //
 // Frames: body B = IMU, x forward, y left, z up. Cameras follow OpenCV (x right, y down,
 // z forward along the optical axis); T_b_c maps camera points into the body frame.

@@ -85,7 +85,8 @@ WalkParams readWalk(const Reader& r, const YAML::Node& n, const std::string& pat
   w.speed_mps = r.readDouble(n, path, "speed_mps", w.speed_mps, 1e-3, 20.0);
   w.ramp_s = r.readDouble(n, path, "ramp_s", w.ramp_s, 0.0, 60.0);
   w.static_start_s = r.readDouble(n, path, "static_start_s", w.static_start_s, 0.0, 600.0);
-  w.end_turn_rate_dps = r.readDouble(n, path, "end_turn_rate_dps", w.end_turn_rate_dps, 1.0, 1000.0);
+  w.end_turn_rate_dps =
+      r.readDouble(n, path, "end_turn_rate_dps", w.end_turn_rate_dps, 1.0, 1000.0);
   w.pitch_deg = r.readDouble(n, path, "pitch_deg", w.pitch_deg, -60.0, 60.0);
   if (const YAML::Node t = n["turns"]) {
     const std::string tp = join(path, "turns");
@@ -155,8 +156,8 @@ ImuSimConfig readImu(const Reader& r, const YAML::Node& n, const std::string& pa
       r.readDouble(n, path, "gyroscope_noise_density", c.gyroscope_noise_density, 0.0, 1.0);
   c.gyroscope_random_walk =
       r.readDouble(n, path, "gyroscope_random_walk", c.gyroscope_random_walk, 0.0, 1.0);
-  c.accelerometer_noise_density =
-      r.readDouble(n, path, "accelerometer_noise_density", c.accelerometer_noise_density, 0.0, 10.0);
+  c.accelerometer_noise_density = r.readDouble(n, path, "accelerometer_noise_density",
+                                               c.accelerometer_noise_density, 0.0, 10.0);
   c.accelerometer_random_walk =
       r.readDouble(n, path, "accelerometer_random_walk", c.accelerometer_random_walk, 0.0, 10.0);
   c.initial_gyro_bias = r.vec3(n, path, "initial_gyro_bias", c.initial_gyro_bias);

@@ -1,5 +1,6 @@
-// Scenario YAML: the `faults:` list (sim/scenario/scenario.h, ScenarioFault) and the `base:` key, which
-// takes a whole scenario file and replaces its top-level keys by the ones given next to `base`.
+// Scenario YAML: the `faults:` list (sim/scenario/scenario.h, ScenarioFault) and the `base:` key,
+// which takes a whole scenario file and replaces its top-level keys by the ones given next to
+// `base`.
 #include <filesystem>
 #include <fstream>
 #include <sstream>

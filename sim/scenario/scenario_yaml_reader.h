@@ -79,13 +79,13 @@ class Reader {
   }
 
   double readDouble(const YAML::Node& map, const std::string& path, const char* key, double def,
-                double lo = -kInf, double hi = kInf) const {
+                    double lo = -kInf, double hi = kInf) const {
     const YAML::Node n = map[key];
     return n.IsDefined() ? number(n, join(path, key), lo, hi) : def;
   }
 
   int readInt(const YAML::Node& map, const std::string& path, const char* key, int def, int lo,
-          int hi) const {
+              int hi) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return def;
     const double v = number(n, join(path, key), lo, hi);
@@ -104,7 +104,7 @@ class Reader {
   }
 
   std::string readString(const YAML::Node& map, const std::string& path, const char* key,
-                     const std::optional<std::string>& def = std::nullopt) const {
+                         const std::optional<std::string>& def = std::nullopt) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) {
       if (def) return *def;

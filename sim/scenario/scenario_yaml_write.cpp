@@ -5,12 +5,11 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "sim/scenario/scenario_yaml.h"
 #include "estimator/core/math_constants.h"
+#include "sim/scenario/scenario_yaml.h"
 
 namespace omnilivo {
 namespace {
-
 
 void vec(YAML::Emitter& out, std::initializer_list<double> v) {
   out << YAML::Flow << YAML::BeginSeq;

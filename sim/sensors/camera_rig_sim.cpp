@@ -8,10 +8,7 @@
 #include "estimator/core/wall_clock.h"
 
 namespace omnilivo {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 Result<std::unique_ptr<CameraRigSimulator>> CameraRigSimulator::create(
     MujocoWorld* world, const Scenario& scenario, const RigCalib& rig,

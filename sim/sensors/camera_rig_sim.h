@@ -19,11 +19,11 @@
 #include "estimator/core/status.h"
 #include "estimator/types/measurement.h"
 #include "estimator/types/rig.h"
+#include "sim/scenario/scenario.h"
 #include "sim/sensors/camera_render.h"
 #include "sim/sensors/image_formation.h"
-#include "sim/world/mujoco_world.h"
-#include "sim/scenario/scenario.h"
 #include "sim/sensors/sensor_truth.h"
+#include "sim/world/mujoco_world.h"
 
 namespace omnilivo {
 

@@ -6,7 +6,6 @@
 namespace omnilivo {
 namespace {
 
-
 double frac(double x) { return x - std::floor(x); }
 double triangle(double x) { return 1.0 - std::abs(2.0 * frac(x) - 1.0); }
 

@@ -1,7 +1,7 @@
 #pragma once
 // Ground truth of a simulated sequence, as plain data: the body state at every IMU sample and
-// what every camera frame was taken with. Free of sim/motion/trajectory.h, so file writers need only
-// this next to estimator/io.
+// what every camera frame was taken with. Free of sim/motion/trajectory.h, so file writers need
+// only this next to estimator/io.
 
 #include <cstdint>
 #include <vector>

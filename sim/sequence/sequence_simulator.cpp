@@ -6,16 +6,15 @@
 #include <limits>
 #include <utility>
 
+#include "estimator/core/wall_clock.h"
 #include "sim/sensors/lidar_pattern.h"
 #include "sim/sensors/lidar_raycaster.h"
 #include "sim/world/scene_mesh.h"
-#include "estimator/core/wall_clock.h"
 
 namespace omnilivo {
 namespace {
 
 constexpr int64_t kNever = std::numeric_limits<int64_t>::max();
-
 
 Result<std::shared_ptr<const ScanPattern>> makePattern(const ScenarioLidar& l) {
   if (l.pattern == LidarPattern::kMid360) {

@@ -12,9 +12,9 @@
 //    for lights, exposure schedules and auto-exposure.
 // Order: increasing t_ns; at equal stamps IMU, then LiDAR, then cameras by cam_id. The same
 // scenario, seed and options give bit-identical measurements.
-// Faults (scenario.faults, sim/faults/sequence_faults.h) change the emitted measurements only: dropped
-// IMU samples and scans are not emitted (a dropped IMU sample's truth neither), jittered IMU
-// and offset camera stamps keep the stream order above, and the truths keep the true times.
+// Faults (scenario.faults, sim/faults/sequence_faults.h) change the emitted measurements only:
+// dropped IMU samples and scans are not emitted (a dropped IMU sample's truth neither), jittered
+// IMU and offset camera stamps keep the stream order above, and the truths keep the true times.
 
 #include <cstdint>
 #include <deque>
@@ -31,15 +31,15 @@
 #include "estimator/pipeline/estimator_runner.h"  // SensorMeasurement, MeasurementSource
 #include "estimator/types/measurement.h"
 #include "estimator/types/rig.h"
-#include "sim/sensors/camera_rig_sim.h"
-#include "sim/motion/imu_sim.h"
-#include "sim/sensors/lidar_sim.h"
-#include "sim/world/mujoco_world.h"
-#include "sim/scenario/scenario.h"
 #include "sim/faults/sequence_faults.h"
-#include "sim/sequence/sequence_options.h"
-#include "sim/sensors/sensor_truth.h"
+#include "sim/motion/imu_sim.h"
 #include "sim/motion/trajectory.h"
+#include "sim/scenario/scenario.h"
+#include "sim/sensors/camera_rig_sim.h"
+#include "sim/sensors/lidar_sim.h"
+#include "sim/sensors/sensor_truth.h"
+#include "sim/sequence/sequence_options.h"
+#include "sim/world/mujoco_world.h"
 
 namespace omnilivo {
 

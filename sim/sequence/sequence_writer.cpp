@@ -10,17 +10,16 @@
 #include <system_error>
 #include <utility>
 
+#include "estimator/core/wall_clock.h"
 #include "estimator/io/calibration_yaml.h"
 #include "sim/faults/bag_corruption.h"
 #include "sim/scenario/scenario_yaml.h"
 #include "sim/sequence/sequence_truth_writer.h"
-#include "estimator/core/wall_clock.h"
 
 namespace omnilivo {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
 
 Status writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

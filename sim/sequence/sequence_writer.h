@@ -10,7 +10,8 @@
 // The bag carries neither CameraFrame::exposure_us nor rgb (sensor_msgs/Image has no exposure;
 // rgb only with rgb_topics, and RGB is not even formed without them); exposure.csv has the
 // exposures. Errors name the file. A corrupt_message fault appends its broken message to the
-// closed bag (sim/faults/bag_corruption.h); one past the simulated time (a shorter run) is left out.
+// closed bag (sim/faults/bag_corruption.h); one past the simulated time (a shorter run) is left
+// out.
 
 #include <cstdint>
 #include <functional>

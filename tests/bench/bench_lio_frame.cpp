@@ -1,4 +1,4 @@
-// Timing of the LIO estimator per frame (issue 4, "Measured"): MID360-like scans of ~20k points
+// Timing of the LIO estimator per frame: MID360-like scans of ~20k points
 // cast by the Embree LiDAR simulator (scenario `turning`, cupola scene, cameras off), run through
 // Estimator::processPacket on one thread. Prints, per frame, the CPU and wall time of the whole
 // processPacket (mean, p95) and its stages (wall, from FrameStats) in a pass that runs nothing
@@ -21,11 +21,11 @@
 
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/imu_undistort.h"
-#include "estimator/pipeline/estimator.h"
 #include "estimator/lidar/map/point_covariance.h"
-#include "estimator/lidar/update/scan_preprocess.h"
 #include "estimator/lidar/update/lidar_update.h"
+#include "estimator/lidar/update/scan_preprocess.h"
 #include "estimator/packets/packet_builder.h"
+#include "estimator/pipeline/estimator.h"
 #include "sim/scenario/scenario_yaml.h"
 #include "sim/sequence/sequence_simulator.h"
 
@@ -104,7 +104,7 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
   std::vector<double> used;
   // Pass 1, processPacket alone: nothing else runs between frames, so the map is as cold or
   // warm in the caches as in `omnilivo run` (the stage re-runs of pass 2 would warm it for the
-  // call after them: 2 ms less per frame).
+  // call after them, which would then look cheaper).
   {
     Estimator alone(config, seq->rig);
     for (const MeasurementPacket& p : packets) {
@@ -141,8 +141,8 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
     return out;
   };
   const std::vector<double> cpu_epochs = cpuOfPass(presets);
-  // Two more passes of each: the best of three means filters out the minutes in which this VM
-  // runs slow (its speed drifts by up to 1.5x); the frames are the same, only their time differs.
+  // Two more passes of each: the best of three means filters out the minutes in which a shared
+  // machine runs slow; the frames are the same, only their time differs.
   double best_mean = summarize(cpu).mean, best_mean_epochs = summarize(cpu_epochs).mean;
   for (int rep = 0; rep < 2; ++rep) {
     best_mean = std::min(best_mean, summarize(cpuOfPass(config)).mean);
@@ -230,9 +230,10 @@ TEST(LioFrameBench, Mid360ScansFromTheEmbreeSimulator) {
   print("processPacket, CPU", cpu);
   print("processPacket, wall", wall);
   print("processPacket with the presets' tracked map epochs, CPU", cpu_epochs);
-  std::printf("[bench] processPacket CPU mean, best of 3 passes: %.2f ms; with the presets' "
-              "epochs %.2f ms\n",
-              best_mean, best_mean_epochs);
+  std::printf(
+      "[bench] processPacket CPU mean, best of 3 passes: %.2f ms; with the presets' "
+      "epochs %.2f ms\n",
+      best_mean, best_mean_epochs);
   print("  propagate (wall)", propagate);
   print("  undistort, kept points (wall)", undistort);
   print("  range gate + downsample (wall)", downsample);

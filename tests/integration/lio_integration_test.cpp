@@ -1,8 +1,7 @@
-// LIO-only integration on simulated sequences (issue 4, "Integration on simulated sequences (CI
-// size)"): the `turning` and `handheld` scenarios at their CI size, cameras off, are simulated
-// in memory (Embree LiDAR with per-point poses, Kalibr-noise IMU) and run through the estimator
-// with the default preset; the trajectory must have ATE RMSE under 5 cm after SE3 alignment.
-// Prints ATE, RPE, outcomes, timings and the process's peak RSS.
+// LIO-only integration on simulated sequences: the `turning` and `handheld` scenarios at their CI
+// size, cameras off, are simulated in memory (Embree LiDAR with per-point poses, Kalibr-noise IMU)
+// and run through the estimator with the default preset; the trajectory must have ATE RMSE under
+// 5 cm after SE3 alignment. Prints ATE, RPE, outcomes, timings and the process's peak RSS.
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -14,8 +13,8 @@
 #include <memory>
 #include <string>
 
-#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "tests/integration/sim_lio_sequence.h"
 #include "validation/metrics/evaluate.h"
 
@@ -97,7 +96,7 @@ TEST_P(LioIntegration, CiSequenceLioOnlyAteUnder5cm) {
   EXPECT_EQ(s.estimator.count(FrameOutcome::kUpdateFailed), 0);
 }
 
-// The full-size sequences for the note (ATE, peak memory), streamed from the simulator so that
+// The full-size sequences (ATE, peak memory printed), streamed from the simulator so that
 // the RSS is the estimator's and not the stored sequence's. Minutes, not seconds: only with
 //   OMNILIVO_FULL_SIZE=<scenario>[,<scenario>...] ./tests/test_integration
 TEST(LioIntegrationFullSize, StreamedFromTheSimulator) {

@@ -1,8 +1,9 @@
 #pragma once
 // A simulated scenario (scenes/scenarios/<name>.yaml) in memory for the integration tests, LIO
 // only (no camera is rendered, the rig has no cameras), with its exact ground truth T_w_b(t)
-// from the scenario's trajectory. Kept apart from the estimator side because sim/motion/trajectory.h's
-// class Trajectory clashes with estimator/types/trajectory.h's alias in one translation unit.
+// from the scenario's trajectory. Kept apart from the estimator side because
+// sim/motion/trajectory.h's class Trajectory clashes with estimator/types/trajectory.h's alias in
+// one translation unit.
 
 #include <cstdint>
 #include <memory>

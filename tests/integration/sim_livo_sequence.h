@@ -1,8 +1,8 @@
 #pragma once
 // A simulated scenario (scenes/scenarios/<name>.yaml) in memory WITH its cameras, for the LIVO
-// integration tests (issue 5): every measurement in stream order, the exposure truth of every
-// camera frame and the exact body pose T_w_b(t). Simulated once, replayed by every variant.
-// Only estimator plain structs in this header; the simulator stays in the .cpp.
+// integration tests: every measurement in stream order, the exposure truth of every camera frame
+// and the exact body pose T_w_b(t). Simulated once, replayed by every variant. Only estimator plain
+// structs in this header; the simulator stays in the .cpp.
 
 #include <cstdint>
 #include <memory>

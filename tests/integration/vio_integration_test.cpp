@@ -1,8 +1,7 @@
-// LIVO integration on simulated CI-size sequences (issue 5, "Integration on simulated CI-size
-// sequences"): 8-s cuts of the `corridor`, `turning` and `illumination` scenarios, cameras on
-// (320 px wide), are simulated once each (a process-wide cache) and run through the full
-// estimator (estimator/config/livo_sim.yaml) in several variants: LIO only, the front camera
-// alone, all three cameras. Asserted:
+// LIVO integration on simulated CI-size sequences: 8-s cuts of the `corridor`, `turning` and
+// `illumination` scenarios, cameras on (320 px wide), are simulated once each (a process-wide
+// cache) and run through the full estimator (estimator/config/livo_sim.yaml) in several variants:
+// LIO only, the front camera alone, all three cameras. Asserted:
 //   * corridor: 3-camera ATE (SE3-aligned RMSE) < LIO-only ATE (the corridor is degenerate
 //     along its axis for the LiDAR, textured for the cameras);
 //   * turning: 3-camera ATE <= 1.1 x 1-camera ATE + 2 mm;
@@ -25,8 +24,8 @@
 #include <utility>
 #include <vector>
 
-#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "tests/integration/sim_livo_sequence.h"
 #include "validation/metrics/evaluate.h"
 #include "validation/metrics/exposure_ratio.h"
@@ -221,11 +220,11 @@ TEST(VioIntegration, CorridorThreeCamerasBeatLioOnly) {
 }
 
 // Tolerance: the claim is "not worse", not "better". On a 7-m cut both ATEs are at the
-// millimetre level (measured 1.5 mm with 1 camera, 1.4 mm with 3) and mostly set by the LiDAR
-// update, which both variants share; which cameras are used changes which image noise and which
-// texture enter the update, a difference of the order of 10% of the error, and 2 mm absolute
-// covers an alignment-level difference well below the 1-cm range noise of the simulated LiDAR.
-// The runs are deterministic (seeded simulator, single-threaded estimator): no flakiness margin.
+// millimetre level and mostly set by the LiDAR update, which both variants share; which cameras are
+// used changes which image noise and which texture enter the update, a difference of the order of
+// 10% of the error, and 2 mm absolute covers an alignment-level difference well below the 1-cm
+// range noise of the simulated LiDAR. The runs are deterministic (seeded simulator, single-threaded
+// estimator): no flakiness margin.
 TEST(VioIntegration, TurningThreeCamerasNotWorseThanOne) {
   const VariantRun* one = LivoCache::get().run("turning", Variant::kFrontCamera);
   const VariantRun* three = LivoCache::get().run("turning", Variant::kThreeCameras);
@@ -251,25 +250,21 @@ TEST(VioIntegration, TurningThreeCamerasColorTwiceAsManyPoints) {
 // tau_c / tau_0 should be t_0 / t_c (CameraTruth::exposure_ratio): a global illumination change
 // scales every tau alike and cancels in the ratio. `illumination` at the suites' CI size (15 s,
 // 640x480; the other tests here use 8-s cuts at 320x240): camera 1 steps 4 -> 8 -> 4 ms at 5 and
-// 10 s, camera 2 runs auto-exposure (ratio 0.75 after 0.5 s, following the lights), the lights
-// dim to a quarter between 3 and 5 s and come back between 9 and 11 s. Criterion (issue 5,
-// "within 5%"): on the checked frames, those whose true ratio has been steady (within 1%) for
-// the previous 5 frames (the filter has had time to follow a step) and whose ratio the
-// estimator can know (its std of log(tau_c / tau_0) at most 0.1: before
-// Cross-View gains tie camera c to camera 0 the ratio is unobservable, std 0.7), the mean |error|
-// per camera is at most 5% and at least 90% of them are within 5%.
+// 10 s, camera 2 runs auto-exposure (ratio 0.75 after 0.5 s, following the lights), the lights dim
+// to a quarter between 3 and 5 s and come back between 9 and 11 s. Criterion ("within 5%"): on the
+// checked frames, those whose true ratio has been steady (within 1%) for the previous 5 frames (the
+// filter has had time to follow a step) and whose ratio the estimator can know (its std of
+// log(tau_c / tau_0) at most 0.1: before Cross-View gains tie camera c to camera 0 the ratio is
+// unobservable, std 0.7), the mean |error| per camera is at most 5% and at least 90% of them are
+// within 5%.
 //
-// Measured (session 10, livo_sim.yaml): cam 1 0.97% mean / 2.80% worst / 111 of 111 within 5%,
-// cam 2 1.29% / 2.39% / 56 of 56. What it took (history, figures on this sequence or the 8-s
-// 320x240 cut, commits in git log): the clip gate (max_patch_intensity 190: clipped samples
-// break tau I' = radiance); the paper's exposure model (all tau estimated, stored tau_ref);
-// a random walk of log tau (0.6 / sqrt(s); the absolute 0.2 / sqrt(s) let tau_0 follow the
-// dimming only to 2.5 of 4: 320x240 cam 1 7.3% -> 4.3%); the map scales corrected at the VIO
-// posterior instead of the prior (the prior's tau_2 lags its auto-exposure, the gains read the
-// lag as a map scale error and kept it: camera 2 +5-7% after each ramp, 5.0% mean -> 1.9% in
-// the suite's run). At 320x240 / 8 s it does not hold yet: cam 1 3.6% mean but 31 of 44 within
-// 5% (camera 0 has 1-3 inlier patches during the dimming and tau_0 lags), cam 2 3.1% (23 of 25).
-// The per-frame table is printed on stdout.
+// What the criterion relies on (livo_sim.yaml): the clip gate (max_patch_intensity 190: clipped
+// samples break tau I' = radiance); the paper's exposure model (all tau estimated, stored
+// tau_ref); a random walk of log tau (0.6 / sqrt(s); an absolute random walk lets tau_0 follow
+// the dimming only part of the way); the map scales corrected at the VIO posterior, not the
+// prior (the prior's tau_2 lags its auto-exposure, and the gains would read the lag as a map
+// scale error and keep it). On the 8-s 320x240 cut it does not hold: camera 0 has only a few
+// inlier patches during the dimming and tau_0 lags. The per-frame table is printed on stdout.
 TEST(VioIntegration, IlluminationTauRatiosMatchExposureRatios) {
   const SequenceSize size{kSuiteCiDurationS, kSuiteCiImageWidth};
   const SimLivoSequence* seq = LivoCache::get().sequence("illumination", size);

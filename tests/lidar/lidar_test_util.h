@@ -9,9 +9,29 @@
 #include <random>
 #include <vector>
 
+#include "estimator/core/state.h"
 #include "estimator/lidar/map/point_covariance.h"
 
 namespace omnilivo::test {
+
+/// Central-difference Jacobian d f(x [+] dx) / d dx at dx = 0 over every error-state block
+/// (step h); f maps a NavState to a fixed-size vector.
+template <typename F>
+Eigen::MatrixXd numericStateJacobian(const NavState& x, const StateLayout& layout, F f,
+                                     double h = 1e-6) {
+  const int n = layout.dim();
+  Eigen::MatrixXd J;
+  for (int i = 0; i < n; ++i) {
+    Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
+    dx(i) = h;
+    const Eigen::VectorXd fp = f(boxplus(x, dx, layout));
+    dx(i) = -h;
+    const Eigen::VectorXd fm = f(boxplus(x, dx, layout));
+    if (i == 0) J.resize(fp.size(), n);
+    J.col(i) = (fp - fm) / (2.0 * h);
+  }
+  return J;
+}
 
 /// Two unit vectors spanning the plane orthogonal to unit n (columns).
 inline Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& n) {

@@ -1,11 +1,10 @@
-// Map lock-out recovery (issue 4): when too few points of a scan find a plane (here: the scene
-// jumps by ~1 m at one instant, so the LiDAR suddenly sees surfaces that are not in the map while
-// the IMU motion stays smooth), the LiDAR update must neither diverge nor freeze the map. The
-// estimator detects it (matched points < lidar.min_residuals), skips the update (outcome
-// kTooFewResiduals, counted), and still inserts the scan at the propagated pose, so that the
-// next frames find planes again and update normally. That last step is a hook in
-// estimator.cpp (runPipeline: insertScan when updateWithScan fails with kTooFewResiduals);
-// until it is there, the second test detects its absence and skips with a message.
+// Map lock-out recovery: when too few points of a scan find a plane (here: the scene jumps by ~1 m
+// at one instant, so the LiDAR suddenly sees surfaces that are not in the map while the IMU motion
+// stays smooth), the LiDAR update must neither diverge nor freeze the map. The estimator detects it
+// (matched points < lidar.min_residuals), skips the update (outcome kTooFewResiduals, counted), and
+// still inserts the scan at the propagated pose, so that the next frames find planes again and
+// update normally. That last step is in estimator.cpp (runPipeline: insertScan when updateWithScan
+// fails with kTooFewResiduals).
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,7 @@
-// The map stays bounded on a long run (issue 4, "The map is bounded"; "peak memory"): a 65 s
-// straight run down a 160 m corridor leaves old voxels behind; with the prune radius the map's
-// root-voxel count reaches a plateau under a bound set by the geometry, while the same scans in
-// an unpruned map keep growing. Prints the voxel count, the resident memory over time and the
-// peak RSS (getrusage) of the process.
+// The map stays bounded on a long run: a 65 s straight run down a 160 m corridor leaves old voxels
+// behind; with the prune radius the map's root-voxel count reaches a plateau under a bound set by
+// the geometry, while the same scans in an unpruned map keep growing. Prints the voxel count, the
+// resident memory over time and the peak RSS (getrusage) of the process.
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -16,9 +15,9 @@
 #include <unordered_set>
 #include <vector>
 
+#include "estimator/lidar/map/voxel_map.h"  // VoxelKey
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_runner.h"
-#include "estimator/lidar/map/voxel_map.h"  // VoxelKey
 #include "tests/pipeline/synthetic_lio.h"
 #include "tests/pipeline/synthetic_scene.h"
 #include "validation/metrics/evaluate.h"
@@ -134,9 +133,8 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
   const double bound = 2.0 * area / (kVoxel * kVoxel);
   const int64_t max_pruned = *std::max_element(voxels.begin(), voxels.end());
   // Plateau: over the last third the pruned count grows by a small fraction of what the
-  // unpruned map grows by. (Session 13: "last third <= 1.1 x middle third" was too brittle. The
-  // walls lie on voxel faces here, so the count swings by ~20 % with mm changes of the
-  // estimate; started 0.13 m off the grid, the unchanged estimator failed it, 1925 > 1895.)
+  // unpruned map grows by. (Not a bound relative to the middle third: the walls lie on voxel
+  // faces here, so the count swings widely with millimetre changes of the estimate.)
   const size_t third = voxels.size() / 3;
   const int64_t max_middle = *std::max_element(voxels.begin() + third, voxels.begin() + 2 * third);
   const int64_t max_last = *std::max_element(voxels.begin() + 2 * third, voxels.end());
@@ -170,22 +168,18 @@ TEST(LioLongRun, MapVoxelCountStaysBoundedOnALongStraightRun) {
   EXPECT_EQ(s.estimator.count(FrameOutcome::kTooFewResiduals), 0);
 }
 
-// Why the corridor drifts with the default map-error model, and the whole-state form that holds
-// it (sessions 7-8). With map.model_map_error the update sees the pose relative to the map
-// (lidar/update/map_error_update.h). The default takes the map's error m as shared by the pose rows of
-// the prior only (the hold-out, Cov(δx, m) = E Σ_m): the velocity keeps its full correlation
+// Why the corridor drifts with the default map-error model, and the whole-state form that holds it.
+// With map.model_map_error the update sees the pose relative to the map
+// (lidar/update/map_error_update.h). The default takes the map's error m as shared by the pose rows
+// of the prior only (the hold-out, Cov(δx, m) = E Σ_m): the velocity keeps its full correlation
 // with the pose while the pose's variance relative to the map is small, so each scan reads as a
-// precise velocity measurement and the velocity is believed to ~1.3 mm/s while it is 0.017-0.038
-// m/s low (13-27 sigma at t = 15-55 s); the filter lags the motion (x error -0.30 m at 55 s, sd 1.8
-// mm) and the map follows it: ATE 0.105 m above; in the initial_frame tilt gauge the lag grows
-// until the pillars' points leave the 3-sigma gate (v_x 0.69 m/s at 55 s, ATE 12.97 m). With
-// map_error_whole_state the other states share m through their correlation with the pose
-// (Cov(δx, m) = P E P_pp^-1 Σ_m): v_x within 4 mm/s of the truth (about 2 sigma) and ATE 0.009 m
-// in both gauges (session 8; map_error_max_fraction 0.5 gave 0.007 / 0.014 m, session 7). The
-// presets (estimator/config/*.yaml) use it with the initial_frame gauge; the built-in default
-// stays the hold-out, as the handheld Monte Carlo ANEES rises with it in each gauge (12 seeds,
-// LIO, position / orientation: gravity 61.7 / 673.7 -> 165.2 / 903.2, initial_frame 14.0 / 12.2
-// -> 28.8 / 16.5).
+// precise velocity measurement and the velocity is believed far beyond its actual error (it stays
+// low by many sigma); the filter lags the motion and the map follows it; in the initial_frame tilt
+// gauge the lag grows until the pillars' points leave the 3-sigma gate. With map_error_whole_state
+// the other states share m through their correlation with the pose (Cov(δx, m) = P E P_pp^-1 Σ_m):
+// the velocity stays within a few sigma of the truth in both gauges. The built-in default stays the
+// hold-out, as the handheld Monte Carlo ANEES rises with the whole state in each gauge; the presets
+// (estimator/config/*.yaml) track the map's error by epoch instead (below).
 /// The 160 m corridor in both tilt gauges with `configure`'s map-error model: ATE < 0.05 m and
 /// final position error < 0.3 m each.
 void corridorInBothTiltGauges(const char* label,
@@ -219,13 +213,11 @@ TEST(LioLongRun, WholeStateMapErrorHoldsTheCorridorInBothTiltGauges) {
                            [](EstimatorConfig* c) { c->map.map_error_whole_state = true; });
 }
 
-// The tracked map error (map.map_error_epochs, lidar/update/map_epochs.h, the presets' model since
-// session 9): Cov(δx, a_e) of every map epoch's anchor propagated and updated with the state, so
-// the velocity's share of the map's error is the one it has, not the whole-state guess. Measured
-// (session 9): ATE 0.0152 m gravity / 0.0132 m initial_frame, final error 0.15 / 0.20 m (epochs
-// of 0.2 s: 0.019 / 0.007 m); whole state 0.0091 / 0.0093 m, final 0.07 / 0.08 m. Whole state
-// over-states the correlation of old voxels (right for this corridor, where the matched voxels
-// are young; wrong in the box room, nees_test.cpp: ANEES 203 / 69 vs 33 / 2.4).
+// The tracked map error (map.map_error_epochs, lidar/update/map_epochs.h, the presets' model):
+// Cov(δx, a_e) of every map epoch's anchor propagated and updated with the state, so the
+// velocity's share of the map's error is the one it has, not the whole-state guess. The whole
+// state over-states the correlation of old voxels (right for this corridor, where the matched
+// voxels are young; wrong in the box room, where it is far less consistent: nees_test.cpp).
 TEST(LioLongRun, TrackedMapEpochsHoldTheCorridorInBothTiltGauges) {
   corridorInBothTiltGauges("map_error_epochs",
                            [](EstimatorConfig* c) { c->map.map_error_epochs = true; });

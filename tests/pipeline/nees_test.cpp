@@ -1,6 +1,6 @@
-// Consistency of the LIO estimator (issue 4, "Consistency"): position and orientation NEES
-// averaged over seeds on a short synthetic box-room sequence (synthetic_lio.h), with the
-// chi-square band for N runs; and the NEES / chi-square helpers of validation/ themselves.
+// Consistency of the LIO estimator: position and orientation NEES averaged over seeds on a short
+// synthetic box-room sequence (synthetic_lio.h), with the chi-square band for N runs; and the NEES
+// / chi-square helpers of validation/ themselves.
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
@@ -231,15 +231,14 @@ NeesOverSeeds runNeesOverSeeds(const EstimatorConfig& base, const char* label) {
 
 TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
   const NeesOverSeeds s = runNeesOverSeeds(EstimatorConfig{}, "built-in default");
-  // Measured (issue 4): with the map treated as exact the filter was overconfident by two orders
-  // of magnitude (ANEES 172.9 position, 191.3 orientation): a pose error made while the map was
-  // young was written into the map and locked in, while the pose covariance kept shrinking
-  // against it. With the map's own error modelled (VoxelMapConfig::model_map_error,
-  // lidar/update/map_error.h: voxel anchors + plane-fit noise held out of the update) the same run gives
-  // ANEES 17.2 position, 10.1 orientation. Still above the consistent band (per-step 95% band
-  // for 10 runs [1.68, 4.70]): the ~3 mm position error made in the first second of motion is
-  // larger than the ~1 mm the filter reports. The assertion guards the fixed figures with ~3x
-  // margin: not underconfident (ANEES > dof / 3), and ANEES < 50.
+  // With the map treated as exact the filter is overconfident by orders of magnitude: a pose
+  // error made while the map is young is written into the map and locked in, while the pose
+  // covariance keeps shrinking against it. With the map's own error modelled
+  // (VoxelMapConfig::model_map_error, lidar/update/map_error.h: voxel anchors + plane-fit noise
+  // held out of the update) it comes much closer, though still above the consistent band (the
+  // per-step 95% band for 10 runs is [1.68, 4.70]): the position error made in the first second
+  // of motion is larger than the filter reports. The bounds keep a few times margin around the
+  // measured level (docs/results.md): not underconfident (ANEES > dof / 3), and ANEES < 50.
   EXPECT_GT(s.position.mean, 1.0);
   EXPECT_LT(s.position.mean, 50.0);
   EXPECT_GT(s.orientation.mean, 1.0);
@@ -248,10 +247,10 @@ TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
 
 // The presets' map-error model (estimator/config/default.yaml): the initial_frame tilt gauge
 // (truth aligned 6-DoF at the first pose) and the tracked map epochs (lidar/update/map_epochs.h).
-// Measured (session 9): ANEES 33.1 position, 2.4 orientation (80% of the steps in the band);
-// the same gauge with the hold-out 69.2 / 8.5, with the whole-state map error 203.4 / 68.6. The
-// position is overconfident still: the map is the first scan's, and its plane-fit error enters
-// every scan as independent noise (map_epochs.h). Bounds with ~2-3x margin.
+// More consistent than the hold-out or the whole-state map error in this gauge; the orientation
+// is close to the band, the position still overconfident: the map is the first scan's, and its
+// plane-fit error enters every scan as independent noise (map_epochs.h). The bounds keep a few
+// times margin around the measured level (docs/results.md).
 TEST(LioConsistency, TrackedMapEpochsInTheInitialFrameGauge) {
   EstimatorConfig config;
   config.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;

@@ -10,9 +10,9 @@
 #include <Eigen/Eigenvalues>
 
 #include "estimator/core/so3.h"
+#include "estimator/packets/packet_builder.h"
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_runner.h"
-#include "estimator/packets/packet_builder.h"
 #include "tests/pipeline/synthetic_lio.h"
 #include "validation/metrics/evaluate.h"
 
@@ -162,7 +162,7 @@ TEST(EstimatorPipeline, NoiseFreeSequenceIsNearlyExact) {
 }
 
 TEST(EstimatorPipeline, Mid360SizedScans) {
-  // About 20k points per scan, as the benchmark asks (figures printed, not asserted).
+  // About 20k points per scan, as a MID360 delivers (figures printed, not asserted).
   SyntheticLioOptions o = lowNoise();
   o.points_per_scan = 20000;
   o.duration_s = 4.0;

@@ -1,4 +1,4 @@
-// estimator/lio_preprocess and the bounded map cloud: one point per voxel (the first), input
+// lidar/update/scan_preprocess.h and the bounded map cloud: one point per voxel (the first), input
 // order kept, caps respected; invalid points never pass.
 
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <set>
 #include <tuple>
 
-#include "estimator/pipeline/frame_log.h"
 #include "estimator/lidar/map/map_cloud.h"
 #include "estimator/lidar/update/scan_preprocess.h"
+#include "estimator/pipeline/frame_log.h"
 
 namespace omnilivo {
 namespace {

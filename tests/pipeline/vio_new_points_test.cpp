@@ -13,14 +13,14 @@
 #include <opencv2/core.hpp>
 
 #include "estimator/core/state.h"
+#include "estimator/lidar/map/point_covariance.h"
+#include "estimator/lidar/map/voxel_map.h"
+#include "estimator/lidar/update/point_to_plane.h"
 #include "estimator/pipeline/estimator_config.h"
 #include "estimator/pipeline/estimator_stats.h"
-#include "estimator/lidar/map/point_covariance.h"
-#include "estimator/lidar/update/point_to_plane.h"
-#include "estimator/lidar/map/voxel_map.h"
+#include "estimator/pipeline/vio_module.h"
 #include "estimator/types/measurement.h"
 #include "estimator/types/rig.h"
-#include "estimator/pipeline/vio_module.h"
 
 namespace omnilivo {
 namespace {

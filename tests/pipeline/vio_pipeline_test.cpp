@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <string>
 
+#include "estimator/io/estimator_config_yaml.h"
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_runner.h"
 #include "estimator/pipeline/frame_log.h"
-#include "estimator/io/estimator_config_yaml.h"
 #include "tests/pipeline/synthetic_livo.h"
 #include "validation/metrics/evaluate.h"
 
@@ -159,7 +159,8 @@ TEST(VioPipeline, ExposureRatioAndAblations) {
   VisionTotals pinned, on, no_cross, no_ac, subset;
   // The default: the paper's exposure model (estimator_config.h, defaultEstimatorVioUpdate).
   runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(true), on.callback());
-  // The earlier default: tau_0 pinned, Eq. (9)'s and Eq. (10)'s reference tau from the state.
+  // VioUpdateConfig's own defaults: tau_0 pinned, Eq. (9)'s and Eq. (10)'s reference tau from
+  // the state.
   EstimatorConfig c = config(true);
   c.vision.update = VioUpdateConfig();
   c.vision.update.max_warp_scale = defaultEstimatorVioUpdate().max_warp_scale;

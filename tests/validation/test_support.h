@@ -1,6 +1,7 @@
 #pragma once
 // Helpers for the validation tests: deterministic random trajectories, RapidCheck generators for
-// rigid/similarity transforms, and a scratch directory per test.
+// rigid/similarity transforms, a scratch directory per test, and the path of a ../shared/testdata
+// file.
 
 #include <cmath>
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "estimator/types/trajectory.h"
+#include "tests/support/shared_data.h"
 
 namespace omnilivo::test {
 
@@ -125,8 +127,7 @@ inline Trajectory transformTrajectory(const Trajectory& in, const Eigen::Matrix3
   return out;
 }
 
-inline std::string sharedFile(const std::string& name) {
-  return std::string(OMNILIVO_SHARED_DIR) + "/testdata/" + name;
-}
+/// ../shared/testdata/<name> (tests/support/shared_data.h); check test_shared::present first.
+inline std::string sharedFile(const std::string& name) { return test_shared::path(name); }
 
 }  // namespace omnilivo::test

@@ -80,7 +80,7 @@ inline rc::Gen<CameraCalib> genSmallCalib() {
   });
 }
 
-/// The analytic brightness of the brief, B(u, v) = 128 + 60 sin(u/7 + v/11) cos(v/13), shifted
+/// The analytic test brightness B(u, v) = 128 + 60 sin(u/7 + v/11) cos(v/13), shifted
 /// per camera so that different cameras see different content.
 inline double analyticBrightness(double u, double v, double phase) {
   return 128.0 + 60.0 * std::sin(u / 7.0 + v / 11.0 + phase) * std::cos(v / 13.0 - phase);

@@ -7,12 +7,12 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <opencv2/core.hpp>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <sstream>
 #include <string>
 #include <tuple>

@@ -1,8 +1,8 @@
 #pragma once
 // How `omnilivo` subcommands plug into main.cpp: each lives in its own <name>_command.cpp and
-// provides an Add<Name>Command(CLI::App& parent) that declares its options and returns the
+// provides an add<Name>Command(CLI::App& parent) that declares its options and returns the
 // subcommand with the function that runs it (returning the process exit code). main.cpp parses,
-// then runs the one subcommand that was given. To add one: write the file, declare its Add
+// then runs the one subcommand that was given. To add one: write the file, declare its add
 // function below, and add one line to main.cpp.
 
 #include <cstdio>

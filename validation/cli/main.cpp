@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     commands.push_back(omnilivo::cli::addRunCommand(app));
     commands.push_back(omnilivo::cli::addSimulateCommand(app));
     commands.push_back(omnilivo::cli::addSuiteCommand(app));
-    // simulate, run, suite: add their Add*Command here.
+    // A new subcommand adds its add*Command line here (command.h).
 
     try {
       app.parse(argc, argv);

@@ -19,11 +19,11 @@ class ProgressBar {
   explicit ProgressBar(std::string label, bool enabled = true, std::FILE* out = stderr,
                        int tty = -1);
 
-  /// Appends "  <unit> <count>  <count per wall second>/s" to every line (count: Update's).
+  /// Appends "  <unit> <count>  <count per wall second>/s" to every line (count: update's).
   void showCount(std::string unit);
   /// `done` of `total` (same unit; total > 0); `count` for showCount. Cheap when nothing is drawn.
   void update(double done, double total, int64_t count = 0);
-  /// Ends the terminal line now (before other output on the same stream); the next Update draws
+  /// Ends the terminal line now (before other output on the same stream); the next update draws
   /// on a new line. Nothing to do in a log.
   void endLine();
   /// Draws the final state and ends the line.

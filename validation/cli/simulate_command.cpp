@@ -1,9 +1,9 @@
 // `omnilivo simulate SCENARIO.yaml -o DIR [--size ci|full] [--seed N]
 //  [--lidar-format custom|pointcloud2] [--compression none|lz4|bz2] [--no-cameras] ...`:
-// renders a scenario into DIR/sequence.bag + calib.yaml + ground truth (sim/sequence/sequence_writer.h),
-// with a progress bar on stderr (simulated-time fraction, x real time, ETA), then a summary of
-// what was written. A bad scenario file or a broken scene is a message and exit code 1; SIGINT
-// stops early with the files closed and valid (exit 130).
+// renders a scenario into DIR/sequence.bag + calib.yaml + ground truth
+// (sim/sequence/sequence_writer.h), with a progress bar on stderr (simulated-time fraction, x real
+// time, ETA), then a summary of what was written. A bad scenario file or a broken scene is a
+// message and exit code 1; SIGINT stops early with the files closed and valid (exit 130).
 
 #include <cstdint>
 #include <cstdio>

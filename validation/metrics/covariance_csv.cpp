@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "estimator/pipeline/frame_log.h"
 #include "estimator/io/csv.h"
+#include "estimator/pipeline/frame_log.h"
 
 namespace omnilivo {
 namespace {

@@ -1,10 +1,9 @@
 #pragma once
 // The pose covariance log `omnilivo run` writes next to trajectory.tum (covariance.csv,
-// estimator/pipeline/frame_log.h covarianceLogHeader()): per pose t_ns, the 3x3 position block (dp_w,
-// world frame) and the 3x3 rotation block (dθ, right/body-frame perturbation
-// R_w_b <- R_w_b Exp(dθ)), row-major. Reading checks the columns, the numbers, increasing stamps
-// and symmetry, and every error names the file, the line ("file:line:", as estimator/io/csv.h)
-// and the column.
+// estimator/pipeline/frame_log.h covarianceLogHeader()): per pose t_ns, the 3x3 position block
+// (dp_w, world frame) and the 3x3 rotation block (dθ, right/body-frame perturbation R_w_b <- R_w_b
+// Exp(dθ)), row-major. Reading checks the columns, the numbers, increasing stamps and symmetry, and
+// every error names the file, the line ("file:line:", as estimator/io/csv.h) and the column.
 
 #include <cstdint>
 #include <string>

@@ -86,8 +86,7 @@ Result<std::vector<double>> splitDoubles(const CsvTable& t, size_t row, int colu
     const double v = std::strtod(item.c_str(), &stop);
     if (item.empty() || stop == item.c_str() || *stop != '\0') {
       return Error{t.source() + ":" + std::to_string(t.lineOf(row)) + ": column '" +
-                   t.names()[static_cast<size_t>(column)] + "': not a number list: '" + cell +
-                   "'"};
+                   t.names()[static_cast<size_t>(column)] + "': not a number list: '" + cell + "'"};
     }
     out.push_back(v);
     start = end + 1;
@@ -104,7 +103,7 @@ Result<std::vector<ExposureFrame>> readExposureFrames(const std::string& path) {
   if (!t_ns) return Error{t_ns.error()};
   const int tau_col = table->index("tau_per_cam");
   if (tau_col < 0) return Error{path + ": no column 'tau_per_cam'"};
-  const int std_col = table->index("tau_ratio_log_std_per_cam");  // -1 for older runs
+  const int std_col = table->index("tau_ratio_log_std_per_cam");  // -1: no such column
   std::vector<ExposureFrame> out;
   for (size_t i = 0; i < table->rows(); ++i) {
     ExposureFrame f;

@@ -1,15 +1,15 @@
 #pragma once
-// Estimated inverse exposure ratios against the simulator's truth (issue 5: "estimated tau ratios
-// between cameras match the ground-truth exposure ratios within 5%"). tau_c / tau_0 should be
-// t_0 / t_c (t: exposure_ratio of exposure.csv): a global illumination change scales every tau
+// Estimated inverse exposure ratios against the simulator's truth (the criterion: "estimated tau
+// ratios between cameras match the ground-truth exposure ratios within 5%"). tau_c / tau_0 should
+// be t_0 / t_c (t: exposure_ratio of exposure.csv): a global illumination change scales every tau
 // alike and cancels in the ratio, as does the exposure gauge (the estimator's first-frame taus).
 // A frame is checked for camera c when
 //   * the true ratio has been steady (within steady_tol) over the previous settle_frames frames
 //     of camera c (the filter has had time to follow a step), and
 //   * the estimator's std of log(tau_c / tau_0) (frames.csv tau_ratio_log_std_per_cam) is at
 //     most max_log_std: before Cross-View rows tie camera c to camera 0 the ratio is not
-//     observable (the std is the map scale's prior, 0.7). Without that column (runs of older
-//     builds) every steady frame is checked.
+//     observable (the std is the map scale's prior, 0.7). Without that column every steady
+//     frame is checked.
 // The evaluation is pure; the readers of frames.csv and exposure.csv are beside it.
 
 #include <cstdint>
@@ -57,7 +57,7 @@ struct CameraRatioError {
   int cam_id = 0;
   int compared = 0;  // frames with a truth and a finite, positive tau pair
   int checked = 0;
-  int within = 0;    // checked frames with |relative error| <= tolerance
+  int within = 0;  // checked frames with |relative error| <= tolerance
   double mean_abs = std::numeric_limits<double>::quiet_NaN();  // over the checked frames
   double worst = std::numeric_limits<double>::quiet_NaN();
   double fractionWithin() const {

@@ -1,6 +1,6 @@
 #pragma once
-// NEES over time of one run, and its Monte Carlo average over runs (validation/metrics/nees.h has the
-// statistics). The estimator's world is its own initial frame: yaw 0 and the first position at
+// NEES over time of one run, and its Monte Carlo average over runs (validation/metrics/nees.h has
+// the statistics). The estimator's world is its own initial frame: yaw 0 and the first position at
 // start-up, roll/pitch levelled by the measured specific force. Where the tilt uncertainty of
 // that levelling lives decides the alignment (estimator/core/imu_init.h, TiltGauge):
 // - kGravity (default): the world is taken as gravity aligned and the tilt error is in P_rot, so

@@ -1,8 +1,8 @@
 #pragma once
 // The suite's exposure table: per scenario and variant, each camera's mean |error| of
 // tau_c / tau_0 against the simulator's t_0 / t_c over the checked frames
-// (validation/metrics/exposure_ratio.h), with the share of those frames within 5%; over seeds, the mean
-// of the runs' means and the pooled share. Empty when no run has exposure figures.
+// (validation/metrics/exposure_ratio.h), with the share of those frames within 5%; over seeds, the
+// mean of the runs' means and the pooled share. Empty when no run has exposure figures.
 
 #include <string>
 

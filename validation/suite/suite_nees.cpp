@@ -1,17 +1,12 @@
 #include "validation/suite/suite_nees.h"
 
 #include <cmath>
-#include <cstdio>
 #include <sstream>
+
+#include "validation/suite/suite_format.h"
 
 namespace omnilivo {
 namespace {
-
-std::string formatNumber(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), fmt, v);
-  return buf;
-}
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
@@ -30,10 +25,11 @@ nlohmann::json summaryJson(const NeesSummary& s, const std::vector<double>& t_s)
           {"anees", anees}};
 }
 
-std::string Row(const std::string& quantity, const NeesSummary& s) {
+std::string neesRow(const std::string& quantity, const NeesSummary& s) {
   if (s.steps == 0) return "| " + quantity + " | – | – | – | – |\n";
-  return "| " + quantity + " | " + formatNumber("%.3f", s.mean) + " | " + formatNumber("%.3f", s.median) + " | [" +
-         formatNumber("%.3f", s.step_band.lo) + ", " + formatNumber("%.3f", s.step_band.hi) + "] | " +
+  return "| " + quantity + " | " + formatNumber("%.3f", s.mean) + " | " +
+         formatNumber("%.3f", s.median) + " | [" + formatNumber("%.3f", s.step_band.lo) + ", " +
+         formatNumber("%.3f", s.step_band.hi) + "] | " +
          formatNumber("%.0f%%", 100.0 * s.fraction_in_band) + " |\n";
 }
 
@@ -79,7 +75,7 @@ std::string suiteNeesMarkdown(const std::vector<SuiteNeesCell>& cells) {
        << " runs, " << c.mc.position.steps << " steps, " << describe(c.alignment) << ")\n\n";
     md << "| NEES | ANEES mean | median | 95% band per step | steps in band |\n"
        << "|:---|---:|---:|---:|---:|\n";
-    md << Row("position", c.mc.position) << Row("orientation", c.mc.orientation) << "\n";
+    md << neesRow("position", c.mc.position) << neesRow("orientation", c.mc.orientation) << "\n";
     for (const std::string& l : c.left_out) md << "- without NEES: " << l << "\n";
     if (!c.left_out.empty()) md << "\n";
   }

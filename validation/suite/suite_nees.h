@@ -1,7 +1,7 @@
 #pragma once
 // The Monte Carlo consistency part of a suite's results: per (scenario, variant) the ANEES over
-// time across the seeds' runs (validation/metrics/nees_series.h aggregateNees) with its chi-square band,
-// as a Markdown table and as JSON (the per-step series, for the report's plot).
+// time across the seeds' runs (validation/metrics/nees_series.h aggregateNees) with its chi-square
+// band, as a Markdown table and as JSON (the per-step series, for the report's plot).
 
 #include <string>
 #include <vector>

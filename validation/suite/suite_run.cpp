@@ -9,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/csv.h"
 #include "estimator/io/estimator_config_yaml.h"
 #include "estimator/io/tum.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "validation/metrics/covariance_csv.h"
 #include "validation/metrics/evaluate.h"
 #include "validation/metrics/metrics_json.h"
@@ -181,7 +181,8 @@ Status writeMetricsJson(const std::string& dir, const EvaluationResult& ev,
 Status readRecordedRun(SuiteRunResult* r) {
   const std::string path = r->run_dir + "/metrics.json";
   std::ifstream in(path);
-  if (!in) return Error{path + ": no metrics.json of an earlier run (--evaluate-only runs nothing)"};
+  if (!in)
+    return Error{path + ": no metrics.json of an earlier run (--evaluate-only runs nothing)"};
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
     const nlohmann::json& t = j.at("timing");
@@ -189,8 +190,8 @@ Status readRecordedRun(SuiteRunResult* r) {
     r->peak_rss_mb = t.contains("peak_rss_mb") && t["peak_rss_mb"].is_number()
                          ? t["peak_rss_mb"].get<double>()
                          : std::numeric_limits<double>::quiet_NaN();
-    r->build = j.contains("build") && j["build"].is_string() ? j["build"].get<std::string>()
-                                                              : "unknown";
+    r->build =
+        j.contains("build") && j["build"].is_string() ? j["build"].get<std::string>() : "unknown";
   } catch (const nlohmann::json::exception& e) {
     return Error{path + ": " + e.what()};
   }

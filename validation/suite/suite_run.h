@@ -38,7 +38,7 @@ struct SuiteRunResult {
   std::string sequence_dir;
   std::string error;  // why the run or its evaluation failed ("" when it produced a result)
   double wall_s = 0.0;
-  double peak_rss_mb = 0.0;       // NaN when unknown (an evaluate-only pass of an older run)
+  double peak_rss_mb = 0.0;       // NaN when unknown (evaluate-only, not in metrics.json)
   std::string build = "unknown";  // buildId of the omnilivo that ran it (kept when not recorded)
   // Accuracy (NaN when not evaluated).
   double ate_rmse_m = 0.0;
@@ -59,8 +59,8 @@ struct SuiteRunResult {
   // The run's imu_init.prior.tilt_gauge decides it (neesAlignmentFor): 4-DoF for the default
   // gravity gauge, 6-DoF for initial_frame.
   NeesAlignment nees_alignment = NeesAlignment::kYawPosition;
-  // Exposure: tau_c / tau_0 against t_0 / t_c (validation/metrics/exposure_ratio.h), cameras 1..n-1;
-  // empty when the sequence has no exposure.csv or the run no taus (vision off).
+  // Exposure: tau_c / tau_0 against t_0 / t_c (validation/metrics/exposure_ratio.h),
+  // cameras 1..n-1; empty when the sequence has no exposure.csv or the run no taus (vision off).
   std::vector<CameraRatioError> exposure_ratio;
   std::string exposure_error;  // why there is none ("" when computed or not applicable)
   // Timing. Real-time factor = wall time / sequence duration (< 1: faster than real time);

@@ -2,8 +2,8 @@
 // Runs a suite: every (scenario, seed) sequence is simulated once into a cache keyed by the
 // scenario file, its scene file, the seed, the size and the simulator version (reused when
 // present and complete), then every (scenario, variant, seed) run is `omnilivo run` on it with
-// the variant's merged preset, then evaluated (validation/suite/suite_run.h). Simulations and runs are
-// child processes of the `omnilivo` executable, `jobs` at a time.
+// the variant's merged preset, then evaluated (validation/suite/suite_run.h). Simulations and
+// runs are child processes of the `omnilivo` executable, `jobs` at a time.
 //
 // With evaluate_only nothing is simulated or run (see SuiteRunOptions).
 //
@@ -36,7 +36,8 @@ struct SuiteRunOptions {
   /// the cached sequences, and tabulate them. To re-tabulate with newer table code, or to
   /// gather seeds run by several invocations into one table (results.md lists the builds).
   bool evaluate_only = false;
-  /// One line per finished step ("[3/12] turning/full/seed1  ok  ATE 0.031 m  12.3 s").
+  /// One line per finished step: "[<done>/<count>] " and the step's line (simulated or cached
+  /// sequence; a run's label, ok or its verdict, ATE, wall time, real-time factor).
   std::function<void(const std::string& line)> log;
 };
 
@@ -45,7 +46,7 @@ struct SuiteResult {
   std::vector<SuiteRunResult> runs;  // in (scenario, variant, seed) order of the spec
   double wall_s = 0.0;
   int jobs = 1;
-  bool evaluate_only = false;  // SuiteRunOptions::evaluate_only
+  bool evaluate_only = false;       // SuiteRunOptions::evaluate_only
   std::vector<std::string> failed;  // labels of runs that missed their thresholds or failed
 
   bool passed() const { return failed.empty(); }

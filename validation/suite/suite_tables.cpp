@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -10,17 +9,12 @@
 
 #include "validation/suite/suite_cells.h"
 #include "validation/suite/suite_exposure.h"
+#include "validation/suite/suite_format.h"
 #include "validation/suite/suite_nees.h"
 #include "validation/suite/suite_relations.h"
 
 namespace omnilivo {
 namespace {
-
-std::string formatNumber(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), fmt, v);
-  return buf;
-}
 
 // Mean over the suite's scenarios of a variant's per-scenario mean; NaN when a scenario has no
 // figure for it (a column with a gap is not comparable to a full one).
@@ -59,9 +53,17 @@ double maxOf(const std::vector<double>& v) {
   return m;
 }
 
-std::string fmtOrDash(const char* fmt, double v) { return std::isfinite(v) ? formatNumber(fmt, v) : "–"; }
+// A number, or a dash when there is none (NaN).
+std::string formatOrDash(const char* fmt, double v) {
+  return std::isfinite(v) ? formatNumber(fmt, v) : "–";
+}
 
-std::string separator(size_t n, size_t left_columns = 1);
+// The Markdown header separator: the first left_columns columns left-aligned, the rest right.
+std::string separator(size_t n, size_t left_columns = 1) {
+  std::string s = "|";
+  for (size_t i = 0; i < n; ++i) s += i < left_columns ? ":---|" : "---:|";
+  return s + "\n";
+}
 
 // Which omnilivo builds made the runs (buildId of the executable): one when a suite ran in one
 // go; several when an evaluate-only pass gathered runs of different invocations.
@@ -102,20 +104,15 @@ std::string rtfMarkdown(const SuiteResult& result) {
       if (std::isfinite(r.rtf_chain)) rtf_chain.push_back(r.rtf_chain);
     }
     if (run.empty()) continue;
-    md << markdownRow({v.name, formatNumber("%.1f", meanOf(dur)), fmtOrDash("%.1f", meanOf(sim)),
-                       formatNumber("%.1f", meanOf(run)), formatNumber("%.2f", meanOf(eval)),
-                       formatNumber("%.2f", meanOf(rtf_run)) + " (" + formatNumber("%.2f", maxOf(rtf_run)) + ")",
-                       fmtOrDash("%.2f", meanOf(rtf_chain)) +
-                           (rtf_chain.empty() ? "" : " (" + formatNumber("%.2f", maxOf(rtf_chain)) + ")"),
-                       std::to_string(run.size())});
+    md << markdownRow(
+        {v.name, formatNumber("%.1f", meanOf(dur)), formatOrDash("%.1f", meanOf(sim)),
+         formatNumber("%.1f", meanOf(run)), formatNumber("%.2f", meanOf(eval)),
+         formatNumber("%.2f", meanOf(rtf_run)) + " (" + formatNumber("%.2f", maxOf(rtf_run)) + ")",
+         formatOrDash("%.2f", meanOf(rtf_chain)) +
+             (rtf_chain.empty() ? "" : " (" + formatNumber("%.2f", maxOf(rtf_chain)) + ")"),
+         std::to_string(run.size())});
   }
   return md.str();
-}
-
-std::string separator(size_t n, size_t left_columns) {
-  std::string s = "|";
-  for (size_t i = 0; i < n; ++i) s += i < left_columns ? ":---|" : "---:|";
-  return s + "\n";
 }
 
 }  // namespace
@@ -129,7 +126,8 @@ std::string suiteMarkdown(const SuiteResult& result) {
   md << (result.passed() ? "All " + std::to_string(result.runs.size()) + " runs passed"
                          : std::to_string(result.failed.size()) + " of " +
                                std::to_string(result.runs.size()) + " runs FAILED")
-     << "; wall time " << formatNumber("%.1f", result.wall_s) << " s with " << result.jobs << " jobs"
+     << "; wall time " << formatNumber("%.1f", result.wall_s) << " s with " << result.jobs
+     << " jobs"
      << (result.evaluate_only ? " (an evaluate-only pass: nothing was simulated or run)" : "")
      << ".\n";
   md << buildsLine(result) << "\n";
@@ -167,7 +165,7 @@ std::string suiteMarkdown(const SuiteResult& result) {
     std::vector<std::string> cells{"mean over scenarios", ""};
     for (const SuiteVariant& v : spec.variants) {
       const double m = meanOverScenarios(spec, ate, v.name);
-      cells.push_back(std::isfinite(m) ? formatNumber("%.4f", m) : "–");
+      cells.push_back(formatOrDash("%.4f", m));
     }
     md << markdownRow(cells);
   }
@@ -188,8 +186,8 @@ std::string suiteMarkdown(const SuiteResult& result) {
       ++n;
     }
     if (n == 0) continue;
-    md << markdownRow({v.name, formatNumber("%.2f", mean / n), formatNumber("%.2f", p95), fmtOrDash("%.1f", peak),
-                       std::to_string(n)});
+    md << markdownRow({v.name, formatNumber("%.2f", mean / n), formatNumber("%.2f", p95),
+                       formatOrDash("%.1f", peak), std::to_string(n)});
   }
 
   md << "\n## Colored map points (mean over seeds)\n\n";

@@ -2,8 +2,8 @@
 // The suite's results as the paper's tables: ATE RMSE (rows scenario / scene, columns variant, mean
 // over seeds with the spread, best per row in bold), time and memory per variant, colored map
 // points per scenario and variant, the real-time factors, and for NEES suites the Monte Carlo
-// ANEES with its chi-square band (validation/suite/suite_nees.h); as Markdown and as JSON (every run's
-// figures included).
+// ANEES with its chi-square band (validation/suite/suite_nees.h); as Markdown and as JSON (every
+// run's figures included).
 
 #include <string>
 

@@ -6,8 +6,7 @@
 # Gauge caveat: the preset's first-pose prior (imu_init.prior pos_std_m, yaw_std_rad: 1 mm,
 # 1 mrad) stays in the covariance (with map.map_error_epochs it is the first map epoch's anchor)
 # while the 6-DoF alignment removes it from the error, which lowers the ANEES; the *_gauge0
-# variants set it to 1e-6 and give the consistency relative to the first pose (session 9, LIO:
-# 4.2 / 0.9 with the preset's prior, 23.4 / 27.7 with 1e-6).
+# variants set it to 1e-6 and give the consistency relative to the first pose.
 name: montecarlo
 size: ci
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]

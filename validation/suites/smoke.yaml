@@ -22,9 +22,8 @@ scenarios:
   - scenario: ../../scenes/scenarios/illumination.yaml
     ate_rmse_m: 0.10
     max_failures: 2
-  # The cameras must help where they should (measured on this suite, session 6: corridor full
-  # 1.2 mm vs LIO 2.0 mm; handheld full 1.5 mm vs LIO 2.8 mm; 1.6 mm with the old exposure
-  # model, 3.1 mm with the old outlier gate of 1000).
+  # The cameras must help where they should: on these two scenarios `full` has a tighter bound
+  # of its own than LIO-only (figures: docs/results.md).
   - scenario: ../../scenes/scenarios/corridor.yaml
     ate_rmse_m: 0.30
     ate_rmse_m_by_variant: {full: 0.0018}

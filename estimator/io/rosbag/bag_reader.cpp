@@ -5,7 +5,7 @@
 //    A truncated bag fails in open (its index sits at the end): "Error reading from file:
 //    wanted N bytes, read M bytes".
 //  - But a corrupt field length in a record header makes it CRASH (SIGSEGV in
-//    ros::Header::parse, which trusts lengths up to 1e6): found by flipping random bytes of a
+//    ros::Header::parse, which trusts lengths up to 1e6), e.g. after one flipped byte of a
 //    bz2 bag. checkBagFileStructure walks the records first (bag_file_check.h).
 //  - rosbag::View iterates all connections of its queries merged in record-time order; it is
 //    neither copyable nor movable (held through unique_ptr) and must not outlive its Bag.

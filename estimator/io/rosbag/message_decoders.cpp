@@ -51,6 +51,15 @@ constexpr size_t kCustomPointWireSize = 19;
 /// Minimum serialized size of one sensor_msgs/PointField: empty string + uint32 + uint8 + uint32.
 constexpr size_t kPointFieldMinWireSize = 13;
 
+CameraFrame cameraFrameOf(int cam_id, int64_t t_ns, const DecodedImage& img) {
+  CameraFrame f;
+  f.cam_id = cam_id;
+  f.t_ns = t_ns;
+  f.gray = img.gray;
+  f.rgb = img.rgb;
+  return f;
+}
+
 }  // namespace
 
 const char* toString(BagMessageKind kind) {
@@ -110,12 +119,7 @@ Result<CameraFrame> decodeImageMessage(const uint8_t* data, size_t size, int cam
   }
   auto img = decodeRawImage(encoding, width, height, step, is_bigendian != 0, pixels, len);
   if (!img.ok()) return Error{"sensor_msgs/Image: " + img.error()};
-  CameraFrame f;
-  f.cam_id = cam_id;
-  f.t_ns = h.stamp_ns;
-  f.gray = img->gray;
-  f.rgb = img->rgb;
-  return f;
+  return cameraFrameOf(cam_id, h.stamp_ns, *img);
 }
 
 Result<CameraFrame> decodeCompressedImageMessage(const uint8_t* data, size_t size, int cam_id) {
@@ -131,12 +135,7 @@ Result<CameraFrame> decodeCompressedImageMessage(const uint8_t* data, size_t siz
   if (!img.ok()) {
     return Error{"sensor_msgs/CompressedImage (format '" + format + "'): " + img.error()};
   }
-  CameraFrame f;
-  f.cam_id = cam_id;
-  f.t_ns = h.stamp_ns;
-  f.gray = img->gray;
-  f.rgb = img->rgb;
-  return f;
+  return cameraFrameOf(cam_id, h.stamp_ns, *img);
 }
 
 Result<DecodedPointCloud2> decodePointCloud2Message(const uint8_t* data, size_t size) {

@@ -124,6 +124,212 @@ std::optional<int64_t> absNsToNs(double v) {
   return static_cast<int64_t>(std::llround(v));
 }
 
+// The steps and the data size agree, so that every point lies inside the data.
+Status checkCloudSizes(const PointCloud2Layout& layout, const uint8_t* data, size_t size) {
+  const uint64_t num_points = static_cast<uint64_t>(layout.width) * layout.height;
+  if (num_points > 0 && layout.point_step == 0) return Error{"point_step is 0"};
+  std::ostringstream os;
+  if (static_cast<uint64_t>(layout.row_step) <
+      static_cast<uint64_t>(layout.width) * layout.point_step) {
+    os << "row_step " << layout.row_step << " < width " << layout.width << " * point_step "
+       << layout.point_step;
+    return Error{os.str()};
+  }
+  if (static_cast<uint64_t>(layout.row_step) * layout.height != size) {
+    os << "data size " << size << " != row_step " << layout.row_step << " * height "
+       << layout.height;
+    return Error{os.str()};
+  }
+  if (size > 0 && data == nullptr) return Error{"null data"};
+  return Status::success();
+}
+
+// The points of a checked cloud in row-major order; the padding at a row's end is skipped.
+struct CloudPoints {
+  const uint8_t* data;
+  uint64_t count;
+  uint32_t width;
+  uint32_t row_step;
+  uint32_t point_step;
+
+  const uint8_t* at(uint64_t i) const {
+    return data + (i / width) * row_step + (i % width) * point_step;
+  }
+};
+
+// The readers of the fields decodePointCloud2 uses, and the time convention they carry.
+struct CloudFields {
+  std::optional<FieldReader> axes[3];    // x, y, z
+  std::optional<FieldReader> intensity;  // `intensity`, else `reflectivity`
+  std::optional<FieldReader> ring;       // `ring`, else Livox `line`
+  std::optional<FieldReader> time;       // the convention's field (none for kNone)
+  PointTimeConvention convention = PointTimeConvention::kNone;
+};
+
+// The reader of field `name` once it fits the point (checkField); nullopt for an optional field
+// that the cloud does not have.
+Result<std::optional<FieldReader>> cloudFieldReader(const PointCloud2Layout& layout,
+                                                    const char* name, bool required, bool swap) {
+  const PointFieldDesc* f = findField(layout.fields, name);
+  if (f == nullptr) {
+    if (required) return Error{std::string("no field '") + name + "'"};
+    return std::optional<FieldReader>();
+  }
+  Status st = checkField(*f, layout.point_step);
+  if (!st.ok()) return Error{st.error()};
+  return std::optional<FieldReader>(FieldReader(*f, swap));
+}
+
+// The time field of the convention the fields name (detectTimeConvention); a field with a time
+// name but a datatype no convention uses is an error rather than a cloud without time.
+Result<std::optional<FieldReader>> cloudTimeReader(const PointCloud2Layout& layout,
+                                                   PointTimeConvention convention, bool swap) {
+  if (convention != PointTimeConvention::kNone) {
+    return cloudFieldReader(layout, timeFieldOf(convention)->name, true, swap);
+  }
+  for (const char* name : {"t", "offset_time", "time", "timestamp"}) {
+    if (const PointFieldDesc* f = findField(layout.fields, name)) {
+      std::ostringstream os;
+      os << "time field '" << name << "' has unsupported datatype " << fieldTypeName(f->datatype);
+      return Error{os.str()};
+    }
+  }
+  return std::optional<FieldReader>();
+}
+
+// x, y, z (required), intensity, ring, then the time field, checked in this order.
+Result<CloudFields> findCloudFields(const PointCloud2Layout& layout) {
+  const bool swap = layout.is_bigendian != hostIsBigEndian();
+  CloudFields fields;
+  const char* axis_names[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    auto r = cloudFieldReader(layout, axis_names[i], true, swap);
+    if (!r.ok()) return Error{r.error()};
+    fields.axes[i] = *r;
+  }
+  auto intensity = cloudFieldReader(
+      layout, findField(layout.fields, "intensity") ? "intensity" : "reflectivity", false, swap);
+  if (!intensity.ok()) return Error{intensity.error()};
+  fields.intensity = *intensity;
+  auto ring =
+      cloudFieldReader(layout, findField(layout.fields, "ring") ? "ring" : "line", false, swap);
+  if (!ring.ok()) return Error{ring.error()};
+  fields.ring = *ring;
+  fields.convention = detectTimeConvention(layout.fields);
+  auto time = cloudTimeReader(layout, fields.convention, swap);
+  if (!time.ok()) return Error{time.error()};
+  fields.time = *time;
+  return fields;
+}
+
+// FLOAT64 `timestamp` without Livox's tag/line fields: ns or s, whichever puts the first finite
+// value closer to the header stamp.
+PointTimeConvention resolveTimestampUnit(const FieldReader& time, const CloudPoints& points,
+                                         int64_t stamp_ns) {
+  const double stamp_s = static_cast<double>(stamp_ns) * 1e-9;
+  for (uint64_t i = 0; i < points.count; ++i) {
+    const double v = time.asDouble(points.at(i));
+    if (!std::isfinite(v)) continue;
+    if (std::abs(v * 1e-9 - stamp_s) < std::abs(v - stamp_s)) {
+      return PointTimeConvention::kLivoxTimestampNs;
+    }
+    break;
+  }
+  return PointTimeConvention::kHesaiTimestampS;
+}
+
+// A finite time value as ns after header.stamp; nullopt when the convention cannot read it.
+std::optional<int64_t> pointTimeOffsetNs(PointTimeConvention convention, double v,
+                                         int64_t stamp_ns) {
+  switch (convention) {
+    case PointTimeConvention::kLivoxTimestampNs: {
+      const auto abs = absNsToNs(v);
+      if (abs) return *abs - stamp_ns;
+      return std::nullopt;
+    }
+    case PointTimeConvention::kHesaiTimestampS: {
+      const auto abs = absSecondsToNs(v);
+      if (abs) return *abs - stamp_ns;
+      return std::nullopt;
+    }
+    case PointTimeConvention::kOffsetTimeNs:
+    case PointTimeConvention::kOusterT:
+      return static_cast<int64_t>(v);
+    case PointTimeConvention::kVelodyneTime:
+      if (std::abs(v) < 1e6) return std::llround(v * 1e9);
+      return std::nullopt;
+    case PointTimeConvention::kNone:
+      return 0;
+  }
+  return std::nullopt;
+}
+
+// Position, intensity and ring of one point; false when a coordinate or the intensity is not
+// finite.
+bool readPointFields(const CloudFields& fields, const uint8_t* p, LidarPoint* pt) {
+  bool finite = true;
+  for (int k = 0; k < 3; ++k) {
+    const double v = fields.axes[k]->asDouble(p);
+    finite = finite && std::isfinite(v);
+    pt->p_l[k] = static_cast<float>(v);
+  }
+  finite = finite && pt->p_l.allFinite();
+  if (fields.intensity) {
+    pt->intensity = static_cast<float>(fields.intensity->asDouble(p));
+    finite = finite && std::isfinite(pt->intensity);
+  }
+  if (fields.ring) {
+    const double v = fields.ring->asDouble(p);
+    // NaN would survive the clamp and make the cast undefined: a NaN ring is ring 0.
+    pt->ring = std::isnan(v) ? 0 : static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
+  }
+  return finite;
+}
+
+// Appends the finite points to out->scan and counts the others in out->dropped_nonfinite. A time
+// value that is not within kMaxPointOffsetNs of header.stamp is an error naming the point.
+Status decodePoints(const CloudFields& fields, const CloudPoints& points, int64_t stamp_ns,
+                    DecodedPointCloud2* out) {
+  out->scan.points.reserve(points.count);
+  for (uint64_t i = 0; i < points.count; ++i) {
+    const uint8_t* p = points.at(i);
+    LidarPoint pt;
+    bool finite = readPointFields(fields, p, &pt);
+    if (fields.time) {
+      const double v = fields.time->asDouble(p);
+      if (!std::isfinite(v)) {
+        finite = false;
+      } else {
+        const std::optional<int64_t> offset = pointTimeOffsetNs(fields.convention, v, stamp_ns);
+        if (!offset || std::abs(*offset) > kMaxPointOffsetNs) {
+          std::ostringstream os;
+          os << "point " << i << ": time value " << v << " (" << toString(fields.convention)
+             << ") is not within 60 s of header.stamp " << stamp_ns << " ns";
+          return Error{os.str()};
+        }
+        pt.t_offset_ns = *offset;
+      }
+    }
+    if (!finite) {
+      ++out->dropped_nonfinite;
+      continue;
+    }
+    out->scan.points.push_back(pt);
+  }
+  return Status::success();
+}
+
+// Moves scan.t_ns to the earliest point when the driver stamped the scan after it, so that every
+// t_offset_ns >= 0.
+void rereferenceToEarliestPoint(LidarScan* scan) {
+  int64_t min_offset = 0;
+  for (const auto& pt : scan->points) min_offset = std::min(min_offset, pt.t_offset_ns);
+  if (min_offset < 0) {
+    scan->t_ns += min_offset;
+    for (auto& pt : scan->points) pt.t_offset_ns -= min_offset;
+  }
+}
+
 }  // namespace
 
 uint32_t pointFieldTypeSize(uint8_t datatype) {
@@ -215,151 +421,22 @@ PointTimeConvention detectTimeConvention(const std::vector<PointFieldDesc>& fiel
 
 Result<DecodedPointCloud2> decodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data,
                                              size_t size, int64_t stamp_ns) {
-  std::ostringstream os;
-  const uint64_t num_points = static_cast<uint64_t>(layout.width) * layout.height;
-  if (num_points > 0 && layout.point_step == 0) return Error{"point_step is 0"};
-  if (static_cast<uint64_t>(layout.row_step) <
-      static_cast<uint64_t>(layout.width) * layout.point_step) {
-    os << "row_step " << layout.row_step << " < width " << layout.width << " * point_step "
-       << layout.point_step;
-    return Error{os.str()};
+  const Status sizes = checkCloudSizes(layout, data, size);
+  if (!sizes.ok()) return Error{sizes.error()};
+  auto fields = findCloudFields(layout);
+  if (!fields.ok()) return Error{fields.error()};
+  const CloudPoints points{data, static_cast<uint64_t>(layout.width) * layout.height, layout.width,
+                           layout.row_step, layout.point_step};
+  if (fields->convention == PointTimeConvention::kHesaiTimestampS) {
+    fields->convention = resolveTimestampUnit(*fields->time, points, stamp_ns);
   }
-  if (static_cast<uint64_t>(layout.row_step) * layout.height != size) {
-    os << "data size " << size << " != row_step " << layout.row_step << " * height "
-       << layout.height;
-    return Error{os.str()};
-  }
-  if (size > 0 && data == nullptr) return Error{"null data"};
-
-  const bool swap = layout.is_bigendian != hostIsBigEndian();
-  auto reader_for = [&](const char* name, bool required) -> Result<std::optional<FieldReader>> {
-    const PointFieldDesc* f = findField(layout.fields, name);
-    if (f == nullptr) {
-      if (required) return Error{std::string("no field '") + name + "'"};
-      return std::optional<FieldReader>();
-    }
-    Status st = checkField(*f, layout.point_step);
-    if (!st.ok()) return Error{st.error()};
-    return std::optional<FieldReader>(FieldReader(*f, swap));
-  };
-
-  std::optional<FieldReader> axes[3];
-  const char* axis_names[3] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) {
-    auto r = reader_for(axis_names[i], true);
-    if (!r.ok()) return Error{r.error()};
-    axes[i] = *r;
-  }
-  auto intensity =
-      reader_for(findField(layout.fields, "intensity") ? "intensity" : "reflectivity", false);
-  if (!intensity.ok()) return Error{intensity.error()};
-  auto ring = reader_for(findField(layout.fields, "ring") ? "ring" : "line", false);
-  if (!ring.ok()) return Error{ring.error()};
 
   DecodedPointCloud2 out;
-  out.convention = detectTimeConvention(layout.fields);
-  std::optional<FieldReader> time;
-  if (out.convention == PointTimeConvention::kNone) {
-    for (const char* name : {"t", "offset_time", "time", "timestamp"}) {
-      if (const PointFieldDesc* f = findField(layout.fields, name)) {
-        os << "time field '" << name << "' has unsupported datatype " << fieldTypeName(f->datatype);
-        return Error{os.str()};
-      }
-    }
-  } else {
-    auto r = reader_for(timeFieldOf(out.convention)->name, true);
-    if (!r.ok()) return Error{r.error()};
-    time = *r;
-  }
-
-  auto point_at = [&](uint64_t i) {
-    return data + (i / layout.width) * layout.row_step + (i % layout.width) * layout.point_step;
-  };
-  // FLOAT64 `timestamp` without Livox's tag/line fields: ns or s, whichever puts the first
-  // finite value closer to the header stamp.
-  if (out.convention == PointTimeConvention::kHesaiTimestampS) {
-    const double stamp_s = static_cast<double>(stamp_ns) * 1e-9;
-    for (uint64_t i = 0; i < num_points; ++i) {
-      const double v = time->asDouble(point_at(i));
-      if (!std::isfinite(v)) continue;
-      if (std::abs(v * 1e-9 - stamp_s) < std::abs(v - stamp_s)) {
-        out.convention = PointTimeConvention::kLivoxTimestampNs;
-      }
-      break;
-    }
-  }
-
+  out.convention = fields->convention;
   out.scan.t_ns = stamp_ns;
-  out.scan.points.reserve(num_points);
-  for (uint64_t i = 0; i < num_points; ++i) {
-    const uint8_t* p = point_at(i);
-    LidarPoint pt;
-    bool finite = true;
-    for (int k = 0; k < 3; ++k) {
-      const double v = axes[k]->asDouble(p);
-      finite = finite && std::isfinite(v);
-      pt.p_l[k] = static_cast<float>(v);
-    }
-    finite = finite && pt.p_l.allFinite();
-    if (*intensity) {
-      pt.intensity = static_cast<float>((*intensity)->asDouble(p));
-      finite = finite && std::isfinite(pt.intensity);
-    }
-    if (*ring) {
-      const double v = (*ring)->asDouble(p);
-      // NaN would survive the clamp and make the cast undefined: a NaN ring is ring 0.
-      pt.ring = std::isnan(v) ? 0 : static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
-    }
-    if (time) {
-      const double v = time->asDouble(p);
-      if (!std::isfinite(v)) {
-        finite = false;
-      } else {
-        std::optional<int64_t> offset;
-        switch (out.convention) {
-          case PointTimeConvention::kLivoxTimestampNs: {
-            const auto abs = absNsToNs(v);
-            if (abs) offset = *abs - stamp_ns;
-            break;
-          }
-          case PointTimeConvention::kHesaiTimestampS: {
-            const auto abs = absSecondsToNs(v);
-            if (abs) offset = *abs - stamp_ns;
-            break;
-          }
-          case PointTimeConvention::kOffsetTimeNs:
-          case PointTimeConvention::kOusterT:
-            offset = static_cast<int64_t>(v);
-            break;
-          case PointTimeConvention::kVelodyneTime:
-            if (std::abs(v) < 1e6) offset = std::llround(v * 1e9);
-            break;
-          case PointTimeConvention::kNone:
-            offset = 0;
-            break;
-        }
-        if (!offset || std::abs(*offset) > kMaxPointOffsetNs) {
-          os << "point " << i << ": time value " << v << " (" << toString(out.convention)
-             << ") is not within 60 s of header.stamp " << stamp_ns << " ns";
-          return Error{os.str()};
-        }
-        pt.t_offset_ns = *offset;
-      }
-    }
-    if (!finite) {
-      ++out.dropped_nonfinite;
-      continue;
-    }
-    out.scan.points.push_back(pt);
-  }
-
-  // Re-reference to the earliest point when the driver stamped the scan after it.
-  int64_t min_offset = 0;
-  for (const auto& pt : out.scan.points) min_offset = std::min(min_offset, pt.t_offset_ns);
-  if (min_offset < 0) {
-    out.scan.t_ns += min_offset;
-    for (auto& pt : out.scan.points) pt.t_offset_ns -= min_offset;
-  }
+  const Status decoded = decodePoints(*fields, points, stamp_ns, &out);
+  if (!decoded.ok()) return Error{decoded.error()};
+  rereferenceToEarliestPoint(&out.scan);
   return out;
 }
 

@@ -4,13 +4,6 @@
 
 namespace omnilivo {
 
-size_t LioMapCloud::KeyHash::operator()(const Key& k) const {
-  const uint64_t h = static_cast<uint64_t>(k.x) * 73856093ULL ^
-                     static_cast<uint64_t>(k.y) * 19349669ULL ^
-                     static_cast<uint64_t>(k.z) * 83492791ULL;
-  return static_cast<size_t>(h ^ (h >> 29));
-}
-
 LioMapCloud::LioMapCloud(const MapCloudConfig& config) : config_(config) {}
 
 int LioMapCloud::add(const std::vector<Eigen::Vector3f>& p_w, const std::vector<float>& intensity) {
@@ -21,9 +14,10 @@ int LioMapCloud::add(const std::vector<Eigen::Vector3f>& p_w, const std::vector<
     const Eigen::Vector3d p = p_w[i].cast<double>();
     if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e12) continue;
     if (inv > 0.0) {
-      const Key key{static_cast<int64_t>(std::floor(p.x() * inv)),
-                    static_cast<int64_t>(std::floor(p.y() * inv)),
-                    static_cast<int64_t>(std::floor(p.z() * inv))};
+      // std::floor, not floorKey: p * inv is not bounded by 2^62 here (voxel_m may be tiny).
+      const VoxelKey key{static_cast<int64_t>(std::floor(p.x() * inv)),
+                         static_cast<int64_t>(std::floor(p.y() * inv)),
+                         static_cast<int64_t>(std::floor(p.z() * inv))};
       if (cells_.count(key)) continue;
       if (static_cast<int64_t>(p_w_.size()) >= config_.max_points) {
         ++dropped_at_cap_;

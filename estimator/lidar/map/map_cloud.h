@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "estimator/core/voxel_key.h"
 
 namespace omnilivo {
 
@@ -35,16 +36,8 @@ class LioMapCloud {
   int64_t droppedAtCap() const { return dropped_at_cap_; }
 
  private:
-  struct Key {
-    int64_t x, y, z;
-    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
-  };
-  struct KeyHash {
-    size_t operator()(const Key& k) const;
-  };
-
   MapCloudConfig config_;
-  std::unordered_set<Key, KeyHash> cells_;
+  std::unordered_set<VoxelKey, VoxelKeyHash> cells_;
   std::vector<Eigen::Vector3f> p_w_;
   std::vector<float> intensity_;
   int64_t dropped_at_cap_ = 0;

@@ -1,10 +1,7 @@
 #include "estimator/lidar/map/voxel_map.h"
 
 #include <algorithm>
-
 #include <cmath>
-
-#include "estimator/core/floor_index.h"
 
 namespace omnilivo {
 namespace {
@@ -43,8 +40,7 @@ bool VoxelMap::validPoint(const Eigen::Vector3d& p_w) const {
 }
 
 VoxelKey VoxelMap::keyOf(const Eigen::Vector3d& p_w) const {
-  const Eigen::Vector3d s = p_w / config_.voxel_size_m;
-  return {floorIndex(s.x()), floorIndex(s.y()), floorIndex(s.z())};
+  return floorKey(p_w / config_.voxel_size_m);
 }
 
 Eigen::Vector3d VoxelMap::centerOf(const VoxelKey& key) const {

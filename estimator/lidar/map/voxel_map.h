@@ -13,27 +13,12 @@
 #include <vector>
 
 #include "estimator/core/flat_hash_map.h"
+#include "estimator/core/voxel_key.h"
 #include "estimator/lidar/map/plane_fit.h"
 #include "estimator/lidar/map/voxel_map_config.h"
 #include "estimator/lidar/map/voxel_octree.h"
 
 namespace omnilivo {
-
-/// Integer coordinates of a root voxel: floor(p_w / voxel_size) per axis.
-struct VoxelKey {
-  int64_t x = 0, y = 0, z = 0;
-  bool operator==(const VoxelKey& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-
-struct VoxelKeyHash {
-  size_t operator()(const VoxelKey& k) const {
-    // Large odd multipliers (Teschner et al. 2003) on 64-bit keys, mixed by xor.
-    const uint64_t h = static_cast<uint64_t>(k.x) * 73856093ULL ^
-                       static_cast<uint64_t>(k.y) * 19349669ULL ^
-                       static_cast<uint64_t>(k.z) * 83492791ULL;
-    return static_cast<size_t>(h ^ (h >> 29));
-  }
-};
 
 /// One root voxel V_k = {G_k, W_k, S_k} (Eq. 17): the octree holds the planes G_k and the
 /// subdivision S_k; `visual_point_ids` is W_k, left to the vision map (ids of its visual points
@@ -66,10 +51,10 @@ struct RootVoxel {
 /// `plane` points into the map: valid until the next insertScan() / prune().
 struct PlaneMatch {
   const Plane* plane = nullptr;
-  double distance = 0.0;                   // signed n^T (p_w - q)
-  double sigma2 = 0.0;                     // J_nq Σ_nq J_nq^T + n^T Σ_p n  (Yuan et al., Eq. 12)
-  int level = 0;                           // octree level of the plane (0 = root voxel)
-  int candidates = 1;  // planes that passed the gates (>= 2 also for a neighbour voxel's match)
+  double distance = 0.0;  // signed n^T (p_w - q)
+  double sigma2 = 0.0;    // J_nq Σ_nq J_nq^T + n^T Σ_p n  (Yuan et al., Eq. 12)
+  int level = 0;          // octree level of the plane (0 = root voxel)
+  int candidates = 1;     // planes that passed the gates (>= 2 also for a neighbour voxel's match)
   const Matrix6d* cov_anchor_w = nullptr;  // RootVoxel::cov_anchor_w of the plane's voxel
   const std::vector<AnchorShare>* anchor_shares = nullptr;  // RootVoxel::anchor_shares
 };
@@ -107,6 +92,7 @@ class VoxelMap {
   /// Drops every root voxel whose centre is farther than config().prune_radius_m from p_w.
   PruneResult prune(const Eigen::Vector3d& p_w);
 
+  /// Integer coordinates of the root voxel of p_w: floor(p_w / voxel_size) per axis.
   VoxelKey keyOf(const Eigen::Vector3d& p_w) const;
   Eigen::Vector3d centerOf(const VoxelKey& key) const;
   /// The root voxel holding p_w, or nullptr (also for non-finite p_w).

@@ -25,14 +25,14 @@ struct VoxelMapConfig {
   bool model_map_error = true;
   bool map_error_plane_fit = true;      // Σ_m includes the plane-fit noise (Eq. 15-16 Σ_nq)
   double map_error_max_fraction = 0.9;  // Σ_m is clamped to <= this * the prior's pose part
-  // How the prior's error shares the map's error m (lidar/update/map_error_update.h, Schmidt update):
-  // Cov(δx, m) = ρ E Σ_m (pose rows only) or, with map_error_whole_state, ρ P E P_pp^-1 Σ_m
-  // (the velocity, biases, ... through their correlation with the pose). ρ = 1, pose rows: the
+  // How the prior's error shares the map's error m (lidar/update/map_error_update.h, Schmidt
+  // update): Cov(δx, m) = ρ E Σ_m (pose rows only) or, with map_error_whole_state, ρ P E P_pp^-1
+  // Σ_m (the velocity, biases, ... through their correlation with the pose). ρ = 1, pose rows: the
   // hold-out P = (P^- - E Σ_m E^T)^+ + E Σ_m E^T; ρ = 0: the map's error is independent noise.
   double map_error_correlation = 1.0;
   bool map_error_whole_state = false;
-  // Tracked map error (lidar/update/map_epochs.h): the voxels created within map_error_epoch_s of an
-  // epoch's first scan share that scan's pose error as their anchor a_e; Cov(δx, a_e) is
+  // Tracked map error (lidar/update/map_epochs.h): the voxels created within map_error_epoch_s of
+  // an epoch's first scan share that scan's pose error as their anchor a_e; Cov(δx, a_e) is
   // propagated with the state and updated by the Schmidt rule, Cov(a_e, a_f) kept from creation,
   // so m = Σ_e M_e a_e has its exact correlation with every state (ρ and the two modes above
   // are not used). At most map_error_max_epochs are tracked (the closest pair in time is merged).

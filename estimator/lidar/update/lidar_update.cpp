@@ -7,9 +7,9 @@
 #include "estimator/core/flat_hash_map.h"
 #include "estimator/core/math_constants.h"
 #include "estimator/core/so3.h"
+#include "estimator/lidar/map/point_covariance.h"
 #include "estimator/lidar/update/map_error.h"
 #include "estimator/lidar/update/map_error_update.h"
-#include "estimator/lidar/map/point_covariance.h"
 
 namespace omnilivo {
 namespace {
@@ -51,8 +51,8 @@ Normal accumulate(const std::vector<PointToPlaneTerm>& terms, PlaneCounts* plane
     const double var = t.variance + (static_cast<double>(*matches[i]) - 1.0) * t.plane_variance;
     const double w = 1.0 / var;
     (*weights)[i] = w;
-    // w h formed first: the product of a scaled vector went through a generic (out-of-line)
-    // assignment loop, 100 instructions per term.
+    // w h formed first: the product of a scaled vector goes through Eigen's generic
+    // (out-of-line) assignment loop.
     const Eigen::Matrix<double, 6, 1> wh = w * h;
     n.HtWH.noalias() += wh * h.transpose();
     n.HtWr.noalias() += (w * t.r) * h;
@@ -109,8 +109,8 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
   if (tracked) {
     // The tracked anchors (map_epochs.h): Cov(y) from Cov(δx, a), Cov(a) and the mixing M_e.
     normal_at_prior = accumulate(terms, &planes, &weights);
-    result.map_error_model = mapErrorModel(terms, weights, x.R_w_b, x.p_w,
-                                           map_config.map_error_plane_fit);
+    result.map_error_model =
+        mapErrorModel(terms, weights, x.R_w_b, x.p_w, map_config.map_error_plane_fit);
     epoch_relative = epochs->enter(result.map_error_model, layout, x, &P);
     result.map_epochs_used = epoch_relative.active;
     sigma_m = epoch_relative.relative.sigma_m;  // Σ_m: anchors' part + plane-fit part
@@ -139,9 +139,9 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     // when the pose moved beyond the thresholds since the last search; otherwise only the
     // points whose match can change (no plane, several candidates, another root voxel, out of
     // the gate now) are searched again and the others re-linearised at x̌
-    // (refreshPointToPlaneTerms). Re-linearising every match without these re-searches kept
+    // (refreshPointToPlaneTerms). Re-linearising every match without these re-searches keeps
     // stale matches across voxel faces and gates: the long corridor (long_run_test.cpp)
-    // drifted 48 m along its axis instead of 0.4 m.
+    // drifts along its axis.
     if (iteration > 1) {
       const double moved_rot = so3::log(R_w_b_assoc.transpose() * x_check.R_w_b).norm();
       const double moved_pos = (x_check.p_w - p_w_assoc).norm();
@@ -158,8 +158,8 @@ LidarUpdateResult lidarUpdate(NavState& x, Eigen::MatrixXd& P, const StateLayout
     }
     // The normal equations in fixed size (esikf_measurement.h lets the fields be set directly),
     // with the row checks of LinearizedMeasurement::addRow.
-    const Normal n = iteration == 1 && normal_at_prior ? *normal_at_prior
-                                                       : accumulate(terms, &planes, &weights);
+    const Normal n =
+        iteration == 1 && normal_at_prior ? *normal_at_prior : accumulate(terms, &planes, &weights);
     out = LinearizedMeasurement({layout.rot(), layout.pos()});
     out.HtWH = n.HtWH;
     out.HtWr = n.HtWr;

@@ -25,9 +25,9 @@
 #include "estimator/core/esikf.h"
 #include "estimator/core/state.h"
 #include "estimator/lidar/map/point_covariance.h"
+#include "estimator/lidar/map/voxel_map.h"
 #include "estimator/lidar/update/map_epochs.h"
 #include "estimator/lidar/update/point_to_plane.h"
-#include "estimator/lidar/map/voxel_map.h"
 
 namespace omnilivo {
 
@@ -41,7 +41,7 @@ struct LidarUpdateConfig {
   // Re-association in ESIKF iterations >= 2: the whole scan is searched again when the pose
   // moved by more than these since its last search; below them only the points whose match
   // can change are (refreshPointToPlaneTerms) and the others re-linearised. Both 0: the whole
-  // scan at every iteration (as before session 13).
+  // scan at every iteration.
   double reassociate_rot_deg = 0.05;
   double reassociate_pos_m = 0.005;
 
@@ -49,7 +49,7 @@ struct LidarUpdateConfig {
     EsikfConfig c;
     c.max_iterations = 5;  // FAST-LIO uses 4 for LiDAR; paper Alg. 1 allows 10
     // Looser than Alg. 1's VIO stop (0.001 deg / 0.01 mm): with the map-error model the LiDAR
-    // update took 4 iterations to reach those, for no change in ATE or NEES (Monte Carlo).
+    // update needs more iterations to reach those, without changing the result (ATE, NEES).
     c.rot_threshold_deg = 0.01;
     c.pos_threshold_mm = 0.1;
     return c;
@@ -58,8 +58,8 @@ struct LidarUpdateConfig {
 
 struct LidarUpdateResult {
   EsikfReport esikf;
-  int residuals = 0;  // matched points at the last linearisation (the first, when too few)
-  int associations = 1;              // searches of the whole scan (1 + re-associations, config)
+  int residuals = 0;     // matched points at the last linearisation (the first, when too few)
+  int associations = 1;  // searches of the whole scan (1 + re-associations, config)
   double residual_mean_m = 0.0;      // mean |r| there
   double residual_mean_sigma = 0.0;  // mean |r| / sigma_r there
   bool too_few_residuals = false;    // map lock-out: < min_residuals matched, x and P untouched

@@ -125,9 +125,9 @@ EpochRelativeUpdate MapEpochs::enter(const MapErrorModel& model, const StateLayo
   const int n = layout.dim();
   if (C_.rows() != n || P->rows() != n || P->cols() != n) return u;
   u.relative.P_prior = *P;
-  Eigen::MatrixXd C_xm = Eigen::MatrixXd::Zero(n, 6);          // Cov(δx, m)
-  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(6, S_.cols());     // Cov(m, a)
-  std::vector<std::pair<int, const Matrix6d*>> seen;           // (slot, M_e)
+  Eigen::MatrixXd C_xm = Eigen::MatrixXd::Zero(n, 6);       // Cov(δx, m)
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(6, S_.cols());  // Cov(m, a)
+  std::vector<std::pair<int, const Matrix6d*>> seen;        // (slot, M_e)
   for (const EpochMixing& mix : model.mixing) {
     const int s = slotOf(mix.epoch);
     if (s < 0 || !mix.M.allFinite()) continue;

@@ -1,6 +1,6 @@
 #pragma once
-// The map's error tracked by epoch (issue 4, consistency): a Schmidt (consider) augmentation of
-// the filter by the anchors of the map. An epoch e starts at a scan that creates voxels; every
+// The map's error tracked by epoch, for a consistent covariance: a Schmidt (consider) augmentation
+// of the filter by the anchors of the map. An epoch e starts at a scan that creates voxels; every
 // voxel created until the epoch closes (VoxelMapConfig::map_error_epoch_s) is displaced by that
 // scan's pose error, the world twist a_e = J_ins E^T δx at creation (point_covariance.h). The
 // anchors are constant; they are never corrected (the map is not moved), but their covariances
@@ -13,15 +13,15 @@
 //                 Σ_m = Σ_{e,f} M_e Cov(a_e, a_f) M_f^T + Σ_fit,
 //                 Cov(y, a) = Cov(δx, a) - E Σ_e M_e Cov(a_e, a)
 //                 (the plane-fit part f is not tracked: it enters each scan as independent
-//                 noise; held out like the hold-out instead, Cov(δx, f) = E Σ_fit, it made
-//                 LioLongRun and the box room worse, session 9),
+//                 noise; held out like the hold-out instead, Cov(δx, f) = E Σ_fit, it makes
+//                 the long corridor run and the box room worse),
 //                 and the update on y = δx - E m runs as in map_error_update.h, after which
 //                 Cov(δx, a) <- Cov(δx, a) - A K_y H Cov(y, a) (applyMapErrorCorrelation).
 // The result is the x-marginal of the joint Kalman update of [δx; a] with a not corrected (the
-// properties in tests/lidar/update/map_epochs_test.cpp check it against that joint filter). Bounded:
-// epochs whose voxels are all pruned are dropped; above the cap the two neighbours in time whose
-// anchors differ least (trace Cov(a_e - a_f)) are merged (the later's voxels take the earlier's
-// anchor: a principal submatrix, so the joint covariance stays positive semidefinite).
+// properties in tests/lidar/update/map_epochs_test.cpp check it against that joint filter).
+// Bounded: epochs whose voxels are all pruned are dropped; above the cap the two neighbours in time
+// whose anchors differ least (trace Cov(a_e - a_f)) are merged (the later's voxels take the
+// earlier's anchor: a principal submatrix, so the joint covariance stays positive semidefinite).
 
 #include <cstdint>
 #include <map>
@@ -37,9 +37,9 @@ namespace omnilivo {
 
 /// The prior kept while an update runs on the map-relative prior of tracked epochs.
 struct EpochRelativeUpdate {
-  bool active = false;  // false: no tracked epoch seen (the update ran on P itself)
+  bool active = false;         // false: no tracked epoch seen (the update ran on P itself)
   MapRelativeUpdate relative;  // relative.P_prior always (inactive: for Cov(δx, a)'s update)
-  Eigen::MatrixXd cov_y_a;  // Cov(y, a), n x 6K
+  Eigen::MatrixXd cov_y_a;     // Cov(y, a), n x 6K
 };
 
 class MapEpochs {
@@ -82,7 +82,7 @@ class MapEpochs {
  private:
   void keepSlots(const std::vector<int>& slots);
 
-  std::vector<int> ids_;               // creation order
+  std::vector<int> ids_;  // creation order
   int next_id_ = 0;
   int current_ = -1;
   int64_t current_start_ns_ = 0;

@@ -31,8 +31,7 @@ struct NormalParts {
 };
 
 NormalParts normalParts(const std::vector<PointToPlaneTerm>& terms,
-                        const std::vector<double>& weights, bool with_plane_fit,
-                        bool per_epoch) {
+                        const std::vector<double>& weights, bool with_plane_fit, bool per_epoch) {
   NormalParts out;
   // Groups numbered in order of first appearance in the terms (so the result does not depend on
   // where planes and voxels live in memory): the plane fits, one G_j per plane; the voxels, one

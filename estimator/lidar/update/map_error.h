@@ -1,6 +1,6 @@
 #pragma once
-// The map's own error seen from the pose (issue 4, consistency). Registering a scan to the map
-// gives the pose relative to the map; the map itself is off by (a) the error of the poses its
+// The map's own error seen from the pose, for a consistent covariance. Registering a scan to the
+// map gives the pose relative to the map; the map itself is off by (a) the error of the poses its
 // scans were inserted at and (b) the noise of its plane fits (Eq. 14-15), and the pose is off by
 // the same amount. This error is common to every scan matched to that map, so it cannot be
 // averaged away scan after scan; the pose-equivalent map covariance of a scan's matches is

@@ -1,5 +1,5 @@
 #pragma once
-// The LiDAR update with a map whose error is correlated with the prior's (issue 4, consistency).
+// The LiDAR update with a map whose error is correlated with the prior's, for consistency.
 // A scan measures the pose relative to the map, y = δx - E m (E: the rot/pos columns, m the
 // map's pose-equivalent error, Cov(m) = Σ_m from map_error.h). With C = Cov(δx, m):
 //   Cov(y)     = P - C E^T - E C^T + E Σ_m E^T               (mapRelativePrior)
@@ -49,7 +49,7 @@ void applyMapErrorCorrelation(const NavState& x_prior, const Eigen::MatrixXd& P_
 /// The prior kept while an update runs on the map-relative prior (enterMapRelative ..
 /// leaveMapRelative around the ESIKF, the LiDAR's or the cameras').
 struct MapRelativeUpdate {
-  bool hold_out = true;  // ρ = 1, pose rows: P^- - E Σ_m E^T and back, as before the Schmidt form
+  bool hold_out = true;  // ρ = 1, pose rows: P^- - E Σ_m E^T and back (Schmidt form, A = I)
   Matrix6d sigma_m = Matrix6d::Zero();
   NavState x_prior;  // the rest only when !hold_out
   Eigen::MatrixXd P_prior, P_rel, C;

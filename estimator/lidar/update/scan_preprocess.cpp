@@ -7,24 +7,10 @@
 #include <vector>
 
 #include "estimator/core/flat_hash_map.h"
-#include "estimator/core/floor_index.h"
+#include "estimator/core/voxel_key.h"
 
 namespace omnilivo {
 namespace {
-
-struct CellKey {
-  int64_t x, y, z;
-  bool operator==(const CellKey& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-
-struct CellKeyHash {
-  size_t operator()(const CellKey& k) const {
-    const uint64_t h = static_cast<uint64_t>(k.x) * 73856093ULL ^
-                       static_cast<uint64_t>(k.y) * 19349669ULL ^
-                       static_cast<uint64_t>(k.z) * 83492791ULL;
-    return static_cast<size_t>(h ^ (h >> 29));
-  }
-};
 
 // Cells stay exact (and far from int64 overflow) below this many voxel edges from the origin.
 constexpr double kMaxCells = 1e15;
@@ -32,8 +18,8 @@ constexpr double kMaxCells = 1e15;
 // Cells within this many voxel edges of the origin pack into one 64-bit key (21 bits per axis).
 constexpr int64_t kPackedHalfRange = int64_t{1} << 20;
 
-/// Set of packed cell keys: open addressing in one array of keys (8 bytes a slot, so the table
-/// of a 20k-point scan stays in L2; the generic map's 40-byte slots did not).
+/// Set of packed cell keys: open addressing in one array of keys (8 bytes a slot, a quarter of a
+/// FlatHashMap<VoxelKey, char> slot, so that the table of a 20k-point scan stays in L2).
 class PackedCellSet {
  public:
   explicit PackedCellSet(size_t n) {
@@ -70,19 +56,19 @@ bool passesRangeGate(const Eigen::Vector3f& p, double min2, double max2) {
   return r2 >= min2 && r2 <= max2 && std::isfinite(r2);
 }
 
-bool cellOf(const Eigen::Vector3d& p, double inv, CellKey* key) {
+bool cellOf(const Eigen::Vector3d& p, double inv, VoxelKey* key) {
   const Eigen::Vector3d s = p * inv;
   if (!s.allFinite() || s.cwiseAbs().maxCoeff() > kMaxCells) return false;
-  *key = CellKey{floorIndex(s.x()), floorIndex(s.y()), floorIndex(s.z())};
+  *key = floorKey(s);
   return true;
 }
 
-bool packable(const CellKey& k) {
+bool packable(const VoxelKey& k) {
   return k.x >= -kPackedHalfRange && k.x < kPackedHalfRange && k.y >= -kPackedHalfRange &&
          k.y < kPackedHalfRange && k.z >= -kPackedHalfRange && k.z < kPackedHalfRange;
 }
 
-uint64_t pack(const CellKey& k) {
+uint64_t pack(const VoxelKey& k) {
   return (static_cast<uint64_t>(k.x + kPackedHalfRange) << 42) |
          (static_cast<uint64_t>(k.y + kPackedHalfRange) << 21) |
          static_cast<uint64_t>(k.z + kPackedHalfRange);
@@ -92,7 +78,7 @@ uint64_t pack(const CellKey& k) {
 /// packs (the scan within ~1000 km of the origin at 1 m cells), else with the generic map.
 std::vector<int> firstPerCell(const std::vector<Eigen::Vector3d>& p, double voxel_m) {
   const double inv = 1.0 / voxel_m;
-  std::vector<CellKey> cells(p.size());
+  std::vector<VoxelKey> cells(p.size());
   std::vector<char> valid(p.size(), 0);
   bool all_packable = true;
   for (size_t i = 0; i < p.size(); ++i) {
@@ -109,9 +95,8 @@ std::vector<int> firstPerCell(const std::vector<Eigen::Vector3d>& p, double voxe
     }
     return kept;
   }
-  // One flat table sized for the scan (a node-based set spent most of the downsampling in
-  // its per-insert allocation).
-  FlatHashMap<CellKey, char, CellKeyHash> occupied;
+  // One flat table sized for the scan (a node-based set would allocate on every insert).
+  FlatHashMap<VoxelKey, char, VoxelKeyHash> occupied;
   occupied.reserve(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
     if (valid[i] && occupied.emplace(cells[i], 1).second) kept.push_back(static_cast<int>(i));
@@ -196,8 +181,7 @@ RawSelection selectAndDownsample(const std::vector<TimedPoint>& points, double m
         packed = false;  // beyond the packed keys (or not finite): the two-step form decides
         break;
       }
-      const CellKey cell{floorIndex(s.x()), floorIndex(s.y()), floorIndex(s.z())};
-      if (occupied.insert(pack(cell))) out.kept.push_back(static_cast<int>(i));
+      if (occupied.insert(pack(floorKey(s)))) out.kept.push_back(static_cast<int>(i));
     }
     if (packed) {
       capPoints(max_points, &out.kept);

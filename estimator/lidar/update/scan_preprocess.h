@@ -47,7 +47,7 @@ std::vector<int> downsampleRawPoints(const std::vector<TimedPoint>& points,
 /// The range gate and the downsampling of the raw points in one pass (what the estimator runs per
 /// scan): `kept` equals downsampleRawPoints(points, selectValidPoints(points, ...), ...), and
 /// `valid` is the size of selectValidPoints' result. No intermediate arrays (the two-step form
-/// wrote the valid indices, the points in B and their cells for every one of ~20k raw points);
+/// writes the valid indices, the points in B and their cells for every raw point);
 /// a scan with a cell beyond the packed keys' range takes the two-step form.
 struct RawSelection {
   int valid = 0;          // points that passed the range gate

@@ -37,7 +37,7 @@ void equidistantDistortionHessian(const std::array<double, 4>& k, double x, doub
   const double k1 = k[0], k2 = k[1], k3 = k[2], k4 = k[3];
   const Eigen::Vector2d v(x, y);
   const double r = v.norm();
-  constexpr double kSmallR = 1e-8;  // as PinholeEquidistantCamera::project
+  constexpr double kSmallR = 1e-8;  // as PinholeEquidistantCamera::distortPoint
   if (!(r > kSmallR)) {
     J->setIdentity();
     dJ_dx->setZero();

@@ -11,11 +11,7 @@ constexpr double kHalfPi = 1.5707963267948966;
 }  // namespace
 
 PinholeEquidistantCamera::PinholeEquidistantCamera(const CameraCalib& calib)
-    : CameraModel(calib),
-      fx_(calib.fx),
-      fy_(calib.fy),
-      cx_(calib.cx),
-      cy_(calib.cy),
+    : PinholeCamera(calib),
       k1_(calib.distortion[0]),
       k2_(calib.distortion[1]),
       k3_(calib.distortion[2]),
@@ -49,40 +45,30 @@ double PinholeEquidistantCamera::distortTheta(double theta, double* d_theta_d) c
   return theta * poly;
 }
 
-ProjectionStatus PinholeEquidistantCamera::project(const Eigen::Vector3d& p_c, Eigen::Vector2d* uv,
-                                                   Eigen::Matrix<double, 2, 3>* J_uv_p,
-                                                   double border) const {
-  if (!p_c.allFinite()) return ProjectionStatus::kInvalid;
-  if (p_c.z() < kMinDepth) return ProjectionStatus::kBehind;
-  const double z_inv = 1.0 / p_c.z();
-  const Eigen::Vector2d xy(p_c.x() * z_inv, p_c.y() * z_inv);
+bool PinholeEquidistantCamera::distortPoint(const Eigen::Vector3d& p_c, const Eigen::Vector2d& xy,
+                                            Eigen::Vector2d* xd, Eigen::Matrix2d* J_uv_xy) const {
   const double r = xy.norm();
   const double theta = std::atan2(std::hypot(p_c.x(), p_c.y()), p_c.z());
-  if (!(theta < theta_max_)) return ProjectionStatus::kInvalid;
+  if (!(theta < theta_max_)) return false;
   double d_theta_d = 1.0;
   const double theta_d = distortTheta(theta, &d_theta_d);
   // s = theta_d / r -> 1 as r -> 0 (its derivative is O(r) and negligible below 1e-8).
   constexpr double kSmallR = 1e-8;
   const double s = r > kSmallR ? theta_d / r : 1.0;
-  const Eigen::Vector2d xd = s * xy;
-  *uv = Eigen::Vector2d(fx_ * xd.x() + cx_, fy_ * xd.y() + cy_);
-  if (J_uv_p != nullptr) {
+  *xd = s * xy;
+  if (J_uv_xy != nullptr) {
     Eigen::Matrix2d J_xd_xy = s * Eigen::Matrix2d::Identity();
     if (r > kSmallR) {
       const double ds_dr = (d_theta_d / (1.0 + r * r) - s) / r;
       J_xd_xy += (ds_dr / r) * xy * xy.transpose();
     }
-    Eigen::Matrix<double, 2, 3> J_xy_p;
-    J_xy_p << z_inv, 0.0, -xy.x() * z_inv, 0.0, z_inv, -xy.y() * z_inv;
-    *J_uv_p = Eigen::Vector2d(fx_, fy_).asDiagonal() * J_xd_xy * J_xy_p;
+    *J_uv_xy = Eigen::Vector2d(fx(), fy()).asDiagonal() * J_xd_xy;
   }
-  return boundsStatus(*uv, border);
+  return true;
 }
 
-bool PinholeEquidistantCamera::unproject(const Eigen::Vector2d& uv,
+bool PinholeEquidistantCamera::bearingOf(const Eigen::Vector2d& xd,
                                          Eigen::Vector3d* bearing_c) const {
-  if (!uv.allFinite()) return false;
-  const Eigen::Vector2d xd((uv.x() - cx_) / fx_, (uv.y() - cy_) / fy_);
   const double theta_d = xd.norm();
   if (theta_d < 1e-15) {
     *bearing_c = Eigen::Vector3d(xd.x(), xd.y(), 1.0).normalized();

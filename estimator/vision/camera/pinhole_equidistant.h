@@ -7,28 +7,28 @@
 // kMinSlope (the fold, where undistortion is ill conditioned), or just below 90 degrees since only
 // z > 0 is projected; beyond it a point is kInvalid.
 
-#include "estimator/vision/camera/camera_model.h"
+#include "estimator/vision/camera/pinhole_camera.h"
 
 namespace omnilivo {
 
-class PinholeEquidistantCamera final : public CameraModel {
+class PinholeEquidistantCamera final : public PinholeCamera {
  public:
   static constexpr double kMinSlope = 0.05;
 
   explicit PinholeEquidistantCamera(const CameraCalib& calib);
 
-  ProjectionStatus project(const Eigen::Vector3d& p_c, Eigen::Vector2d* uv,
-                           Eigen::Matrix<double, 2, 3>* J_uv_p = nullptr,
-                           double border = 0.0) const override;
-  bool unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_c) const override;
-
   /// Incidence angle (rad) up to which the model is used.
   double maxTheta() const { return theta_max_; }
 
  private:
+  bool distortPoint(const Eigen::Vector3d& p_c, const Eigen::Vector2d& xy, Eigen::Vector2d* xd,
+                    Eigen::Matrix2d* J_uv_xy) const override;
+  /// Safeguarded Newton on theta_d(theta) = |xd| over [0, maxTheta()).
+  bool bearingOf(const Eigen::Vector2d& xd, Eigen::Vector3d* bearing_c) const override;
+  /// theta_d(theta); d_theta_d (optional) = d theta_d / d theta.
   double distortTheta(double theta, double* d_theta_d = nullptr) const;
 
-  double fx_, fy_, cx_, cy_, k1_, k2_, k3_, k4_;
+  double k1_, k2_, k3_, k4_;
   double theta_max_;
 };
 

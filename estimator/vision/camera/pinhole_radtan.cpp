@@ -1,9 +1,10 @@
 #include "estimator/vision/camera/pinhole_radtan.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/LU>
-#include <limits>
 
 namespace omnilivo {
 namespace {
@@ -26,11 +27,7 @@ double firstFoldRadiusSquared(double k1, double k2) {
 }  // namespace
 
 PinholeRadtanCamera::PinholeRadtanCamera(const CameraCalib& calib)
-    : CameraModel(calib),
-      fx_(calib.fx),
-      fy_(calib.fy),
-      cx_(calib.cx),
-      cy_(calib.cy),
+    : PinholeCamera(calib),
       k1_(calib.distortion[0]),
       k2_(calib.distortion[1]),
       p1_(calib.distortion[2]),
@@ -53,29 +50,19 @@ Eigen::Vector2d PinholeRadtanCamera::distort(const Eigen::Vector2d& xy, Eigen::M
   return xd;
 }
 
-ProjectionStatus PinholeRadtanCamera::project(const Eigen::Vector3d& p_c, Eigen::Vector2d* uv,
-                                              Eigen::Matrix<double, 2, 3>* J_uv_p,
-                                              double border) const {
-  if (!p_c.allFinite()) return ProjectionStatus::kInvalid;
-  if (p_c.z() < kMinDepth) return ProjectionStatus::kBehind;
-  const double z_inv = 1.0 / p_c.z();
-  const Eigen::Vector2d xy(p_c.x() * z_inv, p_c.y() * z_inv);
-  if (!(xy.squaredNorm() <= r2_max_)) return ProjectionStatus::kInvalid;
+bool PinholeRadtanCamera::distortPoint(const Eigen::Vector3d& /*p_c*/, const Eigen::Vector2d& xy,
+                                       Eigen::Vector2d* xd, Eigen::Matrix2d* J_uv_xy) const {
+  if (!(xy.squaredNorm() <= r2_max_)) return false;
   Eigen::Matrix2d J_xd_xy;
-  const Eigen::Vector2d xd = distort(xy, J_uv_p != nullptr ? &J_xd_xy : nullptr);
-  *uv = Eigen::Vector2d(fx_ * xd.x() + cx_, fy_ * xd.y() + cy_);
-  if (J_uv_p != nullptr) {
-    Eigen::Matrix<double, 2, 3> J_xy_p;
-    J_xy_p << z_inv, 0.0, -xy.x() * z_inv, 0.0, z_inv, -xy.y() * z_inv;
-    Eigen::Matrix2d J_uv_xd = Eigen::Vector2d(fx_, fy_).asDiagonal();
-    *J_uv_p = J_uv_xd * J_xd_xy * J_xy_p;
+  *xd = distort(xy, J_uv_xy != nullptr ? &J_xd_xy : nullptr);
+  if (J_uv_xy != nullptr) {
+    const Eigen::Matrix2d J_uv_xd = Eigen::Vector2d(fx(), fy()).asDiagonal();
+    *J_uv_xy = J_uv_xd * J_xd_xy;
   }
-  return boundsStatus(*uv, border);
+  return true;
 }
 
-bool PinholeRadtanCamera::unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_c) const {
-  if (!uv.allFinite()) return false;
-  const Eigen::Vector2d xd((uv.x() - cx_) / fx_, (uv.y() - cy_) / fy_);
+bool PinholeRadtanCamera::bearingOf(const Eigen::Vector2d& xd, Eigen::Vector3d* bearing_c) const {
   const double tol = 1e-14 * std::max(1.0, xd.norm());
   // Damped Newton on distort(xy) = xd, kept inside the unfolded disc r^2 <= r2_max_.
   Eigen::Vector2d xy = xd;

@@ -7,20 +7,15 @@
 // kMinRadialSlope (below its first fold, where undistortion is well conditioned); points beyond
 // would alias onto valid pixels and are kInvalid. Tangential terms are small and ignored there.
 
-#include "estimator/vision/camera/camera_model.h"
+#include "estimator/vision/camera/pinhole_camera.h"
 
 namespace omnilivo {
 
-class PinholeRadtanCamera final : public CameraModel {
+class PinholeRadtanCamera final : public PinholeCamera {
  public:
   static constexpr double kMinRadialSlope = 0.05;
 
   explicit PinholeRadtanCamera(const CameraCalib& calib);
-
-  ProjectionStatus project(const Eigen::Vector3d& p_c, Eigen::Vector2d* uv,
-                           Eigen::Matrix<double, 2, 3>* J_uv_p = nullptr,
-                           double border = 0.0) const override;
-  bool unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_c) const override;
 
   /// Distorts normalised coordinates xy; J (optional) = d x_d / d xy.
   Eigen::Vector2d distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* J = nullptr) const;
@@ -28,7 +23,12 @@ class PinholeRadtanCamera final : public CameraModel {
   double maxRadiusSquared() const { return r2_max_; }
 
  private:
-  double fx_, fy_, cx_, cy_, k1_, k2_, p1_, p2_;
+  bool distortPoint(const Eigen::Vector3d& p_c, const Eigen::Vector2d& xy, Eigen::Vector2d* xd,
+                    Eigen::Matrix2d* J_uv_xy) const override;
+  /// Damped Newton on distort(xy) = xd inside the disc r^2 <= maxRadiusSquared().
+  bool bearingOf(const Eigen::Vector2d& xd, Eigen::Vector3d* bearing_c) const override;
+
+  double k1_, k2_, p1_, p2_;
   double r2_max_;
 };
 

@@ -1,10 +1,6 @@
 #include "estimator/vision/image/interpolation.h"
 
-#include <algorithm>
-#include <cmath>
-
 namespace omnilivo {
-
 namespace {
 
 template <typename T>
@@ -22,16 +18,10 @@ bool interpolateBilinear(const cv::Mat& image, const Eigen::Vector2d& uv, double
   int u0, v0;
   double fu, fv;
   if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
-  switch (image.type()) {
-    case CV_8UC1:
-      *value = sampleTyped<uint8_t>(image, u0, v0, fu, fv, d_value_d_uv);
-      return true;
-    case CV_32FC1:
-      *value = sampleTyped<float>(image, u0, v0, fu, fv, d_value_d_uv);
-      return true;
-    default:
-      return false;
-  }
+  return dispatchPixelType(image.type(), [&](auto pixel) {
+    using T = typename decltype(pixel)::Type;
+    *value = sampleTyped<T>(image, u0, v0, fu, fv, d_value_d_uv);
+  });
 }
 
 }  // namespace omnilivo

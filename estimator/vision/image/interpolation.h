@@ -3,11 +3,34 @@
 // (Eq. 9-10). uv = (column, row), pixel centres at integers. Single-channel CV_8UC1 or CV_32FC1.
 
 #include <algorithm>
+#include <cstdint>
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
 namespace omnilivo {
+
+/// The pixel type of a single-channel image, as a tag for dispatchPixelType's functor.
+template <typename T>
+struct PixelTag {
+  using Type = T;
+};
+
+/// Calls f(PixelTag<T>{}) with the pixel type T of a CV_8UC1 (uint8_t) or CV_32FC1 (float)
+/// image; false (f not called) for any other type.
+template <typename F>
+bool dispatchPixelType(int cv_type, F&& f) {
+  switch (cv_type) {
+    case CV_8UC1:
+      f(PixelTag<uint8_t>{});
+      return true;
+    case CV_32FC1:
+      f(PixelTag<float>{});
+      return true;
+    default:
+      return false;
+  }
+}
 
 /// Integer cell and fractions of uv: fills (u0, v0) with 0 <= u0 <= cols-2 (same for v) and
 /// (fu, fv) in [0, 1]. False unless 0 <= u <= cols-1 and 0 <= v <= rows-1 (and size >= 2x2).

@@ -84,19 +84,18 @@ bool normaliseImage(const cv::Mat& raw, const cv::Mat& vignetting_map, cv::Mat* 
   if (raw.type() != CV_8UC1 && raw.type() != CV_32FC1) return false;
   // Another header on the buffer (a caller kept this frame's image): leave it to them.
   if (out->u != nullptr && out->u->refcount > 1) out->release();
-  // One pass, one buffer (convertTo then mul wrote and faulted in two full-size float images).
+  // One pass into one buffer (convertTo then mul would write and fault in two full-size float
+  // images).
   out->create(raw.size(), CV_32FC1);
-  for (int v = 0; v < raw.rows; ++v) {
-    const float* map = vignetting_map.ptr<float>(v);
-    float* row = out->ptr<float>(v);
-    if (raw.type() == CV_8UC1) {
-      const uint8_t* in = raw.ptr<uint8_t>(v);
+  dispatchPixelType(raw.type(), [&](auto pixel) {
+    using T = typename decltype(pixel)::Type;
+    for (int v = 0; v < raw.rows; ++v) {
+      const float* map = vignetting_map.ptr<float>(v);
+      const T* in = raw.ptr<T>(v);
+      float* row = out->ptr<float>(v);
       for (int u = 0; u < raw.cols; ++u) row[u] = static_cast<float>(in[u]) * map[u];
-    } else {
-      const float* in = raw.ptr<float>(v);
-      for (int u = 0; u < raw.cols; ++u) row[u] = in[u] * map[u];
     }
-  }
+  });
   return true;
 }
 
@@ -125,16 +124,10 @@ bool interpolateNormalised(const cv::Mat& raw, const cv::Mat& vignetting_map,
   int u0, v0;
   double fu, fv;
   if (!bilinearCell(uv, raw.cols, raw.rows, &u0, &v0, &fu, &fv)) return false;
-  switch (raw.type()) {
-    case CV_8UC1:
-      *value = sampleNormalised<uint8_t>(raw, vignetting_map, u0, v0, fu, fv, d_value_d_uv);
-      return true;
-    case CV_32FC1:
-      *value = sampleNormalised<float>(raw, vignetting_map, u0, v0, fu, fv, d_value_d_uv);
-      return true;
-    default:
-      return false;
-  }
+  return dispatchPixelType(raw.type(), [&](auto pixel) {
+    using T = typename decltype(pixel)::Type;
+    *value = sampleNormalised<T>(raw, vignetting_map, u0, v0, fu, fv, d_value_d_uv);
+  });
 }
 
 }  // namespace omnilivo

@@ -21,13 +21,6 @@ uint8_t toByte(double v) { return static_cast<uint8_t>(std::clamp(std::lround(v)
 
 }  // namespace
 
-size_t ColoredMap::KeyHash::operator()(const Key& k) const {
-  const uint64_t h = static_cast<uint64_t>(k.x) * 73856093ULL ^
-                     static_cast<uint64_t>(k.y) * 19349669ULL ^
-                     static_cast<uint64_t>(k.z) * 83492791ULL;
-  return static_cast<size_t>(h ^ (h >> 29));
-}
-
 ColoredMap::ColoredMap(const ColoredMapConfig& config) : config_(config) {}
 
 int ColoredMap::colorPoints(const std::vector<Eigen::Vector3d>& p_w, const CameraModel& camera,
@@ -49,9 +42,10 @@ int ColoredMap::colorPoints(const std::vector<Eigen::Vector3d>& p_w, const Camer
     if (camera.project(p_c, &uv, nullptr, config_.border_px) != ProjectionStatus::kOk) continue;
     const double depth = p_c.norm();
     const float score = static_cast<float>(p_c.z() / depth / std::max(depth, 0.1));
-    const Key key{static_cast<int64_t>(std::floor(p.x() / cell)),
-                  static_cast<int64_t>(std::floor(p.y() / cell)),
-                  static_cast<int64_t>(std::floor(p.z() / cell))};
+    // std::floor, not floorKey: p / cell is not bounded by 2^62 here (voxel_m may be tiny).
+    const VoxelKey key{static_cast<int64_t>(std::floor(p.x() / cell)),
+                       static_cast<int64_t>(std::floor(p.y() / cell)),
+                       static_cast<int64_t>(std::floor(p.z() / cell))};
     const int* found = index_.find(key);
     int idx;
     if (found == nullptr) {

@@ -14,6 +14,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "estimator/core/flat_hash_map.h"
+#include "estimator/core/voxel_key.h"
 #include "estimator/vision/camera/camera_model.h"
 
 namespace omnilivo {
@@ -44,16 +45,8 @@ class ColoredMap {
   int64_t droppedAtCap() const { return dropped_at_cap_; }
 
  private:
-  struct Key {
-    int64_t x, y, z;
-    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
-  };
-  struct KeyHash {
-    size_t operator()(const Key& k) const;
-  };
-
   ColoredMapConfig config_;
-  FlatHashMap<Key, int, KeyHash> index_;  // cell -> point index
+  FlatHashMap<VoxelKey, int, VoxelKeyHash> index_;  // cell -> point index
   std::vector<Eigen::Vector3f> p_w_;
   std::vector<std::array<uint8_t, 3>> rgb_;
   std::vector<float> intensity_;

@@ -7,32 +7,35 @@
 #include <string>
 #include <utility>
 
-#include "estimator/core/so3.h"
 #include "estimator/core/math_constants.h"
+#include "estimator/core/so3.h"
 
 namespace omnilivo {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 Status validate(const VisualPointConfig& c) {
-  if (c.patch_size < 2) return configFieldError("visual point config", "patch_size", ">= 2", c.patch_size);
+  if (c.patch_size < 2)
+    return configFieldError("visual point config", "patch_size", ">= 2", c.patch_size);
   if (c.pyramid_levels < 1 || c.pyramid_levels > 8) {
     return configFieldError("visual point config", "pyramid_levels", "in [1, 8]", c.pyramid_levels);
   }
-  if (c.max_observations < 2) return configFieldError("visual point config", "max_observations", ">= 2", c.max_observations);
+  if (c.max_observations < 2)
+    return configFieldError("visual point config", "max_observations", ">= 2", c.max_observations);
   if (c.warp_margin_px < 0 || c.warp_margin_px > 64) {
-    return configFieldError("visual point config", "warp_margin_px", "in [0, 64]", c.warp_margin_px);
+    return configFieldError("visual point config", "warp_margin_px", "in [0, 64]",
+                            c.warp_margin_px);
   }
   if (!(c.min_translation_m >= 0.0) || !std::isfinite(c.min_translation_m)) {
-    return configFieldError("visual point config", "min_translation_m", "finite and >= 0", c.min_translation_m);
+    return configFieldError("visual point config", "min_translation_m", "finite and >= 0",
+                            c.min_translation_m);
   }
   if (!(c.min_rotation_deg >= 0.0) || !std::isfinite(c.min_rotation_deg)) {
-    return configFieldError("visual point config", "min_rotation_deg", "finite and >= 0", c.min_rotation_deg);
+    return configFieldError("visual point config", "min_rotation_deg", "finite and >= 0",
+                            c.min_rotation_deg);
   }
   if (!(c.min_view_angle_deg >= 0.0) || !std::isfinite(c.min_view_angle_deg)) {
-    return configFieldError("visual point config", "min_view_angle_deg", "finite and >= 0", c.min_view_angle_deg);
+    return configFieldError("visual point config", "min_view_angle_deg", "finite and >= 0",
+                            c.min_view_angle_deg);
   }
   return Status::success();
 }

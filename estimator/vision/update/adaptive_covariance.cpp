@@ -8,17 +8,21 @@
 namespace omnilivo {
 Status validate(const AdaptiveCovarianceConfig& c) {
   if (!(c.sigma_min > 0.0) || !std::isfinite(c.sigma_min)) {
-    return configFieldError("adaptive covariance config", "sigma_min", "finite and > 0", c.sigma_min);
+    return configFieldError("adaptive covariance config", "sigma_min", "finite and > 0",
+                            c.sigma_min);
   }
   if (!(c.sigma_max >= c.sigma_min) || !std::isfinite(c.sigma_max)) {
-    return configFieldError("adaptive covariance config", "sigma_max", "finite and >= sigma_min", c.sigma_max);
+    return configFieldError("adaptive covariance config", "sigma_max", "finite and >= sigma_min",
+                            c.sigma_max);
   }
   if (!(c.e_max > 1.0) || !std::isfinite(c.e_max)) {
     return configFieldError("adaptive covariance config", "e_max", "finite and > 1", c.e_max);
   }
-  if (!(c.lambda > 0.0 && c.lambda <= 1.0)) return configFieldError("adaptive covariance config", "lambda", "in (0, 1]", c.lambda);
+  if (!(c.lambda > 0.0 && c.lambda <= 1.0))
+    return configFieldError("adaptive covariance config", "lambda", "in (0, 1]", c.lambda);
   if (!(c.fixed_sigma > 0.0) || !std::isfinite(c.fixed_sigma)) {
-    return configFieldError("adaptive covariance config", "fixed_sigma", "finite and > 0", c.fixed_sigma);
+    return configFieldError("adaptive covariance config", "fixed_sigma", "finite and > 0",
+                            c.fixed_sigma);
   }
   return Status::success();
 }

@@ -109,8 +109,8 @@ std::vector<double> tauRatioLogStd(const std::vector<double>& tau, const Eigen::
     const int k = layout.tau(c).offset;
     const double tau_c = tau[static_cast<size_t>(c)];
     // log(tau_c / tau_g): gradient (1 / tau_c, -1 / tau_g) on (tau_c, tau_g).
-    const double var_state = P(k, k) / (tau_c * tau_c) + P(g, g) / (tau_g * tau_g) -
-                             2.0 * P(k, g) / (tau_c * tau_g);
+    const double var_state =
+        P(k, k) / (tau_c * tau_c) + P(g, g) / (tau_g * tau_g) - 2.0 * P(k, g) / (tau_c * tau_g);
     const double var_scale = scale.logDifferenceVariance(c, gauge);
     out[static_cast<size_t>(c)] = std::sqrt(std::max(0.0, var_state + std::max(0.0, var_scale)));
   }

@@ -163,8 +163,8 @@ ResidualStatus photometricSamples(ResidualKind kind, const Eigen::Vector3d& p_w,
   // origin when the reference holds windows).
   // B first, its Jacobian (projection Hessian, dB_dx) only for a patch the gate keeps.
   ReferenceWarp warp;
-  const ResidualStatus warp_status = computeReferenceWarp(
-      p_w, n_w.normalized(), ref, *cur.camera, pose, uv_j, J_uv_pc, L, false, &warp);
+  const ResidualStatus warp_status = computeReferenceWarp(p_w, n_w.normalized(), ref, *cur.camera,
+                                                          pose, uv_j, J_uv_pc, L, false, &warp);
   if (warp_status != ResidualStatus::kOk) return warp_status;
   if (options.max_warp_scale > 1.0) {
     const Eigen::Vector2d sv = singularValues2x2(warp.B);
@@ -175,8 +175,7 @@ ResidualStatus photometricSamples(ResidualKind kind, const Eigen::Vector3d& p_w,
   const bool with_jacobian = options.jacobian;
   const bool with_ref_jacobian = options.reference_jacobian && with_jacobian;
   if (with_ref_jacobian) {
-    const ResidualStatus jac_status =
-        addReferenceWarpJacobian(*cur.camera, pose, J_uv_pc, &warp);
+    const ResidualStatus jac_status = addReferenceWarpJacobian(*cur.camera, pose, J_uv_pc, &warp);
     if (jac_status != ResidualStatus::kOk) return jac_status;
   }
   const cv::Mat& img_i = ref.image->levels[L];

@@ -22,8 +22,8 @@
 #include <Eigen/Core>
 
 #include "estimator/vision/map/migration.h"
-#include "estimator/vision/update/photometric_residual.h"
 #include "estimator/vision/map/visual_point.h"
+#include "estimator/vision/update/photometric_residual.h"
 
 namespace omnilivo {
 

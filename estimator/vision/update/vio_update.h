@@ -26,10 +26,10 @@
 #include "estimator/core/state.h"
 #include "estimator/core/status.h"
 #include "estimator/vision/camera/camera_model.h"
-#include "estimator/vision/update/exposure_scale.h"
-#include "estimator/vision/update/photometric_residual.h"
 #include "estimator/vision/image/reference_patch.h"
 #include "estimator/vision/map/visual_point.h"
+#include "estimator/vision/update/exposure_scale.h"
+#include "estimator/vision/update/photometric_residual.h"
 
 namespace omnilivo {
 
@@ -51,10 +51,10 @@ struct VioUpdateConfig {
   // Eq. (9)'s tau_ref. kStored (the paper's letter): the observation's stored tau; intra rows
   // then follow exposure changes over time, but they also hold each camera's tau at the value it
   // had when its observations were made (initially the guess 1), which keeps the ratios between
-  // cameras from converging (measured: 1.03 for a true 2.0; exposure_scale.h corrects that).
+  // cameras from converging (they stay near the guess; exposure_scale.h corrects that).
   // The presets (default.yaml, livo_sim.yaml) select kStored with kFirstFrame, kStored Cross-View
   // references, the map scale and max_intensity 190: with the outlier gate at 100 that model has
-  // the lower ATE and tau ratios within a few % (tests/integration/vio_integration_test.cpp,
+  // the lower ATE and follows the true tau ratios (tests/integration/vio_integration_test.cpp,
   // IlluminationTauRatios...); these struct defaults stay for the unit tests. kState: the camera's
   // exposure is taken as constant between its reference and now, as Eq. (10) already does for
   // the reference camera: r = tau_c (I_c - W) with no tau column, so intra rows constrain the
@@ -70,12 +70,12 @@ struct VioUpdateConfig {
   // The per-camera map scale (exposure_scale.h), used by VioModule with kStored intra rows.
   ExposureScaleConfig exposure_scale;
   // Gain-compensated mean r^2 (intensity^2) above which a patch is dropped. The paper notes that
-  // several cameras allow stricter photometric thresholds. 100 (10 intensity RMS), not 1000:
-  // patches between the two are mostly wrong content (depth edges, occlusions, stale references)
-  // and biased the pose along the motion (handheld, 12 seeds: ATE 3.2 -> 0.6 mm).
+  // several cameras allow stricter photometric thresholds. 100 (10 intensity RMS): patches with a
+  // larger error are mostly wrong content (depth edges, occlusions, stale references) and bias
+  // the pose along the motion.
   double outlier_mean_sq = 100.0;
-  double border_px = 1.0;           // level-L pixels the current patch keeps from the edge
-  double max_warp_scale = 0.0;      // photometric_residual.h ResidualOptions (0: off)
+  double border_px = 1.0;       // level-L pixels the current patch keeps from the edge
+  double max_warp_scale = 0.0;  // photometric_residual.h ResidualOptions (0: off)
   // The patch-wide shift error (patch_noise.h), level-0 pixels: each patch's rows get
   // R = sigma I + sigma_s^2 G G^T instead of sigma I (0: independent rows, the paper's R).
   double patch_shift_sigma_px = 0.0;

@@ -176,8 +176,8 @@ RC_GTEST_PROP(Esikf, IteratedEstimateWithRotationIsTheLinearGaussianMinimiser, (
   m.C = C;
   for (int i = 0; i < m.y.size(); ++i) m.y(i) = *genUniform(-0.5, 0.5);
   // The cost is quadratic in e only while Log stays smooth: a minimiser with a rotation near
-  // pi (where x [-] x̂ wraps) is not what this property is about. Seen with a random seed
-  // (session 7): |dθ| = 2.8 rad and no convergence in 200 iterations.
+  // pi (where x [-] x̂ wraps) is not what this property is about: there the iteration need
+  // not converge at all.
   const KalmanResult kf = closedFormKalman(P_hat, m);
   RC_PRE(layout.rot().of(kf.dx).norm() < 1.5);
   NavState x = x_hat;

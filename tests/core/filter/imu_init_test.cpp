@@ -235,7 +235,7 @@ RC_GTEST_PROP(ImuInit, InitialFrameGaugePutsTheTiltIntoGravity, ()) {
   RC_ASSERT(std::abs(P_bw(2, 2) - s2) < 1e-12);
   RC_ASSERT(std::abs(P_bw(0, 0) - b2) < 1e-12);
 
-  // The gravity gauge keeps the old prior: tilt in R_w_b, no correlation.
+  // The gravity gauge keeps the plain prior: tilt in R_w_b, no correlation.
   ImuInitPrior gravity = prior;
   gravity.tilt_gauge = TiltGauge::kGravity;
   RC_ASSERT(ImuInitPrior{}.tilt_gauge == TiltGauge::kGravity);

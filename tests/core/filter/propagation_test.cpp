@@ -123,7 +123,7 @@ RC_GTEST_PROP(ImuPropagation, StepIsFPFtPlusQ, ()) {
 
 // Noise-free readings of a constant body rate and specific force, integrated packet by packet
 // to targets between samples, reach the closed-form state. The mid-step rotation makes the
-// error O(dt^2); FAST-LIO's Euler step (R at the start of the step) misses the bound by ~100x.
+// error O(dt^2); FAST-LIO's Euler step (R at the start of the step) misses the bound by far.
 RC_GTEST_PROP(ImuPropagation, NoiseFreeConstantTwistReachesClosedForm, ()) {
   test::ConstantTwistMotion motion;
   motion.R0 = *test::genRotation();

@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/fuzz_regressions/replay_util.h"
 #include "fuzz/entries/mujoco_scene.h"
 #include "fuzz/entries/scenario_yaml.h"
+#include "tests/fuzz_regressions/replay_util.h"
 
 namespace omnilivo {
 namespace {

@@ -10,6 +10,7 @@
 #include "estimator/io/rosbag/bag_reader.h"
 #include "estimator/io/rosbag/bag_writer.h"
 #include "tests/io/rosbag/rosbag_test_util.h"
+#include "tests/support/shared_data.h"
 
 namespace omnilivo {
 namespace {
@@ -185,7 +186,10 @@ INSTANTIATE_TEST_SUITE_P(Compressions, BagRoundTrip,
                                          BagCompression::kLz4));
 
 TEST(BagReader, TfExampleBagListsAndSkipsItsTopics) {
-  const std::string path = std::string(OMNILIVO_SHARED_DIR) + "/testdata/tf_example.bag";
+  if (!test_shared::present("tf_example.bag")) {
+    GTEST_SKIP() << test_shared::skipMessage("tf_example.bag");
+  }
+  const std::string path = test_shared::path("tf_example.bag");
   auto reader = BagReader::open(path);
   ASSERT_TRUE(reader.ok()) << reader.error();
   ASSERT_EQ(reader->topics().size(), 2u);

@@ -25,8 +25,9 @@ struct HandCloud {
 
 HandCloud ousterLike(int n) {
   HandCloud c;
-  c.layout.fields = {fieldDesc("x", 0, PointFieldType::kFloat32), fieldDesc("y", 4, PointFieldType::kFloat32),
-                     fieldDesc("z", 8, PointFieldType::kFloat32), fieldDesc("t", 12, PointFieldType::kUint32)};
+  c.layout.fields = {
+      fieldDesc("x", 0, PointFieldType::kFloat32), fieldDesc("y", 4, PointFieldType::kFloat32),
+      fieldDesc("z", 8, PointFieldType::kFloat32), fieldDesc("t", 12, PointFieldType::kUint32)};
   c.layout.width = n;
   c.layout.point_step = 16;
   c.layout.row_step = 16 * n;
@@ -48,12 +49,15 @@ TEST(PointCloud2Codec, DetectsEachDriversTimeField) {
   using T = PointFieldType;
   EXPECT_EQ(detectTimeConvention({fieldDesc("x", 0, T::kFloat32), fieldDesc("t", 20, T::kUint32)}),
             PointTimeConvention::kOusterT);
-  EXPECT_EQ(detectTimeConvention({fieldDesc("time", 24, T::kFloat32)}), PointTimeConvention::kVelodyneTime);
+  EXPECT_EQ(detectTimeConvention({fieldDesc("time", 24, T::kFloat32)}),
+            PointTimeConvention::kVelodyneTime);
   EXPECT_EQ(detectTimeConvention({fieldDesc("offset_time", 16, T::kUint32)}),
             PointTimeConvention::kOffsetTimeNs);
-  EXPECT_EQ(detectTimeConvention({fieldDesc("tag", 16, T::kUint8), fieldDesc("timestamp", 18, T::kFloat64)}),
+  EXPECT_EQ(detectTimeConvention(
+                {fieldDesc("tag", 16, T::kUint8), fieldDesc("timestamp", 18, T::kFloat64)}),
             PointTimeConvention::kLivoxTimestampNs);
-  EXPECT_EQ(detectTimeConvention({fieldDesc("ring", 32, T::kUint16), fieldDesc("timestamp", 24, T::kFloat64)}),
+  EXPECT_EQ(detectTimeConvention(
+                {fieldDesc("ring", 32, T::kUint16), fieldDesc("timestamp", 24, T::kFloat64)}),
             PointTimeConvention::kHesaiTimestampS);
   EXPECT_EQ(detectTimeConvention({fieldDesc("x", 0, T::kFloat32)}), PointTimeConvention::kNone);
   // A name with another datatype is not that convention.
@@ -142,7 +146,8 @@ TEST(PointCloud2Codec, BadFieldsAreErrors) {
 TEST(PointCloud2Codec, BigEndianOrganisedCloudWithRowPadding) {
   // 2 rows x 2 points, point_step 12 (x,y,z float32), row_step 28 (4 bytes of row padding).
   PointCloud2Layout layout;
-  layout.fields = {fieldDesc("x", 0, PointFieldType::kFloat32), fieldDesc("y", 4, PointFieldType::kFloat32),
+  layout.fields = {fieldDesc("x", 0, PointFieldType::kFloat32),
+                   fieldDesc("y", 4, PointFieldType::kFloat32),
                    fieldDesc("z", 8, PointFieldType::kFloat32)};
   layout.height = 2, layout.width = 2, layout.point_step = 12, layout.row_step = 28;
   layout.is_bigendian = true;

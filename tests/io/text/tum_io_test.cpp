@@ -7,6 +7,7 @@
 #include <rapidcheck/gtest.h>
 
 #include "estimator/io/tum.h"
+#include "tests/support/shared_data.h"
 #include "tests/validation/test_support.h"
 
 namespace omnilivo {
@@ -205,6 +206,9 @@ TEST(TumWriter, UnwritablePathIsAnError) {
 }
 
 TEST(TumRead, FreiburgFilesRead) {
+  for (const char* name : {"freiburg1_xyz-groundtruth.txt", "freiburg1_xyz-rgbdslam.txt"}) {
+    if (!test_shared::present(name)) GTEST_SKIP() << test_shared::skipMessage(name);
+  }
   auto gt = readTum(test::sharedFile("freiburg1_xyz-groundtruth.txt"));
   ASSERT_TRUE(gt.ok()) << gt.error();
   EXPECT_EQ(gt->size(), 3000u);

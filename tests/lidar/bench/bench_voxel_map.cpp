@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "estimator/core/so3.h"
-#include "estimator/lidar/update/point_to_plane.h"
 #include "estimator/lidar/map/voxel_map.h"
+#include "estimator/lidar/update/point_to_plane.h"
 
 namespace omnilivo {
 namespace {

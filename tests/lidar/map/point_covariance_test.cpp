@@ -86,16 +86,8 @@ RC_GTEST_PROP(PointCovariance, WorldCovarianceMatchesNumericPoseJacobian, ()) {
   const Eigen::Matrix<double, 6, 6> cov_pose = poseCovariance(P, layout);
   const Eigen::Matrix3d cov_w = worldPointCovariance(cov_l, R_b_l, p_b, x.R_w_b, &cov_pose);
 
-  Eigen::MatrixXd J(3, layout.dim());
-  const double h = 1e-6;
-  for (int i = 0; i < layout.dim(); ++i) {
-    Eigen::VectorXd dx = Eigen::VectorXd::Zero(layout.dim());
-    dx(i) = h;
-    const NavState xp = boxplus(x, dx, layout);
-    dx(i) = -h;
-    const NavState xm = boxplus(x, dx, layout);
-    J.col(i) = ((xp.R_w_b * p_b + xp.p_w) - (xm.R_w_b * p_b + xm.p_w)) / (2.0 * h);
-  }
+  const Eigen::MatrixXd J = test::numericStateJacobian(
+      x, layout, [&](const NavState& xs) { return Eigen::VectorXd(xs.R_w_b * p_b + xs.p_w); });
   const Eigen::Matrix3d R_w_l = x.R_w_b * R_b_l;
   const Eigen::Matrix3d expected = R_w_l * cov_l * R_w_l.transpose() + J * P * J.transpose();
   test::checkClose(cov_w, expected, 1e-7 * (1.0 + expected.norm()), 1e-6, "cov_w");

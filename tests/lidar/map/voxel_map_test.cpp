@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "estimator/core/so3.h"
-#include "estimator/lidar/update/point_to_plane.h"
 #include "estimator/lidar/map/voxel_map.h"
+#include "estimator/lidar/update/point_to_plane.h"
 #include "tests/lidar/lidar_test_util.h"
 
 namespace omnilivo {

@@ -1,6 +1,6 @@
-// estimator/lio_update: the iterated LiDAR update's re-association rule (re-search the planes
-// only after the pose moved beyond LidarUpdateConfig::reassociate_*, else re-linearise the same
-// matches) and relinearizePointToPlaneTerms, which that rule relies on.
+// lidar/update/lidar_update.h: the iterated LiDAR update's re-association rule (re-search the
+// planes only after the pose moved beyond LidarUpdateConfig::reassociate_*, else re-linearise the
+// same matches) and relinearizePointToPlaneTerms, which that rule relies on.
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
@@ -13,9 +13,9 @@
 #include "estimator/core/math_constants.h"
 #include "estimator/core/so3.h"
 #include "estimator/lidar/map/point_covariance.h"
-#include "estimator/lidar/update/point_to_plane.h"
 #include "estimator/lidar/map/voxel_map.h"
 #include "estimator/lidar/update/lidar_update.h"
+#include "estimator/lidar/update/point_to_plane.h"
 #include "tests/lidar/lidar_test_util.h"
 
 namespace omnilivo {
@@ -42,7 +42,7 @@ struct Room {
     add(test::axisPlane(0, -2.8, {0, -2.75, 0.25}, {0, 2.75, 2.75}, 0.1, 0.01), &points);
     // Optionally one wall on a voxel face (y = -2 m) with 1 cm noise across it: its points fall
     // on both sides, and each side's voxel fits its own plane (each biased towards its side by
-    // the cut: the updates below would end 0.1 deg off, so they use the room without it).
+    // the cut: the updates below would end off the truth, so they use the room without it).
     std::vector<PointWithCov> on_face;
     if (wall_on_a_voxel_face) {
       on_face = test::axisPlane(1, -2.0, {-2.75, 0, 0.25}, {2.75, 0, 2.75}, 0.1, 0.01);

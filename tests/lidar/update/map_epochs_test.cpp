@@ -1,7 +1,7 @@
-// The tracked map error (lidar/update/map_epochs.h): on a linear-Gaussian model, any sequence of epoch
-// creations, propagations, updates and merges must leave the tracker's (P, Cov(δx, a), Cov(a))
-// equal to the explicit joint covariance of [δx; a_1 .. a_K] under the Schmidt (consider) filter
-// that never corrects a, and the state's increment equal to that filter's.
+// The tracked map error (lidar/update/map_epochs.h): on a linear-Gaussian model, any sequence of
+// epoch creations, propagations, updates and merges must leave the tracker's (P, Cov(δx, a),
+// Cov(a)) equal to the explicit joint covariance of [δx; a_1 .. a_K] under the Schmidt (consider)
+// filter that never corrects a, and the state's increment equal to that filter's.
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
@@ -12,8 +12,8 @@
 
 #include "estimator/core/imu_propagation.h"
 #include "estimator/core/so3.h"
-#include "estimator/lidar/update/map_epochs.h"
 #include "estimator/lidar/map/point_covariance.h"
+#include "estimator/lidar/update/map_epochs.h"
 #include "tests/lidar/lidar_test_util.h"
 
 namespace omnilivo {
@@ -112,8 +112,7 @@ void assertMatches(const Eigen::MatrixXd& P, const MapEpochs& tracker, const Joi
   RC_ASSERT(tracker.numEpochs() == j.k());
   RC_ASSERT(relativeError(P, j.Sz.topLeftCorner(j.n, j.n)) < 1e-7);
   if (j.k() == 0) return;
-  RC_ASSERT(relativeError(tracker.crossCovariance(), j.Sz.topRightCorner(j.n, 6 * j.k())) <
-            1e-7);
+  RC_ASSERT(relativeError(tracker.crossCovariance(), j.Sz.topRightCorner(j.n, 6 * j.k())) < 1e-7);
   RC_ASSERT(relativeError(tracker.anchorCovariance(),
                           j.Sz.bottomRightCorner(6 * j.k(), 6 * j.k())) < 1e-7);
 }
@@ -170,8 +169,7 @@ RC_GTEST_PROP(MapEpochs, AreTheJointConsiderFilterUnderAnySequence, ()) {
       // No tracked epoch named: the plain update, which still changes Cov(δx, a).
       RC_ASSERT(u.active == !model.mixing.empty());
       Eigen::VectorXd dx_joint;
-      jointUpdate(layout, u.active ? model : MapErrorModel{}, tracker, H, R, r, &joint,
-                  &dx_joint);
+      jointUpdate(layout, u.active ? model : MapErrorModel{}, tracker, H, R, r, &joint, &dx_joint);
       RC_ASSERT(relativeError(boxminus(x_post, x_prior, layout), dx_joint) < 1e-6);
       x = x_post;
     } else if (kind == 3 && tracker.numEpochs() >= 2) {  // the cap: one merge

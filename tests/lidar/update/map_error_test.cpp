@@ -1,6 +1,6 @@
-// The map-error model of the LiDAR update (lidar/update/map_error.h, point_covariance.h): the anchor
-// covariance of a scan inserted at an uncertain pose and its transport to another pose, checked
-// against Monte Carlo draws of the exact (nonlinear) transforms with a chi-square band; the
+// The map-error model of the LiDAR update (lidar/update/map_error.h, point_covariance.h): the
+// anchor covariance of a scan inserted at an uncertain pose and its transport to another pose,
+// checked against Monte Carlo draws of the exact (nonlinear) transforms with a chi-square band; the
 // plane-fit part against Monte Carlo plane errors; the clamp against the prior.
 
 #include <gtest/gtest.h>
@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "estimator/core/so3.h"
-#include "estimator/lidar/update/map_error.h"
 #include "estimator/lidar/map/point_covariance.h"
+#include "estimator/lidar/update/map_error.h"
 
 namespace omnilivo {
 namespace {

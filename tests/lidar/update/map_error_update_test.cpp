@@ -1,6 +1,7 @@
-// The Schmidt (consider) LiDAR update with a correlated map error (lidar/update/map_error_update.h):
-// on a linear-Gaussian model it must be the state's marginal of the joint Kalman update of the
-// state and the map error, for every correlation ρ, and reduce to the hold-out at ρ = 1.
+// The Schmidt (consider) LiDAR update with a correlated map error
+// (lidar/update/map_error_update.h): on a linear-Gaussian model it must be the state's marginal of
+// the joint Kalman update of the state and the map error, for every correlation ρ, and reduce to
+// the hold-out at ρ = 1.
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>

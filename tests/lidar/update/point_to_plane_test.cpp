@@ -53,18 +53,11 @@ RC_GTEST_PROP(PointToPlane, JacobianMatchesCentralDifferences, ()) {
   const double r_direct = plane.n_w.dot(x.R_w_b * (T_b_l * p_l) + x.p_w - plane.q_w);
   RC_ASSERT(std::abs(t.r - r_direct) <= 1e-12 * (1.0 + std::abs(r_direct)));
 
-  Eigen::RowVectorXd J_num(layout.dim());
-  const double h = 1e-6;
-  for (int i = 0; i < layout.dim(); ++i) {
-    Eigen::VectorXd dx = Eigen::VectorXd::Zero(layout.dim());
-    dx(i) = h;
-    const NavState xp = boxplus(x, dx, layout);
-    dx(i) = -h;
-    const NavState xm = boxplus(x, dx, layout);
-    const double rp = pointToPlane(plane, p_l, T_b_l, xp.R_w_b, xp.p_w, cov).r;
-    const double rm = pointToPlane(plane, p_l, T_b_l, xm.R_w_b, xm.p_w, cov).r;
-    J_num(i) = (rp - rm) / (2.0 * h);
-  }
+  const Eigen::RowVectorXd J_num =
+      test::numericStateJacobian(x, layout, [&](const NavState& xs) {
+        return Eigen::VectorXd::Constant(1,
+                                         pointToPlane(plane, p_l, T_b_l, xs.R_w_b, xs.p_w, cov).r);
+      }).row(0);
   test::tagAngle(so3::log(x.R_w_b).norm());
   test::checkClose(J, J_num, 1e-6, 1e-6, "dr/dx");
 }

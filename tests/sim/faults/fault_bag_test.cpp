@@ -3,11 +3,11 @@
 // estimator, run in-process on a black-camera stream, reports the images it rejected.
 #include <gtest/gtest.h>
 
-#include "estimator/pipeline/estimator_runner.h"
 #include "estimator/io/estimator_config_yaml.h"
 #include "estimator/io/rosbag/bag_reader.h"
-#include "tests/sim/faults/fault_test_support.h"
+#include "estimator/pipeline/estimator_runner.h"
 #include "sim/sequence/sequence_writer.h"
+#include "tests/sim/faults/fault_test_support.h"
 
 namespace omnilivo::fault_test {
 namespace {

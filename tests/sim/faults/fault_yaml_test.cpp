@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/sim/faults/fault_test_support.h"
 #include "sim/scenario/scenario_yaml.h"
+#include "tests/sim/faults/fault_test_support.h"
 
 namespace omnilivo::fault_test {
 namespace {

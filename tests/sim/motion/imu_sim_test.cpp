@@ -74,7 +74,7 @@ RC_GTEST_PROP(ImuSimulator, NoiseFreeSamplesIntegrateBackToTheTrajectory, ()) {
     x.R = so3::normalize(x.R);
   }
   const PoseDerivatives truth = traj.State(static_cast<double>(s[k].sample.t_ns) * 1e-9);
-  // After ~4 s of 90-deg turns and shake (observed: ~1e-8 m, ~1e-10 rad).
+  // After ~4 s of 90-deg turns and shake; the bounds leave a wide margin over RK4's error.
   RC_ASSERT((x.p - truth.p_w).norm() < 1e-6);
   RC_ASSERT((x.v - truth.v_w).norm() < 1e-6);
   RC_ASSERT(so3::log(x.R.transpose() * truth.R_w_b).norm() < 1e-8);

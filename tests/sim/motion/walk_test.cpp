@@ -8,8 +8,8 @@
 #include <rapidcheck/gtest.h>
 
 #include "estimator/core/math_constants.h"
-#include "sim/scenario/scenario_yaml.h"
 #include "sim/motion/trajectory_walk.h"
+#include "sim/scenario/scenario_yaml.h"
 #include "tests/sim/motion/motion_gen.h"
 
 namespace omnilivo {

@@ -1,5 +1,5 @@
-// Scenario YAML: the shipped scenario files load and meet their briefs; bad files give errors
-// naming file, key and value; scenarioToYaml round-trips; schedules and layouts behave.
+// Scenario YAML: the shipped scenario files load and do what their headers say; bad files give
+// errors naming file, key and value; scenarioToYaml round-trips; schedules and layouts behave.
 #include <cmath>
 #include <filesystem>
 #include <fstream>

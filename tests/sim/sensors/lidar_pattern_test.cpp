@@ -9,7 +9,6 @@
 namespace omnilivo {
 namespace {
 
-
 double elevation(const Eigen::Vector3f& d) { return std::asin(std::clamp(d.z(), -1.f, 1.f)); }
 double azimuth(const Eigen::Vector3f& d) {
   const double a = std::atan2(d.y(), d.x());

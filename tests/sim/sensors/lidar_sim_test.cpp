@@ -30,7 +30,7 @@ std::shared_ptr<const ScanPattern> smallSpinning(int rings = 16, int columns = 2
 std::shared_ptr<const ScanPattern> mid360() { return std::move(Mid360Pattern::create({})).value(); }
 
 std::unique_ptr<LidarSimulator> makeSim(std::shared_ptr<const ScanPattern> pattern,
-                                    LidarSimConfig config) {
+                                        LidarSimConfig config) {
   auto sim = LidarSimulator::create(Room(), std::move(pattern), config);
   EXPECT_TRUE(sim.ok()) << (sim.ok() ? "" : sim.error());
   return std::move(sim).value();

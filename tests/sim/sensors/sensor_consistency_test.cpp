@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/sim/sensors/sensor_test_scenes.h"
 #include "sim/sensors/camera_render.h"
 #include "sim/sensors/image_formation.h"
 #include "sim/sensors/lidar_sim.h"
+#include "tests/sim/sensors/sensor_test_scenes.h"
 
 namespace omnilivo {
 namespace {
@@ -176,9 +176,9 @@ TEST(SensorConsistency, PixelRaysMatchRenderedDepthForEveryGeomType) {
   }
   ASSERT_GT(both, K.width * K.height / 2);
   std::sort(errs.begin(), errs.end());
-  EXPECT_LT(errs[errs.size() / 2], 1e-4);  // measured: 15 um
+  EXPECT_LT(errs[errs.size() / 2], 1e-4);
   EXPECT_LT(errs[errs.size() * 95 / 100], 1e-3);
-  EXPECT_LT(mismatched, both / 100) << mismatched << " of " << both;  // measured: 17 of 10326
+  EXPECT_LT(mismatched, both / 100) << mismatched << " of " << both;
 }
 
 TEST(SensorConsistency, SameSeedGivesBitIdenticalScansAndImages) {

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/sim/sensors/sensor_test_scenes.h"
 #include "sim/sensors/camera_render.h"
 #include "sim/sensors/lidar_sim.h"
+#include "tests/sim/sensors/sensor_test_scenes.h"
 
 namespace omnilivo {
 namespace {

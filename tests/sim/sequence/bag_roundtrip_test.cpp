@@ -10,8 +10,8 @@
 
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/rosbag/bag_reader.h"
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/sequence/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 
 namespace omnilivo {
 namespace {
@@ -103,11 +103,7 @@ TEST(SequenceBag, SpinningLidarAsPointCloud2ReadsBackExactly) {
   EXPECT_EQ(summary->rig.lidar.type, LidarType::kGeneric);
   auto expected = simulateSequence(s, o);
   ASSERT_TRUE(expected.ok()) << expected.error();
-  auto rig = loadRigCalib(dir + "/calib.yaml");
-  ASSERT_TRUE(rig.ok()) << rig.error();
-  auto reader = BagReader::open(dir + "/sequence.bag");
-  ASSERT_TRUE(reader.ok()) << reader.error();
-  auto messages = reader->readAll(readOptionsForRig(*rig));
+  auto messages = sequence_test::readWrittenSequence(dir);
   ASSERT_TRUE(messages.ok()) << messages.error();
   std::vector<SensorMeasurement> got, want;
   for (BagMessage& m : *messages) {

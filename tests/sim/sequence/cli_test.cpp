@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 
 #include "estimator/io/rosbag/bag_reader.h"
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/scenario/scenario_yaml.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 #include "tests/support/omnilivo_cli.h"
 
 namespace omnilivo {

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/sequence/sequence_simulator.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 
 namespace omnilivo {
 namespace {

@@ -10,9 +10,9 @@
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/csv.h"
 #include "estimator/io/rosbag/bag_reader.h"
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/sensors/image_formation.h"
 #include "sim/sequence/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 
 namespace omnilivo {
 namespace {
@@ -90,11 +90,7 @@ TEST(SequenceExposure, LightsScheduleAndAutoExposureInCsvAndImages) {
         Row{exposure[i], mean[i], factor[i], ae[i] == 1, -1.0, cv::Mat()};
   }
 
-  auto rig = loadRigCalib(dir + "/calib.yaml");
-  ASSERT_TRUE(rig.ok()) << rig.error();
-  auto reader = BagReader::open(dir + "/sequence.bag");
-  ASSERT_TRUE(reader.ok()) << reader.error();
-  auto messages = reader->readAll(readOptionsForRig(*rig));
+  auto messages = sequence_test::readWrittenSequence(dir);
   ASSERT_TRUE(messages.ok()) << messages.error();
   for (const BagMessage& m : *messages) {
     if (const auto* f = std::get_if<CameraFrame>(&m.measurement)) {

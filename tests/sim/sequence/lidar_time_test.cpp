@@ -4,10 +4,10 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/sensors/lidar_raycaster.h"
 #include "sim/world/mujoco_world.h"
 #include "sim/world/scene_mesh.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 
 namespace omnilivo {
 namespace {

@@ -5,10 +5,13 @@
 #include <cstring>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "estimator/io/calibration_yaml.h"
+#include "estimator/io/rosbag/bag_reader.h"
 #include "sim/scenario/scenario.h"
 #include "sim/scenario/scenario_yaml.h"
 #include "sim/sequence/sequence_options.h"
@@ -16,6 +19,16 @@
 #include "tests/sim/sequence/temp_dir.h"
 
 namespace omnilivo::sequence_test {
+
+/// Every message of DIR/sequence.bag on the topics DIR/calib.yaml names, as `omnilivo run`
+/// reads them.
+inline Result<std::vector<BagMessage>> readWrittenSequence(const std::string& dir) {
+  auto rig = loadRigCalib(dir + "/calib.yaml");
+  if (!rig.ok()) return Error{rig.error()};
+  auto reader = BagReader::open(dir + "/sequence.bag");
+  if (!reader.ok()) return Error{reader.error()};
+  return reader->readAll(readOptionsForRig(*rig));
+}
 
 inline std::string scenarioPath(const std::string& name) {
   return std::string(OMNILIVO_SOURCE_DIR) + "/scenes/scenarios/" + name + ".yaml";

@@ -1,7 +1,7 @@
 #include "tests/sim/sequence/tiny_sequence.h"
 
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/sequence/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 
 namespace omnilivo::sequence_test {
 

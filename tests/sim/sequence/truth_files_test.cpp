@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 
 #include "estimator/io/csv.h"
-#include "tests/sim/sequence/sequence_test_support.h"
 #include "sim/sequence/sequence_writer.h"
+#include "tests/sim/sequence/sequence_test_support.h"
 
 namespace omnilivo {
 namespace {

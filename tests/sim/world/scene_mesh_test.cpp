@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
-#include "tests/sim/sensors/sensor_test_scenes.h"
 #include "sim/world/scene_mesh_primitives.h"
+#include "tests/sim/sensors/sensor_test_scenes.h"
 
 namespace omnilivo {
 namespace {

@@ -11,8 +11,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/validation/test_support.h"
 #include "tests/support/omnilivo_cli.h"
+#include "tests/support/shared_data.h"
+#include "tests/validation/test_support.h"
 
 namespace omnilivo {
 namespace {
@@ -22,6 +23,9 @@ using test_cli::readAll;
 using test_cli::runOmnilivo;
 
 TEST(OmnilivoCli, EvaluateFreiburgWritesJson) {
+  for (const char* name : {"freiburg1_xyz-groundtruth.txt", "freiburg1_xyz-rgbdslam.txt"}) {
+    if (!test_shared::present(name)) GTEST_SKIP() << test_shared::skipMessage(name);
+  }
   const test::ScratchDir dir;
   const std::string json_path = dir.file("out.json"), log = dir.file("log.txt");
   const std::string args = "evaluate " + quote(test::sharedFile("freiburg1_xyz-groundtruth.txt")) +
@@ -44,6 +48,9 @@ TEST(OmnilivoCli, EvaluateFreiburgWritesJson) {
 }
 
 TEST(OmnilivoCli, BadInputExitsNonZeroWithAClearMessage) {
+  if (!test_shared::present("freiburg1_xyz-groundtruth.txt")) {
+    GTEST_SKIP() << test_shared::skipMessage("freiburg1_xyz-groundtruth.txt");
+  }
   const test::ScratchDir dir;
   const std::string gt = test::sharedFile("freiburg1_xyz-groundtruth.txt");
   const std::string bad = dir.file("bad.tum"), log = dir.file("log.txt");

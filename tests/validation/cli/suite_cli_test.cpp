@@ -66,9 +66,7 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   // 1. Generous bound: every run passes, tables and report are written.
   const std::string out = dir.file("out");
   const std::string log = dir.file("suite.log");
-  ASSERT_EQ(suite("0.2", out, "--jobs 2", log),
-            0)
-      << readAll(log);
+  ASSERT_EQ(suite("0.2", out, "--jobs 2", log), 0) << readAll(log);
   const nlohmann::json j = nlohmann::json::parse(readAll(out + "/results.json"));
   ASSERT_EQ(j["runs"].size(), 2u);
   for (const auto& run : j["runs"]) {
@@ -90,9 +88,7 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   // 2. The same sequence again from the cache, with a bound no run can meet: exit 2, named.
   const std::string out2 = dir.file("out2");
   const std::string log2 = dir.file("suite2.log");
-  EXPECT_EQ(suite("1e-9", out2, "--no-report", log2),
-            2)
-      << readAll(log2);
+  EXPECT_EQ(suite("1e-9", out2, "--no-report", log2), 2) << readAll(log2);
   const std::string text = readAll(log2);
   EXPECT_NE(text.find("cached"), std::string::npos) << text;
   EXPECT_NE(text.find("handheld/full/seed5: ATE RMSE"), std::string::npos) << text;
@@ -102,13 +98,12 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
   // 3. Evaluate only: the runs of step 1 tabulated again without running anything; their ATE,
   //    run time and build are kept. Where no run was made, each run fails and says why.
   const std::string log_eval = dir.file("suite_eval.log");
-  ASSERT_EQ(suite("0.2", out, "--evaluate-only --no-report", log_eval),
-            0)
-      << readAll(log_eval);
+  ASSERT_EQ(suite("0.2", out, "--evaluate-only --no-report", log_eval), 0) << readAll(log_eval);
   const nlohmann::json again = nlohmann::json::parse(readAll(out + "/results.json"));
   ASSERT_EQ(again["runs"].size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(again["runs"][i]["ate_rmse_m"].get<double>(), j["runs"][i]["ate_rmse_m"].get<double>());
+    EXPECT_EQ(again["runs"][i]["ate_rmse_m"].get<double>(),
+              j["runs"][i]["ate_rmse_m"].get<double>());
     EXPECT_EQ(again["runs"][i]["wall_s"].get<double>(), j["runs"][i]["wall_s"].get<double>());
     EXPECT_EQ(again["runs"][i]["peak_rss_mb"], j["runs"][i]["peak_rss_mb"]);
     EXPECT_EQ(again["runs"][i]["build"], j["runs"][i]["build"]);

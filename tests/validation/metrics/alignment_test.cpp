@@ -1,5 +1,6 @@
-// Alignment (validation/metrics/alignment.h) through the ATE it leaves (validation/metrics/evaluate.h):
-// SE3 removes a rigid transform, Sim3 also a scale, 4-DoF only yaw + translation.
+// Alignment (validation/metrics/alignment.h) through the ATE it leaves
+// (validation/metrics/evaluate.h): SE3 removes a rigid transform, Sim3 also a scale, 4-DoF only yaw
+// + translation.
 
 #include <cmath>
 #include <vector>

@@ -1,4 +1,5 @@
-// Time association (validation/metrics/association.h): tolerance, offset, one-to-one, nearest match.
+// Time association (validation/metrics/association.h): tolerance, offset, one-to-one, nearest
+// match.
 
 #include <algorithm>
 #include <cstdlib>

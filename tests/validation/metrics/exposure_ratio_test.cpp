@@ -1,7 +1,8 @@
-// The exposure-ratio evaluation of the suites and of VioIntegration (validation/metrics/exposure_ratio.h):
-// known errors are measured exactly, frames after a step and unobservable frames are not
-// checked, a common factor on every tau of a frame (illumination, the exposure gauge) changes
-// nothing, and the readers parse `omnilivo run` / `omnilivo simulate` files or name the bad line.
+// The exposure-ratio evaluation of the suites and of VioIntegration
+// (validation/metrics/exposure_ratio.h): known errors are measured exactly, frames after a step and
+// unobservable frames are not checked, a common factor on every tau of a frame (illumination, the
+// exposure gauge) changes nothing, and the readers parse `omnilivo run` / `omnilivo simulate` files
+// or name the bad line.
 
 #include <cmath>
 #include <string>
@@ -72,7 +73,7 @@ TEST(ExposureRatio, StepsAndUnobservableFramesAreNotChecked) {
     const int frame = static_cast<int>(k.t_ns / kFrameNs);
     EXPECT_EQ(k.checked, frame >= 10 && !(frame >= 20 && frame < 25)) << frame;
   }
-  // Without the std column (an older run) the unobservable frames count.
+  // Without the std column in frames.csv the unobservable frames count.
   TwoCameras old = s;
   for (ExposureFrame& f : old.frames) f.ratio_log_std.clear();
   EXPECT_EQ(evaluateExposureRatios(old.frames, old.truth).cameras[0].checked, 40 - 5 - 5);

@@ -1,4 +1,4 @@
-// The real TUM RGB-D fr1/xyz pair shipped with evo's test data (/work/shared/testdata): RGBD-SLAM's
+// The real TUM RGB-D fr1/xyz pair shipped with evo's test data (../shared/testdata): RGBD-SLAM's
 // estimate against motion-capture ground truth, associated with evo's default 10 ms tolerance.
 //
 // Expected figures: evo itself cannot be installed here, so they come from a numpy transcription
@@ -15,11 +15,17 @@
 namespace omnilivo {
 namespace {
 
+constexpr const char* kGroundTruth = "freiburg1_xyz-groundtruth.txt";
+constexpr const char* kEstimate = "freiburg1_xyz-rgbdslam.txt";
+
 class Freiburg1Xyz : public testing::Test {
  protected:
   void SetUp() override {
-    auto gt = readTum(test::sharedFile("freiburg1_xyz-groundtruth.txt"));
-    auto est = readTum(test::sharedFile("freiburg1_xyz-rgbdslam.txt"));
+    for (const char* name : {kGroundTruth, kEstimate}) {
+      if (!test_shared::present(name)) GTEST_SKIP() << test_shared::skipMessage(name);
+    }
+    auto gt = readTum(test::sharedFile(kGroundTruth));
+    auto est = readTum(test::sharedFile(kEstimate));
     ASSERT_TRUE(gt.ok()) << gt.error();
     ASSERT_TRUE(est.ok()) << est.error();
     gt_ = std::move(*gt);

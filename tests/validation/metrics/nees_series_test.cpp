@@ -11,8 +11,8 @@
 #include <Eigen/Cholesky>
 
 #include "estimator/core/so3.h"
-#include "estimator/pipeline/frame_log.h"
 #include "estimator/io/csv.h"
+#include "estimator/pipeline/frame_log.h"
 #include "tests/validation/test_support.h"
 #include "validation/metrics/covariance_csv.h"
 #include "validation/metrics/nees_series.h"

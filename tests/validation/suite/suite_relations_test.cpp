@@ -63,8 +63,8 @@ SuiteResult genResult(int scenarios, int seeds) {
   for (int i = 0; i < scenarios; ++i) {
     motions.push_back(*rc::gen::element<std::string>("turning", "corridor"));
     for (size_t v = 0; v < kVariants.size(); ++v) {
-      ate[i].push_back(*rc::gen::container<std::vector<double>>(static_cast<size_t>(seeds),
-                                                                genAte()));
+      ate[i].push_back(
+          *rc::gen::container<std::vector<double>>(static_cast<size_t>(seeds), genAte()));
     }
   }
   return makeResult(motions, ate);
@@ -73,9 +73,8 @@ SuiteResult genResult(int scenarios, int seeds) {
 RC_GTEST_PROP(SuiteRelations, AChainHoldsExactlyWhereEveryAdjacentPairHolds, ()) {
   SuiteResult result = genResult(*rc::gen::inRange(1, 6), *rc::gen::inRange(1, 4));
   const std::string on = *rc::gen::element<std::string>("turning", "corridor", "all");
-  result.spec.relations = {{on, {"full", "w/o cvtm", "lio"}},
-                           {on, {"full", "w/o cvtm"}},
-                           {on, {"w/o cvtm", "lio"}}};
+  result.spec.relations = {
+      {on, {"full", "w/o cvtm", "lio"}}, {on, {"full", "w/o cvtm"}}, {on, {"w/o cvtm", "lio"}}};
   const std::vector<RelationCheck> checks = checkRelations(result);
   RC_ASSERT(checks.size() == 3u);
   RC_ASSERT(checks[0].rows.size() == checks[1].rows.size());
@@ -107,9 +106,9 @@ TEST(SuiteRelations, OnlyTheMotionsRowsWithMeansOverSeeds) {
   // Variants lio, 1-cam, w/o cvtm, full; two seeds each.
   SuiteResult result = makeResult(
       {"turning", "corridor", "turning"},
-      {{{3e-3, 3e-3}, {2e-3, 2e-3}, {2e-3, 4e-3}, {1e-3, 5e-3}},     // full 3.0 <= w/o cvtm 3.0
-       {{1e-3, 1e-3}, {1e-3, 1e-3}, {1e-3, 1e-3}, {9e-3, 9e-3}},     // not a turning row
-       {{3e-3, 3e-3}, {2e-3, 2e-3}, {nan, nan}, {1e-3, 1e-3}}});     // w/o cvtm has no figure
+      {{{3e-3, 3e-3}, {2e-3, 2e-3}, {2e-3, 4e-3}, {1e-3, 5e-3}},  // full 3.0 <= w/o cvtm 3.0
+       {{1e-3, 1e-3}, {1e-3, 1e-3}, {1e-3, 1e-3}, {9e-3, 9e-3}},  // not a turning row
+       {{3e-3, 3e-3}, {2e-3, 2e-3}, {nan, nan}, {1e-3, 1e-3}}});  // w/o cvtm has no figure
   result.spec.relations = {{"turning", {"full", "w/o cvtm"}}};
   const std::vector<RelationCheck> checks = checkRelations(result);
   ASSERT_EQ(checks.size(), 1u);
@@ -141,7 +140,8 @@ TEST(SuiteRelations, YamlNamesTheBadEntry) {
       "name: s\nvariants:\n  - name: full\n  - name: lio\n"
       "scenarios:\n  - scenario: turning_cupola.yaml\n";
   Result<SuiteSpec> ok = parseSuiteYaml(
-      head + "relations:\n  - {on: turning, order: [full, lio]}\n  - {on: all, order: [lio, full]}\n",
+      head +
+          "relations:\n  - {on: turning, order: [full, lio]}\n  - {on: all, order: [lio, full]}\n",
       "s.yaml", dir.path());
   ASSERT_TRUE(ok.ok()) << ok.error();
   ASSERT_EQ(ok->relations.size(), 2u);

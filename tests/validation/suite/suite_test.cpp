@@ -238,8 +238,8 @@ TEST(SuiteRun, EvaluatesAgainstGroundTruthAndJudgesThresholds) {
 }
 
 // A sequence with exposure.csv and a run with taus: the exposure ratios are evaluated
-// (validation/metrics/exposure_ratio.h) and land in metrics.json; a broken exposure.csv is reported, not
-// fatal to the run's verdict.
+// (validation/metrics/exposure_ratio.h) and land in metrics.json; a broken exposure.csv is
+// reported, not fatal to the run's verdict.
 TEST(SuiteRun, EvaluatesExposureRatiosWhenTheSequenceHasThem) {
   ScratchDir dir;
   writeRun(dir, 0.01, 0);

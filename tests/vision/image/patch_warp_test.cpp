@@ -12,14 +12,16 @@
 #include "estimator/vision/image/homography.h"
 #include "estimator/vision/image/interpolation.h"
 #include "estimator/vision/image/patch_warp.h"
+#include "tests/vision/photometric_test_util.h"
 #include "tests/vision/vision_generators.h"
 
 namespace omnilivo {
 namespace {
 
-using vision_test::linearImage;
+using photometric_test::maxSecondDifference;
 using vision_test::deg;
 using vision_test::genUniform;
+using vision_test::linearImage;
 
 TEST(PatchWarp, LayoutMatchesFastLivo2) {
   const cv::Mat img = linearImage(64, 48, 1.0, 100.0, 0.0);  // value = u + 100 v
@@ -124,20 +126,6 @@ cv::Rect boundingBox(const std::vector<Eigen::Vector2d>& pts, int grow) {
             y0 = static_cast<int>(std::floor(v0)) - grow;
   return cv::Rect(x0, y0, static_cast<int>(std::ceil(u1)) + grow - x0 + 1,
                   static_cast<int>(std::ceil(v1)) + grow - y0 + 1);
-}
-
-// max(|second difference in u| + |second difference in v|) over the pixels of box.
-double maxSecondDifference(const cv::Mat& img, const cv::Rect& box) {
-  const cv::Rect r = box & cv::Rect(1, 1, img.cols - 2, img.rows - 2);
-  double m = 0;
-  for (int v = r.y; v < r.y + r.height; ++v) {
-    for (int u = r.x; u < r.x + r.width; ++u) {
-      const double c = img.at<float>(v, u);
-      m = std::max(m, std::abs(img.at<float>(v, u + 1) - 2 * c + img.at<float>(v, u - 1)) +
-                          std::abs(img.at<float>(v + 1, u) - 2 * c + img.at<float>(v - 1, u)));
-    }
-  }
-  return m;
 }
 
 Eigen::Matrix3d lookAlong(const Eigen::Vector3d& z_w, double roll) {

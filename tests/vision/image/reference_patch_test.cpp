@@ -12,8 +12,8 @@
 namespace omnilivo {
 namespace {
 
-using vision_test::linearImage;
 using photometric_test::genUniform;
+using vision_test::linearImage;
 
 TEST(ReferencePatch, PyramidSizesAndNormalisation) {
   const CameraCalib calib = photometric_test::smallCalib(CameraModelType::kPinholeRadtan, 90,

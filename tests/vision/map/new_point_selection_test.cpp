@@ -1,5 +1,5 @@
-// New-point selection in rounds (estimator/vision/map/new_point_selection.h): scoring the candidates
-// once and picking per round among the untried ones gives, round after round, what
+// New-point selection in rounds (estimator/vision/map/new_point_selection.h): scoring the
+// candidates once and picking per round among the untried ones gives, round after round, what
 // selectNewPoints gives on the candidates not yet tried (with the cells filled so far occupied),
 // on random textures, candidate clouds and occupancies.
 
@@ -11,9 +11,9 @@
 #include <random>
 #include <vector>
 
-#include "estimator/vision/map/new_point_selection.h"
 #include "estimator/vision/image/photometric.h"
 #include "estimator/vision/image/reference_patch.h"
+#include "estimator/vision/map/new_point_selection.h"
 #include "tests/vision/photometric_test_util.h"
 #include "tests/vision/vision_generators.h"
 
@@ -57,7 +57,7 @@ RC_GTEST_PROP(NewPointSelection, RoundsEqualSelectingAmongTheUntriedCandidates, 
   const std::vector<ScoredCandidate> scored = scoreNewPointCandidates(
       candidates, *camera, T_c_w, *pyramid, grid, occ, patch, levels, min_score);
   std::vector<char> tried(candidates.size(), 0);
-  std::vector<PlanePointCandidate> untried = candidates;  // the old way: tried ones NaN'd
+  std::vector<PlanePointCandidate> untried = candidates;  // the reference: tried ones NaN'd
   for (int round = 0; round < 4; ++round) {
     const std::vector<NewPointPick> picks = pickNewPoints(scored, grid, occ, tried);
     const std::vector<NewPointPick> expected =

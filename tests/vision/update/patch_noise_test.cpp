@@ -1,7 +1,7 @@
-// The per-patch shift noise of the VIO rows (estimator/vision/update/patch_noise.h): the Woodbury form
-// equals the dense R^-1 = (var I + sigma_s^2 G G^T)^-1, sigma_s = 0 gives the independent rows,
-// and a patch's information along its own shift directions never exceeds Σ_s^-1; the general form
-// (a relative gain column beside the shift, each with its own sigma) equals its dense inverse.
+// The per-patch shift noise of the VIO rows (estimator/vision/update/patch_noise.h): the Woodbury
+// form equals the dense R^-1 = (var I + sigma_s^2 G G^T)^-1, sigma_s = 0 gives the independent
+// rows, and a patch's information along its own shift directions never exceeds Σ_s^-1; the general
+// form (a relative gain column beside the shift, each with its own sigma) equals its dense inverse.
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>

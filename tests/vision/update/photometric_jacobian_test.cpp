@@ -7,11 +7,11 @@
 
 #include <cmath>
 
+#include "estimator/vision/map/visual_point.h"
 #include "estimator/vision/update/patch_gram.h"
 #include "estimator/vision/update/patch_noise.h"
 #include "estimator/vision/update/photometric_residual.h"
 #include "estimator/vision/update/photometric_residual_warp.h"
-#include "estimator/vision/map/visual_point.h"
 #include "tests/vision/photometric_test_util.h"
 
 namespace omnilivo {

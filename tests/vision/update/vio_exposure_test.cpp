@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "estimator/core/math_constants.h"
-#include "estimator/vision/update/exposure_scale.h"
 #include "estimator/vision/map/migration.h"
+#include "estimator/vision/update/exposure_scale.h"
 #include "estimator/vision/update/track_selection.h"
 #include "estimator/vision/update/vio_update.h"
 #include "tests/vision/update/vio_test_world.h"
@@ -248,8 +248,7 @@ RC_GTEST_PROP(ExposureScaleProperty, RatioStdIsTheDeltaMethodOfTheLogRatio, ()) 
       e(i) = h;
       grad(i) = (log_ratio(e) - log_ratio(-e)) / (2.0 * h);
     }
-    const double expected =
-        std::sqrt(grad.dot(P * grad) + scale.logDifferenceVariance(c, gauge));
+    const double expected = std::sqrt(grad.dot(P * grad) + scale.logDifferenceVariance(c, gauge));
     RC_ASSERT(std::abs(got[static_cast<size_t>(c)] - expected) <= 1e-6 * expected + 1e-12);
   }
   // No gauge, or a tau that is not positive: NaN, not a number that looks valid.

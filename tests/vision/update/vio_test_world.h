@@ -17,8 +17,8 @@
 #include "estimator/vision/camera/camera_model.h"
 #include "estimator/vision/image/photometric.h"
 #include "estimator/vision/image/reference_patch.h"
-#include "estimator/vision/update/vio_update.h"
 #include "estimator/vision/map/visual_point.h"
+#include "estimator/vision/update/vio_update.h"
 #include "tests/vision/photometric_test_util.h"
 
 namespace omnilivo::vio_test {

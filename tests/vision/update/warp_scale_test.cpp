@@ -69,8 +69,7 @@ RC_GTEST_PROP(WarpScale, NoRowsExactlyWhenASingularValueLeavesTheRange, ()) {
   ResidualOptions off;
   off.level = *rc::gen::inRange(0, 2);
   PhotometricRows rows_off, rows_on;
-  const ResidualStatus status_off =
-      intraCameraResidual(p_w, n_w, ref, cur, x, off, &rows_off);
+  const ResidualStatus status_off = intraCameraResidual(p_w, n_w, ref, cur, x, off, &rows_off);
   RC_PRE(status_off == ResidualStatus::kOk);
   ReferenceWarp warp;
   RC_ASSERT(computeReferenceWarp(p_w, n_w, ref, *cam, currentCameraPose(x, cur.T_b_c, p_w),

@@ -1,0 +1,131 @@
+#include "estimator/pipeline/vio_frame.h"
+
+#include <unordered_set>
+
+#include "estimator/vision/map/migration.h"
+
+namespace omnilivo {
+
+Eigen::Isometry3d cameraFromWorld(const Eigen::Isometry3d& T_w_b, const Eigen::Isometry3d& T_b_c) {
+  return (T_w_b * T_b_c).inverse();
+}
+
+FrameCameras indexCameras(std::vector<FrameCamera> cams,
+                          const std::vector<const CameraModel*>& models_by_cam, int n_cams) {
+  FrameCameras frame;
+  frame.cams = std::move(cams);
+  frame.models.assign(static_cast<size_t>(n_cams), nullptr);
+  frame.T_c_w_prior.assign(static_cast<size_t>(n_cams), Eigen::Isometry3d::Identity());
+  frame.slot_of.assign(static_cast<size_t>(n_cams), -1);
+  for (size_t k = 0; k < frame.cams.size(); ++k) {
+    const size_t c = static_cast<size_t>(frame.cams[k].cam_id);
+    frame.models[c] = models_by_cam[c];
+    frame.T_c_w_prior[c] = frame.cams[k].T_c_w;
+    frame.slot_of[c] = static_cast<int>(k);
+  }
+  return frame;
+}
+
+std::vector<Eigen::Vector3d> scanInWorld(const std::vector<ScanPoint>& scan,
+                                         const Eigen::Isometry3d& T_w_l) {
+  std::vector<Eigen::Vector3d> scan_w;
+  scan_w.reserve(scan.size());
+  for (const ScanPoint& s : scan) scan_w.push_back(T_w_l * s.p_l);
+  return scan_w;
+}
+
+FrameGrids scanGrids(const FrameCameras& frame, const std::vector<Eigen::Vector3d>& scan_w,
+                     int depth_cell_px, int grid_cell_px) {
+  FrameGrids grids;
+  for (const FrameCamera& fc : frame.cams) {
+    const CameraModel& m = *frame.models[static_cast<size_t>(fc.cam_id)];
+    grids.depth.emplace_back(m.width(), m.height(), depth_cell_px);
+    grids.cells.emplace_back(m.width(), m.height(), grid_cell_px);
+    for (const Eigen::Vector3d& p : scan_w) {
+      const Eigen::Vector3d p_c = fc.T_c_w * p;
+      Eigen::Vector2d uv;
+      if (m.project(p_c, &uv) == ProjectionStatus::kOk) grids.depth.back().add(uv, p_c.z());
+    }
+  }
+  return grids;
+}
+
+std::vector<int> scanVoxelPoints(const std::vector<Eigen::Vector3d>& scan_w, const VoxelMap& map,
+                                 const VisualMap& points) {
+  std::vector<int> ids;
+  std::unordered_set<const RootVoxel*> seen_voxels;
+  std::unordered_set<int> seen_ids;
+  for (const Eigen::Vector3d& p : scan_w) {
+    const RootVoxel* v = map.find(p);
+    if (v == nullptr || v->visual_point_ids.empty() || !seen_voxels.insert(v).second) continue;
+    for (int id : v->visual_point_ids) {
+      if (points.contains(id) && seen_ids.insert(id).second) ids.push_back(id);
+    }
+  }
+  return ids;
+}
+
+CellPicks pickPointPerCell(const std::vector<int>& candidates, const VisualMap& points,
+                           const FrameCameras& frame, const FrameGrids& grids, double border,
+                           double occlusion_tol_abs_m, double occlusion_tol_rel) {
+  CellPicks out;
+  out.pick.resize(frame.cams.size());
+  out.occupied.resize(frame.cams.size());
+  for (size_t k = 0; k < frame.cams.size(); ++k) {
+    out.pick[k].assign(static_cast<size_t>(grids.cells[k].numCells()), CellPicks::Pick{});
+    out.occupied[k].assign(static_cast<size_t>(grids.cells[k].numCells()), 0);
+  }
+  for (int id : candidates) {
+    const VisualPoint& pt = *points.get(id);
+    const std::vector<bool> visible =
+        visibleCameras(frame.models, frame.T_c_w_prior, pt.position_w(), border);
+    const int cam_cur = selectCurrentCamera(frame.models, frame.T_c_w_prior, pt.position_w(),
+                                            visible, pt.referenceCamera());
+    if (cam_cur < 0) continue;
+    const size_t k = static_cast<size_t>(frame.slot_of[static_cast<size_t>(cam_cur)]);
+    const Eigen::Vector3d p_c = frame.cams[k].T_c_w * pt.position_w();
+    Eigen::Vector2d uv;
+    frame.models[static_cast<size_t>(cam_cur)]->project(p_c, &uv);
+    const int cell = grids.cells[k].cellOf(uv);
+    if (cell < 0) continue;
+    out.occupied[k][static_cast<size_t>(cell)] = 1;
+    if (grids.depth[k].occluded(uv, p_c.z(), occlusion_tol_abs_m, occlusion_tol_rel)) {
+      ++out.occluded;
+      continue;
+    }
+    CellPicks::Pick& pick = out.pick[k][static_cast<size_t>(cell)];
+    if (pick.id < 0 || p_c.z() < pick.depth) pick = CellPicks::Pick{id, p_c.z()};
+    out.seen.emplace_back(id, cam_cur);
+  }
+  return out;
+}
+
+void markSeenByReference(const std::vector<std::pair<int, int>>& seen, int64_t frame_index,
+                         VisualMap& points) {
+  for (const auto& [id, cam] : seen) {
+    VisualPoint& pt = *points.get(id);
+    if (cam == pt.referenceCamera()) pt.markTracked(frame_index, cam);
+  }
+}
+
+void moveCameras(const Eigen::Isometry3d& T_w_b, const RigCalib& rig,
+                 std::vector<FrameCamera>& cams) {
+  for (FrameCamera& fc : cams) {
+    fc.T_c_w = cameraFromWorld(T_w_b, rig.cameras[static_cast<size_t>(fc.cam_id)].T_b_c);
+  }
+}
+
+PosteriorScan posteriorScan(const std::vector<ScanPoint>& scan, const Eigen::Isometry3d& T_w_b,
+                            const Eigen::Isometry3d& T_b_l) {
+  PosteriorScan out;
+  out.scan = &scan;
+  out.p_w = scanInWorld(scan, T_w_b * T_b_l);
+  out.scoring.reserve(out.p_w.size());
+  for (const Eigen::Vector3d& p_w : out.p_w) {
+    out.scoring.push_back({p_w, Eigen::Vector3d::UnitZ()});
+  }
+  out.R_w_l = T_w_b.linear() * T_b_l.linear();
+  return out;
+}
+
+}  // namespace omnilivo
