@@ -229,37 +229,49 @@ NeesOverSeeds runNeesOverSeeds(const EstimatorConfig& base, const char* label) {
   return out;
 }
 
-TEST(LioConsistency, PositionAndOrientationNeesOverSeeds) {
+/// The filter's ANEES is not the consistent one (docs/results.md): the tests below hold it at its
+/// measured level, inside [level / kLevelFactor, level * kLevelFactor], so that a change of the
+/// filter's covariance (or of its errors) shows up either way. The level is printed beside the
+/// chi-square band a consistent filter would meet.
+constexpr double kLevelFactor = 2.0;
+
+void expectAneesAtLevel(const char* what, const NeesSummary& s, double level) {
+  std::printf(
+      "[ NEES ] %s: ANEES %.3f, held in [%.3f, %.3f] (level %.2f x/÷ %.0f); consistent: "
+      "per-step band [%.3f, %.3f], band of the mean if independent [%.3f, %.3f]\n",
+      what, s.mean, level / kLevelFactor, level * kLevelFactor, level, kLevelFactor, s.step_band.lo,
+      s.step_band.hi, s.mean_band_independent.lo, s.mean_band_independent.hi);
+  EXPECT_GE(s.mean, level / kLevelFactor) << what;
+  EXPECT_LE(s.mean, level * kLevelFactor) << what;
+}
+
+TEST(LioConsistency, DefaultNeesStaysAtItsMeasuredLevel) {
   const NeesOverSeeds s = runNeesOverSeeds(EstimatorConfig{}, "built-in default");
   // With the map treated as exact the filter is overconfident by orders of magnitude: a pose
   // error made while the map is young is written into the map and locked in, while the pose
   // covariance keeps shrinking against it. With the map's own error modelled
   // (VoxelMapConfig::model_map_error, lidar/update/map_error.h: voxel anchors + plane-fit noise
-  // held out of the update) it comes much closer, though still above the consistent band (the
-  // per-step 95% band for 10 runs is [1.68, 4.70]): the position error made in the first second
-  // of motion is larger than the filter reports. The bounds keep a few times margin around the
-  // measured level (docs/results.md): not underconfident (ANEES > dof / 3), and ANEES < 50.
-  EXPECT_GT(s.position.mean, 1.0);
-  EXPECT_LT(s.position.mean, 50.0);
-  EXPECT_GT(s.orientation.mean, 1.0);
-  EXPECT_LT(s.orientation.mean, 50.0);
+  // held out of the update) it comes much closer, though still above the consistent band: the
+  // position error made in the first second of motion is larger than the filter reports. The
+  // levels are the measured ANEES (docs/results.md, "LiDAR-inertial consistency"), several times
+  // the dof for both blocks.
+  expectAneesAtLevel("built-in default, position", s.position, 17.1);
+  expectAneesAtLevel("built-in default, orientation", s.orientation, 10.5);
 }
 
 // The presets' map-error model (estimator/config/default.yaml): the initial_frame tilt gauge
 // (truth aligned 6-DoF at the first pose) and the tracked map epochs (lidar/update/map_epochs.h).
-// More consistent than the hold-out or the whole-state map error in this gauge; the orientation
-// is close to the band, the position still overconfident: the map is the first scan's, and its
-// plane-fit error enters every scan as independent noise (map_epochs.h). The bounds keep a few
-// times margin around the measured level (docs/results.md).
-TEST(LioConsistency, TrackedMapEpochsInTheInitialFrameGauge) {
+// More consistent than the hold-out or the whole-state map error in this gauge: the orientation
+// is near the dof, the position still overconfident by about an order of magnitude (the map is
+// the first scan's, and its plane-fit error enters every scan as independent noise,
+// map_epochs.h). The levels are the measured ANEES (docs/results.md).
+TEST(LioConsistency, TrackedMapEpochsNeesStaysAtItsMeasuredLevel) {
   EstimatorConfig config;
   config.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
   config.map.map_error_epochs = true;
   const NeesOverSeeds s = runNeesOverSeeds(config, "initial_frame + map epochs");
-  EXPECT_GT(s.position.mean, 1.0);
-  EXPECT_LT(s.position.mean, 70.0);
-  EXPECT_GT(s.orientation.mean, 1.0);
-  EXPECT_LT(s.orientation.mean, 8.0);
+  expectAneesAtLevel("initial_frame + map epochs, position", s.position, 35.3);
+  expectAneesAtLevel("initial_frame + map epochs, orientation", s.orientation, 2.46);
 }
 
 // Diagnostic (OMNILIVO_NEES_TRACE=1): error and 1-sigma per frame of one seed.

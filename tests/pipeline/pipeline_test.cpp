@@ -157,8 +157,10 @@ TEST(EstimatorPipeline, NoiseFreeSequenceIsNearlyExact) {
   printTimings("synthetic room, noise free", s);
   ASSERT_GE(s.trajectory.size(), 50u);
   const double final_error = finalPositionError(seq, s.trajectory);
-  std::printf("[ synthetic room, noise free ] final position error %.4f m\n", final_error);
-  EXPECT_LT(final_error, 0.03);
+  std::printf("[ synthetic room, noise free ] final position error %.5f m\n", final_error);
+  // Without noise the error left is the filter's own (linearisation, map discretisation): the
+  // bound is about 3x the measured final error.
+  EXPECT_LT(final_error, 0.005);
 }
 
 TEST(EstimatorPipeline, Mid360SizedScans) {

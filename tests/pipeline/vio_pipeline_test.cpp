@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "estimator/io/estimator_config_yaml.h"
@@ -41,13 +42,38 @@ EstimatorConfig config(bool vision) {
   return c;
 }
 
+/// Per camera, Eq. (20)'s sigma~ over the frames where vision ran: its first value, its range,
+/// and on how many of those frames it was reported (> 0).
+struct SigmaTrack {
+  double first = 0.0;  // 0: never reported
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  int reported = 0;
+};
+
 struct VisionTotals {
   int frames = 0, points = 0, cross_view = 0, migrations = 0, new_points = 0;
-  double sigma_min = 1e9, sigma_max = 0;
+  int images = 0;                 // usable images over the frames where vision ran
+  int sigma_reported = 0;         // sigma~ > 0 entries over those frames
+  int sigma_size_wrong = 0;       // frames whose sigma_per_cam is not one entry per rig camera
+  std::vector<SigmaTrack> sigma;  // by cam_id
+  std::vector<int> points_per_cam;
   std::vector<double> tau;
   double vision_ms = 0;
-  FrameCallback callback() {
-    return [this](const FrameResult& f) {
+  double sigmaMin() const {
+    double m = std::numeric_limits<double>::infinity();
+    for (const SigmaTrack& s : sigma) m = std::min(m, s.min);
+    return m;
+  }
+  double sigmaMax() const {
+    double m = -std::numeric_limits<double>::infinity();
+    for (const SigmaTrack& s : sigma) m = std::max(m, s.max);
+    return m;
+  }
+  FrameCallback callback(int num_cameras) {
+    sigma.assign(static_cast<size_t>(num_cameras), SigmaTrack{});
+    points_per_cam.assign(static_cast<size_t>(num_cameras), 0);
+    return [this, num_cameras](const FrameResult& f) {
       const VisionFrameStats& v = f.stats.vision;
       if (!v.ran) return true;
       ++frames;
@@ -55,9 +81,20 @@ struct VisionTotals {
       cross_view += v.cross_view;
       migrations += v.migrations;
       new_points += v.new_points;
+      images += v.images;
       vision_ms += f.stats.timings.vision_ms;
-      for (double s : v.sigma_per_cam) {
-        if (s > 0) sigma_min = std::min(sigma_min, s), sigma_max = std::max(sigma_max, s);
+      if (static_cast<int>(v.sigma_per_cam.size()) != num_cameras) ++sigma_size_wrong;
+      for (size_t c = 0; c < v.sigma_per_cam.size() && c < sigma.size(); ++c) {
+        const double s = v.sigma_per_cam[c];
+        if (!(s > 0.0)) continue;
+        SigmaTrack& t = sigma[c];
+        if (t.reported++ == 0) t.first = s;
+        t.min = std::min(t.min, s);
+        t.max = std::max(t.max, s);
+        ++sigma_reported;
+      }
+      for (size_t c = 0; c < v.points_per_cam.size() && c < points_per_cam.size(); ++c) {
+        points_per_cam[c] += v.points_per_cam[c];
       }
       tau = v.tau_per_cam;
       return true;
@@ -71,41 +108,67 @@ double ate(const SyntheticLivo& seq, const RunSummary& s) {
 }
 
 TEST(VioPipeline, VisionOnIsNotWorseThanLioOnly) {
-  const SyntheticLivo seq(shortSequence(3));
+  constexpr int kCams = 3;
+  const SyntheticLivo seq(shortSequence(kCams));
   ASSERT_GT(seq.images(), 90);
   const RunSummary lio =
       runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(false));
+  const EstimatorConfig vis_config = config(true);
+  const AdaptiveCovarianceConfig& ac = vis_config.vision.covariance;
   VisionTotals totals;
   std::shared_ptr<const ColoredMap> colored;
-  FrameCallback cb = totals.callback();
+  FrameCallback cb = totals.callback(kCams);
   const RunSummary vis = runEstimator(
-      testing_lio::sourceOf(seq.stream()), seq.rig(), config(true), [&](const FrameResult& f) {
+      testing_lio::sourceOf(seq.stream()), seq.rig(), vis_config, [&](const FrameResult& f) {
         if (f.colored_map) colored = f.colored_map;
-        EXPECT_EQ(frameLogRow(f, StateLayout(3)).size(), frameLogHeader().size());
+        EXPECT_EQ(frameLogRow(f, StateLayout(kCams)).size(), frameLogHeader().size());
         return cb(f);
       });
   ASSERT_TRUE(vis.config_warning.empty()) << vis.config_warning;
   const double ate_lio = ate(seq, lio), ate_vis = ate(seq, vis);
   std::printf(
-      "[ vio pipeline ] ATE LIO %.4f m, LIVO %.4f m; vision frames %d, points/frame %.1f, "
-      "cross-view %d, migrations %d, new points %d, vision %.2f ms/frame, "
-      "sigma [%.0f, %.0f], colored %zu\n",
-      ate_lio, ate_vis, totals.frames, totals.points / std::max(1.0, 1.0 * totals.frames),
-      totals.cross_view, totals.migrations, totals.new_points,
-      totals.vision_ms / std::max(1, totals.frames), totals.sigma_min, totals.sigma_max,
+      "[ vio pipeline ] ATE LIO %.4f m, LIVO %.4f m (ratio %.3f); vision frames %d, images %d, "
+      "points/frame %.1f, cross-view %d, migrations %d, new points %d, vision %.2f ms/frame, "
+      "colored %zu\n",
+      ate_lio, ate_vis, ate_vis / ate_lio, totals.frames, totals.images,
+      totals.points / std::max(1.0, 1.0 * totals.frames), totals.cross_view, totals.migrations,
+      totals.new_points, totals.vision_ms / std::max(1, totals.frames),
       colored ? colored->size() : 0u);
+  for (int c = 0; c < kCams; ++c) {
+    const SigmaTrack& t = totals.sigma[static_cast<size_t>(c)];
+    std::printf(
+        "[ vio pipeline ] cam %d: sigma~ first %.1f, range [%.1f, %.1f] over %d frames "
+        "(config [%.0f, %.0f]); tau %.4f\n",
+        c, t.first, t.min, t.max, t.reported, ac.sigma_min, ac.sigma_max,
+        c < static_cast<int>(totals.tau.size()) ? totals.tau[static_cast<size_t>(c)] : NAN);
+  }
   EXPECT_EQ(vis.trajectory.size(), lio.trajectory.size());
-  EXPECT_LE(ate_vis, ate_lio * 1.05 + 0.002);
+  EXPECT_LE(ate_vis, ate_lio);  // about 1.3x the measured ratio of the two
   EXPECT_GT(totals.frames, 20);
   EXPECT_GT(totals.points, 10 * totals.frames);
   EXPECT_GT(totals.new_points, 50);
-  EXPECT_GE(totals.sigma_min, 100.0);
-  EXPECT_LE(totals.sigma_max, 1000.0);
+  // Every camera's image is usable on every vision frame, and each gets its sigma~ (Eq. 20).
+  EXPECT_EQ(totals.images, kCams * totals.frames);
+  EXPECT_EQ(totals.sigma_size_wrong, 0);
+  EXPECT_EQ(totals.sigma_reported, totals.images);
+  for (int c = 0; c < kCams; ++c) {
+    const SigmaTrack& t = totals.sigma[static_cast<size_t>(c)];
+    EXPECT_EQ(t.reported, totals.frames) << "camera " << c;
+    // The first frame has no previous error: sigma~ starts at sigma_min (Initial::kSigmaMin).
+    EXPECT_EQ(t.first, ac.sigma_min) << "camera " << c;
+    // Then the photometric error moves it (Eq. 19-20): the bound is a third of the smallest
+    // measured departure from sigma_min over the cameras ...
+    EXPECT_GT(t.max - t.first, 5.0) << "camera " << c;
+    // ... inside the config's clamp.
+    EXPECT_GE(t.min, ac.sigma_min) << "camera " << c;
+    EXPECT_LE(t.max, ac.sigma_max) << "camera " << c;
+  }
   ASSERT_TRUE(colored != nullptr);
   EXPECT_GT(colored->size(), 1000u);
   ASSERT_EQ(totals.tau.size(), 3u);
   // The first frame's references fix the exposure scale (tau = 1 then); with no exposure
-  // change in this sequence every tau stays near 1, estimated like the others.
+  // change in this sequence every tau stays near 1, estimated like the others (the tolerance is
+  // about 3x the worst camera's measured error).
   for (double tau : totals.tau) EXPECT_NEAR(tau, 1.0, 0.05);
 }
 
@@ -149,55 +212,80 @@ TEST(VioPipeline, MapErrorIsKeptThroughTheVisionUpdate) {
   ASSERT_EQ(on_std.frames, off_std.frames);
   EXPECT_LE(on_std.mean(), 1.05 * lio_std.mean());  // the vision update never adds uncertainty
   EXPECT_LT(off_std.mean(), 0.9 * on_std.mean());   // and without Σ_m it shrinks below the map's
-  EXPECT_LE(ate(seq, vis_on), ate(seq, lio) * 1.05 + 0.002);
+  EXPECT_LE(ate(seq, vis_on), ate(seq, lio));       // about 1.2x the measured ratio
 }
 
 TEST(VioPipeline, ExposureRatioAndAblations) {
-  SyntheticLivoOptions o = shortSequence(2);
+  constexpr int kCams = 2;
+  SyntheticLivoOptions o = shortSequence(kCams);
   o.exposure = {1.0, 0.5};
   const SyntheticLivo seq(o);
-  VisionTotals pinned, on, no_cross, no_ac, subset;
+  VisionTotals pinned, on, cross_on, cross_off, no_ac, subset;
   // The default: the paper's exposure model (estimator_config.h, defaultEstimatorVioUpdate).
-  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(true), on.callback());
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), config(true), on.callback(kCams));
   // VioUpdateConfig's own defaults: tau_0 pinned, Eq. (9)'s and Eq. (10)'s reference tau from
   // the state.
   EstimatorConfig c = config(true);
   c.vision.update = VioUpdateConfig();
   c.vision.update.max_warp_scale = defaultEstimatorVioUpdate().max_warp_scale;
   c.propagation.noise.tau_random_walk = 0.0;
-  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, pinned.callback());
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, pinned.callback(kCams));
+  // Cross-View on and off with livo_sim.yaml's frame gap: with the default gap of 1 no point
+  // crosses the band between the two abutting FoVs in one frame, so Eq. (4) never fires here.
   c = config(true);
+  c.vision.migration.max_frame_gap = 5;
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, cross_on.callback(kCams));
   c.vision.migration.enabled = false;
-  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_cross.callback());
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, cross_off.callback(kCams));
   c = config(true);
   c.vision.covariance.enabled = false;
   c.vision.covariance.fixed_sigma = 250.0;
-  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_ac.callback());
+  runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, no_ac.callback(kCams));
   c = config(true);
   c.vision.camera_names = {"cam_left"};
   const RunSummary s =
-      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, subset.callback());
+      runEstimator(testing_lio::sourceOf(seq.stream()), seq.rig(), c, subset.callback(kCams));
   ASSERT_EQ(on.tau.size(), 2u);
-  std::printf(
-      "[ vio pipeline ] tau_1 / tau_0 (true 2.0): %.3f (paper's model, default), "
-      "%.3f (tau_0 pinned, reference tau from the state); cross-view rows on %d / off %d; "
-      "fixed sigma [%.0f, %.0f]\n",
-      on.tau[1] / on.tau[0], pinned.tau[1] / pinned.tau[0], on.cross_view, no_cross.cross_view,
-      no_ac.sigma_min, no_ac.sigma_max);
-  EXPECT_NEAR(on.tau[1] / on.tau[0], 2.0, 0.1);  // within 5 %
-  EXPECT_NEAR(pinned.tau[1] / pinned.tau[0], 2.0, 0.1);
   ASSERT_EQ(pinned.tau.size(), 2u);
-  EXPECT_EQ(pinned.tau[0], 1.0);  // the pinned gauge camera
-  EXPECT_EQ(no_cross.cross_view, 0);
-  EXPECT_EQ(no_cross.migrations, 0);
-  EXPECT_DOUBLE_EQ(no_ac.sigma_min, 250.0);
-  EXPECT_DOUBLE_EQ(no_ac.sigma_max, 250.0);
-  // Only camera 1 in use: camera 0's tau is never touched; camera 1's exposure is constant, so
-  // its tau stays near the first frame's 1.
   ASSERT_EQ(subset.tau.size(), 2u);
+  std::printf(
+      "[ vio pipeline ] tau_1 / tau_0 (true 2.0): %.4f (paper's model, default), %.4f (tau_0 "
+      "pinned, reference tau from the state); Cross-View rows / migrations: default %d / %d, "
+      "gap 5 %d / %d, off %d / %d; fixed sigma [%.0f, %.0f] on %d of %d images; cam_left only: "
+      "points per camera %d / %d, sigma~ reported %d / %d, tau %.4f / %.4f\n",
+      on.tau[1] / on.tau[0], pinned.tau[1] / pinned.tau[0], on.cross_view, on.migrations,
+      cross_on.cross_view, cross_on.migrations, cross_off.cross_view, cross_off.migrations,
+      no_ac.sigmaMin(), no_ac.sigmaMax(), no_ac.sigma_reported, no_ac.images,
+      subset.points_per_cam[0], subset.points_per_cam[1], subset.sigma[0].reported,
+      subset.sigma[1].reported, subset.tau[0], subset.tau[1]);
+  // The ratio's error against the truth, a few times its measured value (about 3x for the
+  // default model, 3.5x pinned).
+  EXPECT_NEAR(on.tau[1] / on.tau[0], 2.0, 0.035);
+  EXPECT_NEAR(pinned.tau[1] / pinned.tau[0], 2.0, 0.015);
+  EXPECT_EQ(pinned.tau[0], 1.0);  // the pinned gauge camera
+  // Migration on: Cross-View rows and Eq. (4) migrations (a third of the measured count);
+  // off: none of either.
+  EXPECT_GT(on.cross_view, 0);
+  EXPECT_GT(cross_on.cross_view, 0);
+  EXPECT_GE(cross_on.migrations, 13);
+  EXPECT_EQ(cross_off.cross_view, 0);
+  EXPECT_EQ(cross_off.migrations, 0);
+  EXPECT_EQ(cross_off.frames, cross_on.frames);
+  // "w/o ac": every image of every vision frame gets the fixed sigma.
+  EXPECT_GT(no_ac.frames, 20);
+  EXPECT_EQ(no_ac.images, kCams * no_ac.frames);
+  EXPECT_EQ(no_ac.sigma_reported, no_ac.images);
+  EXPECT_EQ(no_ac.sigmaMin(), 250.0);
+  EXPECT_EQ(no_ac.sigmaMax(), 250.0);
+  // Only camera 1 (cam_left) in use: camera 0 gets no rows and no sigma~, and its tau is never
+  // touched; camera 1's exposure is constant, so its tau stays near the first frame's 1 (the
+  // tolerance is many times the measured error: the assertion is that tau is not rescaled).
+  EXPECT_EQ(subset.points_per_cam[0], 0);
+  EXPECT_EQ(subset.sigma[0].reported, 0);
+  EXPECT_GT(subset.points_per_cam[1], 3 * subset.frames);  // a third of the measured rate
+  EXPECT_EQ(subset.sigma[1].reported, subset.frames);
   EXPECT_EQ(subset.tau[0], 1.0);
   EXPECT_NEAR(subset.tau[1], 1.0, 0.05);
-  EXPECT_GT(subset.points, 0);
   EXPECT_TRUE(s.config_warning.empty()) << s.config_warning;
 }
 

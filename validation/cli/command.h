@@ -21,7 +21,8 @@ struct Command {
 /// Exit codes shared by the subcommands.
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;  // bad input file, evaluation not possible, output not writable
-constexpr int kExitThresholdsMissed = 2;  // suite: some run missed its declared thresholds
+// suite: a run missed its bounds, or a gated relation does not hold
+constexpr int kExitThresholdsMissed = 2;
 
 /// Prints "omnilivo <command>: error: <message>" to stderr and returns kExitFailure.
 inline int reportFailure(const char* command, const std::string& message) {

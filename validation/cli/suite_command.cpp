@@ -2,7 +2,7 @@
 // [--no-report]`: scenarios x variants x seeds (validation/suite/suite_runner.h), then the tables
 // (DIR/results.md, DIR/results.json) and the HTML report (DIR/report.html, drawn by
 // validation/report/make_report.py with Debian's matplotlib). Exit status 0 when every run met
-// its thresholds, 2 when some did not (they are named), 1 on errors.
+// its thresholds and every gated relation held, 2 when not (they are named), 1 on errors.
 
 #include <cstdio>
 #include <filesystem>
@@ -86,8 +86,13 @@ int runSuiteCommand(const SuiteArgs& args) {
   std::printf("outputs\n  tables       %s/results.md, %s/results.json\n%s\n", args.out_dir.c_str(),
               args.out_dir.c_str(), report_line.c_str());
   if (!result->passed()) {
-    std::printf("\n%zu runs missed their thresholds:\n", result->failed.size());
+    if (!result->failed.empty()) {
+      std::printf("\n%zu runs missed their thresholds:\n", result->failed.size());
+    }
     for (const std::string& f : result->failed) std::printf("  %s\n", f.c_str());
+    for (const std::string& f : result->failed_relations) {
+      std::fprintf(stderr, "omnilivo suite: gated relation failed: %s\n", f.c_str());
+    }
     return kExitThresholdsMissed;
   }
   std::printf("\nall %zu runs passed (%.1f s wall, %d jobs)\n", result->runs.size(), result->wall_s,

@@ -61,13 +61,35 @@ std::vector<RelationCheck> checkRelations(const SuiteResult& result) {
   return checks;
 }
 
+std::vector<std::string> failedGates(const std::vector<RelationCheck>& checks) {
+  std::vector<std::string> failed;
+  for (const RelationCheck& c : checks) {
+    if (!c.relation.gate || c.holding() == c.evaluated()) continue;
+    std::string line = c.relation.label() + " (gated): does not hold on";
+    const char* sep = " ";
+    for (const RelationRow& r : c.rows) {
+      if (!r.evaluated || r.holds) continue;
+      line += sep + r.scenario + " (";
+      for (size_t i = 0; i < r.ate.size(); ++i) {
+        const char* op = i == 0 ? "" : r.ate[i - 1] <= r.ate[i] ? " <= " : " > ";
+        line += op + c.relation.order[i] + " " + mm(r.ate[i]) + " mm";
+      }
+      line += ")";
+      sep = ", ";
+    }
+    failed.push_back(line);
+  }
+  return failed;
+}
+
 std::string relationsMarkdown(const std::vector<RelationCheck>& checks) {
   if (checks.empty()) return "";
   std::ostringstream md;
-  md << "\n## Expected relations (mean ATE over seeds, mm; reported, never a failure)\n";
+  md << "\n## Expected relations (mean ATE over seeds, mm; reported; a gated one that does not "
+        "hold fails the suite)\n";
   for (const RelationCheck& c : checks) {
-    md << "\n**" << c.relation.label() << "**: holds on " << c.holding() << " of " << c.evaluated()
-       << " rows";
+    md << "\n**" << c.relation.label() << "**" << (c.relation.gate ? " (gated)" : "")
+       << ": holds on " << c.holding() << " of " << c.evaluated() << " rows";
     if (c.evaluated() < static_cast<int>(c.rows.size())) {
       md << " (" << c.rows.size() - c.evaluated() << " without a figure)";
     }
@@ -102,6 +124,7 @@ nlohmann::json relationsJson(const std::vector<RelationCheck>& checks) {
     j.push_back({{"relation", c.relation.label()},
                  {"on", c.relation.on},
                  {"order", c.relation.order},
+                 {"gate", c.relation.gate},
                  {"evaluated", c.evaluated()},
                  {"holding", c.holding()},
                  {"rows", rows}});

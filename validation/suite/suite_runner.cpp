@@ -18,6 +18,7 @@
 
 #include "validation/suite/subprocess.h"
 #include "validation/suite/suite_format.h"
+#include "validation/suite/suite_relations.h"
 
 namespace omnilivo {
 namespace fs = std::filesystem;
@@ -334,6 +335,7 @@ Result<SuiteResult> runSuite(const SuiteSpec& spec, const SuiteRunOptions& optio
       options.log);
 
   result.failed = failedRuns(result.runs);
+  result.failed_relations = failedGates(checkRelations(result));
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -48,8 +48,10 @@ struct SuiteResult {
   int jobs = 1;
   bool evaluate_only = false;       // SuiteRunOptions::evaluate_only
   std::vector<std::string> failed;  // labels of runs that missed their thresholds or failed
+  // Gated relations that do not hold (suite_relations.h failedGates), one line each.
+  std::vector<std::string> failed_relations;
 
-  bool passed() const { return failed.empty(); }
+  bool passed() const { return failed.empty() && failed_relations.empty(); }
 };
 
 /// The cache directory name of a sequence (stable across runs; changes with the scenario file,

@@ -18,9 +18,11 @@
 //       ate_rmse_m: 0.10          # a run fails above this SE3-aligned ATE RMSE
 //       max_failures: 0           # and with more failed frames than this
 //   nees: false                   # also compute NEES over time (Monte Carlo suites)
-//   relations:                    # expected orderings of the ATE, reported (never a failure)
+//   relations:                    # expected orderings of the ATE, reported
 //     - {on: turning, order: [full, w/o cvtm]}   # on every `turning` row: full <= w/o cvtm
 //     - {on: all, order: [full, 2-cam, 1-cam]}   # `all`: every row; a chain of <=
+//     - {on: corridor, order: [full, lio], gate: true}   # gated: a row where it does not hold
+//                                 # fails the suite like a missed bound (exit status 2)
 //                                 # (`on` is a scenario's motion: its name without "_<scene>")
 //   simulate:                     # optional `omnilivo simulate` overrides (part of the cache key)
 //     max_width: 320              #   cameras scaled down to this width
@@ -85,6 +87,9 @@ struct SuiteVariant {
 struct SuiteRelation {
   std::string on;
   std::vector<std::string> order;  // variant names, at least two
+  // Reported only (false), or a gate: a row where the relation is evaluated and does not hold
+  // fails the suite. A gated relation needs a row that runs every variant of its order.
+  bool gate = false;
   /// "full <= w/o cvtm on turning"
   std::string label() const;
 };

@@ -123,10 +123,14 @@ std::string suiteMarkdown(const SuiteResult& result) {
   md << "# Suite `" << spec.name << "` (" << spec.size << " size, seeds";
   for (uint64_t s : spec.seeds) md << " " << s;
   md << ")\n\n";
-  md << (result.passed() ? "All " + std::to_string(result.runs.size()) + " runs passed"
-                         : std::to_string(result.failed.size()) + " of " +
-                               std::to_string(result.runs.size()) + " runs FAILED")
-     << "; wall time " << formatNumber("%.1f", result.wall_s) << " s with " << result.jobs
+  md << (result.failed.empty() ? "All " + std::to_string(result.runs.size()) + " runs passed"
+                               : std::to_string(result.failed.size()) + " of " +
+                                     std::to_string(result.runs.size()) + " runs FAILED");
+  if (!result.failed_relations.empty()) {
+    md << ", " << result.failed_relations.size() << " gated relation"
+       << (result.failed_relations.size() > 1 ? "s" : "") << " FAILED";
+  }
+  md << "; wall time " << formatNumber("%.1f", result.wall_s) << " s with " << result.jobs
      << " jobs"
      << (result.evaluate_only ? " (an evaluate-only pass: nothing was simulated or run)" : "")
      << ".\n";
@@ -214,6 +218,10 @@ std::string suiteMarkdown(const SuiteResult& result) {
     md << "\n## Failed runs\n\n";
     for (const std::string& f : result.failed) md << "- " << f << "\n";
   }
+  if (!result.failed_relations.empty()) {
+    md << "\n## Failed gated relations\n\n";
+    for (const std::string& f : result.failed_relations) md << "- " << f << "\n";
+  }
   return md.str();
 }
 
@@ -229,6 +237,7 @@ nlohmann::json suiteJson(const SuiteResult& result) {
   j["evaluate_only"] = result.evaluate_only;
   j["passed"] = result.passed();
   j["failed"] = result.failed;
+  j["failed_relations"] = result.failed_relations;
   j["nees"] = result.spec.nees;
   for (const SuiteVariant& v : result.spec.variants) j["variants"].push_back(v.name);
   for (const SuiteScenario& s : result.spec.scenarios) {

@@ -198,10 +198,36 @@ void readScenarios(YamlMap& root, YamlErrors* errors, const std::string& base_di
   }
 }
 
+// True when `scenario` runs every variant of the relation's order (its row can be evaluated).
+bool runsEveryVariant(const SuiteScenario& scenario, const SuiteRelation& rel) {
+  return std::all_of(rel.order.begin(), rel.order.end(), [&](const std::string& v) {
+    return std::find(scenario.variants.begin(), scenario.variants.end(), v) !=
+           scenario.variants.end();
+  });
+}
+
+// `gate: true|false`; a gate needs a row of its motion that runs every variant of its order,
+// else it could never be evaluated and would pass whatever the figures.
+void readGate(YamlMap& m, const SuiteSpec& spec, SuiteRelation* rel) {
+  const YAML::Node node = m.child("gate");
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, rel->gate)) {
+    m.fail("gate", "expected true or false");
+    return;
+  }
+  if (rel->gate &&
+      std::none_of(spec.scenarios.begin(), spec.scenarios.end(), [&](const SuiteScenario& sc) {
+        return (rel->on == "all" || sc.motion() == rel->on) && runsEveryVariant(sc, *rel);
+      })) {
+    m.fail("gate",
+           "no scenario of this motion runs every variant of the order, so the gate "
+           "could never be checked");
+  }
+}
+
 void readRelations(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
   const YAML::Node list = root.child("relations");
   if (!list.IsSequence()) {
-    root.fail("relations", "expected a list of {on, order}");
+    root.fail("relations", "expected a list of {on, order, gate}");
     return;
   }
   for (size_t i = 0; i < list.size() && !errors->failed(); ++i) {
@@ -232,6 +258,7 @@ void readRelations(YamlMap& root, YamlErrors* errors, SuiteSpec* spec) {
       m.fail("on", "no scenario has this motion (use a motion of the tables' first column, or all)",
              rel.on);
     }
+    if (!errors->failed() && m.has("gate")) readGate(m, *spec, &rel);
     m.rejectUnknownKeys();
     spec->relations.push_back(rel);
   }

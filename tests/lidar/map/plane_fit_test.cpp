@@ -153,6 +153,8 @@ double chi2Quantile(double dof, double z) {
 struct NeesResult {
   double mean_nees3 = 0.0;  // [tangent part of dn (2), n^T dq (1)]: the plane itself, 3 DoF
   double mean_nees5 = 0.0;  // [tangent part of dn (2), dq (3)]: all of [n, q] but |n| = 1, 5 DoF
+  double mean_nees_normal = 0.0;  // the tangent part of dn alone, 2 DoF
+  double mean_nees_offset = 0.0;  // n^T dq alone, 1 DoF
 };
 
 /// Monte Carlo over `draws` random planes seen by a LiDAR: a fixed set of true points per draw,
@@ -194,6 +196,9 @@ NeesResult planeNees(uint64_t seed, int draws, int points, double half_size,
     const Eigen::Vector3d e3(B.col(0).dot(n_est), B.col(1).dot(n_est), n.dot(dq));
     const Eigen::Matrix3d S3 = J3 * plane.cov_nq * J3.transpose();
     out.mean_nees3 += e3.dot(S3.ldlt().solve(e3)) / draws;
+    const Eigen::Vector2d e2 = e3.head<2>();
+    out.mean_nees_normal += e2.dot(S3.topLeftCorner<2, 2>().ldlt().solve(e2)) / draws;
+    out.mean_nees_offset += e3(2) * e3(2) / S3(2, 2) / draws;
 
     Eigen::Matrix<double, 5, 6> J5 = Eigen::Matrix<double, 5, 6>::Zero();
     J5.topLeftCorner<2, 3>() = B.transpose();
@@ -227,13 +232,27 @@ TEST(PlaneFit, NeesInsideChiSquareBand) {
   EXPECT_LT(r.mean_nees5, hi5);
 }
 
-// Informational: at map-like settings (2 cm range noise, 20 points on a 0.5 m voxel) the
-// first-order covariance is optimistic by the second-order bias of the normal; printed only.
-TEST(PlaneFit, NeesAtMapSettingsReported) {
-  const NeesResult r = planeNees(7, 1000, 20, 0.25, PointNoiseConfig{});
-  std::printf("[plane NEES, 2 cm / 0.5 m voxel / 20 pts] 3 DoF: %.3f; 5 DoF: %.3f\n", r.mean_nees3,
-              r.mean_nees5);
-  EXPECT_TRUE(std::isfinite(r.mean_nees3));
+// At map-like settings (2 cm range noise, 20 points on a 0.5 m voxel) the first-order
+// covariance is optimistic for the normal (its error beyond first order) and exact for the offset:
+// n^T q is linear in the points, so Σ_qq = Σ Σ_i / N^2 holds exactly and the offset's NEES is
+// chi-square whatever the noise (the independent check). The normal's NEES lies above its 99%
+// band, and its excess over the dof is held within twice its measured value.
+TEST(PlaneFit, NeesAtMapSettingsIsOptimisticForTheNormalOnly) {
+  constexpr int kDraws = 1000;
+  const NeesResult r = planeNees(7, kDraws, 20, 0.25, PointNoiseConfig{});
+  const double z = 2.5758;  // 99.5% normal quantile
+  const double lo1 = chi2Quantile(1.0 * kDraws, -z) / kDraws;
+  const double hi1 = chi2Quantile(1.0 * kDraws, z) / kDraws;
+  const double hi2 = chi2Quantile(2.0 * kDraws, z) / kDraws;
+  std::printf(
+      "[plane NEES, 2 cm / 0.5 m voxel / 20 pts] 3 DoF: %.3f; 5 DoF: %.3f; offset (1 DoF): %.3f "
+      "in [%.3f, %.3f]; normal (2 DoF): %.3f, band upper %.3f, excess over the dof %.3f\n",
+      r.mean_nees3, r.mean_nees5, r.mean_nees_offset, lo1, hi1, r.mean_nees_normal, hi2,
+      r.mean_nees_normal - 2.0);
+  EXPECT_GT(r.mean_nees_offset, lo1);
+  EXPECT_LT(r.mean_nees_offset, hi1);
+  EXPECT_GT(r.mean_nees_normal, hi2);
+  EXPECT_LT(r.mean_nees_normal, 2.5);  // an excess over the dof of about twice the measured one
 }
 
 TEST(PlaneFit, PlanarityRejectsCornerAndAcceptsPlane) {

@@ -1,6 +1,6 @@
 // `omnilivo suite` end to end on a tiny suite (one short handheld sequence, small images, LIO
 // and full): the chain simulate -> run -> evaluate -> tables -> report, the sequence cache, and
-// the exit status that CI gates on.
+// the exit status that CI gates on: missed bounds and gated relations that do not hold.
 
 #include <sys/wait.h>
 
@@ -25,7 +25,8 @@ using test_cli::quote;
 using test_cli::readAll;
 using test_cli::runOmnilivo;
 
-std::string tinySuite(const test::ScratchDir& dir, const std::string& bound) {
+std::string tinySuite(const test::ScratchDir& dir, const std::string& bound,
+                      const std::string& relations = "") {
   const std::string path = dir.file("tiny.yaml");
   test::writeText(path,
                   "name: tiny\nsize: ci\nseeds: [5]\n"
@@ -39,7 +40,7 @@ std::string tinySuite(const test::ScratchDir& dir, const std::string& bound) {
                       kSource +
                       "/scenes/scenarios/handheld.yaml\n"
                       "    ate_rmse_m: " +
-                      bound + "\n    max_failures: 3\n");
+                      bound + "\n    max_failures: 3\n" + relations);
   return path;
 }
 
@@ -51,7 +52,7 @@ bool haveSimulator(const test::ScratchDir& dir) {
          readAll(dir.file("probe.log")).find("without the simulator") == std::string::npos;
 }
 
-TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
+TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholdsAndRelations) {
   const test::ScratchDir dir;
   if (!haveSimulator(dir)) GTEST_SKIP() << "omnilivo was built without the simulator";
   const std::string cache = dir.file("cache");
@@ -117,7 +118,46 @@ TEST(SuiteCli, RunsTheChainCachesSequencesAndGatesOnThresholds) {
       << readAll(log_none);
   EXPECT_FALSE(std::filesystem::exists(dir.file("empty/runs/handheld/full/seed5/trajectory.tum")));
 
-  // 4. A broken suite file: exit 1 with the file and key.
+  // 4. Gated relations on the runs of step 1 (evaluate only): the order that holds passes; its
+  //    reverse fails with exit 2, named on stderr, in results.md and in results.json.
+  const double ate_full = j["runs"][0]["ate_rmse_m"].get<double>();
+  const double ate_lio = j["runs"][1]["ate_rmse_m"].get<double>();
+  ASSERT_NE(ate_full, ate_lio);  // a tie would make both orders hold
+  const std::string better = ate_full < ate_lio ? "full" : "lio";
+  const std::string worse = ate_full < ate_lio ? "lio" : "full";
+  auto gated = [&](const std::string& first, const std::string& second, const std::string& name) {
+    const std::string relation =
+        "relations:\n  - {on: handheld, order: [" + first + ", " + second + "], gate: true}\n";
+    const std::string cmd =
+        quote(test_cli::omnilivoBinary()) + " suite " + quote(tinySuite(dir, "0.2", relation)) +
+        " -o " + quote(out) + " --cache " + quote(cache) + " --evaluate-only --no-report > " +
+        quote(dir.file(name + ".log")) + " 2> " + quote(dir.file(name + ".err"));
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  ASSERT_EQ(gated(better, worse, "gate_ok"), 0) << readAll(dir.file("gate_ok.err"));
+  const nlohmann::json held = nlohmann::json::parse(readAll(out + "/results.json"));
+  EXPECT_TRUE(held["passed"].get<bool>());
+  EXPECT_TRUE(held["failed_relations"].empty());
+  EXPECT_TRUE(held["relations"][0]["gate"].get<bool>());
+  EXPECT_EQ(held["relations"][0]["holding"].get<int>(), 1);
+  EXPECT_EQ(gated(worse, better, "gate_fail"), 2) << readAll(dir.file("gate_fail.log"));
+  const std::string label =
+      worse + " <= " + better + " on handheld (gated): does not hold on handheld";
+  const std::string err = readAll(dir.file("gate_fail.err"));
+  EXPECT_NE(err.find("gated relation failed: " + label), std::string::npos) << err;
+  const std::string gate_md = readAll(out + "/results.md");
+  EXPECT_NE(gate_md.find("All 2 runs passed, 1 gated relation FAILED"), std::string::npos)
+      << gate_md;
+  EXPECT_NE(gate_md.find("## Failed gated relations\n\n- " + label), std::string::npos) << gate_md;
+  const nlohmann::json broken = nlohmann::json::parse(readAll(out + "/results.json"));
+  EXPECT_FALSE(broken["passed"].get<bool>());
+  EXPECT_TRUE(broken["failed"].empty());
+  ASSERT_EQ(broken["failed_relations"].size(), 1u);
+  EXPECT_EQ(broken["failed_relations"][0].get<std::string>().rfind(label, 0), 0u)
+      << broken["failed_relations"].dump();
+
+  // 5. A broken suite file: exit 1 with the file and key.
   test::writeText(dir.file("bad.yaml"), "name: bad\nsize: enormous\n");
   EXPECT_EQ(runOmnilivo("suite " + quote(dir.file("bad.yaml")) + " -o " + quote(dir.file("o3")),
                         dir.file("bad.log")),

@@ -1,7 +1,8 @@
 // The expected relations of a suite (validation/suite/suite_relations.h): the YAML that declares
 // them, and the check on an ATE table: a chain holds on a row exactly when each adjacent pair
 // does, a pair [a, b] and its reverse both hold only on a tie, rows without a figure are not
-// evaluated, and only the rows of the relation's motion are checked.
+// evaluated, and only the rows of the relation's motion are checked; a gated relation fails the
+// suite exactly where it is evaluated and does not hold, and the tables name it.
 
 #include <cmath>
 #include <limits>
@@ -132,6 +133,70 @@ TEST(SuiteRelations, OnlyTheMotionsRowsWithMeansOverSeeds) {
   EXPECT_TRUE(j["relations"][0]["rows"][1]["ate_rmse_m"][1].is_null());
 }
 
+RC_GTEST_PROP(SuiteRelations, AGateFailsExactlyWhereItsRelationDoesNotHold, ()) {
+  SuiteResult result = genResult(*rc::gen::inRange(1, 6), *rc::gen::inRange(1, 4));
+  const int count = *rc::gen::inRange(1, 5);
+  for (int k = 0; k < count; ++k) {
+    SuiteRelation rel;
+    rel.on = *rc::gen::element<std::string>("turning", "corridor", "all");
+    rel.order = *rc::gen::element(std::vector<std::string>{"full", "lio"},
+                                  std::vector<std::string>{"lio", "full"},
+                                  std::vector<std::string>{"full", "w/o cvtm", "1-cam"});
+    rel.gate = *rc::gen::arbitrary<bool>();
+    result.spec.relations.push_back(rel);
+  }
+  const std::vector<RelationCheck> checks = checkRelations(result);
+  const std::vector<std::string> failed = failedGates(checks);
+  size_t expected = 0;
+  for (const RelationCheck& c : checks) {
+    bool fails = false;
+    for (const RelationRow& r : c.rows) fails = fails || (r.evaluated && !r.holds);
+    if (!c.relation.gate || !fails) continue;
+    RC_ASSERT(expected < failed.size());
+    const std::string& line = failed[expected++];
+    RC_ASSERT(line.rfind(c.relation.label() + " (gated): does not hold on ", 0) == 0u);
+    // Every failing row is named, and no other.
+    for (const RelationRow& r : c.rows) {
+      const bool named = line.find(" " + r.scenario + " (") != std::string::npos;
+      RC_ASSERT(named == (r.evaluated && !r.holds));
+    }
+  }
+  RC_ASSERT(failed.size() == expected);
+}
+
+TEST(SuiteRelations, AFailedGateIsNamedInTheTables) {
+  // full 2 mm > lio 1 mm on the corridor row: "full <= lio" does not hold there.
+  SuiteResult result = makeResult({"turning", "corridor"}, {{{3e-3}, {2e-3}, {2e-3}, {1e-3}},
+                                                            {{1e-3}, {1e-3}, {1e-3}, {2e-3}}});
+  result.spec.relations = {{"all", {"full", "lio"}, true}, {"turning", {"full", "lio"}, true}};
+  result.failed_relations = failedGates(checkRelations(result));
+  ASSERT_EQ(result.failed_relations.size(), 1u);
+  EXPECT_EQ(result.failed_relations[0],
+            "full <= lio on all (gated): does not hold on corridor_scene1 (full 2.00 mm > lio "
+            "1.00 mm)");
+  EXPECT_FALSE(result.passed());
+  EXPECT_TRUE(result.failed.empty());
+  const std::string md = suiteMarkdown(result);
+  EXPECT_NE(md.find("All 8 runs passed, 1 gated relation FAILED"), std::string::npos) << md;
+  EXPECT_NE(md.find("**full <= lio on all** (gated): holds on 1 of 2 rows"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("## Failed gated relations\n\n- full <= lio on all (gated)"), std::string::npos)
+      << md;
+  const nlohmann::json j = suiteJson(result);
+  EXPECT_FALSE(j["passed"].get<bool>());
+  ASSERT_EQ(j["failed_relations"].size(), 1u);
+  EXPECT_EQ(j["failed_relations"][0], result.failed_relations[0]);
+  EXPECT_TRUE(j["relations"][0]["gate"].get<bool>());
+  EXPECT_EQ(j["relations"][0]["holding"].get<int>(), 1);
+
+  // Reported only: the same figures fail nothing.
+  for (SuiteRelation& rel : result.spec.relations) rel.gate = false;
+  EXPECT_TRUE(failedGates(checkRelations(result)).empty());
+  // Gated and holding on every row: nothing fails either.
+  result.spec.relations = {{"all", {"w/o cvtm", "lio"}, true}};
+  EXPECT_TRUE(failedGates(checkRelations(result)).empty());
+}
+
 TEST(SuiteRelations, YamlNamesTheBadEntry) {
   ScratchDir dir;
   writeText(dir.file("turning_cupola.yaml"), "name: turning_cupola\nscene: cupola.xml\n");
@@ -147,7 +212,34 @@ TEST(SuiteRelations, YamlNamesTheBadEntry) {
   ASSERT_EQ(ok->relations.size(), 2u);
   EXPECT_EQ(ok->relations[0].label(), "full <= lio on turning");
   EXPECT_EQ(ok->relations[1].order, (std::vector<std::string>{"lio", "full"}));
+  EXPECT_FALSE(ok->relations[0].gate);  // reported only unless gated
+  Result<SuiteSpec> gated =
+      parseSuiteYaml(head +
+                         "relations:\n  - {on: turning, order: [full, lio], gate: true}\n"
+                         "  - {on: all, order: [lio, full], gate: false}\n",
+                     "s.yaml", dir.path());
+  ASSERT_TRUE(gated.ok()) << gated.error();
+  EXPECT_TRUE(gated->relations[0].gate);
+  EXPECT_FALSE(gated->relations[1].gate);
+  // A second scenario that runs `full` only: a gate on its motion could never be checked.
+  writeText(dir.file("corridor_cupola.yaml"), "name: corridor_cupola\nscene: cupola.xml\n");
+  const std::string two = head + "  - scenario: corridor_cupola.yaml\n    variants: [full]\n";
+  ASSERT_TRUE(parseSuiteYaml(two + "relations:\n  - {on: corridor, order: [full, lio]}\n", "s.yaml",
+                             dir.path())
+                  .ok());
+  ASSERT_TRUE(parseSuiteYaml(two + "relations:\n  - {on: all, order: [full, lio], gate: true}\n",
+                             "s.yaml", dir.path())
+                  .ok());
+  const Result<SuiteSpec> unchecked =
+      parseSuiteYaml(two + "relations:\n  - {on: corridor, order: [full, lio], gate: true}\n",
+                     "s.yaml", dir.path());
+  ASSERT_FALSE(unchecked.ok());
+  EXPECT_NE(unchecked.error().find("gate"), std::string::npos) << unchecked.error();
+  EXPECT_NE(unchecked.error().find("could never be checked"), std::string::npos)
+      << unchecked.error();
   const std::vector<std::pair<std::string, std::string>> bad{
+      {"relations:\n  - {on: turning, order: [full, lio], gate: maybe}\n", "gate"},
+      {"relations:\n  - {on: turning, order: [full, lio], gate: [true]}\n", "gate"},
       {"relations:\n  - {on: turning, order: [full, nope]}\n", "nope"},
       {"relations:\n  - {on: turning, order: [full]}\n", "at least two"},
       {"relations:\n  - {on: turning, order: [full, full]}\n", "listed twice"},
