@@ -61,4 +61,11 @@ Result<EstimatorConfig> parseEstimatorConfig(const std::string& yaml_text,
                                              const std::string& source_name,
                                              const EstimatorConfig& base = {});
 
+/// The configuration as preset YAML with every key the reader knows (numbers in their shortest
+/// exact form), so that reading it back gives the same configuration.
+std::string estimatorConfigToYaml(const EstimatorConfig& config);
+
+/// estimatorConfigToYaml to `path`; the error names the path.
+Status writeEstimatorConfig(const std::string& path, const EstimatorConfig& config);
+
 }  // namespace omnilivo

@@ -1,7 +1,8 @@
 #pragma once
-// The estimator's configuration: one plain struct with defaults, composed of the module configs
-// (ARCHITECTURE.md, "Conventions"), handed to Estimator's constructor. estimator/io/
-// estimator_config_yaml.h fills it from a preset (estimator/config/*.yaml) and checks ranges.
+// The estimator's configuration: one plain struct with defaults, composed of the module configs,
+// handed to Estimator's constructor. The defaults are estimator/config/default.yaml's values (a
+// test compares every key), so a run without a preset runs that preset. estimator/io/
+// estimator_config_yaml.h fills it from a preset and checks ranges, and writes it back.
 // The IMU noise densities and the extrinsics come from the rig calibration, not from here.
 
 #include <cstdint>
@@ -62,6 +63,38 @@ inline PropagationConfig defaultEstimatorPropagation() {
   return c;
 }
 
+/// The IMU initialisation as the estimator runs it by default: a 0.5 s static window, and the
+/// world is the levelled first body frame (its tilt uncertainty lives in g_w, correlated with
+/// b_a), which with the tracked map error below keeps the filter closest to consistent.
+inline ImuInitConfig defaultEstimatorImuInit() {
+  ImuInitConfig c;
+  c.window_s = 0.5;
+  c.prior.tilt_gauge = TiltGauge::kInitialFrame;
+  return c;
+}
+
+/// Scan preparation by default: returns beyond 100 m dropped (the rigs' useful range).
+inline ScanPreprocessConfig defaultEstimatorPreprocess() {
+  ScanPreprocessConfig c;
+  c.max_range_m = 100.0;
+  return c;
+}
+
+/// The voxel map by default: the map's error tracked per map epoch (lidar/update/map_epochs.h),
+/// with the initial-frame gauge above.
+inline VoxelMapConfig defaultEstimatorMap() {
+  VoxelMapConfig c;
+  c.map_error_epochs = true;
+  return c;
+}
+
+/// The exported map by default: one point per 0.1 m cell.
+inline MapCloudConfig defaultEstimatorMapCloud() {
+  MapCloudConfig c;
+  c.voxel_m = 0.1;
+  return c;
+}
+
 /// The multi-camera vision update (paper Alg. 1 lines 3-16, vio_module.h). Every switch the paper
 /// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
 /// (migration.enabled: off = only intra-camera references), the cameras used.
@@ -96,14 +129,14 @@ struct EstimatorConfig {
   // Packet building (Eq. 1-3) in front of the estimator (estimator_runner.h); num_cameras and
   // the trigger source are set from the rig and vision.enabled (LIO only: LiDAR scan ends).
   PacketBuilderConfig packets;
-  ImuInitConfig imu_init;
+  ImuInitConfig imu_init = defaultEstimatorImuInit();
   // Noise densities are overwritten from the rig's ImuCalib (tau_random_walk is not).
   PropagationConfig propagation = defaultEstimatorPropagation();
   UndistortConfig undistort;
-  ScanPreprocessConfig preprocess;
+  ScanPreprocessConfig preprocess = defaultEstimatorPreprocess();
   LidarUpdateConfig lidar;
-  VoxelMapConfig map;
-  MapCloudConfig map_cloud;
+  VoxelMapConfig map = defaultEstimatorMap();
+  MapCloudConfig map_cloud = defaultEstimatorMapCloud();
   RobustnessConfig robustness;
   VisionConfig vision;
 };

@@ -209,8 +209,10 @@ void corridorInBothTiltGauges(const char* label,
 }
 
 TEST(LioLongRun, WholeStateMapErrorHoldsTheCorridorInBothTiltGauges) {
-  corridorInBothTiltGauges("map_error_whole_state",
-                           [](EstimatorConfig* c) { c->map.map_error_whole_state = true; });
+  corridorInBothTiltGauges("map_error_whole_state", [](EstimatorConfig* c) {
+    c->map.map_error_epochs = false;
+    c->map.map_error_whole_state = true;
+  });
 }
 
 // The tracked map error (map.map_error_epochs, lidar/update/map_epochs.h, the presets' model):

@@ -245,33 +245,27 @@ void expectAneesAtLevel(const char* what, const NeesSummary& s, double level) {
   EXPECT_LE(s.mean, level * kLevelFactor) << what;
 }
 
+// The defaults (= estimator/config/default.yaml): the initial_frame tilt gauge (truth aligned
+// 6-DoF at the first pose) and the tracked map epochs (lidar/update/map_epochs.h). With the map's
+// own error modelled the orientation is near the dof, the position still overconfident by about
+// an order of magnitude (the map is the first scan's, and its plane-fit error enters every scan as
+// independent noise, map_epochs.h). The levels are the measured ANEES (docs/results.md).
 TEST(LioConsistency, DefaultNeesStaysAtItsMeasuredLevel) {
   const NeesOverSeeds s = runNeesOverSeeds(EstimatorConfig{}, "built-in default");
-  // With the map treated as exact the filter is overconfident by orders of magnitude: a pose
-  // error made while the map is young is written into the map and locked in, while the pose
-  // covariance keeps shrinking against it. With the map's own error modelled
-  // (VoxelMapConfig::model_map_error, lidar/update/map_error.h: voxel anchors + plane-fit noise
-  // held out of the update) it comes much closer, though still above the consistent band: the
-  // position error made in the first second of motion is larger than the filter reports. The
-  // levels are the measured ANEES (docs/results.md, "LiDAR-inertial consistency"), several times
-  // the dof for both blocks.
-  expectAneesAtLevel("built-in default, position", s.position, 17.1);
-  expectAneesAtLevel("built-in default, orientation", s.orientation, 10.5);
+  expectAneesAtLevel("built-in default, position", s.position, 35.3);
+  expectAneesAtLevel("built-in default, orientation", s.orientation, 2.46);
 }
 
-// The presets' map-error model (estimator/config/default.yaml): the initial_frame tilt gauge
-// (truth aligned 6-DoF at the first pose) and the tracked map epochs (lidar/update/map_epochs.h).
-// More consistent than the hold-out or the whole-state map error in this gauge: the orientation
-// is near the dof, the position still overconfident by about an order of magnitude (the map is
-// the first scan's, and its plane-fit error enters every scan as independent noise,
-// map_epochs.h). The levels are the measured ANEES (docs/results.md).
-TEST(LioConsistency, TrackedMapEpochsNeesStaysAtItsMeasuredLevel) {
+// The map error held out of the update in the gravity-aligned world (VoxelMapConfig's own
+// defaults, map_error_epochs off): less consistent in orientation, with a pose error made while
+// the map is young written into the map and locked in while the covariance keeps shrinking.
+TEST(LioConsistency, GravityGaugeHoldOutNeesStaysAtItsMeasuredLevel) {
   EstimatorConfig config;
-  config.imu_init.prior.tilt_gauge = TiltGauge::kInitialFrame;
-  config.map.map_error_epochs = true;
-  const NeesOverSeeds s = runNeesOverSeeds(config, "initial_frame + map epochs");
-  expectAneesAtLevel("initial_frame + map epochs, position", s.position, 35.3);
-  expectAneesAtLevel("initial_frame + map epochs, orientation", s.orientation, 2.46);
+  config.imu_init.prior.tilt_gauge = TiltGauge::kGravity;
+  config.map.map_error_epochs = false;
+  const NeesOverSeeds s = runNeesOverSeeds(config, "gravity gauge + hold-out");
+  expectAneesAtLevel("gravity gauge + hold-out, position", s.position, 17.1);
+  expectAneesAtLevel("gravity gauge + hold-out, orientation", s.orientation, 10.5);
 }
 
 // Diagnostic (OMNILIVO_NEES_TRACE=1): error and 1-sigma per frame of one seed.

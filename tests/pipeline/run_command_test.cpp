@@ -61,6 +61,32 @@ class RunCommand : public ::testing::Test {
 std::string* RunCommand::dir_ = nullptr;
 SyntheticLio* RunCommand::seq_ = nullptr;
 
+// Every run writes the configuration it resolved (preset, then --vision) with every key; given
+// back with --config (and no --vision) it repeats the run bit for bit.
+TEST_F(RunCommand, ItsConfigYamlRepeatsTheRunBitForBit) {
+  const std::string first = *dir_ + "/repeat1", second = *dir_ + "/repeat2";
+  ASSERT_EQ(runOmnilivo("run " + quote(*dir_ + "/seq.bag") + " --calib " +
+                            quote(*dir_ + "/calib.yaml") + " --config " +
+                            quote(*dir_ + "/preset.yaml") + " --vision off -q -o " + quote(first),
+                        *dir_ + "/repeat1.log"),
+            0)
+      << readAll(*dir_ + "/repeat1.log");
+  const std::string config = readAll(first + "/config.yaml");
+  ASSERT_NE(config.find("window_s: 0.5"), std::string::npos) << config;  // the preset's key
+  ASSERT_NE(config.find("min_samples: 50"), std::string::npos) << config;
+  ASSERT_EQ(
+      runOmnilivo("run " + quote(*dir_ + "/seq.bag") + " --calib " + quote(*dir_ + "/calib.yaml") +
+                      " --config " + quote(first + "/config.yaml") + " -q -o " + quote(second),
+                  *dir_ + "/repeat2.log"),
+      0)
+      << readAll(*dir_ + "/repeat2.log");
+  for (const char* file : {"config.yaml", "trajectory.tum", "covariance.csv", "map.pcd"}) {
+    const std::string a = readAll(first + "/" + file);
+    EXPECT_FALSE(a.empty()) << file;
+    EXPECT_TRUE(a == readAll(second + "/" + file)) << file << " differs between the two runs";
+  }
+}
+
 TEST_F(RunCommand, WritesTrajectoryFrameLogAndMap) {
   const std::string out = *dir_ + "/out";
   const std::string log = *dir_ + "/run.log";

@@ -66,5 +66,40 @@ TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
   EXPECT_GT(total, 100.0);
 }
 
+// With vision on, too: the resolved config.yaml given back repeats the run bit for bit
+// (trajectory, covariance, both maps), --vision included in it.
+TEST(VioRunCommand, ItsConfigYamlRepeatsTheRunBitForBit) {
+  if (!test_cli::omnilivoBuilt()) GTEST_SKIP() << test_cli::omnilivoBinary() << " not built";
+  std::string pattern = ::testing::TempDir() + "omnilivo_vio_repeat_XXXXXX";
+  const std::string dir = mkdtemp(pattern.data());
+  testing_lio::SyntheticLivoOptions o;
+  o.lio.duration_s = 2.5;
+  o.lio.range_noise_m = 0.005;
+  o.num_cameras = 2;
+  const testing_lio::SyntheticLivo seq(o);
+  ASSERT_TRUE(testing_lio::writeSequenceBag(seq.stream(), seq.rig(), dir + "/seq.bag").ok());
+  ASSERT_TRUE(writeRigCalib(seq.rig(), dir + "/calib.yaml").ok());
+  std::ofstream(dir + "/preset.yaml") << "imu_init: {window_s: 0.5, min_samples: 50}\n";
+  const std::string common =
+      "run " + quote(dir + "/seq.bag") + " --calib " + quote(dir + "/calib.yaml") + " -q ";
+  ASSERT_EQ(runOmnilivo(common + "--config " + quote(dir + "/preset.yaml") + " --vision on -o " +
+                            quote(dir + "/a"),
+                        dir + "/a.log"),
+            0)
+      << readAll(dir + "/a.log");
+  ASSERT_NE(readAll(dir + "/a/config.yaml").find("  enabled: true"), std::string::npos);
+  ASSERT_EQ(
+      runOmnilivo(common + "--config " + quote(dir + "/a/config.yaml") + " -o " + quote(dir + "/b"),
+                  dir + "/b.log"),
+      0)
+      << readAll(dir + "/b.log");
+  for (const char* file :
+       {"config.yaml", "trajectory.tum", "covariance.csv", "map.pcd", "colored_map.pcd"}) {
+    const std::string a = readAll(dir + "/a/" + file);
+    EXPECT_FALSE(a.empty()) << file;
+    EXPECT_TRUE(a == readAll(dir + "/b/" + file)) << file << " differs between the two runs";
+  }
+}
+
 }  // namespace
 }  // namespace omnilivo

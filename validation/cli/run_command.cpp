@@ -132,7 +132,10 @@ Result<RunBag> openBag(const std::string& bag_path, const RunSetup& setup) {
   return RunBag{std::move(*reader), std::move(*stream)};
 }
 
-Result<RunOutputs> openOutputs(const std::string& dir) {
+// config.yaml (the resolved configuration, every key), trajectory.tum, frames.csv, covariance.csv.
+Result<RunOutputs> openOutputs(const std::string& dir, const EstimatorConfig& config) {
+  const Status config_written = writeEstimatorConfig(dir + "config.yaml", config);
+  if (!config_written.ok()) return Error{config_written.error()};
   auto tum = TumWriter::open(dir + "trajectory.tum");
   if (!tum) return Error{tum.error()};
   auto frames = CsvWriter::open(dir + "frames.csv", frameLogHeader());
@@ -147,7 +150,8 @@ void printRunHeader(const RunArgs& args, const BagReader& reader, const Estimato
       "omnilivo run\n  bag          %s  (%.1f s)\n  calibration  %s\n  preset       %s\n"
       "  output       %s\n  mode         %s\n",
       args.bag_path.c_str(), (reader.end_ns() - reader.begin_ns()) * 1e-9, args.calib_path.c_str(),
-      args.config_path.empty() ? "(built-in defaults)" : args.config_path.c_str(),
+      args.config_path.empty() ? "(built-in defaults: estimator/config/default.yaml)"
+                               : args.config_path.c_str(),
       args.out_dir.c_str(),
       config.vision.enabled ? "LiDAR-inertial-visual (vision on)" : "LiDAR-inertial (vision off)");
   std::fflush(stdout);
@@ -292,7 +296,7 @@ int runRun(const RunArgs& args) {
   const std::string dir = args.out_dir + "/";
   auto bag = openBag(args.bag_path, *setup);
   if (!bag) return reportFailure("run", bag.error());
-  auto outputs = openOutputs(dir);
+  auto outputs = openOutputs(dir, setup->config);
   if (!outputs) return reportFailure("run", outputs.error());
   printRunHeader(args, bag->reader, setup->config);
 
@@ -314,8 +318,10 @@ Command addRunCommand(CLI::App& parent) {
   app->add_option("bag", args->bag_path, "ROS1 bag with IMU and LiDAR topics")->required();
   app->add_option("--calib", args->calib_path, "rig calibration YAML (topics, extrinsics, IMU)")
       ->required();
-  app->add_option("--config", args->config_path,
-                  "estimator preset YAML (estimator/config/*.yaml); default: built-in defaults");
+  app->add_option(
+      "--config", args->config_path,
+      "estimator preset YAML (estimator/config/*.yaml); default: the built-in defaults, "
+      "which are estimator/config/default.yaml");
   app->add_option("--vision", args->vision, "vision update on|off (default: the preset's)")
       ->check(CLI::IsMember({"on", "off"}));
   app->add_option("-o,--output", args->out_dir, "output directory (created if missing)")

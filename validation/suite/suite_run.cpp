@@ -123,7 +123,9 @@ void evaluateNees(const Trajectory& gt, const Trajectory& est, SuiteRunResult* r
     return;
   }
   NeesOptions options;
-  const std::string config_path = r->run_dir + "/config.yaml";
+  // The configuration the run resolved, or the preset it was given when it stopped before that.
+  std::string config_path = r->run_dir + "/config.yaml";
+  if (!std::filesystem::exists(config_path)) config_path = r->run_dir + "/preset.yaml";
   if (std::filesystem::exists(config_path)) {
     auto alignment = neesAlignmentFor(config_path);
     if (!alignment) {

@@ -203,7 +203,8 @@ std::vector<SuiteRunResult> planRuns(const SuiteSpec& spec, const std::string& o
   return runs;
 }
 
-// The variant's merged preset into RUN/config.yaml, then `omnilivo run` with it on the sequence.
+// The variant's merged preset into RUN/preset.yaml, then `omnilivo run` with it on the sequence
+// (which writes the resolved configuration to RUN/config.yaml).
 void runVariant(const SuiteSpec& spec, const SuiteRunOptions& options, SuiteRunResult* r) {
   auto config =
       mergeVariantConfig(spec.base_config, spec.variant(r->id.variant)->config_overlay_yaml);
@@ -211,9 +212,9 @@ void runVariant(const SuiteSpec& spec, const SuiteRunOptions& options, SuiteRunR
     r->error = config.error();
     return;
   }
-  std::ofstream(r->run_dir + "/config.yaml") << *config << "\n";
+  std::ofstream(r->run_dir + "/preset.yaml") << *config << "\n";
   auto child = runChild({options.omnilivo_exe, "run", r->sequence_dir + "/sequence.bag", "--calib",
-                         r->sequence_dir + "/calib.yaml", "--config", r->run_dir + "/config.yaml",
+                         r->sequence_dir + "/calib.yaml", "--config", r->run_dir + "/preset.yaml",
                          "-o", r->run_dir, "--quiet"},
                         r->run_dir + "/run.log", r->run_dir + "/run.err");
   if (!child) {

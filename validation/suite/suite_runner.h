@@ -8,8 +8,10 @@
 // With evaluate_only nothing is simulated or run (see SuiteRunOptions).
 //
 // Layout of the output directory:
-//   DIR/runs/<scenario>/<variant>/seed<k>/   config.yaml, run.log, run.err, trajectory.tum,
-//                                             frames.csv, maps, metrics.json, errors.csv, ...
+//   DIR/runs/<scenario>/<variant>/seed<k>/   preset.yaml (the variant's merged preset), config.yaml
+//                                             (as the run resolved it), run.log, run.err,
+//                                             trajectory.tum, frames.csv, maps, metrics.json,
+//                                             errors.csv, ...
 //   CACHE/<scenario>-<size>-seed<k>-<key>/     sequence.bag, calib.yaml, groundtruth.tum, ...
 
 #include <functional>

@@ -7,14 +7,15 @@
 #include <optional>
 #include <string>
 
+#include "estimator/core/math_constants.h"
 #include "estimator/core/state.h"
 
 namespace omnilivo {
 
 /// Sensor noise of one return (1-sigma): 2 cm range, 0.1 deg bearing by default.
 struct PointNoiseConfig {
-  double sigma_range_m = 0.02;                                // along the beam
-  double sigma_bearing_rad = 0.1 * 3.14159265358979 / 180.0;  // across the beam (0.1 deg)
+  double sigma_range_m = 0.02;                 // along the beam
+  double sigma_bearing_rad = 0.1 * kDegToRad;  // across the beam (0.1 deg)
 };
 
 /// An error naming the offending field, or nothing when every field is in range.

@@ -321,7 +321,8 @@ TEST(SuiteRun, NeesAlignmentFollowsTheRunsTiltGauge) {
   ASSERT_TRUE(a.ok()) << a.error();
   EXPECT_EQ(*a, NeesAlignment::kPose);
   EXPECT_EQ(*neesAlignmentFor(dir.file("gravity.yaml")), NeesAlignment::kYawPosition);
-  EXPECT_EQ(*neesAlignmentFor(dir.file("default.yaml")), NeesAlignment::kYawPosition);
+  // No gauge given: the built-in default, the initial frame.
+  EXPECT_EQ(*neesAlignmentFor(dir.file("default.yaml")), NeesAlignment::kPose);
   auto bad = neesAlignmentFor(dir.file("bad.yaml"));
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("tilt_gauge"), std::string::npos) << bad.error();
