@@ -1,5 +1,7 @@
 # Every directory under tests/ holding .cpp files becomes one GoogleTest executable named
-# test_<path with _> (tests/io/bag -> test_io_bag), registered with ctest test by test.
+# test_<path with _> (tests/io/bag -> test_io_bag), registered with ctest test by test; except
+# tests/drawn, a library (drawn-scenario generators and the simulate-and-estimate runner) that
+# tests/properties links.
 file(GLOB_RECURSE _test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
 set(_test_dirs "")
 foreach(_src ${_test_srcs})
@@ -12,13 +14,26 @@ set(_all_libs omnilivo_core omnilivo_lidar omnilivo_vision omnilivo_packets omni
     omnilivo_rosbag omnilivo_validation)
 if(TARGET omnilivo_sim)
   list(APPEND _all_libs omnilivo_sim)
+  file(GLOB _drawn_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/drawn/*.cpp)
+  add_library(omnilivo_test_drawn STATIC ${_drawn_srcs})
+  target_link_libraries(omnilivo_test_drawn PUBLIC omnilivo_sim omnilivo_validation rapidcheck
+                        GTest::gtest)
+  target_compile_definitions(omnilivo_test_drawn PRIVATE
+    OMNILIVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    OMNILIVO_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  if(OMNILIVO_TEST_OPT)
+    target_compile_options(omnilivo_test_drawn PRIVATE $<$<CONFIG:Release>:${OMNILIVO_TEST_OPT}>)
+  endif()
 endif()
 
 foreach(_dir ${_test_dirs})
   file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR}/tests ${_dir})
   string(REPLACE "/" "_" _name "test_${_rel}")
+  if(_rel STREQUAL "drawn")
+    continue()
+  endif()
   # Tests that drive the simulator exist only when it is built (OMNILIVO_BUILD_SIM).
-  if(_rel MATCHES "^(sim|integration|bench)(/|$)|/sim$" AND NOT TARGET omnilivo_sim)
+  if(_rel MATCHES "^(sim|integration|bench|properties)(/|$)|/sim$" AND NOT TARGET omnilivo_sim)
     continue()
   endif()
   file(GLOB _srcs CONFIGURE_DEPENDS ${_dir}/*.cpp)
@@ -43,6 +58,8 @@ foreach(_dir ${_test_dirs})
     set(_libs omnilivo_sim)
   elseif(_rel MATCHES "^validation")
     set(_libs omnilivo_validation)
+  elseif(_rel MATCHES "^properties")
+    set(_libs omnilivo_test_drawn)  # drawn scenarios: simulator, estimator, validation/metrics
   endif()
   add_executable(${_name} ${_srcs})
   target_link_libraries(${_name} PRIVATE ${_libs} GTest::gtest GTest::gtest_main rapidcheck

@@ -344,7 +344,9 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
   // The photometric residuals, on visual points of the LiDAR map, see the pose relative to the
   // map too: the VIO update runs on the map-relative prior of the LiDAR update's Σ_m (clamped
   // again, for rounding) and its result becomes the state's update by the same rule
-  // (lidar/update/map_error_update.h; estimator_config.h VisionConfig::model_map_error).
+  // (lidar/update/map_error_update.h; estimator_config.h VisionConfig::model_map_error), before
+  // the frame's new reference patches are made (VioModule::PosteriorStep): patches made at the
+  // relative iterate would sit (I - A) Δy off the state, an offset the side cameras read as yaw.
   const bool relative = update && config_.vision.model_map_error && config_.map.model_map_error;
   if (relative && mapEpochsOn()) {
     // The tracked map error with the mixing of this frame's LiDAR matches
@@ -352,8 +354,9 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
     const EpochRelativeUpdate epoch_relative =
         map_epochs_.enter(map_error_model_, layout_, x_, &P_);
     vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
-                       frame.stats);
-    map_epochs_.leave(epoch_relative, layout_, &x_, &P_);
+                       frame.stats, [&](NavState& x, Eigen::MatrixXd& P) {
+                         map_epochs_.leave(epoch_relative, layout_, &x, &P);
+                       });
     return;
   }
   MapRelativeUpdate map_relative;
@@ -362,9 +365,14 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
         clampToPrior(map_pose_covariance_, P_, layout_, kVioMapErrorMaxFraction),
         config_.map.map_error_correlation, config_.map.map_error_whole_state, layout_, x_, &P_);
   }
+  VioModule::PosteriorStep leave;
+  if (relative) {
+    leave = [&](NavState& x, Eigen::MatrixXd& P) {
+      leaveMapRelative(map_relative, layout_, &x, &P);
+    };
+  }
   vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
-                     frame.stats);
-  if (relative) leaveMapRelative(map_relative, layout_, &x_, &P_);
+                     frame.stats, leave);
 }
 
 void Estimator::skip(FrameResult& frame, FrameOutcome outcome, std::string warning) {

@@ -75,6 +75,9 @@ struct VisionFrameStats {
   std::vector<double> sigma_per_cam;                 // Eq. (20)'s sigma~ used
   std::vector<double> tau_per_cam;                   // posterior tau_c
   std::vector<double> tau_ratio_log_std_per_cam;     // std of log(tau_c / tau_gauge), posterior
+  // Eq. (19)'s e per camera at this frame's posterior (the next frame's e(t-1) of Eq. 20): NaN
+  // for a camera without rows; empty when no VIO update ran this frame.
+  std::vector<double> mean_sq_per_cam;
 };
 
 struct FrameStats {

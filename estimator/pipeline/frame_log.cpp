@@ -81,7 +81,8 @@ const std::vector<std::string>& frameLogHeader() {
                                                    "tau_ratio_log_std_per_cam",
                                                    "colored_points",
                                                    "pos_std_m",
-                                                   "rot_std_deg"};
+                                                   "rot_std_deg",
+                                                   "vis_mse_per_cam"};
   return kHeader;
 }
 
@@ -137,7 +138,8 @@ std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayo
           joined(v.tau_ratio_log_std_per_cam),
           v.colored_points,
           pose ? worstStd(frame.covariance, layout.pos()) : nan,
-          pose ? worstStd(frame.covariance, layout.rot()) * kRadToDeg : nan};
+          pose ? worstStd(frame.covariance, layout.rot()) * kRadToDeg : nan,
+          joined(v.mean_sq_per_cam)};
 }
 
 const std::vector<std::string>& covarianceLogHeader() {

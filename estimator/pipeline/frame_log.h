@@ -1,7 +1,8 @@
 #pragma once
 // The per-frame log (one row per packet: what happened, stage timings, points used, residual
 // mean, iterations, posterior position/orientation std, then the vision step's figures, per-camera
-// ones as "a;b;c" cells) as named columns of plain values, so
+// ones as "a;b;c" cells; last, each camera's posterior photometric error, Eq. 19's e) as named
+// columns of plain values, so
 // estimator/io's CsvWriter (or anything else) can write it. The column order is fixed.
 
 #include <cstdint>

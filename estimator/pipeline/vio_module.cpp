@@ -1,6 +1,7 @@
 #include "estimator/pipeline/vio_module.h"
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -49,7 +50,7 @@ void VioModule::dropPoints(const std::vector<int>& ids) {
 void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
                              const Eigen::Isometry3d& T_b_l, int64_t frame_index, bool update,
                              NavState& x, Eigen::MatrixXd& P, const StateLayout& layout,
-                             VoxelMap& map, FrameStats& stats) {
+                             VoxelMap& map, FrameStats& stats, const PosteriorStep& posterior) {
   const Clock::time_point t_start = Clock::now();
   VisionFrameStats& vs = stats.vision;
   const int n_cams = layout.numCameras();
@@ -59,6 +60,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   stats.timings.vis_images_ms = msSince(t_start);
   const Clock::time_point t_tracks = Clock::now();
   if (cams.empty() || static_cast<int>(rig_.cameras.size()) != n_cams) {
+    if (posterior) posterior(x, P);
     recordMapAndTau(x, P, layout, vs);
     stats.timings.vision_ms = msSince(t_start);
     return;
@@ -91,6 +93,7 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
     recordPosteriorError(r, n_cams, vs);
     if (use_scale_) correctMapScales(x, P, layout, vio_cams, tracks.tracks);
   }
+  if (posterior) posterior(x, P);
 
   // Reference-patch maintenance at the posterior: new observations, new points.
   const Clock::time_point t_points = Clock::now();
@@ -222,9 +225,12 @@ void VioModule::recordPosteriorError(const VioUpdateResult& r, int n_cams, Visio
   vs.outcome = r.esikf.outcome;
   vs.mean_sq_before = r.mean_sq_before;
   vs.mean_sq_after = r.mean_sq_after;
+  vs.mean_sq_per_cam.assign(static_cast<size_t>(n_cams), std::numeric_limits<double>::quiet_NaN());
   for (int c = 0; c < n_cams; ++c) {
-    vs.points_per_cam[static_cast<size_t>(c)] = r.cameras[static_cast<size_t>(c)].points;
-    previous_error_[static_cast<size_t>(c)] = r.cameras[static_cast<size_t>(c)].mean_sq;
+    const VioCameraStats& cam = r.cameras[static_cast<size_t>(c)];
+    vs.points_per_cam[static_cast<size_t>(c)] = cam.points;
+    previous_error_[static_cast<size_t>(c)] = cam.mean_sq;
+    if (cam.mean_sq) vs.mean_sq_per_cam[static_cast<size_t>(c)] = *cam.mean_sq;
   }
 }
 

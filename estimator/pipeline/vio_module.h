@@ -17,6 +17,7 @@
 // the per-frame working data); vio_module_setup.cpp holds the construction.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,13 +63,19 @@ class VioModule {
   const std::vector<int>& cameras() const { return used_; }
   int gaugeCamera() const { return gauge_; }
 
+  /// Called once with (x, P) after the filter update and before the frame's new observations
+  /// and points are made. There the estimator turns an update on the map-relative prior into
+  /// the state's (x̂ ⊞ A Δy, estimator.cpp), so that Eq. (18)'s T^(k) of the new reference
+  /// patches is the pose the frame ends with, the one its scan extends the LiDAR map at.
+  using PosteriorStep = std::function<void(NavState&, Eigen::MatrixXd&)>;
+
   /// The vision step after the LiDAR update. scan: the frame's points in L at the state time;
   /// update = false (the frame that builds the map) skips the filter update but still creates
   /// points and colors. Never throws.
   void processFrame(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
                     const Eigen::Isometry3d& T_b_l, int64_t frame_index, bool update, NavState& x,
-                    Eigen::MatrixXd& P, const StateLayout& layout, VoxelMap& map,
-                    FrameStats& stats);
+                    Eigen::MatrixXd& P, const StateLayout& layout, VoxelMap& map, FrameStats& stats,
+                    const PosteriorStep& posterior = {});
 
   /// Frees the visual points of pruned voxels.
   void dropPoints(const std::vector<int>& ids);

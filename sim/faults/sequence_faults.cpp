@@ -2,8 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace omnilivo {
+namespace {
+
+/// Every 8-bit sample v of an image becomes clamp(round(v + N(0, sigma^2)), 0, 255).
+void addFaultNoise(double sigma_dn, std::mt19937_64& rng, cv::Mat* image) {
+  std::normal_distribution<double> noise(0.0, sigma_dn);
+  for (int r = 0; r < image->rows; ++r) {
+    unsigned char* row = image->ptr<unsigned char>(r);
+    const int n = image->cols * image->channels();
+    for (int i = 0; i < n; ++i) {
+      row[i] = static_cast<unsigned char>(std::clamp(std::round(row[i] + noise(rng)), 0.0, 255.0));
+    }
+  }
+}
+
+}  // namespace
 
 const char* faultTypeName(FaultType type) {
   switch (type) {
@@ -21,6 +37,8 @@ const char* faultTypeName(FaultType type) {
       return "camera_time_offset";
     case FaultType::kCorruptMessage:
       return "corrupt_message";
+    case FaultType::kCameraNoise:
+      return "camera_noise";
   }
   return "?";
 }
@@ -38,6 +56,7 @@ int64_t cameraOffsetNs(const std::vector<ScenarioFault>& faults, int camera) {
 FaultInjector::FaultInjector(const std::vector<ScenarioFault>& faults, uint64_t seed,
                              double imu_period_s)
     : faults_(faults),
+      seed_(seed),
       imu_period_s_(imu_period_s),
       drop_rng_(sensorSeed(seed, "fault_imu_drop")),
       jitter_rng_(sensorSeed(seed, "fault_imu_jitter")) {}
@@ -87,6 +106,14 @@ void FaultInjector::applyCamera(double t_s, CameraFrame* frame) {
       frame->gray.setTo(value);
       if (!frame->rgb.empty()) frame->rgb.setTo(value);
       ++(black ? stats_.images_black : stats_.images_saturated);
+    }
+    if (f.type == FaultType::kCameraNoise && f.inWindow(t_s)) {
+      const uint64_t trigger_us = static_cast<uint64_t>(std::llround(t_s * 1e6));
+      std::mt19937_64 rng(
+          sensorSeed(seed_ ^ trigger_us, "fault_camera_noise_" + std::to_string(frame->cam_id)));
+      addFaultNoise(f.sigma_dn, rng, &frame->gray);
+      if (!frame->rgb.empty()) addFaultNoise(f.sigma_dn, rng, &frame->rgb);
+      ++stats_.images_noisy;
     }
   }
   const int64_t offset_ns = cameraOffsetNs(faults_, frame->cam_id);

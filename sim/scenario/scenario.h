@@ -101,18 +101,20 @@ enum class FaultType {
   kImuJitter,         // IMU stamps += N(0, std_ms), clamped to +-min(3 std, 0.45 period)
   kCameraTimeOffset,  // camera's stamps = true exposure time + offset_ms
   kCorruptMessage,    // one extra, truncated message on `topic` at at_s (written bags only)
+  kCameraNoise,       // camera's images get extra N(0, sigma_dn^2) noise in the window
 };
 const char* faultTypeName(FaultType type);
 
 struct ScenarioFault {
   FaultType type = FaultType::kCameraBlack;
-  int camera = 0;                          // camera_black, camera_saturated, camera_time_offset
-  double start_s = 0.0, duration_s = 0.0;  // camera_black, camera_saturated, lidar_dropout
+  int camera = 0;  // camera_black, camera_saturated, camera_time_offset, camera_noise
+  double start_s = 0.0, duration_s = 0.0;  // camera_black, _saturated, _noise, lidar_dropout
   double fraction = 0.0;                   // imu_drop, in [0, 1)
   double std_ms = 0.0;                     // imu_jitter
   double offset_ms = 0.0;                  // camera_time_offset (may be negative)
   std::string topic;                       // corrupt_message: a topic of the written bag
   double at_s = 0.0;                       // corrupt_message
+  double sigma_dn = 0.0;                   // camera_noise: 8-bit digital numbers
 
   bool inWindow(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
 };

@@ -24,6 +24,9 @@ const FaultKind kFaultKinds[] = {
     {"imu_jitter", FaultType::kImuJitter, {"type", "std_ms"}},
     {"camera_time_offset", FaultType::kCameraTimeOffset, {"type", "camera", "offset_ms"}},
     {"corrupt_message", FaultType::kCorruptMessage, {"type", "topic", "at_s"}},
+    {"camera_noise",
+     FaultType::kCameraNoise,
+     {"type", "camera", "start_s", "duration_s", "sigma_dn"}},
 };
 
 double required(const Reader& r, const YAML::Node& map, const std::string& path, const char* key,
@@ -81,6 +84,8 @@ std::vector<ScenarioFault> readFaults(const Reader& r, const YAML::Node& n, cons
         }
       } else if (k == "at_s") {
         fault.at_s = required(r, f, fp, "at_s", 0.0, 1e5);
+      } else if (k == "sigma_dn") {
+        fault.sigma_dn = required(r, f, fp, "sigma_dn", 1e-3, 255.0);
       }
     }
     faults.push_back(fault);

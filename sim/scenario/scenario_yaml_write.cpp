@@ -116,6 +116,12 @@ void fault(YAML::Emitter& out, const ScenarioFault& f) {
       out << YAML::Key << "topic" << YAML::Value << f.topic;
       out << YAML::Key << "at_s" << YAML::Value << f.at_s;
       break;
+    case FaultType::kCameraNoise:
+      out << YAML::Key << "camera" << YAML::Value << f.camera;
+      out << YAML::Key << "start_s" << YAML::Value << f.start_s;
+      out << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
+      out << YAML::Key << "sigma_dn" << YAML::Value << f.sigma_dn;
+      break;
   }
   out << YAML::EndMap;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -143,9 +144,15 @@ TEST(FrameLog, RowMatchesHeader) {
   const auto row = frameLogRow(f, layout);
   ASSERT_EQ(row.size(), frameLogHeader().size());
   EXPECT_EQ(std::get<std::string>(row[2]), "updated");
-  EXPECT_DOUBLE_EQ(std::get<double>(row[row.size() - 2]), 2.0);
+  const std::vector<std::string>& header = frameLogHeader();
+  auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  ASSERT_LT(column("pos_std_m"), header.size());
+  ASSERT_LT(column("rot_std_deg"), header.size());
+  EXPECT_DOUBLE_EQ(std::get<double>(row[column("pos_std_m")]), 2.0);
   f.stats.outcome = FrameOutcome::kImuGap;
-  EXPECT_TRUE(std::isnan(std::get<double>(frameLogRow(f, layout).back())));
+  EXPECT_TRUE(std::isnan(std::get<double>(frameLogRow(f, layout)[column("rot_std_deg")])));
 }
 
 }  // namespace

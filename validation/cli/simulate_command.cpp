@@ -42,6 +42,7 @@ struct SimulateArgs {
   int max_image_width = 0;
   int lidar_points = 0;
   int msaa = -1;
+  double image_noise_dn = 1.0;
   bool quiet = false;
 };
 
@@ -105,6 +106,7 @@ int runSimulate(const SimulateArgs& args) {
   sim.max_image_width = args.max_image_width;
   sim.lidar_points_per_scan = args.lidar_points;
   sim.msaa_samples = args.msaa;
+  sim.image_noise_sigma_dn = args.image_noise_dn;
   SequenceWriterOptions out;
   out.lidar_format = args.lidar_format == "pointcloud2" ? LidarBagFormat::kPointCloud2
                                                         : LidarBagFormat::kLivoxCustom;
@@ -178,6 +180,8 @@ Command addSimulateCommand(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   app->add_option("--msaa", args->msaa, "render multisamples (default: the scene's, MuJoCo 4)")
       ->check(CLI::Range(0, 16));
+  app->add_option("--image-noise", args->image_noise_dn, "image read noise sigma [8-bit DN]")
+      ->check(CLI::Range(0.0, 255.0));
   app->add_flag("-q,--quiet", args->quiet, "no progress bar");
   return Command{app, [args] { return runSimulate(*args); }};
 }

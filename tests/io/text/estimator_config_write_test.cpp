@@ -62,6 +62,10 @@ class DrawingVisitor {
     double deg = *rad / kDegToRad;
     real("", &deg, r_deg);
     *rad = deg * kDegToRad;
+    // An open end's nudge (a denormal in degrees) must not underflow to the end in radians.
+    if (r_deg.lo_open && !(*rad / kDegToRad > r_deg.lo)) {
+      *rad = std::nextafter(r_deg.lo * kDegToRad, 1.0);
+    }
   }
   void cameraList(const std::string&, std::vector<int>* ids, std::vector<std::string>* names) {
     if (!draw()) return;
@@ -129,7 +133,7 @@ RC_GTEST_PROP(EstimatorConfigWrite, DrawnValuesOfEveryKeyReadBackExactly, ()) {
   makeConsistent(&c);
   const std::string text = estimatorConfigToYaml(c);
   auto back = parseEstimatorConfig(text, "drawn");
-  RC_ASSERT(back.ok());
+  if (!back.ok()) RC_FAIL(back.error() + "\n" + text);
   RC_ASSERT(estimatorConfigToYaml(*back) == text);
   // The numbers are exact, not only their text: a few fields bit for bit.
   RC_ASSERT(back->lidar.noise.sigma_bearing_rad == c.lidar.noise.sigma_bearing_rad);
