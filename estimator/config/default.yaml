@@ -74,8 +74,8 @@ map_cloud:                      # map.pcd / map.ply
 robustness:
   max_imu_gap_ms: 50            # longer IMU holes skip the frame (counted)
 
-vision:                         # Alg. 1 lines 3-16 (pipeline/vio_module.h); on in livo_sim.yaml
-  enabled: false                # LIO only here; `omnilivo run --vision on` overrides
+vision:                         # Alg. 1 lines 3-16 (pipeline/vio_module.h)
+  enabled: true                 # with the calibration's cameras (none: LIO); `--vision off`: LIO
   # cameras: [0, 1, 2]          # rig indices and/or names; default: every camera of the rig
   patch_size: 8                 # pixels per side, every pyramid level
   pyramid_levels: 3             # stored per observation; the update runs coarse-to-fine over them

@@ -56,10 +56,8 @@ Estimator::Estimator(const EstimatorConfig& config, const RigCalib& rig)
   if (const auto e = validate(config.lidar.noise)) {
     config_warning_ += (config_warning_.empty() ? "" : "; ") + ("lidar.noise: " + *e);
   }
-  if (config.vision.enabled && rig.cameras.empty()) {
-    config_warning_ += std::string(config_warning_.empty() ? "" : "; ") +
-                       "vision.enabled: the rig has no cameras, running LIO only";
-  } else if (config.vision.enabled) {
+  // vision.enabled runs the rig's cameras: a rig without cameras runs LIO only.
+  if (config.vision.enabled && !rig.cameras.empty()) {
     vio_ = std::make_unique<VioModule>(config.vision, rig);
     if (!vio_->configWarning().empty()) {
       config_warning_ += (config_warning_.empty() ? "" : "; ") + vio_->configWarning();

@@ -99,7 +99,9 @@ inline MapCloudConfig defaultEstimatorMapCloud() {
 /// ablates is here: vision on/off, adaptive covariance (covariance.enabled), Cross-View migration
 /// (migration.enabled: off = only intra-camera references), the cameras used.
 struct VisionConfig {
-  bool enabled = false;
+  // On: the update runs with the rig's cameras (a rig without cameras runs LIO only; `omnilivo
+  // run` records that as off in its config.yaml).
+  bool enabled = true;
   std::vector<int> cameras;               // rig camera indices used; empty = all
   std::vector<std::string> camera_names;  // or by CameraCalib::name (resolved at construction)
   VisualPointConfig point;                // patch_size, pyramid_levels, observation rules

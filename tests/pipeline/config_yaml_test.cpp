@@ -13,10 +13,11 @@ namespace {
 const std::string kConfigDir = std::string(OMNILIVO_SOURCE_DIR) + "/estimator/config/";
 
 TEST(EstimatorConfigYaml, PresetsLoad) {
+  // default.yaml runs the cameras a calibration has; the MID360 preset is LiDAR-inertial.
   for (const char* name : {"default.yaml", "lio_mid360.yaml"}) {
     const auto c = loadEstimatorConfig(kConfigDir + name);
     ASSERT_TRUE(c.ok()) << c.error();
-    EXPECT_FALSE(c->vision.enabled) << name;
+    EXPECT_EQ(c->vision.enabled, std::string(name) == "default.yaml") << name;
   }
   const auto mid360 = loadEstimatorConfig(kConfigDir + "lio_mid360.yaml");
   ASSERT_TRUE(mid360.ok());

@@ -15,6 +15,7 @@
 #include "estimator/io/calibration_yaml.h"
 #include "estimator/io/csv.h"
 #include "estimator/io/tum.h"
+#include "estimator/pipeline/estimator_config.h"
 #include "tests/pipeline/sequence_bag.h"
 #include "tests/pipeline/synthetic_lio.h"
 #include "tests/support/omnilivo_cli.h"
@@ -85,6 +86,23 @@ TEST_F(RunCommand, ItsConfigYamlRepeatsTheRunBitForBit) {
     EXPECT_FALSE(a.empty()) << file;
     EXPECT_TRUE(a == readAll(second + "/" + file)) << file << " differs between the two runs";
   }
+}
+
+// The built-in preset runs vision; a calibration without cameras resolves it to LIO only, and
+// config.yaml records that.
+TEST_F(RunCommand, WithoutCamerasTheDefaultRunsLio) {
+  const std::string out = *dir_ + "/no_cameras", log = *dir_ + "/no_cameras.log";
+  ASSERT_TRUE(EstimatorConfig{}.vision.enabled);
+  ASSERT_EQ(runOmnilivo("run " + quote(*dir_ + "/seq.bag") + " --calib " +
+                            quote(*dir_ + "/calib.yaml") + " -q -o " + quote(out),
+                        log),
+            0)
+      << readAll(log);
+  EXPECT_NE(readAll(log).find("vision off"), std::string::npos) << readAll(log);
+  const std::string config = readAll(out + "/config.yaml");
+  const size_t vision = config.find("\nvision:\n");
+  ASSERT_NE(vision, std::string::npos) << config;
+  EXPECT_EQ(config.find("  enabled: false", vision), vision + 9) << config.substr(vision, 40);
 }
 
 TEST_F(RunCommand, WritesTrajectoryFrameLogAndMap) {

@@ -66,6 +66,44 @@ TEST(VioRunCommand, VisionOnWritesTheColoredMap) {
   EXPECT_GT(total, 100.0);
 }
 
+// Without --vision the preset's default runs the calibration's cameras; --vision off is LIO only.
+TEST(VioRunCommand, ACameraRigRunsVisionUnlessTurnedOff) {
+  if (!test_cli::omnilivoBuilt()) GTEST_SKIP() << test_cli::omnilivoBinary() << " not built";
+  std::string pattern = ::testing::TempDir() + "omnilivo_vio_default_XXXXXX";
+  const std::string dir = mkdtemp(pattern.data());
+  testing_lio::SyntheticLivoOptions o;
+  o.lio.duration_s = 2.0;
+  o.lio.range_noise_m = 0.005;
+  o.num_cameras = 2;
+  const testing_lio::SyntheticLivo seq(o);
+  ASSERT_TRUE(testing_lio::writeSequenceBag(seq.stream(), seq.rig(), dir + "/seq.bag").ok());
+  ASSERT_TRUE(writeRigCalib(seq.rig(), dir + "/calib.yaml").ok());
+  std::ofstream(dir + "/preset.yaml") << "imu_init: {window_s: 0.5, min_samples: 50}\n";
+  const std::string common = "run " + quote(dir + "/seq.bag") + " --calib " +
+                             quote(dir + "/calib.yaml") + " --config " +
+                             quote(dir + "/preset.yaml") + " -q ";
+  auto visionPoints = [](const std::string& out) {
+    auto csv = readCsv(out + "/frames.csv");
+    EXPECT_TRUE(csv.ok()) << csv.error();
+    auto points = csv->doubles("vis_points");
+    EXPECT_TRUE(points.ok());
+    double total = 0;
+    for (double p : *points) total += p;
+    return total;
+  };
+  ASSERT_EQ(runOmnilivo(common + "-o " + quote(dir + "/default"), dir + "/default.log"), 0)
+      << readAll(dir + "/default.log");
+  EXPECT_NE(readAll(dir + "/default.log").find("vision on"), std::string::npos)
+      << readAll(dir + "/default.log");
+  EXPECT_GT(visionPoints(dir + "/default"), 50.0);
+  EXPECT_TRUE(std::ifstream(dir + "/default/colored_map.pcd").good());
+  ASSERT_EQ(runOmnilivo(common + "--vision off -o " + quote(dir + "/off"), dir + "/off.log"), 0)
+      << readAll(dir + "/off.log");
+  EXPECT_NE(readAll(dir + "/off.log").find("vision off"), std::string::npos);
+  EXPECT_EQ(visionPoints(dir + "/off"), 0.0);
+  EXPECT_FALSE(std::ifstream(dir + "/off/colored_map.pcd").good());
+}
+
 // With vision on, too: the resolved config.yaml given back repeats the run bit for bit
 // (trajectory, covariance, both maps), --vision included in it.
 TEST(VioRunCommand, ItsConfigYamlRepeatsTheRunBitForBit) {

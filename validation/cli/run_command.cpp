@@ -92,7 +92,8 @@ std::vector<CsvCell> toCells(const std::vector<FrameLogValue>& values) {
   return row;
 }
 
-// Calibration, preset (built-in defaults without --config) and --vision; vision on needs cameras.
+// Calibration, preset (built-in defaults without --config) and --vision; `--vision on` needs
+// cameras, and without --vision a calibration without cameras runs LIO only.
 Result<RunSetup> loadRunSetup(const RunArgs& args) {
   auto rig = loadRigCalib(args.calib_path);
   if (!rig) return Error{rig.error()};
@@ -102,10 +103,12 @@ Result<RunSetup> loadRunSetup(const RunArgs& args) {
     if (!loaded) return Error{loaded.error()};
     config = *loaded;
   }
-  if (!args.vision.empty()) config.vision.enabled = args.vision == "on";
-  if (config.vision.enabled && rig->cameras.empty()) {
+  if (args.vision == "on" && rig->cameras.empty()) {
     return Error{args.calib_path + ": --vision on needs cameras in the calibration (it has none)"};
   }
+  if (!args.vision.empty()) config.vision.enabled = args.vision == "on";
+  // The preset's vision with a calibration without cameras: LIO only (recorded in config.yaml).
+  if (rig->cameras.empty()) config.vision.enabled = false;
   return RunSetup{std::move(*rig), config};
 }
 
@@ -322,7 +325,8 @@ Command addRunCommand(CLI::App& parent) {
       "--config", args->config_path,
       "estimator preset YAML (estimator/config/*.yaml); default: the built-in defaults, "
       "which are estimator/config/default.yaml");
-  app->add_option("--vision", args->vision, "vision update on|off (default: the preset's)")
+  app->add_option("--vision", args->vision,
+                  "vision update on|off (default: the preset's; off without cameras)")
       ->check(CLI::IsMember({"on", "off"}));
   app->add_option("-o,--output", args->out_dir, "output directory (created if missing)")
       ->required();
