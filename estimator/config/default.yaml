@@ -106,4 +106,10 @@ vision:                         # Alg. 1 lines 3-16 (pipeline/vio_module.h)
   e_max: 100
   lambda: 0.3
   cross_view: true              # Eq. (4, 10); false: intra-camera references only
+  cross_view_rows: unobserved   # Cross-View rows for every point the current camera has not
+                                # observed (on_migration: only when Eq. 4's M fires, the paper)
+  reference_rule: closest_view  # the current camera's closest view is the reference (eq4b: Eq.
+                                # 4b's choice kept, the paper; track_selection.h)
+  reference_current_camera: most_recent  # Eq. (4b)'s pick among the current camera's (min_error)
+  max_tracks_per_frame: 0       # tracked points per frame (0: no cap; the paper: 150)
   colored_map: {enabled: true, voxel_m: 0.1, max_points: 2000000}

@@ -184,6 +184,7 @@ void visitVision(S& top, VisionConfig* c) {
   s.integer("grid_cell_px", &c->grid_cell_px, Range{4, 1000});
   s.real("min_shi_tomasi", &c->min_shi_tomasi, kNonNegative);
   s.integer("max_visual_points", &c->max_visual_points, Range{1, kInf});
+  s.integer("max_tracks_per_frame", &c->max_tracks_per_frame, kNonNegative);
   s.integer("max_iterations", &c->update.esikf.max_iterations, Range{1, 100});
   s.real("rot_threshold_deg", &c->update.esikf.rot_threshold_deg, kPositive);
   s.real("pos_threshold_mm", &c->update.esikf.pos_threshold_mm, kPositive);
@@ -217,6 +218,18 @@ void visitVision(S& top, VisionConfig* c) {
   s.boolean("cross_view", &c->migration.enabled);
   s.integer("migration_max_frame_gap", &c->migration.max_frame_gap, Range{1, 1000});
   s.real("cross_view_max_angle_deg", &c->migration.max_view_angle_deg, Range{0.0, 180.0});
+  s.template choice<MigrationConfig::CrossViewRows>(
+      "cross_view_rows", &c->migration.cross_view_rows,
+      {{"unobserved", MigrationConfig::CrossViewRows::kUnobserved},
+       {"on_migration", MigrationConfig::CrossViewRows::kOnMigration}});
+  s.template choice<ReferenceSelectionConfig::Rule>(
+      "reference_rule", &c->reference.rule,
+      {{"closest_view", ReferenceSelectionConfig::Rule::kClosestView},
+       {"eq4b", ReferenceSelectionConfig::Rule::kEq4b}});
+  s.template choice<ReferenceSelectionConfig::CurrentCameraRule>(
+      "reference_current_camera", &c->reference.current_camera_rule,
+      {{"most_recent", ReferenceSelectionConfig::CurrentCameraRule::kMostRecent},
+       {"min_error", ReferenceSelectionConfig::CurrentCameraRule::kMinPhotometricError}});
   s.integer("depth_cell_px", &c->depth_cell_px, Range{1, 1000});
   s.real("occlusion_tol_abs_m", &c->occlusion_tol_abs_m, kNonNegative);
   s.real("occlusion_tol_rel", &c->occlusion_tol_rel, kNonNegative);

@@ -35,6 +35,11 @@ std::string secondsText(int64_t ns) {
   return buf;
 }
 
+// Whether the VIO update's ESIKF changed the state (esikf.h: only the skips leave it).
+bool visionUpdated(EsikfOutcome outcome) {
+  return outcome != EsikfOutcome::kSkippedNoRows && outcome != EsikfOutcome::kSkippedInvalid;
+}
+
 }  // namespace
 
 Estimator::Estimator(const EstimatorConfig& config, const RigCalib& rig)
@@ -124,12 +129,16 @@ void Estimator::runPipeline(const MeasurementPacket& packet, const std::vector<I
   if (!propagate(imu, packet.t_sync_ns, frame, &trajectory)) return;
   if (packet.points.empty()) {
     skip(frame, FrameOutcome::kEmptyScan, "packet without LiDAR points");
+    runVisionOnly(packet, frame);
     return;
   }
   // Backward propagation (undistortion) and downsampling of the scan.
   std::vector<ScanPoint> scan;
   std::vector<float> intensity;
-  if (!prepareScan(packet, trajectory, frame, &scan, &intensity)) return;
+  if (!prepareScan(packet, trajectory, frame, &scan, &intensity)) {
+    runVisionOnly(packet, frame);
+    return;
+  }
   if (!map_started_) {
     // The first frame initialises the map: no update against an empty map.
     insertScan(scan, intensity, frame);
@@ -141,9 +150,12 @@ void Estimator::runPipeline(const MeasurementPacket& packet, const std::vector<I
   // Alg. 1 line 2: iterated LiDAR update with the point-to-plane residuals of Eq. (16).
   if (!updateWithScan(scan, frame)) {
     // Map lock-out: too few points found a plane, e.g. after entering unmapped space.
-    // The update is skipped (counted), but the scan is inserted at the propagated pose so that
-    // the map grows into the new area and later scans match again instead of freezing the map.
-    if (stats.outcome == FrameOutcome::kTooFewResiduals) insertScan(scan, intensity, frame);
+    // The update is skipped (counted), but the scan is inserted at the propagated pose (or the
+    // cameras' posterior) so that the map grows into the new area and later scans match again
+    // instead of freezing the map.
+    const bool lock_out = stats.outcome == FrameOutcome::kTooFewResiduals;
+    runVisionOnly(packet, frame);
+    if (lock_out) insertScan(scan, intensity, frame);
     return;
   }
   // Alg. 1 lines 3-16: the multi-camera VIO update on top of the LiDAR posterior.
@@ -264,8 +276,10 @@ bool Estimator::updateWithScan(const std::vector<ScanPoint>& scan, FrameResult& 
   const LidarUpdateResult u = lidarUpdate(x_, P_, layout_, map_, scan, T_b_l_, config_.lidar,
                                           mapEpochsOn() ? &map_epochs_ : nullptr);
   stats.timings.update_ms = msSince(t0);
-  map_pose_covariance_ = u.map_pose_covariance;
-  map_error_model_ = u.map_error_model;
+  if (u.esikf.updated && !u.too_few_residuals) {
+    map_pose_covariance_ = u.map_pose_covariance;
+    map_error_model_ = u.map_error_model;
+  }
   stats.residuals = u.residuals;
   stats.residual_mean_m = u.residual_mean_m;
   stats.residual_mean_sigma = u.residual_mean_sigma;
@@ -345,6 +359,8 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
   // (lidar/update/map_error_update.h; estimator_config.h VisionConfig::model_map_error), before
   // the frame's new reference patches are made (VioModule::PosteriorStep): patches made at the
   // relative iterate would sit (I - A) Δy off the state, an offset the side cameras read as yaw.
+  // A frame without a LiDAR update keeps the last update's Σ_m and epoch mixing: the map the
+  // visual points sit on has not changed, and no scan says which part of it is in view now.
   const bool relative = update && config_.vision.model_map_error && config_.map.model_map_error;
   if (relative && mapEpochsOn()) {
     // The tracked map error with the mixing of this frame's LiDAR matches
@@ -371,6 +387,18 @@ void Estimator::runVision(const MeasurementPacket& packet, const std::vector<Sca
   }
   vio_->processFrame(packet, scan, T_b_l_, frame.stats.frame, update, x_, P_, layout_, map_,
                      frame.stats, leave);
+}
+
+void Estimator::runVisionOnly(const MeasurementPacket& packet, FrameResult& frame) {
+  // The paper's vision step follows every LiDAR step (Alg. 1 lines 3-16), also one that gave no
+  // update: on the propagated prior, against the visual points already in the map. Without the
+  // scan: a scan that did not register gives no depth to make new points at, and its voxels
+  // need not hold the points in view. The frame has a pose when the VIO update changed the state.
+  if (!vio_ || !map_started_ || vio_->visualMap().size() == 0) return;
+  runVision(packet, {}, /*update=*/true, frame);
+  if (!visionUpdated(frame.stats.vision.outcome)) return;
+  frame.stats.outcome = FrameOutcome::kVisionOnly;
+  frame.warning += "; the pose is the cameras' alone";
 }
 
 void Estimator::skip(FrameResult& frame, FrameOutcome outcome, std::string warning) {

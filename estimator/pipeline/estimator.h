@@ -9,7 +9,9 @@
 // packet that cannot be used is skipped with a counted outcome and a warning text (FrameResult).
 // With vision.enabled (and cameras in the rig) the vision step of vio_module.h runs after the
 // LiDAR update and before the map update (paper Alg. 1 lines 3-16); on the map-building frame it
-// only creates visual points and colors.
+// only creates visual points and colors. It also runs when the LiDAR step gives no update (a
+// packet without points, too few residuals, a rejected update): then the cameras alone correct
+// the propagated prior (outcome kVisionOnly) against the visual points already in the map.
 
 #include <memory>
 #include <optional>
@@ -85,6 +87,9 @@ class Estimator {
                   FrameResult& frame);
   void runVision(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan, bool update,
                  FrameResult& frame);
+  // After a LiDAR step without update: the vision step on the propagated prior, without the
+  // scan; outcome kVisionOnly when it updated the state.
+  void runVisionOnly(const MeasurementPacket& packet, FrameResult& frame);
   void skip(FrameResult& frame, FrameOutcome outcome, std::string warning);
   bool mapEpochsOn() const { return config_.map.model_map_error && config_.map.map_error_epochs; }
   // The voxels this scan creates join the open epoch, or a new one (lidar/update/map_epochs.h).
@@ -105,9 +110,10 @@ class Estimator {
   Eigen::MatrixXd P_;
   VoxelMap map_;
   EstimatorReport report_;
-  // This frame's LiDAR update's Σ_m (lidar/update/map_error.h), held out of the VIO update as well.
+  // The last applied LiDAR update's Σ_m (lidar/update/map_error.h), held out of the VIO update as
+  // well.
   Eigen::Matrix<double, 6, 6> map_pose_covariance_ = Eigen::Matrix<double, 6, 6>::Zero();
-  // The tracked map error (map.map_error_epochs) and this frame's LiDAR mixing for the VIO.
+  // The tracked map error (map.map_error_epochs) and the last applied LiDAR mixing for the VIO.
   MapEpochs map_epochs_;
   MapErrorModel map_error_model_;
   int64_t next_frame_ = 0;

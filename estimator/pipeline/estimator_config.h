@@ -113,6 +113,7 @@ struct VisionConfig {
   double min_shi_tomasi = 5.0;          // (intensity / px)^2: weaker corners never become points
   int new_point_tries_per_cell = 3;     // best-scored scan points tried for a plane per cell
   int max_visual_points = 50000;        // visual map bound (besides voxel pruning)
+  int max_tracks_per_frame = 0;         // tracked points per frame, spread evenly (0: no cap)
   // Occlusion / depth discontinuity: a point is skipped when the scan has a return nearer than
   // z - (abs + rel z) within one depth cell around its pixel.
   int depth_cell_px = 8;
@@ -125,6 +126,8 @@ struct VisionConfig {
   // is held out of the prior during the VIO update and added back after it (needs
   // map.model_map_error; off: the VIO update may shrink the pose covariance below the map's error).
   bool model_map_error = true;
+  // Not a preset key: a test's observer. Fills VisionFrameStats::tracks (no effect on the run).
+  bool record_tracks = false;
 };
 
 struct EstimatorConfig {

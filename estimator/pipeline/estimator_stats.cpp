@@ -28,6 +28,8 @@ const char* toString(FrameOutcome outcome) {
       return "too_few_residuals";
     case FrameOutcome::kUpdateFailed:
       return "update_failed";
+    case FrameOutcome::kVisionOnly:
+      return "vision_only";
   }
   return "?";
 }
@@ -55,7 +57,8 @@ std::string formatReport(const EstimatorReport& report) {
   line("poses", report.poses());
   for (int i = 0; i < kNumFrameOutcomes; ++i) {
     const auto o = static_cast<FrameOutcome>(i);
-    if (report.outcomes[i] != 0 || hasPose(o)) line(toString(o), report.outcomes[i]);
+    const bool always = o == FrameOutcome::kUpdated || o == FrameOutcome::kMapInitialized;
+    if (report.outcomes[i] != 0 || always) line(toString(o), report.outcomes[i]);
   }
   if (report.updates_not_converged) line("updates not converged", report.updates_not_converged);
   if (report.imu_samples_non_finite) line("imu samples non-finite", report.imu_samples_non_finite);

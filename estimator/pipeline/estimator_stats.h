@@ -5,10 +5,14 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "estimator/core/esikf.h"
 #include "estimator/types/measurement.h"
+#include "estimator/vision/map/migration.h"
 
 namespace omnilivo {
 
@@ -26,12 +30,16 @@ enum class FrameOutcome : int {
   kTooFewResiduals,    // update skipped: too few points found a plane (state propagated only;
                        // the scan is still inserted so the map grows into the new area)
   kUpdateFailed,       // skipped: the ESIKF rejected the measurement (state propagated only)
+  kVisionOnly,         // no LiDAR update (no points, too few residuals or update failed; the
+                       // warning says which), the VIO update on the propagated prior gave the
+                       // pose, output
 };
-inline constexpr int kNumFrameOutcomes = 11;
+inline constexpr int kNumFrameOutcomes = 12;
 const char* toString(FrameOutcome outcome);
-/// Whether a frame with this outcome produced a LiDAR-corrected pose.
+/// Whether a frame with this outcome produced a corrected pose (LiDAR, or cameras alone).
 inline bool hasPose(FrameOutcome o) {
-  return o == FrameOutcome::kUpdated || o == FrameOutcome::kMapInitialized;
+  return o == FrameOutcome::kUpdated || o == FrameOutcome::kMapInitialized ||
+         o == FrameOutcome::kVisionOnly;
 }
 
 /// Wall-clock time per pipeline stage of one frame, in milliseconds.
@@ -49,6 +57,37 @@ struct StageTimings {
   double vis_points_ms = 0.0;  // ... new observations and new visual points,
   double vis_color_ms = 0.0;   // ... and the colored map
   double total_ms = 0.0;       // the whole processPacket call
+};
+
+/// One observation of a tracked point as the reference choice saw it (TrackRecord).
+struct ObservationRecord {
+  int cam_id = -1;
+  int64_t t_ns = 0;
+  Eigen::Vector3d centre_w = Eigen::Vector3d::Zero();  // camera centre
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();        // level-0 pixel of the point
+  double tau = 1.0;                                    // stored inverse exposure
+  bool has_image = false;                              // a warp source (closest-view candidates)
+  std::vector<float> patch;                            // level 0 (TrackRecord::observations only)
+};
+
+/// One tracked point's Eq. (4) decision and reference choice in a frame (track_selection.h), for
+/// a test's observer: filled only when VisionConfig::record_tracks asks, empty otherwise.
+struct TrackRecord {
+  int id = -1;                // visual map id
+  int cam_cur = -1;           // Eq. (4)'s j
+  int ref_before = -1;        // reference index before the choice (its camera: decision.from_cam)
+  std::vector<bool> visible;  // Omega_c at the prior, by rig index (Eq. 4's condition 4)
+  int last_cam = -1;          // the tracking history condition 5 read
+  int64_t last_frame = -1;
+  MigrationDecision decision;  // Eq. (4) for cam_ref -> cam_cur
+  ReferenceChoice reselected;  // Eq. (4b) when decision.migrated
+  int ref_after = -1;          // reference index after the choice
+  bool used = false;           // gives residuals
+  bool cross_view = false;     // ... Eq. (10) rows
+  Eigen::Vector3d p_w = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre_w = Eigen::Vector3d::Zero();  // the current camera's centre (prior)
+  ObservationRecord oldest;                            // the earliest observation (no patch)
+  std::vector<ObservationRecord> observations;         // all of them, with patches: migrated only
 };
 
 /// What the vision step did in one frame (all zero / empty with vision off).
@@ -78,6 +117,10 @@ struct VisionFrameStats {
   // Eq. (19)'s e per camera at this frame's posterior (the next frame's e(t-1) of Eq. 20): NaN
   // for a camera without rows; empty when no VIO update ran this frame.
   std::vector<double> mean_sq_per_cam;
+  std::vector<TrackRecord> tracks;  // every reference choice (VisionConfig::record_tracks only)
+  // (id, current camera) of every visible point not behind a scan return, the points Eq. (4)'s
+  // history marks when that camera is their reference (VisionConfig::record_tracks only).
+  std::vector<std::pair<int, int>> seen;
 };
 
 struct FrameStats {
@@ -118,7 +161,8 @@ struct EstimatorReport {
 
   int64_t count(FrameOutcome o) const { return outcomes[static_cast<int>(o)]; }
   int64_t poses() const {
-    return count(FrameOutcome::kUpdated) + count(FrameOutcome::kMapInitialized);
+    return count(FrameOutcome::kUpdated) + count(FrameOutcome::kMapInitialized) +
+           count(FrameOutcome::kVisionOnly);
   }
   int64_t skipped() const { return packets - poses(); }
 };
@@ -130,7 +174,7 @@ void countImuIntervals(const std::vector<ImuSample>& imu, int64_t t_prev_ns, int
                        double rate_hz, EstimatorReport* report);
 
 /// A multi-line human-readable summary of the counts ("  updated  120" ...), zero counts left out
-/// except the pose counts.
+/// except poses, updated and map_initialized.
 std::string formatReport(const EstimatorReport& report);
 
 }  // namespace omnilivo

@@ -1,5 +1,6 @@
 #include "estimator/pipeline/vio_frame.h"
 
+#include <algorithm>
 #include <unordered_set>
 
 #include "estimator/vision/map/migration.h"
@@ -65,6 +66,23 @@ std::vector<int> scanVoxelPoints(const std::vector<Eigen::Vector3d>& scan_w, con
   return ids;
 }
 
+std::vector<int> pointsInView(const FrameCameras& frame, const VisualMap& points, double border) {
+  std::vector<int> ids;
+  points.forEach([&](int id, const VisualPoint& pt) {
+    const std::vector<bool> visible =
+        visibleCameras(frame.models, frame.T_c_w_prior, pt.position_w(), border);
+    if (std::find(visible.begin(), visible.end(), true) != visible.end()) ids.push_back(id);
+  });
+  return ids;
+}
+
+std::vector<Eigen::Vector3d> pointPositions(const std::vector<int>& ids, const VisualMap& points) {
+  std::vector<Eigen::Vector3d> p_w;
+  p_w.reserve(ids.size());
+  for (int id : ids) p_w.push_back(points.get(id)->position_w());
+  return p_w;
+}
+
 CellPicks pickPointPerCell(const std::vector<int>& candidates, const VisualMap& points,
                            const FrameCameras& frame, const FrameGrids& grids, double border,
                            double occlusion_tol_abs_m, double occlusion_tol_rel) {
@@ -126,6 +144,47 @@ PosteriorScan posteriorScan(const std::vector<ScanPoint>& scan, const Eigen::Iso
   }
   out.R_w_l = T_w_b.linear() * T_b_l.linear();
   return out;
+}
+
+namespace {
+
+ObservationRecord observationRecord(const VisualObservation& o, bool with_patch) {
+  ObservationRecord r;
+  r.cam_id = o.cam_id;
+  r.t_ns = o.t_ns;
+  r.centre_w = o.cameraCentre_w();
+  r.uv = o.uv;
+  r.tau = o.tau;
+  r.has_image = o.image != nullptr;
+  if (with_patch && !o.patch.levels.empty()) r.patch = o.patch.levels[0];
+  return r;
+}
+
+}  // namespace
+
+TrackRecord trackRecord(const VisualPoint& point, int id, int cam_cur, int ref_before,
+                        const std::vector<bool>& visible, const Eigen::Vector3d& centre_w,
+                        const TrackChoice& choice) {
+  TrackRecord r;
+  r.id = id;
+  r.cam_cur = cam_cur;
+  r.ref_before = ref_before;
+  r.visible = visible;
+  r.last_cam = point.lastCamera();
+  r.last_frame = point.lastFrame();
+  r.decision = choice.decision;
+  r.reselected = choice.reselected;
+  r.ref_after = point.referenceIndex();
+  r.used = choice.use;
+  r.cross_view = choice.use && choice.kind == ResidualKind::kCrossView;
+  r.p_w = point.position_w();
+  r.centre_w = centre_w;
+  const std::vector<VisualObservation>& obs = point.observations();
+  for (size_t k = 0; k < obs.size(); ++k) {
+    if (k == 0 || obs[k].t_ns < r.oldest.t_ns) r.oldest = observationRecord(obs[k], false);
+    if (choice.decision.migrated) r.observations.push_back(observationRecord(obs[k], true));
+  }
+  return r;
 }
 
 }  // namespace omnilivo

@@ -1,9 +1,9 @@
 #pragma once
 // The vision step's per-frame working data (vio_module.h) and those of its stages that read no
 // VioModule state: the frame's cameras by slot and by rig index, the scan in W with its depth and
-// point grids, the visual points of the voxels the scan hits (Eq. 17), the nearest visible,
-// unoccluded point per grid cell and camera, Eq. (4)'s tracking history, and the scan at the
-// posterior as new-point candidates.
+// point grids, the visual points of the voxels the scan hits (Eq. 17) or, without a scan, those in
+// view, the nearest visible, unoccluded point per grid cell and camera, Eq. (4)'s tracking
+// history, and the scan at the posterior as new-point candidates.
 
 #include <cstddef>
 #include <cstdint>
@@ -16,12 +16,14 @@
 
 #include "estimator/lidar/map/voxel_map.h"
 #include "estimator/lidar/update/point_to_plane.h"
+#include "estimator/pipeline/estimator_stats.h"
 #include "estimator/types/measurement.h"
 #include "estimator/types/rig.h"
 #include "estimator/vision/camera/camera_model.h"
 #include "estimator/vision/image/reference_patch.h"
 #include "estimator/vision/map/new_point_selection.h"
 #include "estimator/vision/map/visual_map.h"
+#include "estimator/vision/update/track_selection.h"
 #include "estimator/vision/update/vio_update.h"
 
 namespace omnilivo {
@@ -97,6 +99,14 @@ FrameGrids scanGrids(const FrameCameras& frame, const std::vector<Eigen::Vector3
 std::vector<int> scanVoxelPoints(const std::vector<Eigen::Vector3d>& scan_w, const VoxelMap& map,
                                  const VisualMap& points);
 
+/// Without a scan: the visual points some camera of the frame sees within `border` px at its
+/// prior pose, by increasing id.
+std::vector<int> pointsInView(const FrameCameras& frame, const VisualMap& points, double border);
+
+/// The positions of the points `ids`, in order (the depth source of scanGrids without a scan:
+/// the visual points occlude each other).
+std::vector<Eigen::Vector3d> pointPositions(const std::vector<int>& ids, const VisualMap& points);
+
 /// Per candidate: the cameras that see it within `border` px (Omega_c), its current camera
 /// (migration.h) and, unless the scan's depth grid occludes it there, its grid cell; each cell
 /// keeps the nearest point.
@@ -120,5 +130,12 @@ void moveCameras(const Eigen::Isometry3d& T_w_b, const RigCalib& rig,
 /// The scan in W at body pose T_w_b (W <- L is T_w_b T_b_l); keeps a pointer to scan.
 PosteriorScan posteriorScan(const std::vector<ScanPoint>& scan, const Eigen::Isometry3d& T_w_b,
                             const Eigen::Isometry3d& T_b_l);
+
+/// The observer's record of one reference choice (VisionConfig::record_tracks): point id, its
+/// reference index before the choice, the cameras that saw it (Omega_c), the current camera's
+/// centre and the choice made; the observations' level-0 patches only when M = 1.
+TrackRecord trackRecord(const VisualPoint& point, int id, int cam_cur, int ref_before,
+                        const std::vector<bool>& visible, const Eigen::Vector3d& centre_w,
+                        const TrackChoice& choice);
 
 }  // namespace omnilivo

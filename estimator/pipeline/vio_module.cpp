@@ -71,15 +71,21 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   // visual points of its voxels (Eq. 17), one per grid cell and camera, their references
   // (Eq. 4, 4b), and sigma~ per camera (Eq. 19-20).
   FrameCameras frame = indexCameras(std::move(cams), model_ptrs_, n_cams);
+  // Without a scan (a frame the LiDAR step left without update): the visual points in view,
+  // occluded by each other's depths.
+  const bool no_scan = scan.empty();
   const std::vector<Eigen::Vector3d> scan_w = scanInWorld(scan, bodyPose(x) * T_b_l);
-  const FrameGrids grids = scanGrids(frame, scan_w, config_.depth_cell_px, config_.grid_cell_px);
-  const std::vector<int> candidates = scanVoxelPoints(scan_w, map, points_);
+  const std::vector<int> candidates =
+      no_scan ? pointsInView(frame, points_, trackBorder()) : scanVoxelPoints(scan_w, map, points_);
+  const FrameGrids grids = scanGrids(frame, no_scan ? pointPositions(candidates, points_) : scan_w,
+                                     config_.depth_cell_px, config_.grid_cell_px);
   vs.candidates = static_cast<int>(candidates.size());
   const CellPicks picks = pickPointPerCell(candidates, points_, frame, grids, trackBorder(),
                                            config_.occlusion_tol_abs_m, config_.occlusion_tol_rel);
   vs.occluded += picks.occluded;
   FrameTracks tracks = selectTracks(frame, picks, frame_index, vs);
   markSeenByReference(picks.seen, frame_index, points_);
+  if (config_.record_tracks) vs.seen = picks.seen;
   const std::vector<VioCamera> vio_cams = camerasWithAdaptiveNoise(frame.cams, vs);
   propagateMapScales(packet.t_sync_ns);
   stats.timings.vis_tracks_ms = msSince(t_tracks);
@@ -168,10 +174,15 @@ FrameTracks VioModule::selectTracks(const FrameCameras& frame, const CellPicks& 
     for (const CellPicks::Pick& pick : picks.pick[k]) {
       if (pick.id < 0) continue;
       VisualPoint& pt = *points_.get(pick.id);
-      const TrackChoice choice = chooseReference(
-          pt, cam, visibleCameras(frame.models, frame.T_c_w_prior, pt.position_w(), border),
-          frame_index, centre_w, config_.migration, config_.reference);
+      const std::vector<bool> visible =
+          visibleCameras(frame.models, frame.T_c_w_prior, pt.position_w(), border);
+      const int ref_before = pt.referenceIndex();
+      const TrackChoice choice = chooseReference(pt, cam, visible, frame_index, centre_w,
+                                                 config_.migration, config_.reference);
       if (choice.decision.migrated) ++vs.migrations;
+      if (config_.record_tracks) {
+        vs.tracks.push_back(trackRecord(pt, pick.id, cam, ref_before, visible, centre_w, choice));
+      }
       if (!choice.use) continue;
       VioTrack t;
       t.point = &pt;
@@ -181,6 +192,14 @@ FrameTracks VioModule::selectTracks(const FrameCameras& frame, const CellPicks& 
       out.tracks.push_back(t);
       out.ids.push_back(pick.id);
     }
+  }
+  if (config_.max_tracks_per_frame > 0) {  // the paper's cap of visual points per frame
+    FrameTracks kept;
+    for (size_t k : capTracks(out.tracks.size(), config_.max_tracks_per_frame)) {
+      kept.tracks.push_back(out.tracks[k]);
+      kept.ids.push_back(out.ids[k]);
+    }
+    out = std::move(kept);
   }
   vs.tracked = static_cast<int>(out.tracks.size());
   return out;

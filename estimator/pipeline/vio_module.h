@@ -71,7 +71,8 @@ class VioModule {
 
   /// The vision step after the LiDAR update. scan: the frame's points in L at the state time;
   /// update = false (the frame that builds the map) skips the filter update but still creates
-  /// points and colors. Never throws.
+  /// points and colors. An empty scan (no LiDAR update this frame): the candidates are the visual
+  /// points in view, and no point or color is added. Never throws.
   void processFrame(const MeasurementPacket& packet, const std::vector<ScanPoint>& scan,
                     const Eigen::Isometry3d& T_b_l, int64_t frame_index, bool update, NavState& x,
                     Eigen::MatrixXd& P, const StateLayout& layout, VoxelMap& map, FrameStats& stats,

@@ -76,7 +76,7 @@ std::string runKey(const Scenario& scenario, const DrawnRunOptions& options) {
   std::ostringstream key;
   key << scenarioToYaml(scenario) << "\n"
       << options.preset << " " << options.vision << " " << std::hexfloat
-      << options.image_noise_sigma_dn;
+      << options.image_noise_sigma_dn << " " << options.record_tracks;
   auto bits = [&key](const Eigen::Isometry3d& T) {
     for (int i = 0; i < 16; ++i) key << " " << T.matrix().data()[i];
   };
@@ -120,6 +120,7 @@ DrawnRun simulateAndEstimate(const Scenario& scenario, const DrawnRunOptions& op
   }
   run.config = std::move(config).value();
   run.config.vision.enabled = options.vision;
+  run.config.vision.record_tracks = options.record_tracks;
   Result<std::unique_ptr<SequenceSimulator>> created =
       SequenceSimulator::create(scenario, sequenceOptions(options));
   if (!created.ok()) {
@@ -171,6 +172,13 @@ DrawnRun simulateAndEstimate(const Scenario& scenario, const DrawnRunOptions& op
 
 }  // namespace
 
+DrawnRun runDrawnUncached(const Scenario& scenario, const DrawnRunOptions& options) {
+  DrawnRun run = simulateAndEstimate(scenario, options);
+  ++tally().runs;
+  tally().wall_s += run.wall_s;
+  return run;
+}
+
 DrawnRun runDrawn(const Scenario& scenario, const DrawnRunOptions& options) {
   std::string key = runKey(scenario, options);
   if (const DrawnRun* cached = cache().find(key)) {
@@ -185,5 +193,10 @@ DrawnRun runDrawn(const Scenario& scenario, const DrawnRunOptions& options) {
 }
 
 DrawnRunTally drawnRunTally() { return tally(); }
+
+void countDrawnRun(double wall_s) {
+  ++tally().runs;
+  tally().wall_s += wall_s;
+}
 
 }  // namespace omnilivo::drawn

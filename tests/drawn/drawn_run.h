@@ -72,6 +72,9 @@ struct DrawnRun {
 /// Simulates and estimates; a failure to set up or simulate is DrawnRun::error, not a throw.
 DrawnRun runDrawn(const Scenario& scenario, const DrawnRunOptions& options);
 
+/// The same, simulated and estimated again even when runDrawn keeps this run (determinism tests).
+DrawnRun runDrawnUncached(const Scenario& scenario, const DrawnRunOptions& options);
+
 /// Runs made and wall seconds spent by runDrawn in this process (the per-case time), and runs
 /// handed out again: runDrawn keeps the last few runs and returns a copy for the same scenario
 /// and options (shrinking retries cases whose changed draw the scenario does not use).
@@ -81,5 +84,7 @@ struct DrawnRunTally {
   int64_t reused = 0;
 };
 DrawnRunTally drawnRunTally();
+/// Counts a simulation made elsewhere (drawn_frames.h) as a run, for the shrinking budget.
+void countDrawnRun(double wall_s);
 
 }  // namespace omnilivo::drawn

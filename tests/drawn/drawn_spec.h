@@ -76,6 +76,8 @@ struct DrawnSpec {
 struct DrawnParams {
   std::vector<std::string> bases;  // names from kBaseScenarios; empty: all of them
   int min_cameras = 1, max_cameras = 6;
+  std::vector<Spacing> spacings = {Spacing::kRing, Spacing::kLeftFrontRight, Spacing::kRandomYaws};
+  int min_fov_deg = 60;  // the horizontal field of view is drawn in [min_fov_deg, 120]
   std::vector<ImageSize> images = {ImageSize::k160x120, ImageSize::k320x240};
   std::vector<ExposureKind> exposures = {ExposureKind::kConstant, ExposureKind::kSteps,
                                          ExposureKind::kRamp, ExposureKind::kAuto};

@@ -35,6 +35,7 @@ Result<std::unique_ptr<SimLivoSequence>> SimLivoSequence::create(const std::stri
   sequence.duration_s = options.duration_s;
   sequence.max_image_width = options.max_image_width;
   sequence.lidar_points_per_scan = options.points_per_scan;
+  sequence.seed = options.seed;
   Result<std::unique_ptr<SequenceSimulator>> sim = SequenceSimulator::create(*scenario, sequence);
   if (!sim.ok()) return Error{scenario_name + ": " + sim.error()};
   auto impl = std::make_unique<Impl>();

@@ -23,9 +23,10 @@ namespace omnilivo::integration {
 using SensorMeasurement = std::variant<ImuSample, LidarScan, CameraFrame>;
 
 struct SimLivoOptions {
-  double duration_s = 8.0;    // scenario seconds (the scenarios start with ~1 s standing still)
-  int max_image_width = 320;  // images scaled down to at most this width (intrinsics alike)
-  int points_per_scan = 0;    // > 0 overrides the scenario's LiDAR density
+  double duration_s = 8.0;       // scenario seconds (the scenarios start with ~1 s standing still)
+  int max_image_width = 320;     // images scaled down to at most this width (intrinsics alike)
+  int points_per_scan = 0;       // > 0 overrides the scenario's LiDAR density
+  std::optional<uint64_t> seed;  // overrides the scenario's seed
 };
 
 /// What a camera frame was taken with (the simulator's CameraTruth, reduced).

@@ -25,7 +25,7 @@ namespace {
 
 using testing_lio::SyntheticLio;
 
-const std::string kBinary = test_cli::omnilivoBinary();
+const std::string kRunBinary = test_cli::omnilivoBinary();
 using test_cli::quote;
 using test_cli::readAll;
 using test_cli::runOmnilivo;
@@ -54,7 +54,7 @@ class RunCommand : public ::testing::Test {
   }
   void SetUp() override {
     if (!test_cli::omnilivoBuilt())
-      GTEST_SKIP() << kBinary << " not built (cmake --build ... --target omnilivo)";
+      GTEST_SKIP() << kRunBinary << " not built (cmake --build ... --target omnilivo)";
   }
   static std::string* dir_;
   static SyntheticLio* seq_;

@@ -33,7 +33,7 @@ namespace {
 
 using testing_lio::SyntheticLio;
 
-const std::string kBinary = test_cli::omnilivoBinary();
+const std::string kInterruptBinary = test_cli::omnilivoBinary();
 using test_cli::readAll;
 
 size_t countPoseLines(const std::string& path) {
@@ -78,7 +78,7 @@ class RunInterrupt : public ::testing::Test {
     delete dir_;
   }
   void SetUp() override {
-    if (!std::ifstream(kBinary).good()) GTEST_SKIP() << kBinary << " not built";
+    if (!std::ifstream(kInterruptBinary).good()) GTEST_SKIP() << kInterruptBinary << " not built";
   }
 
   /// Starts the run, sends `signal` once trajectory.tum has `poses_before_signal` poses, and
@@ -93,9 +93,10 @@ class RunInterrupt : public ::testing::Test {
         dup2(fd, 1);
         dup2(fd, 2);
       }
-      execl(kBinary.c_str(), kBinary.c_str(), "run", (*dir_ + "/seq.bag").c_str(), "--calib",
-            (*dir_ + "/calib.yaml").c_str(), "--config", (*dir_ + "/preset.yaml").c_str(),
-            "--vision", "off", "-q", "-o", out.c_str(), static_cast<char*>(nullptr));
+      execl(kInterruptBinary.c_str(), kInterruptBinary.c_str(), "run", (*dir_ + "/seq.bag").c_str(),
+            "--calib", (*dir_ + "/calib.yaml").c_str(), "--config",
+            (*dir_ + "/preset.yaml").c_str(), "--vision", "off", "-q", "-o", out.c_str(),
+            static_cast<char*>(nullptr));
       _exit(127);
     }
     *poses_at_signal = 0;
@@ -159,9 +160,9 @@ TEST_F(RunInterrupt, SigtermLeavesValidOutputsAndExits143) {
 
 TEST_F(RunInterrupt, ReadErrorHalfwayStopsWithValidPartialOutputs) {
   const std::string out = *dir_ + "/corrupt";
-  const std::string cmd = "'" + kBinary + "' run '" + *dir_ + "/corrupt.bag' --calib '" + *dir_ +
-                          "/calib.yaml' --config '" + *dir_ + "/preset.yaml' -q -o '" + out +
-                          "' > '" + out + ".log' 2>&1";
+  const std::string cmd = "'" + kInterruptBinary + "' run '" + *dir_ + "/corrupt.bag' --calib '" +
+                          *dir_ + "/calib.yaml' --config '" + *dir_ + "/preset.yaml' -q -o '" +
+                          out + "' > '" + out + ".log' 2>&1";
   const int status = std::system(cmd.c_str());
   const std::string log = readAll(out + ".log");
   ASSERT_TRUE(WIFEXITED(status)) << log;

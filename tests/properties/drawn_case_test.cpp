@@ -51,8 +51,12 @@ RC_GTEST_PROP(DrawnCase, DrawRespectsTheRestrictions, ()) {
   p.min_lidar_points = 10000;
   p.bases = {"corridor"};
   p.degrade_one_camera = true;
+  p.spacings = {Spacing::kRing};
+  p.min_fov_deg = 90;
   const DrawnCase c = *genDrawnCase(p);
   const Scenario& s = c.scenario;
+  RC_ASSERT(c.spec.spacing == Spacing::kRing);
+  RC_ASSERT(c.spec.fov_deg >= 90 && c.spec.fov_deg <= 120);
   RC_ASSERT(s.rig.cameras.size() >= 2u && s.rig.cameras.size() <= 4u);
   for (const ScenarioCamera& cam : s.rig.cameras) {
     RC_ASSERT(cam.width == 320 && cam.height == 240);
@@ -121,8 +125,8 @@ TEST(DrawnCase, PrintoutNamesTheYamlFileAndTheCommands) {
 TEST(DrawnRun, SameCaseGivesTheSameRun) {
   const DrawnSpec spec = shrunkToTheEnd(genDrawnSpec(DrawnParams{})(rc::Random(3), 100));
   const DrawnCase c = makeDrawnCase(spec, DrawnParams{});
-  const DrawnRun a = runDrawn(c.scenario, c.run);
-  const DrawnRun b = runDrawn(c.scenario, c.run);
+  const DrawnRun a = runDrawnUncached(c.scenario, c.run);
+  const DrawnRun b = runDrawnUncached(c.scenario, c.run);
   ASSERT_TRUE(a.ok()) << a.error;
   ASSERT_TRUE(b.ok()) << b.error;
   ASSERT_EQ(a.frames.size(), b.frames.size());

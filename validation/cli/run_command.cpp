@@ -201,9 +201,10 @@ EstimatorRun runWithProgress(const RunArgs& args, const RunSetup& setup, RunBag*
     if (frame.colored_map) run.colored = frame.colored_map;
     if (!frame.warning.empty() && run.warned[frame.stats.outcome]++ < args.max_warnings) {
       progress.endLine();
-      std::fprintf(stderr, "  warning: frame %lld skipped (%s): %s\n",
-                   static_cast<long long>(frame.stats.frame), toString(frame.stats.outcome),
-                   frame.warning.c_str());
+      std::fprintf(stderr, "  warning: frame %lld %s (%s): %s\n",
+                   static_cast<long long>(frame.stats.frame),
+                   frame.hasPose() ? "without LiDAR update" : "skipped",
+                   toString(frame.stats.outcome), frame.warning.c_str());
     }
     const Status s = writeFrame(frame, layout, outputs);
     if (!s.ok()) {

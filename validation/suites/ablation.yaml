@@ -1,4 +1,5 @@
-# ablation: the paper's variants on every scenario at full size (60-90 s), three seeds, each
+# ablation: the paper's variants (and `paper`: the paper's rules and parameters, as
+# estimator/config/paper.yaml) on every scenario at full size (60-90 s), three seeds, each
 # motion (turning, illumination, corridor, handheld) in every scene (construction, corridor,
 # cupola). Shaped like the paper's ATE table (rows scenario / scene, columns variant). Takes
 # hours on 2 cores.
@@ -25,6 +26,17 @@ variants:
     config: {vision: {enabled: true, cross_view: false}}
   - name: full
     config: {vision: {enabled: true}}
+  # The paper as written: the keys estimator/config/paper.yaml sets apart from default.yaml (the
+  # departures and their effect: docs/paper_departures.md).
+  - name: paper
+    config:
+      preprocess: {downsample_voxel_m: 0.5}
+      map: {voxel_size_m: 1.0, model_map_error: false}
+      vision: {enabled: true, max_tracks_per_frame: 150, outlier_mean_sq: 1e9, max_warp_scale: 0,
+               model_map_error: false, cross_reference_tau: state, exposure_scale: false,
+               max_patch_intensity: 1e9, cross_view_rows: on_migration,
+               migration_max_frame_gap: 1, reference_rule: eq4b,
+               reference_current_camera: min_error}
 scenarios:
   # turning: fast yaw turns (cross-camera migration)
   - scenario: ../../scenes/scenarios/turning.yaml              # cupola

@@ -35,6 +35,12 @@ struct MigrationConfig {
   // Not in the paper (track_selection.h): a Cross-View reference whose viewing ray from the
   // point differs from the current camera's by more than this is not used (180: no limit).
   double max_view_angle_deg = 180.0;
+  // When a point the current camera has not observed gives Cross-View rows (Eq. 10).
+  // kUnobserved: in every frame the current camera has no observation of it (so also in the frames
+  // after M fired, until the camera observed it). kOnMigration (the paper's letter): only in the
+  // frame M(p, i -> j) = 1; otherwise the point gives no rows this frame.
+  enum class CrossViewRows { kUnobserved, kOnMigration };
+  CrossViewRows cross_view_rows = CrossViewRows::kUnobserved;
 };
 
 /// Where the point was tracked before this frame (VisualPoint::lastCamera/lastFrame).
@@ -109,6 +115,14 @@ struct ReferenceSelectionConfig {
     kMinPhotometricError  // the one with the lowest Eq. (4b) error (against all observations)
   };
   CurrentCameraRule current_camera_rule = CurrentCameraRule::kMostRecent;
+  /// Which observation is the reference in the frame (track_selection.h chooseReference).
+  /// kClosestView: the current camera's observation seen along the ray closest to the current one,
+  /// whenever it has one, also right after Eq. (4b) chose another. kEq4b (the paper's letter): the
+  /// reference changes only when it is not of the current camera: on M = 1 to Eq. (4b)'s choice,
+  /// else (the current camera has an observation) to selectReference's over the current camera's
+  /// observations; a reference of the current camera is kept.
+  enum class Rule { kClosestView, kEq4b };
+  Rule rule = Rule::kClosestView;
 };
 
 /// Eq. (4b)'s objective for observation k: (1 / (|O| - 1)) sum_{m != k} |tau_k I_k - tau_m I_m|^2

@@ -1,5 +1,6 @@
 #include "estimator/vision/update/track_selection.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "estimator/core/math_constants.h"
@@ -51,14 +52,22 @@ TrackChoice chooseReference(VisualPoint& point, int cam_cur, const std::vector<b
   if (choice.decision.migrated) {
     choice.reselected = updateReferenceOnMigration(point, choice.decision, selection);
   }
-  const int own = closestViewObservation(point, cam_cur, centre_w);
-  if (own >= 0) {
-    point.setReference(own);
-  } else if (!migration.enabled) {
-    choice.ref_index = point.referenceIndex();
-    return choice;  // intra-camera references only
+  if (selection.rule == ReferenceSelectionConfig::Rule::kClosestView) {
+    const int own = closestViewObservation(point, cam_cur, centre_w);
+    if (own >= 0) point.setReference(own);
+  } else if (!choice.decision.migrated && point.referenceCamera() != cam_cur &&
+             closestViewObservation(point, cam_cur, centre_w) >= 0) {
+    const ReferenceChoice c = selectReference(point.observations(), cam_cur, selection);
+    if (c.index >= 0) point.setReference(c.index);
   }
   const VisualObservation* ref = point.reference();
+  const bool cross = ref != nullptr && ref->cam_id != cam_cur;
+  if (cross && (!migration.enabled ||
+                (migration.cross_view_rows == MigrationConfig::CrossViewRows::kOnMigration &&
+                 !choice.decision.migrated))) {
+    choice.ref_index = point.referenceIndex();
+    return choice;  // intra-camera references only, or Cross-View rows only on M = 1
+  }
   if (ref == nullptr || ref->image == nullptr) return choice;
   if (ref->cam_id != cam_cur && migration.max_view_angle_deg < 180.0) {
     // Step 4: the Cross-View reference must be seen from near the current view.
@@ -80,6 +89,16 @@ TrackChoice chooseReference(VisualPoint& point, int cam_cur, const std::vector<b
   choice.ref_index = point.referenceIndex();
   choice.kind = ref->cam_id == cam_cur ? ResidualKind::kIntraCamera : ResidualKind::kCrossView;
   return choice;
+}
+
+std::vector<size_t> capTracks(size_t n, int max_tracks) {
+  std::vector<size_t> keep;
+  const size_t cap = max_tracks > 0 ? static_cast<size_t>(max_tracks) : n;
+  keep.reserve(std::min(n, cap));
+  for (size_t k = 0; k < n; ++k) {
+    if (n <= cap || (k * cap) / n != ((k + 1) * cap) / n) keep.push_back(k);
+  }
+  return keep;
 }
 
 }  // namespace omnilivo

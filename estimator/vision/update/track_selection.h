@@ -4,9 +4,12 @@
 //   1. if cam_ref != j and migration is on, Eq. (4) decides M(p, cam_ref -> j); on M = 1 the
 //      reference is re-selected by Eq. (4b) (counted as a migration);
 //   2. if camera j has an observation, the one whose viewing ray is closest to the current one
-//      becomes the reference: an intra-camera residual (Eq. 9);
+//      becomes the reference: an intra-camera residual (Eq. 9) (ReferenceSelectionConfig::rule
+//      kClosestView; with kEq4b the reference moves only off another camera: Eq. 4b's choice on
+//      M = 1, else selectReference's among camera j's observations, and one of j is kept);
 //   3. otherwise the (possibly re-selected) reference of another camera gives a Cross-View
-//      residual (Eq. 10) when migration is on, and the point is not used when it is off (the
+//      residual (Eq. 10) when migration is on (MigrationConfig::cross_view_rows kOnMigration:
+//      only when M = 1 this frame), and the point is not used when it is off (the
 //      "w/o Cross-View" ablation: intra-camera references only).
 //   4. (not in the paper; MigrationConfig::max_view_angle_deg) a Cross-View reference seen
 //      along a ray more than max_view_angle_deg from the current one is replaced by the
@@ -42,6 +45,11 @@ TrackChoice chooseReference(VisualPoint& point, int cam_cur, const std::vector<b
                             int64_t frame, const Eigen::Vector3d& centre_w,
                             const MigrationConfig& migration,
                             const ReferenceSelectionConfig& selection);
+
+/// The indices of the tracks kept under a cap of max_tracks per frame (0: all): every track when
+/// there are at most max_tracks, else max_tracks spread evenly over the list (track k is kept when
+/// floor(k max / n) steps), so each camera keeps its share and its grid coverage.
+std::vector<size_t> capTracks(size_t n, int max_tracks);
 
 /// The observation of camera cam with the viewing ray (from the point) closest to the one from
 /// centre_w; -1 when cam has no observation with an image.

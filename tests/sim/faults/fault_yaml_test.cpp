@@ -46,7 +46,7 @@ TEST(FaultYaml, EveryFaultScenarioLoadsOverItsBase) {
     ASSERT_TRUE(r.ok()) << r.error();
     EXPECT_EQ(std::filesystem::path(r->scene), std::filesystem::path(turning.scene)) << relative;
   }
-  EXPECT_EQ(files, 7);
+  EXPECT_EQ(files, 8);
 }
 
 TEST(FaultYaml, FaultsReadBackAfterWriting) {
