@@ -88,10 +88,14 @@ class RenderedPatches {
   const VisionConfig& vision() const { return vision_; }
   int numCameras() const { return static_cast<int>(models_.size()); }
 
- private:
-  RenderedPatches() = default;
+  /// True when the rays of camera cam at t_ns through the corners, edge midpoints and centre of
+  /// the patch footprint around uv (options.planar_level's patch and its bilinear neighbours)
+  /// all hit the plane of `hit` within options.planar_tol_m.
   bool planarFootprint(int cam, int64_t t_ns, const Eigen::Vector2d& uv, const SurfaceHit& hit,
                        const RenderedPatchOptions& options) const;
+
+ private:
+  RenderedPatches() = default;
 
   const DrawnFrames* frames_ = nullptr;
   VisionConfig vision_;
