@@ -1,7 +1,7 @@
 # smoke: what CI gates on (ci/test.sh runs it after ctest). Every scenario at CI size (15 s),
 # the full estimator and LIO-only, one seed. A run fails when its SE3-aligned ATE RMSE exceeds
 # its bound or when more frames than allowed fail (too few plane matches, rejected update). Each
-# ATE bound is about 4x (3.8-4.3x) the worst ATE measured over seeds 1-3 for that scenario and
+# ATE bound is about 4x (2.7-4.4x) the worst ATE measured over seeds 1-3 for that scenario and
 # variant, and max_failures 2 is twice the most failed frames measured, so that a regression of a
 # few times fails CI. The fault scenarios (scenes/scenarios/faults/: the turning walk, 8 s, with
 # one kind of bad input each) run with the full estimator only; their counted skips are in each
@@ -42,9 +42,9 @@ scenarios:
     variants: [full]
     ate_rmse_m: 0.010
     max_failures: 2
-  - scenario: ../../scenes/scenarios/faults/lidar_dropout.yaml
+  - scenario: ../../scenes/scenarios/faults/lidar_dropout.yaml   # the gap's vision-only poses count
     variants: [full]
-    ate_rmse_m: 0.010
+    ate_rmse_m: 0.020
     max_failures: 2
   - scenario: ../../scenes/scenarios/faults/imu_drop.yaml
     variants: [full]
