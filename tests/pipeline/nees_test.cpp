@@ -256,6 +256,36 @@ TEST(LioConsistency, DefaultNeesStaysAtItsMeasuredLevel) {
   expectAneesAtLevel("built-in default, orientation", s.orientation, 2.46);
 }
 
+// The first pose as the gauge (prior 1e-6: the 6-DoF alignment at the first pose is then exact)
+// with the preset's 1 s map epochs: the voxels created within an epoch take its first scan's pose
+// error while the young map's error changes scan by scan, so the filter is overconfident by one
+// to two orders of magnitude.
+EstimatorConfig firstPoseGauge() {
+  EstimatorConfig config;
+  config.imu_init.prior.yaw_std_rad = 1e-6;
+  config.imu_init.prior.pos_std_m = 1e-6;
+  return config;
+}
+
+TEST(LioConsistency, FirstPoseGaugeWithOneSecondEpochsIsOverconfident) {
+  const NeesOverSeeds s = runNeesOverSeeds(firstPoseGauge(), "first-pose gauge, 1 s epochs");
+  expectAneesAtLevel("first-pose gauge, 1 s epochs, position", s.position, 207.0);
+  expectAneesAtLevel("first-pose gauge, 1 s epochs, orientation", s.orientation, 132.0);
+}
+
+// The same gauge with one epoch per scan and the simulated LiDAR's range noise (1 cm; the
+// preset's 2 cm): orientation at the dof, position still overconfident (the plane-fit error
+// enters every scan as independent noise, and points added to a voxel by later scans are taken at
+// its creating scan's anchor, map_epochs.h). Not the default: it raises the ATE on turning.
+TEST(LioConsistency, FirstPoseGaugeWithPerScanEpochsIsNearTheDof) {
+  EstimatorConfig config = firstPoseGauge();
+  config.map.map_error_epoch_s = 0.1;
+  config.lidar.noise.sigma_range_m = 0.01;
+  const NeesOverSeeds s = runNeesOverSeeds(config, "first-pose gauge, per-scan epochs");
+  expectAneesAtLevel("first-pose gauge, per-scan epochs, position", s.position, 6.51);
+  expectAneesAtLevel("first-pose gauge, per-scan epochs, orientation", s.orientation, 2.46);
+}
+
 // The map error held out of the update in the gravity-aligned world (VoxelMapConfig's own
 // defaults, map_error_epochs off): less consistent in orientation, with a pose error made while
 // the map is young written into the map and locked in while the covariance keeps shrinking.
