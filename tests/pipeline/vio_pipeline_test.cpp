@@ -13,6 +13,7 @@
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_runner.h"
 #include "estimator/pipeline/frame_log.h"
+#include "tests/pipeline/room_livo_setup.h"
 #include "tests/pipeline/synthetic_livo.h"
 #include "validation/metrics/evaluate.h"
 
@@ -22,25 +23,9 @@ namespace {
 using testing_lio::SyntheticLivo;
 using testing_lio::SyntheticLivoOptions;
 
-SyntheticLivoOptions shortSequence(int cams) {
-  SyntheticLivoOptions o;
-  o.lio.duration_s = 4.0;
-  o.lio.range_noise_m = 0.01;
-  o.lio.gyro_noise_std = 2e-3;
-  o.lio.accel_noise_std = 2e-2;
-  o.num_cameras = cams;
-  o.pixel_noise = 1.0;
-  return o;
-}
+SyntheticLivoOptions shortSequence(int cams) { return testing_lio::noisyRoom(cams); }
 
-EstimatorConfig config(bool vision) {
-  EstimatorConfig c;
-  c.imu_init.window_s = 0.5;
-  c.imu_init.min_samples = 50;
-  c.vision.enabled = vision;
-  c.vision.grid_cell_px = 20;
-  return c;
-}
+EstimatorConfig config(bool vision) { return testing_lio::roomConfig(vision); }
 
 /// Per camera, Eq. (20)'s sigma~ over the frames where vision ran: its first value, its range,
 /// and on how many of those frames it was reported (> 0).

@@ -17,29 +17,18 @@
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_runner.h"
 #include "estimator/vision/map/visual_map.h"
+#include "tests/pipeline/room_livo_setup.h"
 #include "tests/pipeline/synthetic_livo.h"
 
 namespace omnilivo {
 namespace {
 
 using testing_lio::SyntheticLivo;
-using testing_lio::SyntheticLivoOptions;
 
 TEST(VioReferencePose, NewObservationsCarryTheStatePosteriorWithTheMapErrorHeldOut) {
-  SyntheticLivoOptions o;
-  o.lio.duration_s = 3.0;
-  o.lio.range_noise_m = 0.01;
-  o.lio.gyro_noise_std = 2e-3;
-  o.lio.accel_noise_std = 2e-2;
-  o.num_cameras = 3;
-  o.pixel_noise = 1.0;
-  const SyntheticLivo seq(o);
+  const SyntheticLivo seq(testing_lio::noisyRoom(3, 3.0));
 
-  EstimatorConfig c;
-  c.imu_init.window_s = 0.5;
-  c.imu_init.min_samples = 50;
-  c.vision.enabled = true;
-  c.vision.grid_cell_px = 20;
+  EstimatorConfig c = testing_lio::roomConfig(true);
   // The presets' map error: tracked epochs, held out of the VIO update as well.
   c.map.model_map_error = true;
   c.map.map_error_epochs = true;

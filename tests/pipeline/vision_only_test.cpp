@@ -15,6 +15,7 @@
 #include "estimator/packets/packet_builder.h"
 #include "estimator/pipeline/estimator.h"
 #include "estimator/pipeline/estimator_runner.h"
+#include "tests/pipeline/room_livo_setup.h"
 #include "tests/pipeline/synthetic_livo.h"
 
 namespace omnilivo {
@@ -23,25 +24,9 @@ namespace {
 using testing_lio::SyntheticLivo;
 using testing_lio::SyntheticLivoOptions;
 
-SyntheticLivoOptions roomSequence() {
-  SyntheticLivoOptions o;
-  o.lio.duration_s = 4.0;
-  o.lio.range_noise_m = 0.01;
-  o.lio.gyro_noise_std = 2e-3;
-  o.lio.accel_noise_std = 2e-2;
-  o.num_cameras = 3;
-  o.pixel_noise = 1.0;
-  return o;
-}
+SyntheticLivoOptions roomSequence() { return testing_lio::noisyRoom(3); }
 
-EstimatorConfig config(bool vision) {
-  EstimatorConfig c;
-  c.imu_init.window_s = 0.5;
-  c.imu_init.min_samples = 50;
-  c.vision.enabled = vision;
-  c.vision.grid_cell_px = 20;
-  return c;
-}
+EstimatorConfig config(bool vision) { return testing_lio::roomConfig(vision); }
 
 /// The camera-triggered packets of the stream (as with vision on).
 std::vector<MeasurementPacket> cameraPackets(const SyntheticLivo& seq) {
