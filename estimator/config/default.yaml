@@ -79,6 +79,10 @@ vision:                         # Alg. 1 lines 3-16 (pipeline/vio_module.h)
   # cameras: [0, 1, 2]          # rig indices and/or names; default: every camera of the rig
   patch_size: 8                 # pixels per side, every pyramid level
   pyramid_levels: 3             # stored per observation; the update runs coarse-to-fine over them
+  max_observations: 10          # per visual point (their patches are most of a long run's memory)
+  max_visual_points: 6000       # visual map budget (~300 MB of patches at 640x480): when full,
+                                # the least recently tracked points go
+  max_points_per_voxel: 4       # a new point in a full voxel replaces its least recently tracked
   grid_cell_px: 40              # new-point grid; one tracked point per cell and camera
   min_shi_tomasi: 5.0
   max_iterations: 10            # Alg. 1: l_max

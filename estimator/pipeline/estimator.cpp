@@ -72,6 +72,18 @@ Estimator::Estimator(const EstimatorConfig& config, const RigCalib& rig)
   P_ = Eigen::MatrixXd::Identity(layout_.dim(), layout_.dim());
 }
 
+MemoryStats Estimator::memoryBreakdown() const {
+  MemoryStats m;
+  m.voxel_map_bytes = static_cast<int64_t>(map_.approxMemoryBytes());
+  if (vio_) {
+    m.visual_observations = vio_->visualMap().numObservations();
+    m.visual_map_bytes = static_cast<int64_t>(vio_->visualMap().approxMemoryBytes());
+    m.colored_map_bytes = static_cast<int64_t>(vio_->coloredMap()->approxMemoryBytes());
+    m.image_pool_bytes = static_cast<int64_t>(vio_->imagePoolBytes());
+  }
+  return m;
+}
+
 FrameResult Estimator::processPacket(const MeasurementPacket& packet) {
   const Clock::time_point t_start = Clock::now();
   FrameResult frame;

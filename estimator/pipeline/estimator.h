@@ -72,6 +72,9 @@ class Estimator {
   const std::string& configWarning() const { return config_warning_; }
   /// The vision step (null with vision off or a rig without cameras).
   const VioModule* vision() const { return vio_.get(); }
+  /// The map structures' sizes now (MemoryStats without the process and runner fields); walks
+  /// the voxel map and the visual points.
+  MemoryStats memoryBreakdown() const;
 
  private:
   void runPipeline(const MeasurementPacket& packet, const std::vector<ImuSample>& imu,

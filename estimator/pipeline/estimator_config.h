@@ -112,8 +112,13 @@ struct VisionConfig {
   int grid_cell_px = 40;                // new-point grid and one tracked point per cell
   double min_shi_tomasi = 5.0;          // (intensity / px)^2: weaker corners never become points
   int new_point_tries_per_cell = 3;     // best-scored scan points tried for a plane per cell
-  int max_visual_points = 50000;        // visual map bound (besides voxel pruning)
-  int max_tracks_per_frame = 0;         // tracked points per frame, spread evenly (0: no cap)
+  // Visual map bound (besides voxel pruning); a full map evicts its least recently tracked points.
+  int max_visual_points = 6000;
+  // Visual points per LiDAR root voxel: a new point in a full voxel replaces the voxel's least
+  // recently tracked point (not one tracked this frame), so revisiting mapped ground adds no
+  // points (0: no bound).
+  int max_points_per_voxel = 4;
+  int max_tracks_per_frame = 0;  // tracked points per frame, spread evenly (0: no cap)
   // Occlusion / depth discontinuity: a point is skipped when the scan has a return nearer than
   // z - (abs + rel z) within one depth cell around its pixel.
   int depth_cell_px = 8;

@@ -5,6 +5,8 @@
 #include <numeric>
 #include <optional>
 
+#include "estimator/core/process_memory.h"
+
 namespace omnilivo {
 namespace {
 
@@ -56,7 +58,7 @@ RunSummary runEstimator(const MeasurementSource& source, const RigCalib& rig,
     while (!summary.stopped_by_callback) {
       std::optional<MeasurementPacket> packet = assembler.pop();
       if (!packet) return;
-      const FrameResult frame = estimator.processPacket(*packet);
+      FrameResult frame = estimator.processPacket(*packet);
       if (frame.hasPose()) {
         summary.frame_ms.push_back(frame.stats.timings.total_ms);
         if (frame.stats.outcome == FrameOutcome::kUpdated) {
@@ -71,6 +73,13 @@ RunSummary runEstimator(const MeasurementSource& source, const RigCalib& rig,
         }
         if (options.keep_map_cloud) summary.map_cloud.add(frame.scan_w, frame.scan_intensity);
       }
+      MemoryStats& memory = frame.stats.memory;
+      memory = estimator.memoryBreakdown();
+      memory.map_cloud_bytes = static_cast<int64_t>(summary.map_cloud.approxMemoryBytes());
+      memory.map_cloud_points = static_cast<int64_t>(summary.map_cloud.size());
+      memory.rss_bytes = residentSetBytes();
+      summary.peak_tracked_bytes = std::max(summary.peak_tracked_bytes, memory.trackedBytes());
+      summary.last_memory = memory;
       if (on_frame && !on_frame(frame)) summary.stopped_by_callback = true;
     }
   };

@@ -92,17 +92,20 @@ struct TrackRecord {
 
 /// What the vision step did in one frame (all zero / empty with vision off).
 struct VisionFrameStats {
-  bool ran = false;         // vision on and the frame had usable images
-  int images = 0;           // usable images of the cameras in use
-  int images_rejected = 0;  // wrong type / size, or black / saturated
-  int candidates = 0;       // visual points found through the voxels of the scan
-  int occluded = 0;         // skipped: a scan return in front of them (depth check)
-  int tracked = 0;          // given to the update (one per grid cell and camera)
-  int points = 0;           // inliers at the posterior
-  int cross_view = 0;       // ... with Eq. (10) rows
-  int migrations = 0;       // Eq. (4) M = 1 this frame
-  int outliers = 0;         // patches above the outlier gate (finest level)
-  int new_points = 0;       // visual points created this frame
+  bool ran = false;               // vision on and the frame had usable images
+  int images = 0;                 // usable images of the cameras in use
+  int images_rejected = 0;        // wrong type / size, or black / saturated
+  int candidates = 0;             // visual points found through the voxels of the scan
+  int occluded = 0;               // skipped: a scan return in front of them (depth check)
+  int tracked = 0;                // given to the update (one per grid cell and camera)
+  int points = 0;                 // inliers at the posterior
+  int cross_view = 0;             // ... with Eq. (10) rows
+  int migrations = 0;             // Eq. (4) M = 1 this frame
+  int outliers = 0;               // patches above the outlier gate (finest level)
+  int new_points = 0;             // visual points created this frame
+  int new_points_cell_taken = 0;  // not created: a point of their voxel already fills the cell
+  int points_replaced = 0;        // removed from a full voxel for a new point
+  int points_evicted = 0;         // removed from a full visual map (least recently tracked)
   int observations_added = 0;
   int visual_map_points = 0;     // after this frame
   int colored_points_frame = 0;  // colored or re-colored this frame
@@ -123,6 +126,23 @@ struct VisionFrameStats {
   std::vector<std::pair<int, int>> seen;
 };
 
+/// What the run keeps in memory after a frame (approximate bytes of each structure; the
+/// process's resident set). Filled by the runner (estimator_runner.h), outside the frame's timing.
+struct MemoryStats {
+  int64_t rss_bytes = -1;           // process resident set (-1: unknown)
+  int64_t voxel_map_bytes = 0;      // LiDAR voxel map: roots, octree nodes, points, fit sums
+  int64_t visual_observations = 0;  // observations of all visual points
+  int64_t visual_map_bytes = 0;     // visual points with their patches and warp windows
+  int64_t colored_map_bytes = 0;    // the RGB-colored map
+  int64_t image_pool_bytes = 0;     // normalised pyramids kept between frames
+  int64_t map_cloud_bytes = 0;      // the exported LiDAR map (map.pcd)
+  int64_t map_cloud_points = 0;
+  int64_t trackedBytes() const {
+    return voxel_map_bytes + visual_map_bytes + colored_map_bytes + image_pool_bytes +
+           map_cloud_bytes;
+  }
+};
+
 struct FrameStats {
   int64_t frame = 0;  // index of the packet (0-based, every packet counts)
   int64_t t_ns = 0;   // the packet's t_sync
@@ -141,6 +161,7 @@ struct FrameStats {
   int undistort_clamped = 0;  // points beyond the trajectory's extrapolation limit
   int64_t map_voxels = 0;     // root voxels after pruning
   VisionFrameStats vision;
+  MemoryStats memory;
 };
 
 /// Cumulative counts over all packets of a run.

@@ -16,6 +16,8 @@ double worstStd(const Eigen::MatrixXd& P, const StateBlock& block) {
   return std::sqrt(P.diagonal().segment(block.offset, block.size).maxCoeff());
 }
 
+double mib(int64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
+
 /// Per-camera values as one cell, "a;b;c" (camera order), "" when there are none.
 template <typename T>
 std::string joined(const std::vector<T>& values) {
@@ -82,7 +84,18 @@ const std::vector<std::string>& frameLogHeader() {
                                                    "colored_points",
                                                    "pos_std_m",
                                                    "rot_std_deg",
-                                                   "vis_mse_per_cam"};
+                                                   "vis_mse_per_cam",
+                                                   "rss_mb",
+                                                   "voxel_map_mb",
+                                                   "visual_observations",
+                                                   "visual_map_mb",
+                                                   "colored_map_mb",
+                                                   "image_pool_mb",
+                                                   "map_cloud_points",
+                                                   "map_cloud_mb",
+                                                   "vis_new_points_cell_taken",
+                                                   "vis_points_replaced",
+                                                   "vis_points_evicted"};
   return kHeader;
 }
 
@@ -139,7 +152,18 @@ std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayo
           v.colored_points,
           pose ? worstStd(frame.covariance, layout.pos()) : nan,
           pose ? worstStd(frame.covariance, layout.rot()) * kRadToDeg : nan,
-          joined(v.mean_sq_per_cam)};
+          joined(v.mean_sq_per_cam),
+          s.memory.rss_bytes >= 0 ? mib(s.memory.rss_bytes) : nan,
+          mib(s.memory.voxel_map_bytes),
+          s.memory.visual_observations,
+          mib(s.memory.visual_map_bytes),
+          mib(s.memory.colored_map_bytes),
+          mib(s.memory.image_pool_bytes),
+          s.memory.map_cloud_points,
+          mib(s.memory.map_cloud_bytes),
+          static_cast<int64_t>(v.new_points_cell_taken),
+          static_cast<int64_t>(v.points_replaced),
+          static_cast<int64_t>(v.points_evicted)};
 }
 
 const std::vector<std::string>& covarianceLogHeader() {

@@ -1,8 +1,10 @@
 #include "estimator/pipeline/vio_frame.h"
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_set>
 
+#include "estimator/core/flat_hash_map.h"
 #include "estimator/vision/map/migration.h"
 
 namespace omnilivo {
@@ -53,14 +55,37 @@ FrameGrids scanGrids(const FrameCameras& frame, const std::vector<Eigen::Vector3
 
 std::vector<int> scanVoxelPoints(const std::vector<Eigen::Vector3d>& scan_w, const VoxelMap& map,
                                  const VisualMap& points) {
-  std::vector<int> ids;
-  std::unordered_set<const RootVoxel*> seen_voxels;
-  std::unordered_set<int> seen_ids;
+  // The voxels the scan hits, in scan order, then each one's 26 neighbours: a downsampled scan
+  // does not hit every voxel of the surfaces it sees, and a point of a voxel it missed is still
+  // in view (the depth grid tells whether it is occluded).
+  std::vector<VoxelKey> keys;
+  FlatHashMap<VoxelKey, char, VoxelKeyHash> seen_keys;
+  seen_keys.reserve(scan_w.size());
   for (const Eigen::Vector3d& p : scan_w) {
-    const RootVoxel* v = map.find(p);
-    if (v == nullptr || v->visual_point_ids.empty() || !seen_voxels.insert(v).second) continue;
+    const VoxelKey key = map.keyOf(p);
+    if (seen_keys.emplace(key, 1).second) keys.push_back(key);
+  }
+  const size_t num_hit = keys.size();
+  seen_keys.reserve(27 * num_hit);
+  for (size_t i = 0; i < num_hit; ++i) {
+    for (int64_t dz = -1; dz <= 1; ++dz) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        for (int64_t dx = -1; dx <= 1; ++dx) {
+          const VoxelKey n{keys[i].x + dx, keys[i].y + dy, keys[i].z + dz};
+          if (seen_keys.emplace(n, 1).second) keys.push_back(n);
+        }
+      }
+    }
+  }
+  std::vector<int> ids;
+  std::vector<char> seen_ids(static_cast<size_t>(points.idBound()), 0);
+  for (const VoxelKey& key : keys) {
+    const RootVoxel* v = map.find(map.centerOf(key));
+    if (v == nullptr) continue;
     for (int id : v->visual_point_ids) {
-      if (points.contains(id) && seen_ids.insert(id).second) ids.push_back(id);
+      if (!points.contains(id) || seen_ids[static_cast<size_t>(id)]) continue;
+      seen_ids[static_cast<size_t>(id)] = 1;
+      ids.push_back(id);
     }
   }
   return ids;
@@ -83,6 +108,29 @@ std::vector<Eigen::Vector3d> pointPositions(const std::vector<int>& ids, const V
   return p_w;
 }
 
+namespace {
+
+/// A point tracked in cam_cur also fills its cell in every other camera that sees it unoccluded:
+/// no second point is made there for the same surface.
+void markOtherViews(const Eigen::Vector3d& p_w, const std::vector<bool>& visible, int cam_cur,
+                    const FrameCameras& frame, const FrameGrids& grids, double tol_abs,
+                    double tol_rel, std::vector<std::vector<char>>* occupied) {
+  for (size_t c = 0; c < visible.size(); ++c) {
+    if (!visible[c] || static_cast<int>(c) == cam_cur) continue;
+    const int slot = frame.slot_of[c];
+    if (slot < 0) continue;
+    const size_t k = static_cast<size_t>(slot);
+    const Eigen::Vector3d p_c = frame.cams[k].T_c_w * p_w;
+    Eigen::Vector2d uv;
+    if (frame.models[c]->project(p_c, &uv) != ProjectionStatus::kOk) continue;
+    const int cell = grids.cells[k].cellOf(uv);
+    if (cell < 0 || grids.depth[k].occluded(uv, p_c.z(), tol_abs, tol_rel)) continue;
+    (*occupied)[k][static_cast<size_t>(cell)] = 1;
+  }
+}
+
+}  // namespace
+
 CellPicks pickPointPerCell(const std::vector<int>& candidates, const VisualMap& points,
                            const FrameCameras& frame, const FrameGrids& grids, double border,
                            double occlusion_tol_abs_m, double occlusion_tol_rel) {
@@ -104,6 +152,8 @@ CellPicks pickPointPerCell(const std::vector<int>& candidates, const VisualMap& 
     const Eigen::Vector3d p_c = frame.cams[k].T_c_w * pt.position_w();
     Eigen::Vector2d uv;
     frame.models[static_cast<size_t>(cam_cur)]->project(p_c, &uv);
+    markOtherViews(pt.position_w(), visible, cam_cur, frame, grids, occlusion_tol_abs_m,
+                   occlusion_tol_rel, &out.occupied);
     const int cell = grids.cells[k].cellOf(uv);
     if (cell < 0) continue;
     out.occupied[k][static_cast<size_t>(cell)] = 1;
@@ -116,6 +166,38 @@ CellPicks pickPointPerCell(const std::vector<int>& candidates, const VisualMap& 
     out.seen.emplace_back(id, cam_cur);
   }
   return out;
+}
+
+void markPointsInView(const VisualMap& points, const FrameCameras& frame, const FrameGrids& grids,
+                      double tol_abs, double tol_rel, std::vector<std::vector<char>>* occupied) {
+  points.forEach([&](int, const VisualPoint& pt) {
+    for (size_t k = 0; k < frame.cams.size(); ++k) {
+      const FrameCamera& fc = frame.cams[k];
+      const Eigen::Vector3d p_c = fc.T_c_w * pt.position_w();
+      if (p_c.z() <= 0.0) continue;
+      Eigen::Vector2d uv;
+      if (frame.models[static_cast<size_t>(fc.cam_id)]->project(p_c, &uv) != ProjectionStatus::kOk)
+        continue;
+      const int cell = grids.cells[k].cellOf(uv);
+      if (cell < 0 || (*occupied)[k][static_cast<size_t>(cell)]) continue;
+      if (grids.depth[k].occluded(uv, p_c.z(), tol_abs, tol_rel)) continue;
+      (*occupied)[k][static_cast<size_t>(cell)] = 1;
+    }
+  });
+}
+
+bool cellHasPoint(const std::vector<int>& ids, const VisualMap& points, const CameraModel& model,
+                  const Eigen::Isometry3d& T_c_w, const ImageGrid& grid, int cell, double z,
+                  double tol_abs, double tol_rel) {
+  for (int id : ids) {
+    const VisualPoint* pt = points.get(id);
+    if (pt == nullptr) continue;
+    const Eigen::Vector3d p_c = T_c_w * pt->position_w();
+    Eigen::Vector2d uv;
+    if (model.project(p_c, &uv) != ProjectionStatus::kOk || grid.cellOf(uv) != cell) continue;
+    if (std::abs(p_c.z() - z) <= tol_abs + tol_rel * z) return true;
+  }
+  return false;
 }
 
 void markSeenByReference(const std::vector<std::pair<int, int>>& seen, int64_t frame_index,

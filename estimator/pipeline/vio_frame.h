@@ -95,7 +95,8 @@ std::vector<Eigen::Vector3d> scanInWorld(const std::vector<ScanPoint>& scan,
 FrameGrids scanGrids(const FrameCameras& frame, const std::vector<Eigen::Vector3d>& scan_w,
                      int depth_cell_px, int grid_cell_px);
 
-/// Eq. (17): the visual points of the root voxels scan_w hits, each once, in scan order.
+/// Eq. (17): the visual points of the root voxels scan_w hits and of their 26 neighbours, each
+/// once, in scan order of the voxels.
 std::vector<int> scanVoxelPoints(const std::vector<Eigen::Vector3d>& scan_w, const VoxelMap& map,
                                  const VisualMap& points);
 
@@ -113,6 +114,19 @@ std::vector<Eigen::Vector3d> pointPositions(const std::vector<int>& ids, const V
 CellPicks pickPointPerCell(const std::vector<int>& candidates, const VisualMap& points,
                            const FrameCameras& frame, const FrameGrids& grids, double border,
                            double occlusion_tol_abs_m, double occlusion_tol_rel);
+
+/// Marks in `occupied` (by slot and cell) the cell of every visual point of the map each camera
+/// sees unoccluded at its current pose: new points go only where no point is (the candidates of
+/// the scan's voxels miss the points of voxels this scan did not come near).
+void markPointsInView(const VisualMap& points, const FrameCameras& frame, const FrameGrids& grids,
+                      double tol_abs, double tol_rel, std::vector<std::vector<char>>* occupied);
+
+/// Whether a point of `ids` (a voxel's visual points) projects into grid cell `cell` of the camera
+/// (model, T_c_w) within the occlusion tolerance of depth z: that cell already has a point on this
+/// surface, though the scan's voxels did not bring it as a candidate or it was not picked.
+bool cellHasPoint(const std::vector<int>& ids, const VisualMap& points, const CameraModel& model,
+                  const Eigen::Isometry3d& T_c_w, const ImageGrid& grid, int cell, double z,
+                  double tol_abs, double tol_rel);
 
 /// Eq. (4)'s temporal_migrated looks at the last frame a point was seen by its reference camera
 /// i: a point that is now only in j and was in i at most migration.max_frame_gap frames ago

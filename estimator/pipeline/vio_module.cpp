@@ -43,6 +43,15 @@ double VioModule::storedTau(const NavState& x, int cam) const {
   return x.tau[static_cast<size_t>(cam)] / scale_.scale(cam);
 }
 
+size_t VioModule::imagePoolBytes() const {
+  size_t bytes = 0;
+  for (const std::shared_ptr<ImagePyramid>& pyramid : pyramid_pool_) {
+    if (!pyramid) continue;
+    for (const cv::Mat& level : pyramid->levels) bytes += level.total() * level.elemSize();
+  }
+  return bytes;
+}
+
 void VioModule::dropPoints(const std::vector<int>& ids) {
   for (int id : ids) points_.remove(id);
 }
@@ -80,8 +89,8 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   const FrameGrids grids = scanGrids(frame, no_scan ? pointPositions(candidates, points_) : scan_w,
                                      config_.depth_cell_px, config_.grid_cell_px);
   vs.candidates = static_cast<int>(candidates.size());
-  const CellPicks picks = pickPointPerCell(candidates, points_, frame, grids, trackBorder(),
-                                           config_.occlusion_tol_abs_m, config_.occlusion_tol_rel);
+  CellPicks picks = pickPointPerCell(candidates, points_, frame, grids, trackBorder(),
+                                     config_.occlusion_tol_abs_m, config_.occlusion_tol_rel);
   vs.occluded += picks.occluded;
   FrameTracks tracks = selectTracks(frame, picks, frame_index, vs);
   markSeenByReference(picks.seen, frame_index, points_);
@@ -107,6 +116,8 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   moveCameras(T_w_b_post, rig_, frame.cams);
   addObservations(frame, tracks, update, packet.t_sync_ns, x, vs);
   const PosteriorScan scan_post = posteriorScan(scan, T_w_b_post, T_b_l);
+  markPointsInView(points_, frame, grids, config_.occlusion_tol_abs_m, config_.occlusion_tol_rel,
+                   &picks.occupied);
   addNewPoints(frame, grids, picks, scan_post, packet.t_sync_ns, frame_index, x, map, vs);
   stats.timings.vis_points_ms = msSince(t_points);
 
@@ -301,10 +312,14 @@ void VioModule::addNewPoints(const FrameCameras& frame, const FrameGrids& grids,
                              int64_t frame_index, const NavState& x, VoxelMap& map,
                              VisionFrameStats& vs) {
   std::vector<char> taken(scan.p_w.size(), 0);
+  replaced_this_frame_ = 0;
+  vs.points_evicted = evictStalePoints(map, frame_index);
   for (size_t k = 0; k < frame.cams.size() && !points_.full(); ++k) {
-    vs.new_points += addNewPointsInCamera(frame.cams[k], grids.cells[k], picks.occupied[k], scan,
-                                          t_ns, frame_index, x, map, taken);
+    vs.new_points +=
+        addNewPointsInCamera(frame.cams[k], grids.cells[k], picks.occupied[k], scan, t_ns,
+                             frame_index, x, map, taken, vs.new_points_cell_taken);
   }
+  vs.points_replaced = replaced_this_frame_;
 }
 
 // Scores the candidates once (no normal needed), then looks for a plane for the best of each free
@@ -312,7 +327,7 @@ void VioModule::addNewPoints(const FrameCameras& frame, const FrameGrids& grids,
 int VioModule::addNewPointsInCamera(const FrameCamera& fc, const ImageGrid& grid,
                                     std::vector<char> occupied, const PosteriorScan& scan,
                                     int64_t t_ns, int64_t frame_index, const NavState& x,
-                                    VoxelMap& map, std::vector<char>& taken) {
+                                    VoxelMap& map, std::vector<char>& taken, int& duplicates) {
   const std::vector<ScoredCandidate> scored = scoreNewPointCandidates(
       scan.scoring, *models_[static_cast<size_t>(fc.cam_id)], fc.T_c_w, *fc.pyramid, grid, occupied,
       config_.point.patch_size, config_.point.pyramid_levels, config_.min_shi_tomasi, 1.0);
@@ -329,15 +344,71 @@ int VioModule::addNewPointsInCamera(const FrameCamera& fc, const ImageGrid& grid
       if (!pt) continue;
       RootVoxel* voxel = map.findOrCreate(pt->position_w());
       if (voxel == nullptr) continue;
+      const int cell = grid.cellOf(pick.uv);
+      const double z = (fc.T_c_w * pt->position_w()).z();
+      if (cellHasPoint(voxel->visual_point_ids, points_, *models_[static_cast<size_t>(fc.cam_id)],
+                       fc.T_c_w, grid, cell, z, config_.occlusion_tol_abs_m,
+                       config_.occlusion_tol_rel)) {
+        occupied[static_cast<size_t>(cell)] = 1;
+        ++duplicates;
+        continue;
+      }
+      if (!makeRoomInVoxel(*voxel, frame_index)) {
+        occupied[static_cast<size_t>(cell)] = 1;
+        continue;
+      }
       const int id = points_.add(std::move(*pt));
       if (id < 0) break;  // the visual map is full
       voxel->visual_point_ids.push_back(id);
       taken[i] = 1;
-      occupied[static_cast<size_t>(grid.cellOf(pick.uv))] = 1;
+      occupied[static_cast<size_t>(cell)] = 1;
       ++added;
     }
   }
   return added;
+}
+
+// A full visual map (max_visual_points) gives up the least recently tracked twentieth of its
+// points (ties: the smaller id), none tracked this frame, so new ground still gets points.
+int VioModule::evictStalePoints(VoxelMap& map, int64_t frame_index) {
+  if (!points_.full()) return 0;
+  std::vector<std::pair<int64_t, int>> stale;  // (last tracked frame, id)
+  points_.forEach([&](int id, const VisualPoint& pt) {
+    if (pt.lastFrame() < frame_index) stale.emplace_back(pt.lastFrame(), id);
+  });
+  const size_t n =
+      std::min(stale.size(), static_cast<size_t>(std::max(1, points_.maxPoints() / 20)));
+  std::nth_element(stale.begin(), stale.begin() + static_cast<std::ptrdiff_t>(n), stale.end());
+  for (size_t i = 0; i < n; ++i) {
+    const int id = stale[i].second;
+    RootVoxel* voxel = map.find(points_.get(id)->position_w());
+    if (voxel != nullptr) {
+      std::vector<int>& ids = voxel->visual_point_ids;
+      ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end());
+    }
+    points_.remove(id);
+  }
+  return static_cast<int>(n);
+}
+
+// A voxel holding max_points_per_voxel points gives up its least recently tracked one (the
+// earliest added on ties), unless that one was tracked this frame; false when it keeps them all.
+bool VioModule::makeRoomInVoxel(RootVoxel& voxel, int64_t frame_index) {
+  const int cap = config_.max_points_per_voxel;
+  std::vector<int>& ids = voxel.visual_point_ids;
+  ids.erase(std::remove_if(ids.begin(), ids.end(), [&](int id) { return !points_.contains(id); }),
+            ids.end());
+  if (cap <= 0 || static_cast<int>(ids.size()) < cap) return true;
+  auto stalest = ids.end();
+  for (auto it = ids.begin(); it != ids.end(); ++it) {
+    if (stalest == ids.end() || points_.get(*it)->lastFrame() < points_.get(*stalest)->lastFrame())
+      stalest = it;
+  }
+  if (points_.get(*stalest)->lastFrame() >= frame_index) return false;
+  points_.remove(*stalest);
+  ids.erase(stalest);
+  ++replaced_this_frame_;
+  return true;
 }
 
 // Scan point i on its map plane (Eq. 15) with the plane's normal, observed by fc and tracked

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "estimator/core/process_memory.h"
 #include "estimator/packets/packet_builder.h"
 
 namespace omnilivo::cli {
@@ -72,6 +73,23 @@ void printFrameTimes(const RunSummary& summary) {
               RunSummary::mean(summary.update_ms), RunSummary::percentile(summary.update_ms, 0.95));
 }
 
+// Where the memory is after the last frame (frames.csv has it per frame), and the process's peak.
+void printMemory(const RunSummary& summary) {
+  const MemoryStats& m = summary.last_memory;
+  auto mb = [](int64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); };
+  std::printf("memory (after the last frame)\n");
+  const int64_t peak = peakResidentSetBytes();
+  if (peak >= 0) std::printf("  %-28s %.1f MB\n", "peak resident (process)", mb(peak));
+  if (m.rss_bytes >= 0) std::printf("  %-28s %.1f MB\n", "resident now", mb(m.rss_bytes));
+  std::printf("  %-28s %.1f MB\n", "voxel map", mb(m.voxel_map_bytes));
+  std::printf("  %-28s %.1f MB (%lld observations)\n", "visual points and patches",
+              mb(m.visual_map_bytes), static_cast<long long>(m.visual_observations));
+  std::printf("  %-28s %.1f MB\n", "colored map", mb(m.colored_map_bytes));
+  std::printf("  %-28s %.1f MB\n", "image pyramids kept", mb(m.image_pool_bytes));
+  std::printf("  %-28s %.1f MB (%lld points)\n", "exported LiDAR map", mb(m.map_cloud_bytes),
+              static_cast<long long>(m.map_cloud_points));
+}
+
 // The files written; a map whose writing failed is left out (the error follows on stderr).
 void printOutputs(const std::string& dir, size_t poses_written, const RunMapFiles& maps) {
   std::printf("outputs\n  %strajectory.tum (%zu poses)\n  %sframes.csv\n  %scovariance.csv\n",
@@ -92,6 +110,7 @@ void printRunSummary(const EstimatorRun& run, int max_warnings, const BagReadSta
   printPacketReport(run.summary.packets);
   printBagReport(bag_stats);
   printFrameTimes(run.summary);
+  printMemory(run.summary);
   printOutputs(dir, poses_written, maps);
 }
 

@@ -35,4 +35,11 @@ int LioMapCloud::add(const std::vector<Eigen::Vector3f>& p_w, const std::vector<
   return stored;
 }
 
+size_t LioMapCloud::approxMemoryBytes() const {
+  // An unordered_set node: the key, the next pointer and the cached hash; plus its bucket.
+  const size_t node_bytes = sizeof(VoxelKey) + 2 * sizeof(void*);
+  return p_w_.capacity() * sizeof(Eigen::Vector3f) + intensity_.capacity() * sizeof(float) +
+         cells_.size() * node_bytes + cells_.bucket_count() * sizeof(void*);
+}
+
 }  // namespace omnilivo

@@ -34,6 +34,8 @@ class LioMapCloud {
   size_t size() const { return p_w_.size(); }
   /// Points not stored because the cap was reached (cell duplicates are not counted).
   int64_t droppedAtCap() const { return dropped_at_cap_; }
+  /// Approximate bytes of the points, intensities and the cell set.
+  size_t approxMemoryBytes() const;
 
  private:
   MapCloudConfig config_;

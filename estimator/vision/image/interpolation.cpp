@@ -18,6 +18,10 @@ bool interpolateBilinear(const cv::Mat& image, const Eigen::Vector2d& uv, double
   int u0, v0;
   double fu, fv;
   if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
+  if (image.type() == CV_16FC1) {  // the stored warp windows (visual_point.h)
+    *value = sampleTyped<cv::float16_t>(image, u0, v0, fu, fv, d_value_d_uv);
+    return true;
+  }
   return dispatchPixelType(image.type(), [&](auto pixel) {
     using T = typename decltype(pixel)::Type;
     *value = sampleTyped<T>(image, u0, v0, fu, fv, d_value_d_uv);

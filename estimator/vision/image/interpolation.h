@@ -72,8 +72,21 @@ inline bool interpolateBilinear32f(const cv::Mat& image, const Eigen::Vector2d& 
   return true;
 }
 
-/// Samples image at uv. False (outputs untouched) outside [0, cols-1] x [0, rows-1] or for an
-/// unsupported type. d_value_d_uv (optional) = [dI/du, dI/dv] of the bilinear interpolant.
+/// interpolateBilinear for an image known to be CV_16FC1 (the stored warp windows).
+inline bool interpolateBilinear16f(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
+                                   Eigen::RowVector2d* d_value_d_uv) {
+  int u0, v0;
+  double fu, fv;
+  if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
+  const cv::float16_t* row0 = image.ptr<cv::float16_t>(v0) + u0;
+  const cv::float16_t* row1 = image.ptr<cv::float16_t>(v0 + 1) + u0;
+  *value = bilinearBlend(row0[0], row0[1], row1[0], row1[1], fu, fv, d_value_d_uv);
+  return true;
+}
+
+/// Samples image (CV_8UC1, CV_16FC1 or CV_32FC1) at uv. False (outputs untouched) outside
+/// [0, cols-1] x [0, rows-1] or for an unsupported type. d_value_d_uv (optional) = [dI/du, dI/dv]
+/// of the bilinear interpolant.
 bool interpolateBilinear(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
                          Eigen::RowVector2d* d_value_d_uv = nullptr);
 

@@ -75,4 +75,10 @@ int ColoredMap::colorPoints(const std::vector<Eigen::Vector3d>& p_w, const Camer
   return changed;
 }
 
+size_t ColoredMap::approxMemoryBytes() const {
+  return p_w_.capacity() * sizeof(Eigen::Vector3f) + rgb_.capacity() * sizeof(rgb_[0]) +
+         intensity_.capacity() * sizeof(float) + score_.capacity() * sizeof(float) +
+         index_.capacity() * (sizeof(VoxelKey) + sizeof(int) + sizeof(void*));
+}
+
 }  // namespace omnilivo

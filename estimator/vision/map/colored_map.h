@@ -43,6 +43,8 @@ class ColoredMap {
   /// Gray value of each point's colour (for the intensity field).
   const std::vector<float>& intensities() const { return intensity_; }
   int64_t droppedAtCap() const { return dropped_at_cap_; }
+  /// Approximate bytes of the points, colours, scores and the cell index.
+  size_t approxMemoryBytes() const;
 
  private:
   ColoredMapConfig config_;

@@ -39,4 +39,16 @@ const VisualPoint* VisualMap::get(int id) const {
   return points_[static_cast<size_t>(id)].get();
 }
 
+int64_t VisualMap::numObservations() const {
+  int64_t n = 0;
+  forEach([&n](int, const VisualPoint& pt) { n += pt.numObservations(); });
+  return n;
+}
+
+size_t VisualMap::approxMemoryBytes() const {
+  size_t bytes = points_.capacity() * sizeof(points_[0]) + free_ids_.capacity() * sizeof(int);
+  forEach([&bytes](int, const VisualPoint& pt) { bytes += pt.approxMemoryBytes(); });
+  return bytes;
+}
+
 }  // namespace omnilivo

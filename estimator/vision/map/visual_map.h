@@ -3,6 +3,8 @@
 // RootVoxel::visual_point_ids hold), a bound on the number of points, removal by id (when their
 // voxel is pruned). The spatial index is the voxel map itself (the pipeline registers ids there).
 
+#include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -24,8 +26,13 @@ class VisualMap {
   bool contains(int id) const { return get(id) != nullptr; }
 
   int size() const { return size_; }
+  /// Every id is below this (the size of the id table).
+  int idBound() const { return static_cast<int>(points_.size()); }
   int maxPoints() const { return max_points_; }
   bool full() const { return size_ >= max_points_; }
+  /// Observations over all points, and the approximate bytes of points, observations and ids.
+  int64_t numObservations() const;
+  size_t approxMemoryBytes() const;
   /// Calls f(int id, const VisualPoint&) for every point, by increasing id.
   template <typename F>
   void forEach(F&& f) const {

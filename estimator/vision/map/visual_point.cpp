@@ -74,7 +74,22 @@ int VisualPoint::latestIndex() const {
   return best;
 }
 
+size_t observationBytes(const VisualObservation& obs) {
+  constexpr size_t kMatHeaderBytes = sizeof(cv::Mat) + 64;  // header + shared buffer bookkeeping
+  size_t bytes = sizeof(VisualObservation);
+  for (const std::vector<float>& level : obs.patch.levels)
+    bytes += sizeof(level) + level.capacity() * sizeof(float);
+  bytes += obs.image_origin.capacity() * sizeof(Eigen::Vector2i);
+  if (obs.image && !obs.image_origin.empty()) {
+    bytes += sizeof(ImagePyramid);
+    for (const cv::Mat& level : obs.image->levels)
+      bytes += kMatHeaderBytes + level.total() * level.elemSize();
+  }
+  return bytes;
+}
+
 int VisualPoint::addObservation(VisualObservation obs, const VisualPointConfig& config) {
+  observation_bytes_ += observationBytes(obs);
   observations_.push_back(std::move(obs));
   int new_index = numObservations() - 1;
   if (ref_index_ < 0) ref_index_ = new_index;
@@ -83,6 +98,7 @@ int VisualPoint::addObservation(VisualObservation obs, const VisualPointConfig& 
     const int drop =
         observationToDrop(observations_, p_w_, ref_index_, new_index, config.drop_rule);
     if (drop < 0) break;
+    observation_bytes_ -= observationBytes(observations_[static_cast<size_t>(drop)]);
     observations_.erase(observations_.begin() + drop);
     if (ref_index_ > drop) --ref_index_;
     if (new_index > drop) --new_index;
@@ -157,6 +173,13 @@ std::optional<VisualObservation> makeObservation(const Eigen::Vector3d& p_w,
   if (!cropPyramid(*image, obs.uv, config.patch_size, std::max(0, config.warp_margin_px),
                    config.pyramid_levels, window.get(), &obs.image_origin)) {
     return std::nullopt;
+  }
+  // Stored in half precision (relative step 2^-11: 0.12 at 255, far below image noise): the
+  // windows are most of a long run's memory (visual_point.h).
+  for (cv::Mat& level : window->levels) {
+    cv::Mat half;
+    level.convertTo(half, CV_16F);
+    level = half;
   }
   obs.cam_id = cam_id;
   obs.t_ns = t_ns;

@@ -21,7 +21,10 @@ namespace omnilivo {
 struct VisualPointConfig {
   int patch_size = kDefaultPatchSize;  // pixels per side, every level (FAST-LIVO2: 8)
   int pyramid_levels = 3;              // levels stored per observation (paper: 3-4)
-  int max_observations = 20;           // bound on |O(p)|, >= 2 (the reference + one more)
+  // Bound on |O(p)|, >= 2 (the reference + one more). Most of a long run's memory is these
+  // observations' warp windows: 10 keeps a mapped loop under ~250 MB of visual map at 640x480
+  // with the same ATE as 20 (docs/results.md).
+  int max_observations = 10;
   // Pixels (of each level) kept around the patch for the reference warp W_H (Eq. 10): an
   // observation stores a window of patch_size + 1 + 2 warp_margin_px pixels a side per level,
   // not the frame; a warped sample beyond it is kReferenceOutside. 8 (for patch 8) lets the warp
@@ -58,12 +61,18 @@ struct VisualObservation {
   /// From makeObservation: this observation's own windows of the frame's levels (Eq. 18's patch
   /// pyramid with the warp's margin, VisualPointConfig::warp_margin_px), so the frame itself is
   /// freed after its update; levels[l] has its top-left pixel at frame pixel image_origin[l]
-  /// (level-l pixels). Empty image_origin: image is a whole frame. May be null (no warp).
+  /// (level-l pixels), stored as CV_16FC1 (half precision). Empty image_origin: image is a whole
+  /// frame. May be null (no warp).
   std::shared_ptr<const ImagePyramid> image;
   std::vector<Eigen::Vector2i> image_origin;
 
   Eigen::Vector3d cameraCentre_w() const { return T_c_w.inverse().translation(); }
 };
+
+/// Approximate heap and inline bytes an observation keeps alive: the struct, its patch levels,
+/// and its own warp windows (a whole-frame `image`, empty image_origin, is shared with the frame
+/// and not counted).
+size_t observationBytes(const VisualObservation& obs);
 
 /// Why shouldAddObservation said yes or no.
 enum class ObservationNeed {
@@ -110,6 +119,9 @@ class VisualPoint {
   int lastCamera() const { return last_cam_; }
   int64_t lastFrame() const { return last_frame_; }
 
+  /// Approximate bytes of the point with its observations (observationBytes).
+  size_t approxMemoryBytes() const { return sizeof(*this) + observation_bytes_; }
+
  private:
   Eigen::Vector3d p_w_;
   Eigen::Vector3d n_w_;
@@ -117,6 +129,7 @@ class VisualPoint {
   int ref_index_ = -1;
   int last_cam_ = -1;
   int64_t last_frame_ = -1;
+  size_t observation_bytes_ = 0;  // sum of observationBytes over observations_
 };
 
 /// Whether camera cam_id at pose T_c_w (world -> camera) adds a useful view of point, by the

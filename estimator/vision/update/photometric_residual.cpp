@@ -104,6 +104,13 @@ inline bool sample(const cv::Mat& image, bool is_float, const Eigen::Vector2d& u
                   : interpolateBilinear(image, uv, value, grad);
 }
 
+/// The reference side: a stored window (CV_16FC1, visual_point.h) or a whole frame.
+inline bool sampleReference(const cv::Mat& image, bool is_half, bool is_float,
+                            const Eigen::Vector2d& uv, double* value, Eigen::RowVector2d* grad) {
+  return is_half ? interpolateBilinear16f(image, uv, value, grad)
+                 : sample(image, is_float, uv, value, grad);
+}
+
 void clearSamples(PatchSamples* s) {
   s->F.resize(0, kNumPatchFeatures);
   s->tau_cams.clear();
@@ -219,6 +226,7 @@ ResidualStatus photometricSamples(ResidualKind kind, const Eigen::Vector3d& p_w,
   // The current patch has integer offsets: one bilinear cell fraction for all of its samples
   // when the float image holds every cell (the border check above leaves the patch inside).
   const bool float_j = img_j.type() == CV_32FC1, float_i = img_i.type() == CV_32FC1;
+  const bool half_i = img_i.type() == CV_16FC1;
   const double cu_first = c0.x() - half, cv_first = c0.y() - half;
   const int iu = static_cast<int>(cu_first), iv = static_cast<int>(cv_first);  // >= 0: floor
   const double fu = cu_first - iu, fv = cv_first - iv;
@@ -244,7 +252,8 @@ ResidualStatus photometricSamples(ResidualKind kind, const Eigen::Vector3d& p_w,
         return ResidualStatus::kOutsideCurrent;
       }
       const Eigen::Vector2d q_k = q0 + warp.B.col(0) * o_u + warp.B.col(1) * o_v;
-      if (!sample(img_i, float_i, q_k - origin_i, &I_ref, with_ref_jacobian ? &g_ref : nullptr)) {
+      if (!sampleReference(img_i, half_i, float_i, q_k - origin_i, &I_ref,
+                           with_ref_jacobian ? &g_ref : nullptr)) {
         clearSamples(s);
         return ResidualStatus::kReferenceOutside;
       }

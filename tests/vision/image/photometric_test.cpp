@@ -197,6 +197,28 @@ RC_GTEST_PROP(Interpolation, ExactAtPixelCentres, ()) {
   RC_ASSERT(value == img.at<float>(v, u));
 }
 
+// The stored warp windows are half precision (visual_point.h): sampling a CV_16FC1 copy, through
+// the dispatch and the inlined path of the residual, gives the float image's value and gradient
+// to within the half-precision step of the four pixels blended (relative 2^-11).
+RC_GTEST_PROP(Interpolation, HalfPrecisionWindowMatchesTheFloatImage, ()) {
+  const cv::Mat img = renderAnalytic(64, 48, CV_32FC1);
+  cv::Mat half;
+  img.convertTo(half, CV_16F);
+  const Eigen::Vector2d uv = genInteriorPoint(img.cols, img.rows);
+  double v32, v16, v16_inline;
+  Eigen::RowVector2d g32, g16, g16_inline;
+  RC_ASSERT(interpolateBilinear(img, uv, &v32, &g32));
+  RC_ASSERT(interpolateBilinear(half, uv, &v16, &g16));
+  RC_ASSERT(interpolateBilinear16f(half, uv, &v16_inline, &g16_inline));
+  double max_abs = 0.0;
+  cv::minMaxLoc(cv::abs(img), nullptr, &max_abs);
+  const double step = max_abs * 0x1p-11;
+  RC_ASSERT(std::abs(v16 - v32) <= step);
+  RC_ASSERT((g16 - g32).lpNorm<Eigen::Infinity>() <= 2.0 * step);
+  RC_ASSERT(v16_inline == v16);
+  RC_ASSERT(g16_inline == g16);
+}
+
 TEST(Interpolation, OutsideIsRejected) {
   const cv::Mat img = renderAnalytic(16, 12, CV_8UC1);
   double value = -1;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimator/vision/map/visual_map.h"
 #include "estimator/vision/map/visual_point.h"
 #include "tests/vision/photometric_test_util.h"
 
@@ -176,6 +177,42 @@ TEST(VisualPoint, MostSimilarViewRuleDropsTheRedundantView) {
   EXPECT_EQ(viewAngle(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), onCircle(90)), 0.0);
 }
 
+// The point's byte count follows its observations: the struct, the patch levels and its own half
+// precision windows, added on addObservation and taken off on the drop.
+TEST(VisualPoint, MemoryCountFollowsTheObservationsKept) {
+  const CameraCalib calib = photometric_test::smallCalib(CameraModelType::kPinholeRadtan, 90);
+  const auto cam = makeCameraModel(calib);
+  std::shared_ptr<const ImagePyramid> image = photometric_test::analyticPyramid(calib, 1.0, 0.0);
+  VisualPointConfig config;
+  config.max_observations = 3;
+  const Eigen::Vector3d p_w(0, 0.1, 0.05);
+  VisualPoint pt(p_w, Eigen::Vector3d::UnitX());
+  const size_t empty = pt.approxMemoryBytes();
+  size_t one = 0;
+  for (int k = 0; k < 5; ++k) {
+    auto obs =
+        makeObservation(p_w, *cam, 0, k, lookingAtOrigin(onCircle(2.0 * k)), 1.0, image, config);
+    ASSERT_TRUE(obs.has_value());
+    const size_t bytes = observationBytes(*obs);
+    // At least the windows' pixels in half precision and the patch levels in float.
+    size_t pixels = 0;
+    for (const cv::Mat& level : obs->image->levels) pixels += level.total();
+    EXPECT_GE(bytes, 2 * pixels + 3 * 64 * sizeof(float));
+    if (k == 0) one = bytes;
+    pt.addObservation(std::move(*obs), config);
+  }
+  EXPECT_EQ(pt.numObservations(), 3);
+  size_t expected = empty;
+  for (const VisualObservation& o : pt.observations()) expected += observationBytes(o);
+  EXPECT_EQ(pt.approxMemoryBytes(), expected);
+  EXPECT_GT(pt.approxMemoryBytes(), empty + 2 * one);
+  VisualMap map(10);
+  map.add(pt);
+  map.add(pt);
+  EXPECT_EQ(map.numObservations(), 6);
+  EXPECT_GE(map.approxMemoryBytes(), 2 * pt.approxMemoryBytes());
+}
+
 // makeObservation projects the point, stores the patch pyramid and its own windows of the frame's
 // levels (the warp's margin around the patch), not the frame.
 TEST(VisualPoint, MakeObservationExtractsThePatchPyramid) {
@@ -211,9 +248,11 @@ TEST(VisualPoint, MakeObservationExtractsThePatchPyramid) {
     EXPECT_EQ(w.cols, std::min(frame.cols, u_lo + side) - o.x()) << l;
     EXPECT_EQ(w.rows, std::min(frame.rows, v_lo + side) - o.y()) << l;
     EXPECT_NE(w.data, frame.data);
+    ASSERT_EQ(w.type(), CV_16FC1) << l;  // half precision: relative step 2^-11
     for (int v = 0; v < w.rows; ++v) {
       for (int u = 0; u < w.cols; ++u) {
-        ASSERT_EQ(w.at<float>(v, u), frame.at<float>(o.y() + v, o.x() + u)) << l;
+        const float f = frame.at<float>(o.y() + v, o.x() + u);
+        ASSERT_NEAR(static_cast<float>(w.at<cv::float16_t>(v, u)), f, std::abs(f) * 0x1p-11f) << l;
       }
     }
   }
