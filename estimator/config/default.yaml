@@ -82,7 +82,7 @@ vision:                         # Alg. 1 lines 3-16 (pipeline/vio_module.h)
   max_observations: 10          # per visual point (their patches are most of a long run's memory)
   max_visual_points: 6000       # visual map budget (~300 MB of patches at 640x480): when full,
                                 # the least recently tracked points go
-  max_points_per_voxel: 4       # a new point in a full voxel replaces its least recently tracked
+  retire_after_rejections: 5    # a point the update rejects this many frames in a row goes
   grid_cell_px: 40              # new-point grid; one tracked point per cell and camera
   min_shi_tomasi: 5.0
   max_iterations: 10            # Alg. 1: l_max

@@ -90,6 +90,7 @@ vision:                         # Alg. 1 lines 3-16 (pipeline/vio_module.h)
   outlier_mean_sq: 1e9          # paper: no outlier gate stated (Sec. III-C: "stricter
                                 # photometric thresholds", no value): off (1e9)
   max_warp_scale: 0             # paper: no warp-scale gate (Eq. 8's homography for every patch)
+  retire_after_rejections: 0    # paper: no rule for points the update keeps rejecting
   model_map_error: false        # Sec. III-E: the sequential ESIKF updates P in both steps
                                 # (Alg. 1 last line: P = (I - K H) P^-), no map-error hold-out
   patch_shift_sigma_px: 0.0     # Alg. 1: R = sigma~ I (independent rows)

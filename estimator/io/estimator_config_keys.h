@@ -184,7 +184,7 @@ void visitVision(S& top, VisionConfig* c) {
   s.integer("grid_cell_px", &c->grid_cell_px, Range{4, 1000});
   s.real("min_shi_tomasi", &c->min_shi_tomasi, kNonNegative);
   s.integer("max_visual_points", &c->max_visual_points, Range{1, kInf});
-  s.integer("max_points_per_voxel", &c->max_points_per_voxel, kNonNegative);
+  s.integer("retire_after_rejections", &c->retire_after_rejections, kNonNegative);
   s.integer("max_tracks_per_frame", &c->max_tracks_per_frame, kNonNegative);
   s.integer("max_iterations", &c->update.esikf.max_iterations, Range{1, 100});
   s.real("rot_threshold_deg", &c->update.esikf.rot_threshold_deg, kPositive);

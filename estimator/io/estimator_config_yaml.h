@@ -31,7 +31,7 @@
 //   vision:     enabled, cameras (list of rig indices and/or camera names; default all),
 //               patch_size, pyramid_levels, max_observations, min_observation_translation_m,
 //               min_observation_rotation_deg, min_observation_view_angle_deg, grid_cell_px,
-//               min_shi_tomasi, max_visual_points, max_points_per_voxel, max_iterations,
+//               min_shi_tomasi, max_visual_points, retire_after_rejections, max_iterations,
 //               rot_threshold_deg,
 //               pos_threshold_mm, outlier_mean_sq, patch_shift_sigma_px, patch_gain_sigma,
 //               estimate_exposure,

@@ -114,10 +114,9 @@ struct VisionConfig {
   int new_point_tries_per_cell = 3;     // best-scored scan points tried for a plane per cell
   // Visual map bound (besides voxel pruning); a full map evicts its least recently tracked points.
   int max_visual_points = 6000;
-  // Visual points per LiDAR root voxel: a new point in a full voxel replaces the voxel's least
-  // recently tracked point (not one tracked this frame), so revisiting mapped ground adds no
-  // points (0: no bound).
-  int max_points_per_voxel = 4;
+  // A visual point rejected by this many VIO updates in a row (not an inlier at the posterior:
+  // outlier, warp out of range, reference outside) is removed, freeing its cell (0: never).
+  int retire_after_rejections = 5;
   int max_tracks_per_frame = 0;  // tracked points per frame, spread evenly (0: no cap)
   // Occlusion / depth discontinuity: a point is skipped when the scan has a return nearer than
   // z - (abs + rel z) within one depth cell around its pixel.

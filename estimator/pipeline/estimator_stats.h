@@ -104,8 +104,8 @@ struct VisionFrameStats {
   int outliers = 0;               // patches above the outlier gate (finest level)
   int new_points = 0;             // visual points created this frame
   int new_points_cell_taken = 0;  // not created: a point of their voxel already fills the cell
-  int points_replaced = 0;        // removed from a full voxel for a new point
   int points_evicted = 0;         // removed from a full visual map (least recently tracked)
+  int points_retired = 0;         // removed after retire_after_rejections rejections in a row
   int observations_added = 0;
   int visual_map_points = 0;     // after this frame
   int colored_points_frame = 0;  // colored or re-colored this frame

@@ -94,8 +94,8 @@ const std::vector<std::string>& frameLogHeader() {
                                                    "map_cloud_points",
                                                    "map_cloud_mb",
                                                    "vis_new_points_cell_taken",
-                                                   "vis_points_replaced",
-                                                   "vis_points_evicted"};
+                                                   "vis_points_evicted",
+                                                   "vis_points_retired"};
   return kHeader;
 }
 
@@ -162,8 +162,8 @@ std::vector<FrameLogValue> frameLogRow(const FrameResult& frame, const StateLayo
           s.memory.map_cloud_points,
           mib(s.memory.map_cloud_bytes),
           static_cast<int64_t>(v.new_points_cell_taken),
-          static_cast<int64_t>(v.points_replaced),
-          static_cast<int64_t>(v.points_evicted)};
+          static_cast<int64_t>(v.points_evicted),
+          static_cast<int64_t>(v.points_retired)};
 }
 
 const std::vector<std::string>& covarianceLogHeader() {

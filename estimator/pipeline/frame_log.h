@@ -2,9 +2,9 @@
 // The per-frame log (one row per packet: what happened, stage timings, points used, residual
 // mean, iterations, posterior position/orientation std, then the vision step's figures, per-camera
 // ones as "a;b;c" cells; each camera's posterior photometric error, Eq. 19's e; then the memory
-// breakdown, MemoryStats, and the new points refused / replaced / evicted) as named columns of
-// plain values, so
-// estimator/io's CsvWriter (or anything else) can write it. The column order is fixed.
+// breakdown, MemoryStats, and the new points refused / points evicted / retired) as named columns
+// of plain values, so estimator/io's CsvWriter (or anything else) can write it. The column order is
+// fixed.
 
 #include <cstdint>
 #include <string>

@@ -115,6 +115,9 @@ void VioModule::processFrame(const MeasurementPacket& packet, const std::vector<
   const Eigen::Isometry3d T_w_b_post = bodyPose(x);
   moveCameras(T_w_b_post, rig_, frame.cams);
   addObservations(frame, tracks, update, packet.t_sync_ns, x, vs);
+  // Not on frames without a scan: no occlusion test, a LiDAR gap keeps its points.
+  if (update && !no_scan && !tracks.tracks.empty())
+    vs.points_retired = retireRejectedPoints(tracks, map);
   const PosteriorScan scan_post = posteriorScan(scan, T_w_b_post, T_b_l);
   markPointsInView(points_, frame, grids, config_.occlusion_tol_abs_m, config_.occlusion_tol_rel,
                    &picks.occupied);
@@ -312,14 +315,12 @@ void VioModule::addNewPoints(const FrameCameras& frame, const FrameGrids& grids,
                              int64_t frame_index, const NavState& x, VoxelMap& map,
                              VisionFrameStats& vs) {
   std::vector<char> taken(scan.p_w.size(), 0);
-  replaced_this_frame_ = 0;
   vs.points_evicted = evictStalePoints(map, frame_index);
   for (size_t k = 0; k < frame.cams.size() && !points_.full(); ++k) {
     vs.new_points +=
         addNewPointsInCamera(frame.cams[k], grids.cells[k], picks.occupied[k], scan, t_ns,
                              frame_index, x, map, taken, vs.new_points_cell_taken);
   }
-  vs.points_replaced = replaced_this_frame_;
 }
 
 // Scores the candidates once (no normal needed), then looks for a plane for the best of each free
@@ -353,10 +354,6 @@ int VioModule::addNewPointsInCamera(const FrameCamera& fc, const ImageGrid& grid
         ++duplicates;
         continue;
       }
-      if (!makeRoomInVoxel(*voxel, frame_index)) {
-        occupied[static_cast<size_t>(cell)] = 1;
-        continue;
-      }
       const int id = points_.add(std::move(*pt));
       if (id < 0) break;  // the visual map is full
       voxel->visual_point_ids.push_back(id);
@@ -366,6 +363,32 @@ int VioModule::addNewPointsInCamera(const FrameCamera& fc, const ImageGrid& grid
     }
   }
   return added;
+}
+
+// Every track of this frame's update counts its outcome on its point; a point rejected
+// retire_after_rejections times in a row goes (with its id in its voxel), so a better point can
+// take its cell.
+int VioModule::retireRejectedPoints(const FrameTracks& tracks, VoxelMap& map) {
+  int retired = 0;
+  for (size_t i = 0; i < tracks.tracks.size(); ++i) {
+    VisualPoint* pt = points_.get(tracks.ids[i]);
+    if (pt == nullptr) continue;  // a second track of a point retired just now
+    pt->recordUpdate(tracks.tracks[i].inlier);
+    if (config_.retire_after_rejections <= 0 || pt->rejections() < config_.retire_after_rejections)
+      continue;
+    removePoint(tracks.ids[i], map);
+    ++retired;
+  }
+  return retired;
+}
+
+void VioModule::removePoint(int id, VoxelMap& map) {
+  RootVoxel* voxel = map.find(points_.get(id)->position_w());
+  if (voxel != nullptr) {
+    std::vector<int>& ids = voxel->visual_point_ids;
+    ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end());
+  }
+  points_.remove(id);
 }
 
 // A full visual map (max_visual_points) gives up the least recently tracked twentieth of its
@@ -379,36 +402,8 @@ int VioModule::evictStalePoints(VoxelMap& map, int64_t frame_index) {
   const size_t n =
       std::min(stale.size(), static_cast<size_t>(std::max(1, points_.maxPoints() / 20)));
   std::nth_element(stale.begin(), stale.begin() + static_cast<std::ptrdiff_t>(n), stale.end());
-  for (size_t i = 0; i < n; ++i) {
-    const int id = stale[i].second;
-    RootVoxel* voxel = map.find(points_.get(id)->position_w());
-    if (voxel != nullptr) {
-      std::vector<int>& ids = voxel->visual_point_ids;
-      ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end());
-    }
-    points_.remove(id);
-  }
+  for (size_t i = 0; i < n; ++i) removePoint(stale[i].second, map);
   return static_cast<int>(n);
-}
-
-// A voxel holding max_points_per_voxel points gives up its least recently tracked one (the
-// earliest added on ties), unless that one was tracked this frame; false when it keeps them all.
-bool VioModule::makeRoomInVoxel(RootVoxel& voxel, int64_t frame_index) {
-  const int cap = config_.max_points_per_voxel;
-  std::vector<int>& ids = voxel.visual_point_ids;
-  ids.erase(std::remove_if(ids.begin(), ids.end(), [&](int id) { return !points_.contains(id); }),
-            ids.end());
-  if (cap <= 0 || static_cast<int>(ids.size()) < cap) return true;
-  auto stalest = ids.end();
-  for (auto it = ids.begin(); it != ids.end(); ++it) {
-    if (stalest == ids.end() || points_.get(*it)->lastFrame() < points_.get(*stalest)->lastFrame())
-      stalest = it;
-  }
-  if (points_.get(*stalest)->lastFrame() >= frame_index) return false;
-  points_.remove(*stalest);
-  ids.erase(stalest);
-  ++replaced_this_frame_;
-  return true;
 }
 
 // Scan point i on its map plane (Eq. 15) with the plane's normal, observed by fc and tracked

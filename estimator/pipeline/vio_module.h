@@ -119,8 +119,9 @@ class VioModule {
                            const PosteriorScan& scan, int64_t t_ns, int64_t frame_index,
                            const NavState& x, VoxelMap& map, std::vector<char>& taken,
                            int& duplicates);
+  int retireRejectedPoints(const FrameTracks& tracks, VoxelMap& map);
+  void removePoint(int id, VoxelMap& map);
   int evictStalePoints(VoxelMap& map, int64_t frame_index);
-  bool makeRoomInVoxel(RootVoxel& voxel, int64_t frame_index);
   std::optional<VisualPoint> pointOnPlane(const PosteriorScan& scan, size_t i,
                                           const FrameCamera& fc, int64_t t_ns, int64_t frame_index,
                                           const NavState& x, const VoxelMap& map) const;
@@ -150,7 +151,6 @@ class VioModule {
   int64_t scale_t_ns_ = -1;  // time the map scales were last propagated to (-1: never)
   std::vector<std::optional<double>> previous_error_;  // Eq. (19)'s e(t-1) per camera
   VisualMap points_;
-  int replaced_this_frame_ = 0;  // removed by makeRoomInVoxel (a new point took their place)
   std::shared_ptr<ColoredMap> colored_;
 };
 

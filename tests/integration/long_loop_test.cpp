@@ -1,6 +1,7 @@
 // A loop walked three times (scenes/scenarios/turning.yaml: round the cupola's fountain, 90-deg
 // yaw turns every 2.5 s) with the default preset: once the first lap has mapped the ground, the
-// later laps revisit it and the maps' growth must die away. Counts, not times: the visual points
+// later laps revisit it: the visual map must stay flat, the voxel map must not grow, and the
+// colored map's growth must die away. Counts, not times: the visual points
 // and their observations, the voxel map's bytes and the colored map's points at the end of each
 // lap, and a run with a small visual-point budget never holds more points than the budget.
 
@@ -27,11 +28,12 @@ using integration::SimLivoSequence;
 constexpr double kLoopLapEndS[] = {27.5, 52.5, 77.5};
 constexpr double kLoopDurationS = 78.0;
 // Growth over a lap, relative to the size at its start. Measured at 320 px (the test prints
-// them): visual points +10.5 % over the second lap, +4.5 % over the third; colored points +16 %,
-// +7.7 %; voxel map bytes fall (fits freeze). The maps are not flat yet: they grow at a falling
-// rate. Asserted: the third lap's growth is below these bounds (about twice the measured) and at
-// most kDecay of the second lap's.
-constexpr double kVisualGrowthBound = 0.10;
+// them): visual points +6.2 % over the second lap, -7.7 % over the third (points the update keeps
+// rejecting are retired and others take their cells); colored points +16 %, +7.7 % (the
+// downsampled scans keep filling the 10-cm cells of the same surfaces); voxel map bytes fall (fits
+// freeze). Asserted: the third lap's growth below these bounds and, for the colored map, at most
+// kDecay of the second lap's.
+constexpr double kVisualGrowthBound = 0.05;
 constexpr double kVoxelGrowthBound = 0.02;
 constexpr double kColoredGrowthBound = 0.15;
 constexpr double kDecay = 0.7;
@@ -41,12 +43,14 @@ constexpr double kBudgetAteFactor = 1.5;
 struct LapSizes {
   int64_t visual_points = 0, visual_observations = 0, voxel_map_bytes = 0, colored_points = 0;
   int max_visual_points = 0;  // over every frame of the run
+  int64_t retired = 0;        // points retired after repeated rejections, whole run
   double ate_m = 0.0;         // SE(3)-aligned RMS position error of the whole run
 };
 
 std::vector<LapSizes> runLaps(const SimLivoSequence& seq, const EstimatorConfig& config) {
   std::vector<LapSizes> laps(std::size(kLoopLapEndS));
   int max_points = 0;
+  int64_t retired = 0;
   const int64_t t0 = seq.measurements().empty() ? 0 : [&] {
     int64_t t = 0;
     std::visit([&](const auto& m) { t = m.t_ns; }, seq.measurements().front());
@@ -60,6 +64,7 @@ std::vector<LapSizes> runLaps(const SimLivoSequence& seq, const EstimatorConfig&
       p_true.push_back(seq.truthAt(frame.stats.t_ns).translation());
     }
     max_points = std::max(max_points, frame.stats.vision.visual_map_points);
+    retired += frame.stats.vision.points_retired;
     const double t_s = 1e-9 * static_cast<double>(frame.stats.t_ns - t0);
     for (size_t lap = 0; lap < laps.size(); ++lap) {
       if (t_s > kLoopLapEndS[lap]) continue;
@@ -84,6 +89,7 @@ std::vector<LapSizes> runLaps(const SimLivoSequence& seq, const EstimatorConfig&
   const double ate = S.ok() && !p_est.empty() ? std::sqrt(sum_sq / p_est.size()) : NAN;
   for (LapSizes& lap : laps) {
     lap.max_visual_points = max_points;
+    lap.retired = retired;
     lap.ate_m = ate;
   }
   return laps;
@@ -118,7 +124,7 @@ class LongLoop : public testing::Test {
 };
 SimLivoSequence* LongLoop::seq_ = nullptr;
 
-TEST_F(LongLoop, MapGrowthDiesAwayOnRevisitedGround) {
+TEST_F(LongLoop, RevisitedGroundKeepsTheMapsFromGrowing) {
   ASSERT_NE(seq_, nullptr);
   const std::vector<LapSizes> laps = runLaps(*seq_, preset());
   for (size_t i = 0; i < laps.size(); ++i) {
@@ -143,8 +149,7 @@ TEST_F(LongLoop, MapGrowthDiesAwayOnRevisitedGround) {
       loopGrowth(b.colored_points, c.colored_points));
   ASSERT_GT(a.visual_points, 100);
   EXPECT_LT(loopGrowth(b.visual_points, c.visual_points), kVisualGrowthBound);
-  EXPECT_LT(loopGrowth(b.visual_points, c.visual_points),
-            kDecay * loopGrowth(a.visual_points, b.visual_points));
+  EXPECT_GT(c.retired, 0);
   EXPECT_LT(loopGrowth(b.voxel_map_bytes, c.voxel_map_bytes), kVoxelGrowthBound);
   EXPECT_LT(loopGrowth(b.colored_points, c.colored_points), kColoredGrowthBound);
   EXPECT_LT(loopGrowth(b.colored_points, c.colored_points),

@@ -221,6 +221,56 @@ def plot_columns(frames, prefixes, title, ylabel, missing):
     return figure_html(fig, title)
 
 
+MEMORY_COLUMNS = ["rss_mb", "visual_map_mb", "voxel_map_mb", "colored_map_mb", "map_cloud_mb"]
+
+
+def plot_memory(frames):
+    """The resident set and the structures' sizes over time (frames.csv's memory columns)."""
+    cols = [c for c in MEMORY_COLUMNS if c in frames]
+    if not cols:
+        return note("memory: not in frames.csv (older run)")
+    t = frame_times(frames)
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for c in cols:
+        ax.plot(t, floats(frames[c]), lw=1.0, label=c)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("MB")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("memory over time")
+    return figure_html(fig, "memory over time")
+
+
+def minute_table(frames):
+    """Per minute: mean frame and vision time of the frames with a pose, RSS at its end."""
+    if "total_ms" not in frames or "outcome" not in frames:
+        return ""
+    t = frame_times(frames)
+    total, vision = floats(frames["total_ms"]), floats(frames.get("vision_ms", []))
+    rss = floats(frames.get("rss_mb", []))
+    rows = {}
+    for i, outcome in enumerate(frames["outcome"]):
+        m = int(t[i] // 60) if not math.isnan(t[i]) else -1
+        r = rows.setdefault(m, {"n": 0, "total": 0.0, "vision": 0.0, "rss": math.nan})
+        if i < len(rss):
+            r["rss"] = rss[i]
+        if outcome not in ("updated", "vision_only", "map_initialized"):
+            continue
+        r["n"] += 1
+        r["total"] += total[i]
+        r["vision"] += vision[i] if i < len(vision) and not math.isnan(vision[i]) else 0.0
+    if len(rows) < 2:
+        return ""
+    lines = ["<table><tr><th>minute</th><th>frames</th><th>frame ms</th><th>vision ms</th>"
+             "<th>RSS MB (end)</th></tr>"]
+    for m in sorted(k for k in rows if k >= 0):
+        r = rows[m]
+        n = max(r["n"], 1)
+        lines.append("<tr><td>%d</td><td>%d</td><td>%.2f</td><td>%.2f</td><td>%.1f</td></tr>" % (
+            m, r["n"], r["total"] / n, r["vision"] / n, r["rss"]))
+    lines.append("</table>")
+    return "\n".join(lines)
+
+
 def chi2_band(dof, runs, p=0.95):
     """Two-sided band of the average NEES of `runs` runs with `dof` each (Wilson-Hilferty)."""
     k = dof * runs
@@ -368,6 +418,8 @@ def run_section(run):
         plots.append(plot_columns(frames, ["vis_migrations", "vis_cross_view", "vis_points_per_cam"],
                                   "migrations and visual points per frame", "count",
                                   "visual points: not in frames.csv (vision off)"))
+        plots.append(plot_memory(frames))
+        plots.append(minute_table(frames))
     else:
         plots.append(note("frames.csv missing"))
     plots.append(plot_nees(run_dir))

@@ -36,7 +36,7 @@ variants:
                model_map_error: false, cross_reference_tau: state, exposure_scale: false,
                max_patch_intensity: 1e9, cross_view_rows: on_migration,
                migration_max_frame_gap: 1, reference_rule: eq4b,
-               reference_current_camera: min_error}
+               reference_current_camera: min_error, retire_after_rejections: 0}
 scenarios:
   # turning: fast yaw turns (cross-camera migration)
   - scenario: ../../scenes/scenarios/turning.yaml              # cupola

@@ -1,22 +1,13 @@
 #include "estimator/vision/map/visual_map.h"
 
-#include <algorithm>
-#include <functional>
+#include <limits>
 
 namespace omnilivo {
 
 int VisualMap::add(VisualPoint point) {
-  if (full()) return -1;
-  int id;
-  if (!free_ids_.empty()) {
-    std::pop_heap(free_ids_.begin(), free_ids_.end(), std::greater<int>());
-    id = free_ids_.back();
-    free_ids_.pop_back();
-  } else {
-    id = static_cast<int>(points_.size());
-    points_.emplace_back();
-  }
-  points_[static_cast<size_t>(id)] = std::make_unique<VisualPoint>(std::move(point));
+  if (full() || points_.size() >= static_cast<size_t>(std::numeric_limits<int>::max())) return -1;
+  const int id = static_cast<int>(points_.size());
+  points_.push_back(std::make_unique<VisualPoint>(std::move(point)));
   ++size_;
   return id;
 }
@@ -24,8 +15,6 @@ int VisualMap::add(VisualPoint point) {
 void VisualMap::remove(int id) {
   if (get(id) == nullptr) return;
   points_[static_cast<size_t>(id)].reset();
-  free_ids_.push_back(id);
-  std::push_heap(free_ids_.begin(), free_ids_.end(), std::greater<int>());
   --size_;
 }
 
@@ -46,7 +35,7 @@ int64_t VisualMap::numObservations() const {
 }
 
 size_t VisualMap::approxMemoryBytes() const {
-  size_t bytes = points_.capacity() * sizeof(points_[0]) + free_ids_.capacity() * sizeof(int);
+  size_t bytes = points_.capacity() * sizeof(points_[0]);
   forEach([&bytes](int, const VisualPoint& pt) { bytes += pt.approxMemoryBytes(); });
   return bytes;
 }

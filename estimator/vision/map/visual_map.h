@@ -1,7 +1,9 @@
 #pragma once
-// Storage of the visual map points W_k of Eq. (17): stable integer ids (what the LiDAR voxels'
-// RootVoxel::visual_point_ids hold), a bound on the number of points, removal by id (when their
-// voxel is pruned). The spatial index is the voxel map itself (the pipeline registers ids there).
+// Storage of the visual map points W_k of Eq. (17): integer ids unique for the run (what the LiDAR
+// voxels' RootVoxel::visual_point_ids hold; an id is never given to another point, at the cost
+// of one pointer per point ever made), a bound on the number of points, removal by id (pruned
+// voxels, retired and evicted points). The spatial index is the voxel map itself (the pipeline
+// registers ids there).
 
 #include <cstddef>
 #include <cstdint>
@@ -44,8 +46,7 @@ class VisualMap {
  private:
   int max_points_;
   int size_ = 0;
-  std::vector<std::unique_ptr<VisualPoint>> points_;  // index = id; null = free
-  std::vector<int> free_ids_;                         // reused smallest-first (deterministic)
+  std::vector<std::unique_ptr<VisualPoint>> points_;  // index = id; null = removed
 };
 
 }  // namespace omnilivo

@@ -119,6 +119,11 @@ class VisualPoint {
   int lastCamera() const { return last_cam_; }
   int64_t lastFrame() const { return last_frame_; }
 
+  /// The outcome of a VIO update the point was tracked in: consecutive rejections (not an inlier
+  /// at the posterior) are counted, an inlier resets the count.
+  void recordUpdate(bool inlier) { rejections_ = inlier ? 0 : rejections_ + 1; }
+  int rejections() const { return rejections_; }
+
   /// Approximate bytes of the point with its observations (observationBytes).
   size_t approxMemoryBytes() const { return sizeof(*this) + observation_bytes_; }
 
@@ -129,6 +134,7 @@ class VisualPoint {
   int ref_index_ = -1;
   int last_cam_ = -1;
   int64_t last_frame_ = -1;
+  int rejections_ = 0;
   size_t observation_bytes_ = 0;  // sum of observationBytes over observations_
 };
 

@@ -213,6 +213,20 @@ TEST(VisualPoint, MemoryCountFollowsTheObservationsKept) {
   EXPECT_GE(map.approxMemoryBytes(), 2 * pt.approxMemoryBytes());
 }
 
+// The update's verdicts on a point: rejections in a row are counted, an inlier resets the count
+// (the pipeline retires a point at VisionConfig::retire_after_rejections).
+TEST(VisualPoint, RejectionsCountInARowAndAnInlierResetsThem) {
+  VisualPoint pt(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
+  EXPECT_EQ(pt.rejections(), 0);
+  pt.recordUpdate(false);
+  pt.recordUpdate(false);
+  EXPECT_EQ(pt.rejections(), 2);
+  pt.recordUpdate(true);
+  EXPECT_EQ(pt.rejections(), 0);
+  pt.recordUpdate(false);
+  EXPECT_EQ(pt.rejections(), 1);
+}
+
 // makeObservation projects the point, stores the patch pyramid and its own windows of the frame's
 // levels (the warp's margin around the patch), not the frame.
 TEST(VisualPoint, MakeObservationExtractsThePatchPyramid) {
