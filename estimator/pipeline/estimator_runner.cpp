@@ -78,7 +78,6 @@ RunSummary runEstimator(const MeasurementSource& source, const RigCalib& rig,
       memory.map_cloud_bytes = static_cast<int64_t>(summary.map_cloud.approxMemoryBytes());
       memory.map_cloud_points = static_cast<int64_t>(summary.map_cloud.size());
       memory.rss_bytes = residentSetBytes();
-      summary.peak_tracked_bytes = std::max(summary.peak_tracked_bytes, memory.trackedBytes());
       summary.last_memory = memory;
       if (on_frame && !on_frame(frame)) summary.stopped_by_callback = true;
     }

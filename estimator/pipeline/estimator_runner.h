@@ -42,10 +42,9 @@ struct RunSummary {
   bool stopped_by_callback = false;
   Trajectory trajectory;  // LiDAR-corrected poses T_w_b(t_sync), in order
   LioMapCloud map_cloud;
-  std::vector<double> frame_ms;    // processPacket time of every frame with a pose
-  std::vector<double> update_ms;   // LiDAR update time of every updated frame
-  MemoryStats last_memory;         // after the last frame
-  int64_t peak_tracked_bytes = 0;  // max over frames of MemoryStats::trackedBytes
+  std::vector<double> frame_ms;   // processPacket time of every frame with a pose
+  std::vector<double> update_ms;  // LiDAR update time of every updated frame
+  MemoryStats last_memory;        // after the last frame
 
   /// Mean and 95th percentile (nearest rank) of a sample; 0 for an empty one.
   static double mean(const std::vector<double>& v);

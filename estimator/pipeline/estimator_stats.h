@@ -137,10 +137,6 @@ struct MemoryStats {
   int64_t image_pool_bytes = 0;     // normalised pyramids kept between frames
   int64_t map_cloud_bytes = 0;      // the exported LiDAR map (map.pcd)
   int64_t map_cloud_points = 0;
-  int64_t trackedBytes() const {
-    return voxel_map_bytes + visual_map_bytes + colored_map_bytes + image_pool_bytes +
-           map_cloud_bytes;
-  }
 };
 
 struct FrameStats {

@@ -59,29 +59,28 @@ inline double bilinearBlend(double c00, double c10, double c01, double c11, doub
   return top + fv * (bottom - top);
 }
 
-/// interpolateBilinear for an image known to be CV_32FC1 (no type dispatch; inlined in the
+/// interpolateBilinear for an image known to hold pixels of type T (float: CV_32FC1;
+/// cv::float16_t: CV_16FC1, the stored warp windows), with no type dispatch (inlined in the
 /// photometric residual's inner loop). Same values and gradient.
-inline bool interpolateBilinear32f(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
-                                   Eigen::RowVector2d* d_value_d_uv) {
+template <typename T>
+inline bool interpolateBilinearAs(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
+                                  Eigen::RowVector2d* d_value_d_uv) {
   int u0, v0;
   double fu, fv;
   if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
-  const float* row0 = image.ptr<float>(v0) + u0;
-  const float* row1 = image.ptr<float>(v0 + 1) + u0;
+  const T* row0 = image.ptr<T>(v0) + u0;
+  const T* row1 = image.ptr<T>(v0 + 1) + u0;
   *value = bilinearBlend(row0[0], row0[1], row1[0], row1[1], fu, fv, d_value_d_uv);
   return true;
 }
 
-/// interpolateBilinear for an image known to be CV_16FC1 (the stored warp windows).
+inline bool interpolateBilinear32f(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
+                                   Eigen::RowVector2d* d_value_d_uv) {
+  return interpolateBilinearAs<float>(image, uv, value, d_value_d_uv);
+}
 inline bool interpolateBilinear16f(const cv::Mat& image, const Eigen::Vector2d& uv, double* value,
                                    Eigen::RowVector2d* d_value_d_uv) {
-  int u0, v0;
-  double fu, fv;
-  if (!bilinearCell(uv, image.cols, image.rows, &u0, &v0, &fu, &fv)) return false;
-  const cv::float16_t* row0 = image.ptr<cv::float16_t>(v0) + u0;
-  const cv::float16_t* row1 = image.ptr<cv::float16_t>(v0 + 1) + u0;
-  *value = bilinearBlend(row0[0], row0[1], row1[0], row1[1], fu, fv, d_value_d_uv);
-  return true;
+  return interpolateBilinearAs<cv::float16_t>(image, uv, value, d_value_d_uv);
 }
 
 /// Samples image (CV_8UC1, CV_16FC1 or CV_32FC1) at uv. False (outputs untouched) outside
